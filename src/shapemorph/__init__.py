@@ -1,0 +1,1 @@
+"""shapemorph: automatic 2D shape morphing."""

@@ -1,0 +1,167 @@
+"""The contour value object and its validation at the public boundary.
+
+A contour is a C-contiguous ``(N, 2)`` float64 array of ``(x, y)`` in a y-up
+frame plus an explicit ``closed`` flag.  Closed contours do not repeat their
+first point and run counter-clockwise.  Validation happens once, in
+:func:`as_contour`; everything inside the package trusts a :class:`Contour`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.errors import InvalidShapeError
+
+__all__ = ["Contour", "as_contour", "signed_area"]
+
+
+def signed_area(points: np.ndarray) -> float:
+    """Signed area of the closed polygon through ``points`` (positive if CCW).
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+        Vertices, first point not repeated.
+    """
+    x = points[:, 0] - points[:, 0].mean()
+    y = points[:, 1] - points[:, 1].mean()
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+@dataclass(frozen=True, eq=False)
+class Contour:
+    """A validated polyline.
+
+    Attributes
+    ----------
+    points : (N, 2) ndarray
+        Read-only float64 vertices; CCW if closed; no consecutive duplicates.
+    closed : bool
+        Whether the last vertex connects back to the first.
+    input_index : (N,) ndarray of int
+        For each vertex, its index in the caller's original point list
+        (duplicates dropped and orientation reversal undone), so results can
+        be reported in the caller's numbering.
+    """
+
+    points: np.ndarray
+    closed: bool
+    input_index: np.ndarray
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return int(self.points.shape[0])
+
+    @property
+    def edge_lengths(self) -> np.ndarray:
+        """Lengths of the ``N`` (closed) or ``N - 1`` (open) edges."""
+        p = self.points
+        if self.closed:
+            d = np.roll(p, -1, axis=0) - p
+        else:
+            d = np.diff(p, axis=0)
+        return np.hypot(d[:, 0], d[:, 1])
+
+    @property
+    def perimeter(self) -> float:
+        """Total edge length (including the closing edge if closed)."""
+        return float(self.edge_lengths.sum())
+
+    @property
+    def diagonal(self) -> float:
+        """Length of the bounding-box diagonal."""
+        return float(np.hypot(*(self.points.max(0) - self.points.min(0))))
+
+    def with_points(self, points: np.ndarray) -> "Contour":
+        """A contour with the same flag and numbering but moved vertices.
+
+        The caller guarantees that ``points`` has the same length and stays a
+        valid contour (used for similarity-transformed or smoothed copies).
+        """
+        pts = np.ascontiguousarray(points, dtype=np.float64).copy()
+        pts.setflags(write=False)
+        return Contour(pts, self.closed, self.input_index)
+
+
+def as_contour(
+    points: ArrayLike | Contour,
+    *,
+    closed: bool = True,
+    orient: bool = True,
+    name: str = "contour",
+) -> Contour:
+    """Validate points into a :class:`Contour`.
+
+    Parameters
+    ----------
+    points : (N, 2) array_like or Contour
+        Vertices ``(x, y)``.  A closed contour must not repeat its first
+        point; if it does, the repeat is dropped as a duplicate.
+    closed : bool, optional
+        Whether the polyline is closed.  Ignored for a :class:`Contour`.
+    orient : bool, optional
+        Reverse closed contours that run clockwise (default).  Set to False
+        for holes, which keep their clockwise order.
+    name : str, optional
+        Used in error messages.
+
+    Returns
+    -------
+    Contour
+
+    Raises
+    ------
+    InvalidShapeError
+        If the array is not ``(N, 2)``, holds non-finite values, has fewer
+        than 3 (closed) or 2 (open) distinct points, has zero length, or is a
+        closed contour whose points are all collinear.
+    """
+    if isinstance(points, Contour):
+        return points
+    try:
+        arr = np.array(points, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InvalidShapeError(f"{name}: coordinates are not numbers ({exc})") from None
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InvalidShapeError(
+            f"{name}: expected a list of [x, y] points, got an array of shape {arr.shape}"
+        )
+    if not np.isfinite(arr).all():
+        raise InvalidShapeError(f"{name}: coordinates must be finite (found NaN or inf)")
+    n_min = 3 if closed else 2
+    if arr.shape[0] < n_min:
+        raise InvalidShapeError(
+            f"{name}: needs at least {n_min} distinct points, got {arr.shape[0]}"
+        )
+    scale = float(np.abs(arr).max())
+    extent = float(np.max(arr.max(0) - arr.min(0)))
+    if extent == 0.0 or not np.isfinite(extent):
+        raise InvalidShapeError(f"{name}: all points are equal (zero perimeter)")
+    tol = max(extent, scale * 1e-15) * 1e-12
+    index = np.arange(arr.shape[0])
+    step = np.abs(np.diff(arr, axis=0)).max(axis=1)
+    keep = np.concatenate([[True], step > tol])
+    arr, index = arr[keep], index[keep]
+    if closed and arr.shape[0] > 1 and np.abs(arr[-1] - arr[0]).max() <= tol:
+        arr, index = arr[:-1], index[:-1]
+    if arr.shape[0] < n_min:
+        raise InvalidShapeError(
+            f"{name}: needs at least {n_min} distinct points, got {arr.shape[0]}"
+        )
+    if closed:
+        centred = (arr - arr.mean(0)) / extent
+        # Collinear iff the second singular value vanishes.
+        sv = np.linalg.svd(centred, compute_uv=False)
+        if sv[1] <= 1e-10 * sv[0]:
+            raise InvalidShapeError(f"{name}: all points are collinear (the shape has no area)")
+        if orient and signed_area(arr) < 0:
+            arr, index = arr[::-1], index[::-1]
+    arr = np.ascontiguousarray(arr)
+    index = np.ascontiguousarray(index)
+    arr.setflags(write=False)
+    index.setflags(write=False)
+    return Contour(arr, bool(closed), index)

@@ -1,0 +1,80 @@
+"""Frozen parameter sets with the paper's defaults."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from shapemorph.errors import InvalidShapeError
+
+__all__ = ["DetectionParams", "MatchParams"]
+
+
+@dataclass(frozen=True)
+class DetectionParams:
+    """Feature-point detection (IPAN99, Chetverikov & Szabo 1999).
+
+    Attributes
+    ----------
+    alpha_max_deg : float
+        Largest opening angle of an admissible triangle, degrees (paper: 165).
+    d_min_rel : float
+        Shortest triangle arm as a fraction of the perimeter (paper: 0.015).
+    d_max_ratio : float
+        Longest arm as a multiple of the shortest (ALGORITHM A1: 2).
+    smooth : None, "auto" or float
+        Detect on a Gaussian-smoothed copy: ``None`` (no smoothing), ``"auto"``
+        (sigma = mean edge length, as the paper) or a sigma in shape units.
+    smooth_iterations : int
+        Passes of the smoothing filter.
+    """
+
+    alpha_max_deg: float = 165.0
+    d_min_rel: float = 0.015
+    d_max_ratio: float = 2.0
+    smooth: None | str | float = None
+    smooth_iterations: int = 1
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.alpha_max_deg < 180.0:
+            raise InvalidShapeError(f"alpha_max_deg must be in (0, 180), got {self.alpha_max_deg}")
+        if not 0.0 < self.d_min_rel < 0.5:
+            raise InvalidShapeError(f"d_min_rel must be in (0, 0.5), got {self.d_min_rel}")
+        if not self.d_max_ratio >= 1.0:
+            raise InvalidShapeError(f"d_max_ratio must be >= 1, got {self.d_max_ratio}")
+        if isinstance(self.smooth, str):
+            if self.smooth != "auto":
+                raise InvalidShapeError(f"smooth must be None, 'auto' or a number, got {self.smooth!r}")
+        elif self.smooth is not None and not float(self.smooth) >= 0.0:
+            raise InvalidShapeError(f"smooth sigma must be >= 0, got {self.smooth}")
+        if int(self.smooth_iterations) < 1:
+            raise InvalidShapeError("smooth_iterations must be >= 1")
+
+
+@dataclass(frozen=True)
+class MatchParams:
+    """Correspondence settings.
+
+    Attributes
+    ----------
+    weights : (float, float, float)
+        ``(w_v, w_r, w_s)`` of Eq. 6 (paper default ``(1, 0, 0)``).
+    matcher : {"default", "paper"}
+        ``"paper"`` is the published method transcribed exactly; ``"default"``
+        keeps its metric and DP and adds a global prior (see
+        :mod:`shapemorph.correspond.robust`).
+    detection : DetectionParams
+    """
+
+    weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    matcher: str = "default"
+    detection: DetectionParams = field(default_factory=DetectionParams)
+
+    def __post_init__(self) -> None:
+        w = tuple(float(x) for x in self.weights)
+        if len(w) != 3 or any(not (x >= 0.0) for x in w):
+            raise InvalidShapeError(f"weights must be three non-negative numbers, got {self.weights}")
+        if sum(w) == 0.0:
+            raise InvalidShapeError("weights must not all be zero")
+        object.__setattr__(self, "weights", w)
+        if self.matcher not in ("default", "paper"):
+            raise InvalidShapeError(f"matcher must be 'default' or 'paper', got {self.matcher!r}")

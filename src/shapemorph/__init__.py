@@ -1,1 +1,52 @@
-"""shapemorph: automatic 2D shape morphing."""
+"""shapemorph: automatic 2D shape morphing.
+
+Feature points (IPAN99), a similarity metric and dynamic programming for the
+correspondence, and a two-level hierarchical interpolation (an as-rigid-as-
+possible frame polygon plus intrinsic features), after Yang & Feng 2009.
+
+>>> import shapemorph
+>>> m = shapemorph.morph(shapemorph.example_shape("star"), shapemorph.example_shape("heart"))
+>>> frames = m.frames([0.0, 0.5, 1.0])       # (3, M, 2)
+"""
+
+from shapemorph.correspond.align import Alignment, align_vertices
+from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.prior import GlobalAlignment, global_alignment
+from shapemorph.correspond.similarity import Similarity, feature_similarity
+from shapemorph.errors import (
+    InputFileError,
+    InvalidShapeError,
+    MatchingError,
+    MissingDependencyError,
+    ShapemorphError,
+)
+from shapemorph.examples import example_shape
+from shapemorph.features.detect import detect_features
+from shapemorph.geometry.contour import Contour, as_contour
+from shapemorph.morph import METHODS, Morph, morph
+from shapemorph.params import DetectionParams, MatchParams
+
+__all__ = [
+    "Alignment",
+    "Contour",
+    "Correspondence",
+    "DetectionParams",
+    "GlobalAlignment",
+    "InputFileError",
+    "InvalidShapeError",
+    "METHODS",
+    "MatchParams",
+    "MatchingError",
+    "MissingDependencyError",
+    "Morph",
+    "ShapemorphError",
+    "Similarity",
+    "align_vertices",
+    "as_contour",
+    "detect_features",
+    "example_shape",
+    "feature_similarity",
+    "global_alignment",
+    "match_features",
+    "morph",
+]

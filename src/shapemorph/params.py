@@ -63,11 +63,29 @@ class MatchParams:
         keeps its metric and DP and adds a global prior (see
         :mod:`shapemorph.correspond.robust`).
     detection : DetectionParams
+    prior_sigma : float
+        Default matcher: how far (as a fraction of the perimeter) a pair may
+        stray from the global alignment's prediction before the prior
+        penalty ``prior_weight * (deviation / prior_sigma)**2`` reaches
+        ``prior_weight``.
+    prior_weight : float
+        Default matcher: weight of the prior penalty (0 disables the prior).
+    skip_cost : float
+        Default matcher: price of leaving one feature point unmatched, in the
+        units of the correspondence cost.
+    persistence_scale : float or None
+        Default matcher: keep only feature points that are still IPAN
+        candidates with the arm lengths multiplied by this factor (points on
+        smooth arcs drop out); None keeps every detection.
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
     matcher: str = "default"
     detection: DetectionParams = field(default_factory=DetectionParams)
+    prior_sigma: float = 0.05
+    prior_weight: float = 1.0
+    skip_cost: float = 0.25
+    persistence_scale: float | None = 2.0
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)
@@ -76,5 +94,12 @@ class MatchParams:
         if sum(w) == 0.0:
             raise InvalidShapeError("weights must not all be zero")
         object.__setattr__(self, "weights", w)
+        for name in ("prior_sigma", "skip_cost"):
+            if not getattr(self, name) > 0.0:
+                raise InvalidShapeError(f"{name} must be positive, got {getattr(self, name)}")
+        if not self.prior_weight >= 0.0:
+            raise InvalidShapeError(f"prior_weight must be >= 0, got {self.prior_weight}")
+        if self.persistence_scale is not None and not self.persistence_scale >= 1.0:
+            raise InvalidShapeError(f"persistence_scale must be >= 1 or None, got {self.persistence_scale}")
         if self.matcher not in ("default", "paper"):
             raise InvalidShapeError(f"matcher must be 'default' or 'paper', got {self.matcher!r}")

@@ -26,9 +26,14 @@ def signed_area(points: np.ndarray) -> float:
     points : (N, 2) ndarray
         Vertices, first point not repeated.
     """
-    x = points[:, 0] - points[:, 0].mean()
-    y = points[:, 1] - points[:, 1].mean()
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    centre = points.mean(0)
+    extent = float(np.max(np.abs(points - centre))) or 1.0
+    # Scaled first so coordinates near 1e300 do not overflow the products.
+    x = (points[:, 0] - centre[0]) / extent
+    y = (points[:, 1] - centre[1]) / extent
+    area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    with np.errstate(over="ignore"):
+        return area * extent * extent
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,291 @@
+"""Feature correspondence between two contours: the published matcher and the default one.
+
+``matcher="paper"`` is Yang & Feng 2009, Sec. 3.2, transcribed: CorCost of
+Eq. 6 from each point's neighbouring *detected* points, the cyclic DP over
+many-to-one correspondences, and one-to-one pruning by ascending cost
+(Fig. 4), then at least 3 pairs (ALGORITHM A11).
+
+``matcher="default"`` keeps the paper's similarity metric and dynamic
+programming at its heart and removes the two ways the published method
+fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
+
+1. A **global prior**: the closed-form similarity fit of the whole contours at
+   every cyclic offset (:func:`~shapemorph.correspond.prior.global_alignment`,
+   FFT, O(n log n)) gives the overall rotation, scale and start offset, with
+   near-ties resolved to the least rotation.  The orientation term ``r`` is
+   measured relative to that rotation, and a pair far from the prior's
+   prediction pays ``prior_weight * (deviation / prior_sigma)**2``.  This
+   resolves symmetric shapes to the least-motion reading, and featureless
+   shapes (circles, ovals) are anchored on the prior instead of on
+   arbitrary vertices.
+2. **Skips instead of many-to-one**: the DP
+   (:func:`~shapemorph.correspond.skip_dp.cyclic_skip_dp`) may leave a
+   feature point unmatched at ``skip_cost``, so one-to-one pairs come out
+   of the optimisation itself rather than from pruning.
+3. **Persistent detections**: a candidate is kept only if it is still an
+   IPAN candidate with arms ``persistence_scale`` times longer, so points
+   that the sampling scatters along smooth arcs drop out.
+
+Measured on the bench pairs (mean correspondence error of the target
+diagonal; see the benchmark ``benchmarks/match_quality.py``), the choices
+were compared one at a time; the figures are in that script's docstring.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.correspond.align import Alignment, align_vertices
+from shapemorph.correspond.cost import correspondence_cost
+from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
+from shapemorph.correspond.prior import GlobalAlignment, global_alignment, open_alignment
+from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
+from shapemorph.features.detect import detect_features, feature_sharpness
+from shapemorph.geometry.arclength import vertex_params
+from shapemorph.geometry.contour import Contour, as_contour
+from shapemorph.geometry.normalise import normalise_for_matching
+from shapemorph.params import DetectionParams, MatchParams
+
+__all__ = ["Correspondence", "match_features"]
+
+
+@dataclass(frozen=True, eq=False)
+class Correspondence:
+    """Matched feature points and the aligned contours.
+
+    Attributes
+    ----------
+    source, target : Contour
+        The validated inputs.
+    source_features, target_features : ndarray of int
+        Detected feature points (vertex indices of the validated contours).
+    pairs : (K, 2) ndarray of int
+        Matched vertex indices ``(i, j)`` in order along the source.
+    alignment : Alignment
+        Aligned contours; ``alignment.anchors`` are the pairs' positions.
+    matcher : str
+        ``"default"`` or ``"paper"``.
+    prior : GlobalAlignment or None
+        The global alignment used by the default matcher.
+    """
+
+    source: Contour
+    target: Contour
+    source_features: np.ndarray
+    target_features: np.ndarray
+    pairs: np.ndarray
+    alignment: Alignment
+    matcher: str
+    prior: GlobalAlignment | None
+
+    @property
+    def closed(self) -> bool:
+        """Whether the contours are closed."""
+        return self.source.closed
+
+    def input_features(self) -> tuple[np.ndarray, np.ndarray]:
+        """Feature points as indices into the caller's original point lists."""
+        return (
+            self.source.input_index[self.source_features],
+            self.target.input_index[self.target_features],
+        )
+
+    def input_pairs(self) -> np.ndarray:
+        """Pairs as indices into the caller's original point lists."""
+        return np.column_stack(
+            [self.source.input_index[self.pairs[:, 0]], self.target.input_index[self.pairs[:, 1]]]
+        )
+
+
+def match_features(
+    source: ArrayLike | Contour,
+    target: ArrayLike | Contour,
+    *,
+    closed: bool = True,
+    params: MatchParams | None = None,
+    **overrides,
+) -> Correspondence:
+    """Match feature points of two contours and align their vertices.
+
+    Parameters
+    ----------
+    source, target : (N, 2) array_like or Contour
+    closed : bool, optional
+        Whether array inputs are closed (ignored for Contours).
+    params : MatchParams, optional
+        Settings; keyword ``overrides`` replace single fields, e.g.
+        ``matcher="paper"``, ``weights=(1, 0.5, 0)``, or detection fields
+        ``alpha_max_deg``, ``d_min_rel``, ``d_max_ratio``, ``smooth``.
+
+    Returns
+    -------
+    Correspondence
+
+    References
+    ----------
+    Yang W., Feng J. 2D shape morphing via automatic feature matching and
+    hierarchical interpolation. Computers & Graphics 33 (2009).
+    """
+    params = _resolve_params(params, overrides)
+    src = as_contour(source, closed=closed, name="source")
+    tgt = as_contour(target, closed=closed, name="target")
+    if src.closed != tgt.closed:
+        raise ValueError("source and target must both be closed or both be open")
+    idx1 = detect_features(src, params.detection)
+    idx2 = detect_features(tgt, params.detection)
+    P = normalise_for_matching(src.points)
+    Q = normalise_for_matching(tgt.points)
+    if params.matcher == "paper":
+        pairs = _match_paper(P, idx1, Q, idx2, params, src.closed)
+        prior = None
+    else:
+        pairs, prior, idx1, idx2 = _match_default(src, tgt, P, idx1, Q, idx2, params)
+    pairs = _complete_pairs(pairs, P, Q, src.closed, prior)
+    alignment = align_vertices(src.points, tgt.points, pairs, closed=src.closed)
+    for a in (idx1, idx2, pairs):
+        a.setflags(write=False)
+    return Correspondence(src, tgt, idx1, idx2, pairs, alignment, params.matcher, prior)
+
+
+_DETECTION_FIELDS = {"alpha_max_deg", "d_min_rel", "d_max_ratio", "smooth", "smooth_iterations"}
+
+
+def _resolve_params(params: MatchParams | None, overrides: dict) -> MatchParams:
+    params = params or MatchParams()
+    det = {k: overrides.pop(k) for k in list(overrides) if k in _DETECTION_FIELDS}
+    if det:
+        overrides["detection"] = replace(overrides.get("detection", params.detection), **det)
+    return replace(params, **overrides) if overrides else params
+
+
+def _ensure_points(idx: np.ndarray, points: np.ndarray, closed: bool) -> np.ndarray:
+    """A11: a shape with no detected point gets the vertex of largest turning angle."""
+    if idx.size or not closed:
+        return idx
+    e = np.roll(points, -1, axis=0) - points
+    e_prev = np.roll(e, 1, axis=0)
+    turn = np.abs(np.arctan2(e_prev[:, 0] * e[:, 1] - e_prev[:, 1] * e[:, 0], (e_prev * e).sum(1)))
+    return np.array([int(np.argmax(turn))], dtype=np.int64)
+
+
+def _match_paper(P, idx1, Q, idx2, params: MatchParams, closed: bool) -> np.ndarray:
+    idx1 = _ensure_points(idx1, P, closed)
+    idx2 = _ensure_points(idx2, Q, closed)
+    cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed)
+    _, path = (cyclic_dp if closed else open_dp)(cost)
+    kept = prune_one_to_one(path, cost)
+    pairs = np.column_stack([idx1[kept[:, 0]], idx2[kept[:, 1]]])
+    if not closed:
+        # Endpoints always correspond on open curves.
+        n1, n2 = P.shape[0], Q.shape[0]
+        inner = pairs[(pairs[:, 0] != 0) & (pairs[:, 0] != n1 - 1) & (pairs[:, 1] != 0) & (pairs[:, 1] != n2 - 1)]
+        pairs = np.vstack([[[0, 0]], inner, [[n1 - 1, n2 - 1]]])
+    return _cyclic_sorted(pairs, closed)
+
+
+def _persistent(contour: Contour, idx: np.ndarray, params: MatchParams) -> np.ndarray:
+    if params.persistence_scale is None or idx.size == 0:
+        return idx
+    sharp = feature_sharpness(contour, params.detection, scale=params.persistence_scale)
+    keep = np.isfinite(sharp[idx])
+    if not contour.closed:
+        keep[[0, -1]] = True
+    return idx[keep]
+
+
+def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.ndarray:
+    d = u_tgt[None, :] - u_pred[:, None]
+    return (d + 0.5) % 1.0 - 0.5 if closed else d
+
+
+def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
+    closed = src.closed
+    idx1 = _persistent(src, idx1, params)
+    idx2 = _persistent(tgt, idx2, params)
+    prior = global_alignment(P, Q) if closed else open_alignment(P, Q)
+    if idx1.size == 0 or idx2.size == 0:
+        return np.zeros((0, 2), np.int64), prior, idx1, idx2
+    u1 = vertex_params(P, closed)[idx1]
+    u2 = vertex_params(Q, closed)[idx2]
+    cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=prior.rotation_rad)
+    dev = _param_deviation(u2, prior.target_param(u1) if closed else u1, closed)
+    cost = cost + params.prior_weight * (dev / params.prior_sigma) ** 2
+    if closed:
+        _, kept = cyclic_skip_dp(cost, params.skip_cost, params.skip_cost)
+    else:
+        _, kept = open_skip_dp(cost, params.skip_cost, params.skip_cost)
+    pairs = np.column_stack([idx1[kept[:, 0]], idx2[kept[:, 1]]]) if kept.size else np.zeros((0, 2), np.int64)
+    return _cyclic_sorted(pairs, closed), prior, idx1, idx2
+
+
+def _cyclic_sorted(pairs: np.ndarray, closed: bool) -> np.ndarray:
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if pairs.shape[0] == 0:
+        return pairs
+    pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]
+    # Drop repeated source or target vertices (degenerate paths), keeping the first.
+    _, first1 = np.unique(pairs[:, 0], return_index=True)
+    pairs = pairs[np.sort(first1)]
+    _, first2 = np.unique(pairs[:, 1], return_index=True)
+    pairs = pairs[np.sort(first2)]
+    return pairs
+
+
+def _complete_pairs(
+    pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, closed: bool, prior: GlobalAlignment | None
+) -> np.ndarray:
+    """Ensure at least 3 pairs (closed) or 2 (open): A11.
+
+    The longest corresponding feature pair is split at the middle of its
+    source chord length; the target point is the prior's prediction when it
+    falls inside the target feature, else the feature's own midpoint.  With
+    no pair at all, the prior's offset places the first pair.
+    """
+    u1 = vertex_params(P, closed)
+    u2 = vertex_params(Q, closed)
+    n_min = 3 if closed else 2
+    pairs = [tuple(p) for p in np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
+    if not pairs:
+        if not closed:
+            pairs = [(0, 0), (P.shape[0] - 1, Q.shape[0] - 1)]
+        else:
+            offset = prior.offset if prior is not None else 0.0
+            pairs = [(0, _nearest_vertex(u2, offset, closed))]
+    guard = 0
+    while len(pairs) < n_min and guard < 8:
+        guard += 1
+        k_best, best_len = None, -1.0
+        for k in range(len(pairs) if closed else len(pairs) - 1):
+            a, b = pairs[k], pairs[(k + 1) % len(pairs)]
+            span1 = (u1[b[0]] - u1[a[0]]) % 1.0 if closed else u1[b[0]] - u1[a[0]]
+            if closed and len(pairs) == 1:
+                span1 = 1.0
+            if span1 > best_len:
+                k_best, best_len = k, span1
+        a, b = pairs[k_best], pairs[(k_best + 1) % len(pairs)]
+        span1 = best_len
+        span2 = (u2[b[1]] - u2[a[1]]) % 1.0 if closed else u2[b[1]] - u2[a[1]]
+        if closed and len(pairs) == 1:
+            span2 = 1.0
+        mid1 = u1[a[0]] + 0.5 * span1
+        frac = 0.5
+        if prior is not None and closed and span2 > 0:
+            pred = (prior.target_param(np.array([mid1]))[0] - u2[a[1]]) % 1.0
+            if 0.1 * span2 < pred < 0.9 * span2:
+                frac = pred / span2
+        i_new = _nearest_vertex(u1, mid1, closed)
+        j_new = _nearest_vertex(u2, u2[a[1]] + frac * span2, closed)
+        if i_new in {p[0] for p in pairs} or j_new in {p[1] for p in pairs}:
+            break
+        pairs.insert(k_best + 1, (i_new, j_new))
+    return _cyclic_sorted(np.array(pairs, dtype=np.int64), closed) if closed else np.array(pairs, dtype=np.int64)
+
+
+def _nearest_vertex(u: np.ndarray, target: float, closed: bool) -> int:
+    d = np.abs(u - (target % 1.0 if closed else target))
+    if closed:
+        d = np.minimum(d, 1.0 - d)
+    return int(np.argmin(d))

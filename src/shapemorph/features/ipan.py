@@ -1,0 +1,534 @@
+"""IPAN99 high-curvature points on polylines (ALGORITHM §1).
+
+Pass 1 (:func:`ipan_sharpness`) inscribes triangles ``(p-, p, p+)`` at every
+original vertex, with the arms walked along the continuous curve; pass 2
+(:func:`suppress_non_maxima`) keeps the candidates that have no sharper
+candidate nearby.
+
+How pass 1 avoids walking.  An arm's samples are the regular grid ``k h``
+(``h = (d_max - d_min) / 6``) and the original vertices, in arc-length order
+from ``p``.  The distance to ``p`` never exceeds the arc length, so nothing
+before arc ``d_min`` counts and no vertex within arc ``d_max`` can stop the
+walk.  The distance is convex along each edge, so the first sample beyond
+``d_max`` lies on the edge that ends at the first *vertex* beyond ``d_max``,
+and on that edge the grid samples inside the disc are those before the
+crossing.  An arm's admissible set is therefore "vertices before the first
+vertex beyond ``d_max`` and grid steps before it, all with distance in
+``[d_min, d_max]``": padded 2-D arrays, no sequential walk.
+
+The smallest opening angle over all pairs of samples of the two arms is the
+smallest angular gap between the two sets of directions.  Most arms turn one
+way by less than 90 degrees up to the stop; along such an arm distance and
+direction from ``p`` both grow monotonically, so its directions span the
+interval between its first and last admissible samples, and when the two
+intervals are disjoint the closest pair is a pair of their ends.  Every
+other vertex gets the exact answer from the sorted directions of all its
+samples: the closest pair of the two sets is adjacent in circular order.
+
+References
+----------
+.. [1] D. Chetverikov and Zs. Szabo, "A simple and efficient algorithm for
+   detection of high curvature points in planar curves", Proc. 23rd Workshop
+   of the Austrian Pattern Recognition Group, 1999, pp. 175-184.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ipan_sharpness", "suppress_non_maxima"]
+
+# Elements per padded work array; bounds memory on densely sampled inputs.
+_BUDGET = 1 << 18
+# Sharpness values are compared after rounding to this many radians.
+_TIE_RAD = 1e-9
+# Turning angles below this count as straight when testing an arm for convexity.
+_STRAIGHT_RAD = 1e-12
+_TWO_PI = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class _Walk:
+    """Both directions of travel along a curve, unrolled so that arms never wrap.
+
+    The vertex arrays hold two blocks, the curve and its reversal, each
+    followed by a second lap if closed.  Row ``r < n`` is the forward arm of
+    vertex ``r``, row ``n + r`` the forward arm of vertex ``r`` of the
+    reversal, i.e. the backward arm of original vertex ``n - 1 - r``.  Row
+    ``r`` starts at vertex index ``pos[r]`` and may use the vertices up to
+    ``end[r] - 1`` (arc offset at most ``cap[r]``).  ``turn_sum``, ``n_left``
+    and ``n_right`` are prefix sums of the turning angle and of the numbers
+    of left and right turns.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    s: np.ndarray
+    n: int
+    pos: np.ndarray
+    cap: np.ndarray
+    end: np.ndarray
+    turn_sum: np.ndarray
+    n_left: np.ndarray
+    n_right: np.ndarray
+
+
+def _make_walk(points: np.ndarray, closed: bool) -> _Walk:
+    n = points.shape[0]
+    xs, ys, ss, taus, pos, caps, ends = [], [], [], [], [], [], []
+    base, offset, length = 0, 0.0, None
+    for block in (points, points[::-1]):
+        ext = np.vstack([block, block, block[:1]]) if closed else block
+        e = np.diff(ext, axis=0)
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(e[:, 0], e[:, 1]))])
+        if length is None:
+            # One perimeter for both directions keeps their caps identical.
+            length = float(s[n]) if closed else float(s[-1])
+        if closed:
+            cap = np.full(n, 0.5 * length)
+            end = np.searchsorted(s, s[:n] + cap, side="right")
+            end = np.minimum(end, np.arange(n) + n)
+        else:
+            cap = s[-1] - s
+            end = np.full(n, n)
+        tau = np.zeros(ext.shape[0])
+        tau[1:-1] = np.arctan2(
+            e[:-1, 0] * e[1:, 1] - e[:-1, 1] * e[1:, 0],
+            e[:-1, 0] * e[1:, 0] + e[:-1, 1] * e[1:, 1],
+        )
+        xs.append(ext[:, 0])
+        ys.append(ext[:, 1])
+        ss.append(s + offset)
+        taus.append(tau)
+        pos.append(base + np.arange(n))
+        caps.append(cap)
+        ends.append(base + end)
+        base += ext.shape[0]
+        offset += float(s[-1]) + length  # a gap no arm can bridge
+    tau = np.concatenate(taus)
+    zero = np.zeros(1)
+    return _Walk(
+        x=np.concatenate(xs),
+        y=np.concatenate(ys),
+        s=np.concatenate(ss),
+        n=n,
+        pos=np.concatenate(pos),
+        cap=np.concatenate(caps),
+        end=np.concatenate(ends),
+        turn_sum=np.concatenate([zero, np.cumsum(tau)]),
+        n_left=np.concatenate([zero, np.cumsum(tau > _STRAIGHT_RAD)]),
+        n_right=np.concatenate([zero, np.cumsum(tau < -_STRAIGHT_RAD)]),
+    )
+
+
+def _chunks(width: np.ndarray, rows: np.ndarray):
+    """Split ``rows`` into groups of similar ``width`` whose padded size fits the budget.
+
+    Yields ``(rows, w)`` with ``w`` the largest width in the group.
+    """
+    if rows.size == 0:
+        return
+    w = np.maximum(width[rows], 1)
+    order = np.argsort(w, kind="stable")
+    rows, w = rows[order], w[order]
+    octave = np.floor(np.log2(w)).astype(np.int64)
+    cuts = np.flatnonzero(np.diff(octave)) + 1
+    for grp_rows, grp_w in zip(np.split(rows, cuts), np.split(w, cuts)):
+        step = max(1, _BUDGET // int(grp_w[-1]))
+        for a in range(0, grp_rows.size, step):
+            yield grp_rows[a : a + step], int(grp_w[min(a + step, grp_w.size) - 1])
+
+
+def _point_at(walk: _Walk, arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Points at arc positions ``arc`` (any shape) of the unrolled walk."""
+    seg = np.searchsorted(walk.s, arc, side="right") - 1
+    seg = np.clip(seg, 0, walk.s.size - 2)
+    frac = (arc - walk.s[seg]) / (walk.s[seg + 1] - walk.s[seg])
+    x = walk.x[seg] + frac * (walk.x[seg + 1] - walk.x[seg])
+    y = walk.y[seg] + frac * (walk.y[seg + 1] - walk.y[seg])
+    return x, y
+
+
+def _first_hit(
+    walk: _Walk, rows: np.ndarray, start: np.ndarray, radius: float, strict: bool
+) -> np.ndarray:
+    """First vertex index ``m >= start`` before ``end`` outside the disc about row's vertex.
+
+    Outside means distance greater than ``radius`` (``strict``) or at least
+    ``radius``.  Returns ``end`` where there is none.
+    """
+    r2 = radius * radius
+    out = walk.end[rows].copy()
+    width = np.full(rows.size, 4, dtype=np.int64)
+    pending = np.arange(rows.size)
+    last = walk.s.size - 1
+    while pending.size:
+        again = []
+        for sub, w in _chunks(width, pending):
+            p = walk.pos[rows[sub]]
+            m = start[sub, None] + np.arange(w)[None, :]
+            mm = np.minimum(m, last)
+            dx = walk.x[mm] - walk.x[p, None]
+            dy = walk.y[mm] - walk.y[p, None]
+            d2 = dx * dx + dy * dy
+            hit = (d2 > r2) if strict else (d2 >= r2)
+            hit &= m < out[sub, None]
+            has = hit.any(axis=1)
+            out[sub[has]] = start[sub[has]] + np.argmax(hit[has], axis=1)
+            again.append(sub[~has & (start[sub] + w < out[sub])])
+        pending = np.concatenate(again)
+        width[pending] *= 4
+    return out
+
+
+def _crossing(walk: _Walk, p: np.ndarray, b: np.ndarray, radius: float) -> np.ndarray:
+    """Arc offset from vertex ``p`` where edge ``(b - 1, b)`` leaves the ``radius`` disc.
+
+    The edge must start inside the disc and end outside it; the distance is
+    convex along the edge, so the crossing is unique.
+    """
+    a = b - 1
+    ax, ay = walk.x[a] - walk.x[p], walk.y[a] - walk.y[p]
+    ex, ey = walk.x[b] - walk.x[a], walk.y[b] - walk.y[a]
+    qa = ex * ex + ey * ey
+    qb = ax * ex + ay * ey
+    qc = ax * ax + ay * ay - radius * radius
+    u = (-qb + np.sqrt(np.maximum(qb * qb - qa * qc, 0.0))) / qa
+    return (walk.s[a] - walk.s[p]) + np.clip(u, 0.0, 1.0) * np.sqrt(qa)
+
+
+@dataclass(frozen=True)
+class _Arms:
+    """Where every row's admissible samples are.
+
+    Vertex samples: indices ``st .. st + n_vert - 1`` with distance >= d_min.
+    Grid samples: steps ``k0 .. k1`` with distance in ``[d_min, d_max]``.
+    For ``simple`` rows (monotone arms) ``nonempty`` and the extreme
+    directions ``lo`` (clockwise-most) and ``hi`` (relative to p) are known.
+    """
+
+    st: np.ndarray
+    n_vert: np.ndarray
+    k0: int
+    k1: np.ndarray
+    simple: np.ndarray
+    nonempty: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+def _arms(walk: _Walk, d_min: float, d_max: float, h: float) -> _Arms:
+    rows = np.arange(walk.pos.size)
+    pos, end = walk.pos, walk.end
+    s0 = walk.s[pos]
+    st = np.searchsorted(walk.s, s0 + d_min, side="left") - 1
+    st = np.minimum(np.maximum(st, pos + 1), end)
+    e0 = np.searchsorted(walk.s, s0 + d_max, side="right") - 1
+    vstar = _first_hit(walk, rows, np.clip(e0, st, end), d_max, strict=True)
+    has = vstar < end
+    n_vert = vstar - st
+    k0 = max(1, int(np.floor(d_min / h * (1.0 - 1e-12)))) if h > 0 else 1
+    if h > 0:
+        # Last step within the cap, exactly as ``k * h <= cap`` evaluates.
+        k_cap = np.floor(walk.cap / h).astype(np.int64)
+        k_cap += (k_cap + 1) * h <= walk.cap
+        k_cap -= k_cap * h > walk.cap
+        # Past the d_max crossing, grid samples on that edge fail the distance
+        # test; none may lie at or beyond the vertex that ends it.
+        k1 = k_cap
+        i = np.flatnonzero(has)
+        o_star = walk.s[vstar[i]] - s0[i]
+        k_o = np.floor(o_star / h).astype(np.int64)
+        k_o -= k_o * h >= o_star
+        t_c = _crossing(walk, pos[i], vstar[i], d_max)
+        k1[i] = np.minimum(np.minimum(np.floor(t_c / h).astype(np.int64) + 1, k_o), k_cap[i])
+        k1 = np.maximum(k1, k0 - 1)
+    else:
+        k1 = np.full(rows.size, k0 - 1, dtype=np.int64)
+
+    # Arms that turn one way by at most 90 degrees up to the stop.
+    a, b = pos + 1, np.maximum(vstar, pos + 1)
+    one_way = ((walk.n_left[b] - walk.n_left[a]) == 0) | (
+        (walk.n_right[b] - walk.n_right[a]) == 0
+    )
+    turn = np.abs(walk.turn_sum[b] - walk.turn_sum[a])
+    simple = has & one_way & (turn <= 0.5 * np.pi - 1e-9)
+    nonempty = np.zeros(rows.size, dtype=bool)
+    lo = np.zeros((rows.size, 2))
+    hi = np.zeros((rows.size, 2))
+    r = np.flatnonzero(simple)
+    if r.size:
+        k1[r] = _monotone_ends(walk, r, st, vstar, k0, k1, d_min, d_max, h, nonempty, lo, hi)
+    return _Arms(st, n_vert, k0, k1, simple, nonempty, lo, hi)
+
+
+def _monotone_ends(walk, rows, st, vstar, k0, k1, d_min, d_max, h, nonempty, lo, hi):
+    """First and last admissible samples of monotone arms; returns their last grid step.
+
+    Distance grows along these arms, so the admissible samples run from the
+    d_min crossing to the stop, and the direction turns one way along them.
+    """
+    p = walk.pos[rows]
+    px, py = walk.x[p], walk.y[p]
+    vs = vstar[rows]
+    j1 = np.minimum(_first_hit(walk, rows, st[rows], d_min, strict=False), vs)
+    has_vert = j1 < vs
+    ka = np.full(rows.size, np.iinfo(np.int64).max)
+    kb = np.full(rows.size, -1, dtype=np.int64)
+    if h > 0:
+        o_star = walk.s[vs] - walk.s[p]
+        # Closed-form crossings locate the runs' ends; the exact samples decide.
+        t_min = _crossing(walk, p, np.maximum(j1, p + 1), d_min)
+        ks = np.maximum(np.ceil(t_min / h).astype(np.int64)[:, None] + np.arange(-1, 2), k0)
+        gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
+        dx, dy = gx - px[:, None], gy - py[:, None]
+        ok = (dx * dx + dy * dy >= d_min * d_min) & (ks * h < o_star[:, None])
+        ka = np.where(ok.any(1), ks[np.arange(rows.size), np.argmax(ok, 1)], ka)
+        ks = np.maximum(k1[rows][:, None] - np.arange(3), 0)
+        gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
+        dx, dy = gx - px[:, None], gy - py[:, None]
+        ok = (dx * dx + dy * dy <= d_max * d_max) & (ks * h < o_star[:, None]) & (ks >= k0)
+        kb = np.where(ok.any(1), ks[np.arange(rows.size), np.argmax(ok, 1)], kb)
+    has_grid = ka <= kb
+    ga = walk.s[p] + np.where(has_grid, ka, 0) * h
+    gb = walk.s[p] + np.where(has_grid, kb, 0) * h
+    gax, gay = _point_at(walk, ga)
+    gbx, gby = _point_at(walk, gb)
+    va, vb = j1, np.maximum(vs - 1, 0)
+    v_first = has_vert & (~has_grid | (walk.s[va] <= ga))
+    v_last = has_vert & (~has_grid | (walk.s[vb] >= gb))
+    fx = np.where(v_first, walk.x[va], gax) - px
+    fy = np.where(v_first, walk.y[va], gay) - py
+    lx = np.where(v_last, walk.x[vb], gbx) - px
+    ly = np.where(v_last, walk.y[vb], gby) - py
+    ccw = fx * ly - fy * lx >= 0
+    nonempty[rows] = has_vert | has_grid
+    lo[rows, 0], lo[rows, 1] = np.where(ccw, fx, lx), np.where(ccw, fy, ly)
+    hi[rows, 0], hi[rows, 1] = np.where(ccw, lx, fx), np.where(ccw, ly, fy)
+    return np.where(has_grid, kb, k0 - 1)
+
+
+def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
+    """Padded admissible samples of ``rows`` relative to p: ``vx, vy, mask``."""
+    p = walk.pos[rows]
+    px, py = walk.x[p, None], walk.y[p, None]
+    nv = arms.n_vert[rows]
+    wv = max(1, int(nv.max()))
+    m = arms.st[rows, None] + np.arange(wv)
+    valid = np.arange(wv) < nv[:, None]
+    m = np.minimum(m, walk.s.size - 1)
+    vx, vy = walk.x[m] - px, walk.y[m] - py
+    mask = valid & (vx * vx + vy * vy >= d_min * d_min)
+    wg = int((arms.k1[rows] - arms.k0 + 1).max())
+    if h > 0 and wg > 0:
+        k = arms.k0 + np.arange(wg)
+        gx, gy = _point_at(walk, walk.s[p, None] + k * h)
+        gx, gy = gx - px, gy - py
+        dg2 = gx * gx + gy * gy
+        gmask = (k <= arms.k1[rows, None]) & (dg2 >= d_min * d_min) & (dg2 <= d_max * d_max)
+        vx, vy = np.hstack([vx, gx]), np.hstack([vy, gy])
+        mask = np.hstack([mask, gmask])
+    return vx, vy, mask
+
+
+def _cos_angle(ax, ay, bx, by):
+    """Cosine of the angle at p of triangle (p + a, p, p + b), by the law of cosines."""
+    a2 = ax * ax + ay * ay
+    b2 = bx * bx + by * by
+    c2 = (ax - bx) ** 2 + (ay - by) ** 2
+    return np.clip((a2 + b2 - c2) / (2.0 * np.sqrt(a2 * b2)), -1.0, 1.0)
+
+
+def _exact_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h) -> np.ndarray:
+    """Smallest opening angle over all sample pairs (NaN if an arm is empty).
+
+    The closest pair of two sets of directions is adjacent in their merged
+    circular order, so sorting the directions finds it.
+    """
+    out = np.full(f_rows.size, np.nan)
+    size = arms.n_vert + np.maximum(arms.k1 - arms.k0 + 1, 0)
+    width = np.zeros(f_rows.size, dtype=np.int64)
+    width[:] = size[f_rows] + size[b_rows]
+    for sub, _ in _chunks(width, np.arange(f_rows.size)):
+        fx, fy, fm = _arm_samples(walk, arms, f_rows[sub], d_min, d_max, h)
+        bx, by, bm = _arm_samples(walk, arms, b_rows[sub], d_min, d_max, h)
+        vx, vy = np.hstack([fx, bx]), np.hstack([fy, by])
+        valid = np.hstack([fm, bm])
+        side = np.hstack([np.zeros(fm.shape, dtype=bool), np.ones(bm.shape, dtype=bool)])
+        theta = np.where(valid, np.arctan2(vy, vx), 4.0 * np.pi)  # invalid sort last
+        order = np.argsort(theta, axis=1)
+        theta = np.take_along_axis(theta, order, axis=1)
+        side = np.take_along_axis(side, order, axis=1)
+        count = valid.sum(axis=1)
+        r = np.arange(sub.size)
+        last = np.maximum(count - 1, 0)
+        gap = np.full((sub.size, theta.shape[1]), np.inf)
+        inner = (side[:, 1:] != side[:, :-1]) & (np.arange(1, theta.shape[1]) < count[:, None])
+        gap[:, :-1] = np.where(inner, theta[:, 1:] - theta[:, :-1], np.inf)
+        wrap = side[r, last] != side[:, 0]
+        gap[:, -1] = np.where(wrap, theta[:, 0] + _TWO_PI - theta[r, last], np.inf)
+        j = np.argmin(gap, axis=1)
+        found = np.isfinite(gap[r, j]) & fm.any(axis=1) & bm.any(axis=1)
+        u = np.where(j < theta.shape[1] - 1, j, last)
+        w = np.where(j < theta.shape[1] - 1, j + 1, 0)
+        iu, iw = order[r, u], order[r, w]
+        c = _cos_angle(vx[r, iu], vy[r, iu], vx[r, iw], vy[r, iw])
+        out[sub[found]] = np.arccos(c[found])
+    return out
+
+
+def _in_arc(x, lo, width):
+    return np.mod(x - lo, _TWO_PI) <= width + 1e-12
+
+
+def ipan_sharpness(
+    points: np.ndarray, closed: bool, d_min: float, d_max: float, alpha_max_rad: float
+) -> np.ndarray:
+    """IPAN99 pass 1: sharpness of the sharpest admissible triangle at each vertex.
+
+    Triangles ``(p-, p, p+)`` are inscribed at every original vertex ``p``.
+    Each arm is walked along the continuous curve, sampled every
+    ``h = (d_max - d_min) / 6`` of arc length and at every vertex, up to half
+    the perimeter (closed) or the curve's end (open).  The walk stops at the
+    first sample farther than ``d_max`` from ``p``; samples nearer than
+    ``d_min`` are skipped.  The opening angle ``alpha(p)`` is the smallest
+    angle ``arccos((a^2 + b^2 - c^2) / 2ab)`` over all pairs of samples of
+    the two arms, and ``p`` is a candidate iff ``alpha(p) <= alpha_max``.
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+        Vertices without consecutive duplicates (as from :func:`as_contour`).
+    closed : bool
+    d_min, d_max : float
+        Arm length window, ``0 < d_min <= d_max``, in the units of ``points``.
+        If they are equal there are no regular samples, only vertices.
+    alpha_max_rad : float
+        Largest admissible opening angle, radians.
+
+    Returns
+    -------
+    (N,) ndarray
+        ``pi - alpha(p)``; NaN where ``p`` is not a candidate (always at the
+        endpoints of an open curve).
+
+    Raises
+    ------
+    ValueError
+        If the window is not ``0 < d_min <= d_max``.
+
+    References
+    ----------
+    .. [1] D. Chetverikov and Zs. Szabo, "A simple and efficient algorithm for
+       detection of high curvature points in planar curves", 1999.
+    """
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if not 0.0 < d_min <= d_max:
+        raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
+    n = pts.shape[0]
+    h = (d_max - d_min) / 6.0
+    walk = _make_walk(pts, closed)
+    arms = _arms(walk, d_min, d_max, h)
+    f = np.arange(n)
+    b = 2 * n - 1 - f  # backward arm of vertex i: reversed vertex n - 1 - i
+
+    simple = arms.simple[f] & arms.simple[b]
+    both = arms.nonempty[f] & arms.nonempty[b]
+    a1 = np.arctan2(arms.lo[f, 1], arms.lo[f, 0])
+    a2 = np.arctan2(arms.hi[f, 1], arms.hi[f, 0])
+    b1 = np.arctan2(arms.lo[b, 1], arms.lo[b, 0])
+    b2 = np.arctan2(arms.hi[b, 1], arms.hi[b, 0])
+    wa = np.mod(a2 - a1, _TWO_PI)
+    wb = np.mod(b2 - b1, _TWO_PI)
+    wa = np.where(wa > np.pi, 0.0, wa)  # both ends in one direction, up to rounding
+    wb = np.where(wb > np.pi, 0.0, wb)
+    overlap = _in_arc(b1, a1, wa) | _in_arc(b2, a1, wa) | _in_arc(a1, b1, wb)
+    quick = np.flatnonzero(simple & both & ~overlap)
+    exact = np.flatnonzero(~simple | (both & overlap))
+
+    alpha = np.full(n, np.nan)
+    cos_best = np.full(quick.size, -1.0)
+    for u in (arms.lo[f[quick]], arms.hi[f[quick]]):
+        for w in (arms.lo[b[quick]], arms.hi[b[quick]]):
+            cos_best = np.maximum(cos_best, _cos_angle(u[:, 0], u[:, 1], w[:, 0], w[:, 1]))
+    alpha[quick] = np.arccos(cos_best)
+    if exact.size:
+        alpha[exact] = _exact_alpha(walk, arms, f[exact], b[exact], d_min, d_max, h)
+
+    sharp = np.pi - alpha
+    sharp[~(alpha <= alpha_max_rad)] = np.nan
+    return sharp
+
+
+def _range_max(values: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``max(values[lo[k] : hi[k] + 1])`` for every k (sparse table; ``lo <= hi``)."""
+    table = [values]
+    span = int((hi - lo).max()) + 1
+    size = 1
+    while 2 * size <= span:
+        prev = table[-1]
+        nxt = prev.copy()
+        nxt[: prev.size - size] = np.maximum(prev[: prev.size - size], prev[size:])
+        table.append(nxt)
+        size *= 2
+    level = np.floor(np.log2(hi - lo + 1)).astype(np.int64)
+    out = np.empty(lo.size, dtype=values.dtype)
+    for k in np.unique(level):
+        sel = level == k
+        t = table[k]
+        out[sel] = np.maximum(t[lo[sel]], t[hi[sel] - (1 << int(k)) + 1])
+    return out
+
+
+def suppress_non_maxima(
+    points: np.ndarray, closed: bool, sharpness: np.ndarray, d_max: float
+) -> np.ndarray:
+    """IPAN99 pass 2: keep the candidates with no sharper candidate nearby.
+
+    The neighbours of a vertex are the vertices met walking along the curve
+    in each direction while their distance to it is at most ``d_max`` (up to
+    half the perimeter, or the curve's end).  A candidate is dropped if any
+    neighbouring candidate is sharper, even one that is itself dropped.
+    Sharpness is compared as ``(round(sigma, 1e-9 rad), -index)``, so exactly
+    one vertex of a plateau survives.
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+    closed : bool
+    sharpness : (N,) ndarray
+        From :func:`ipan_sharpness`; NaN marks non-candidates.
+    d_max : float
+
+    Returns
+    -------
+    (K,) ndarray of int64
+        Sorted indices of the surviving candidates.
+
+    References
+    ----------
+    .. [1] D. Chetverikov and Zs. Szabo, "A simple and efficient algorithm for
+       detection of high curvature points in planar curves", 1999.
+    """
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    sigma = np.asarray(sharpness, dtype=np.float64)
+    n = pts.shape[0]
+    cand = np.flatnonzero(~np.isnan(sigma))
+    if cand.size == 0:
+        return cand.astype(np.int64)
+    order = np.lexsort((-cand, np.round(sigma[cand] / _TIE_RAD)))
+    rank = np.full(n, -1, dtype=np.int64)
+    rank[cand[order]] = np.arange(cand.size)
+
+    walk = _make_walk(pts, closed)
+    rows = np.concatenate([cand, 2 * n - 1 - cand])
+    start = walk.pos[rows] + 1
+    run = _first_hit(walk, rows, start, d_max, strict=True) - start
+    fwd, bwd = run[: cand.size], run[cand.size :]
+    if closed:
+        best = _range_max(np.tile(rank, 3), n + cand - bwd, n + cand + fwd)
+    else:
+        best = _range_max(rank, cand - bwd, cand + fwd)
+    return np.sort(cand[best <= rank[cand]]).astype(np.int64)

@@ -1,0 +1,383 @@
+"""Steps 2-3: intrinsic interpolation of the features and gap-free reconstruction.
+
+Each feature (the contour between two consecutive anchors) is written in the
+local frame of its frame-polygon edge (origin at the edge start, x along the
+edge) as edge lengths, the angle of its first edge and its turning angles
+(Sederberg et al. 1993).  These are blended linearly (Yang & Feng 2009,
+Eq. 8), the feature is closed onto the intermediate frame edge and mapped
+back to global coordinates.
+
+All features share one flat edge axis (feature after feature), so evaluation
+is vectorised over features and t at once, with per-feature sums as
+``np.add.reduceat`` over that axis.  Unlike a padded ``(K, M_max)`` layout its
+cost and memory are ``T x N`` however unequal the features are; t is
+processed in chunks to bound memory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.errors import InvalidShapeError
+from shapemorph.interpolate.frame import _as_points, _as_times, _wrap
+
+__all__ = ["FeatureInterpolator"]
+
+_CLOSINGS = ("paper", "similarity")
+_DEGENERATE_REL = 1e-9  # frame edge shorter than this times the feature's arc length
+_LOOP_REL = 1e-6  # reconstructed end closer to the start than this times the arc length
+_CHUNK_ELEMENTS = 1 << 15  # (frames x edges) per evaluation chunk: bounded memory, cache-friendly
+
+
+def _unit_complex(angle: np.ndarray) -> np.ndarray:
+    """``exp(1j * angle)``; separate cos and sin are about twice as fast as complex exp."""
+    out = np.empty(angle.shape, dtype=np.complex128)
+    out.real = np.cos(angle)
+    out.imag = np.sin(angle)
+    return out
+
+
+def _segment_cumsum(values: np.ndarray, starts: np.ndarray, seg: np.ndarray, inclusive: bool) -> np.ndarray:
+    """Cumulative sum along the last axis restarting at every segment start."""
+    cs = np.cumsum(values, axis=-1)
+    base = cs[..., starts] - values[..., starts]
+    out = cs - base[..., seg]
+    return out if inclusive else out - values
+
+
+def _edge_directions(edges: np.ndarray, starts: np.ndarray, seg: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """Unit edge directions; a zero edge borrows its predecessor's (or successor's) in the segment."""
+    n = edges.shape[0]
+    nz = np.abs(edges) > tol
+    pos = np.arange(n)
+    prev = np.maximum.accumulate(np.where(nz, pos, -1))
+    nxt = np.minimum.accumulate(np.where(nz, pos, n)[::-1])[::-1]
+    ok_prev = prev >= starts[seg]
+    seg_end = np.append(starts[1:], n)[seg]
+    src = np.where(ok_prev, prev, np.where(nxt < seg_end, nxt, -1))
+    d = np.where(src >= 0, edges[np.maximum(src, 0)], 1.0)
+    return d / np.abs(d)
+
+
+def _edge_angles(edges: np.ndarray, starts: np.ndarray, seg: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """Absolute edge angles, unwrapped along each segment.
+
+    ``beta_0 = atan2(e_0)`` and ``beta_i = beta_{i-1} + tau_i`` with the
+    turning angle ``tau_i = atan2(e_{i-1} x e_i, e_{i-1} . e_i)`` in (-pi, pi]
+    (Sederberg et al. 1993).  Blending these betas linearly is blending the
+    turning angles linearly without wrapping.
+    """
+    u = _edge_directions(edges, starts, seg, tol)
+    turn = np.angle(u * np.conj(np.roll(u, 1)))
+    turn[starts] = np.angle(u[starts])
+    return _segment_cumsum(turn, starts, seg, inclusive=True)
+
+
+def _tweak_weights(L1: np.ndarray, L2: np.ndarray, starts: np.ndarray, counts: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Sederberg et al. 1993 weights ``W_i = max(|L1_i - L2_i|, L_tol)^2`` per segment."""
+    diff = np.abs(L1 - L2)
+    mean_len = np.add.reduceat(0.5 * (L1 + L2), starts) / counts
+    l_tol = np.maximum(1e-4 * np.maximum.reduceat(diff, starts), 1e-6 * mean_len)
+    return np.maximum(diff, l_tol[seg]) ** 2
+
+
+def _length_tweak(
+    lengths: np.ndarray,
+    unit: np.ndarray,
+    weights: np.ndarray,
+    target: np.ndarray,
+    starts: np.ndarray,
+    seg: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Edge-length tweak that closes each segment onto ``target`` (Sederberg et al. 1993).
+
+    Minimises ``sum S_i^2 / W_i`` subject to ``sum (L_i + S_i) e^{i beta_i} = target``;
+    the Lagrange solution is ``S_i = W_i (l1 cos beta_i + l2 sin beta_i)`` with
+    ``[[sum W c^2, sum W c s], [sum W c s, sum W s^2]] l = E``.  A singular
+    2x2 system gets the minimum-norm solution.
+
+    Parameters
+    ----------
+    lengths, unit : (T, E) ndarrays
+        Edge lengths and unit directions ``e^{i beta}`` (complex).
+    weights : (E,) ndarray
+    target : (T, F) complex ndarray
+        Required end point of each segment relative to its start.
+    starts, seg : (F,), (E,) int ndarrays
+        Segment starts on the edge axis and the segment of each edge.
+
+    Returns
+    -------
+    new_lengths : (T, E) ndarray
+    ok : (T, F) bool ndarray
+        False where a length became non-positive or the constraint is not met
+        to 1e-9 of the segment size; the caller must close those otherwise.
+    """
+    c, s = unit.real, unit.imag
+    err = target - np.add.reduceat(lengths * unit, starts, axis=-1)
+    a = np.add.reduceat(weights * c * c, starts, axis=-1)
+    b = np.add.reduceat(weights * c * s, starts, axis=-1)
+    d = np.add.reduceat(weights * s * s, starts, axis=-1)
+    det = a * d - b * b
+    tr = a + d
+    regular = det > 1e-12 * tr * tr
+    safe_det = np.where(regular, det, 1.0)
+    lam_reg = ((d * err.real - b * err.imag) + 1j * (a * err.imag - b * err.real)) / safe_det
+    # Rank <= 1: M ~ tr v v^T with v the leading eigenvector; pinv(M) E = v (v . E) / tr.
+    v = np.exp(0.5j * np.arctan2(2.0 * b, a - d))
+    lam_low = v * (v.real * err.real + v.imag * err.imag) / np.where(tr > 0.0, tr, 1.0)
+    lam = np.where(regular, lam_reg, np.where(tr > 0.0, lam_low, 0.0))
+    lam_e = lam[..., seg]
+    new_lengths = lengths + weights * (lam_e.real * c + lam_e.imag * s)
+    size = np.maximum(np.abs(target), np.add.reduceat(lengths, starts, axis=-1))
+    resid = np.abs(target - np.add.reduceat(new_lengths * unit, starts, axis=-1))
+    ok = (np.minimum.reduceat(new_lengths, starts, axis=-1) > 0.0) & (resid <= 1e-9 * size)
+    return new_lengths, ok
+
+
+class FeatureInterpolator:
+    """Intrinsic feature interpolation attached to intermediate frame polygons.
+
+    Parameters
+    ----------
+    P, Q : (N, 2) array_like
+        Aligned source and target contours (vertex k of P matches vertex k of Q).
+    anchors : (K,) array_like of int
+        Strictly increasing indices of the matched feature points.  Closed:
+        feature k runs ``anchors[k] -> anchors[k+1]``, the last one wrapping to
+        ``anchors[0]``.  Open: ``anchors[0] == 0`` and ``anchors[-1] == N - 1``.
+    closed : bool
+    closing : {"similarity", "paper"}
+        How an intermediate feature is made to end exactly at its frame edge's
+        end ``(l(t), 0)``:
+
+        - ``"similarity"`` (default): apply the similarity about the feature
+          start that maps the intrinsic end point onto ``(l(t), 0)``.  Exact
+          and continuous in t.
+        - ``"paper"``: Yang & Feng's use of the Sederberg et al. 1993
+          edge-length tweak (closed-form Lagrange solution), falling back to
+          the similarity for a (t, feature) where a length would turn
+          non-positive or the constraint cannot be met.  That switch makes
+          features pop between frames: on real pairs a prototype needed the
+          fallback in about 9% of (t, feature) cases, which is why it is not
+          the default.
+
+    Notes
+    -----
+    Lengths and turning angles are blended linearly, turning angles without
+    wrapping (a sharp left spike blends into a sharp right spike through a
+    straight edge, never through a fold); only the first-edge angle takes the
+    shortest difference.  A feature whose frame edge is degenerate (its ends
+    coincide, e.g. a loop) in P or Q uses the direction of a nearby
+    non-degenerate pair of frame vertices as its axis and is closed by
+    spreading the end-point error along its arc length; the same additive
+    closing is used at any t where a reconstructed end collapses onto its
+    start, so no NaN or infinity is produced.
+
+    References
+    ----------
+    Sederberg, Gao, Wang & Mu 1993, 2-D shape blending: an intrinsic solution
+    to the vertex path problem.  Yang & Feng 2009, §3.3.2 Steps 2-3.
+    """
+
+    def __init__(
+        self,
+        P: ArrayLike,
+        Q: ArrayLike,
+        anchors: ArrayLike,
+        closed: bool = True,
+        closing: str = "similarity",
+    ) -> None:
+        if closing not in _CLOSINGS:
+            raise InvalidShapeError(f"closing must be one of {_CLOSINGS}, got {closing!r}")
+        self.closed = bool(closed)
+        self.closing = closing
+        P = _as_points(P, "P", 3 if closed else 2)
+        Q = _as_points(Q, "Q", 3 if closed else 2)
+        if P.shape != Q.shape:
+            raise InvalidShapeError(f"P and Q must have the same shape, got {P.shape} and {Q.shape}")
+        n = P.shape[0]
+        anchors = self._check_anchors(anchors, n)
+        k = anchors.shape[0]
+        self._n, self._k = n, k
+        self._a0 = int(anchors[0])
+
+        if closed:
+            order = (anchors[0] + np.arange(n)) % n  # contour vertex at the start of each flat edge
+            nxt = (order + 1) % n
+            starts = anchors - anchors[0]
+            ia, ib = np.arange(k), (np.arange(k) + 1) % k
+        else:
+            order = np.arange(n - 1)
+            nxt = order + 1
+            starts = anchors[:-1].copy()
+            ia, ib = np.arange(k - 1), np.arange(1, k)
+        n_edges = order.shape[0]
+        counts = np.diff(np.append(starts, n_edges))
+        seg = np.repeat(np.arange(starts.shape[0]), counts)
+        self._starts, self._counts, self._seg = starts, counts, seg
+        self._ia, self._ib = ia, ib
+
+        zP = P[:, 0] + 1j * P[:, 1]
+        zQ = Q[:, 0] + 1j * Q[:, 1]
+        eP, eQ = zP[nxt] - zP[order], zQ[nxt] - zQ[order]
+        L1, L2 = np.abs(eP), np.abs(eQ)
+        arc1, arc2 = np.add.reduceat(L1, starts), np.add.reduceat(L2, starts)
+        fP, fQ = zP[anchors], zQ[anchors]
+        chord1, chord2 = np.abs(fP[ib] - fP[ia]), np.abs(fQ[ib] - fQ[ia])
+        self._degenerate = (chord1 <= _DEGENERATE_REL * arc1) | (chord2 <= _DEGENERATE_REL * arc2)
+        self._axis_i, self._axis_j, self._axis_fixed = self._choose_axes(fP, fQ, ia, ib, arc1, arc2)
+
+        uP = self._unit_axis(fP[None, :])[0]
+        uQ = self._unit_axis(fQ[None, :])[0]
+        tol1 = 1e-12 * (arc1 / counts)[seg]
+        tol2 = 1e-12 * (arc2 / counts)[seg]
+        beta1 = _edge_angles(eP * np.conj(uP[seg]), starts, seg, tol1)
+        beta2 = _edge_angles(eQ * np.conj(uQ[seg]), starts, seg, tol2)
+        alpha1, alpha2 = beta1[starts], beta2[starts]
+        # beta(t) = alpha0(t) + cumsum tau(t), with tau blended unwrapped and alpha0 by shortest difference.
+        self._beta1 = beta1
+        self._dbeta = (_wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
+        self._L1, self._dL = L1, L2 - L1
+        self._w_tweak = _tweak_weights(L1, L2, starts, counts, seg)
+        frac1 = _segment_cumsum(L1, starts, seg, inclusive=False) / np.where(arc1 > 0, arc1, 1.0)[seg]
+        frac2 = _segment_cumsum(L2, starts, seg, inclusive=False) / np.where(arc2 > 0, arc2, 1.0)[seg]
+        by_index = (np.arange(n_edges) - starts[seg]) / counts[seg]
+        frac1 = np.where((arc1 > 0)[seg], frac1, by_index)
+        frac2 = np.where((arc2 > 0)[seg], frac2, by_index)
+        self._frac1, self._dfrac = frac1, frac2 - frac1
+        for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._w_tweak, self._frac1, self._dfrac):
+            arr.setflags(write=False)
+
+    def _check_anchors(self, anchors: ArrayLike, n: int) -> np.ndarray:
+        a = np.asarray(anchors)
+        if a.ndim != 1 or a.size == 0 or not (np.issubdtype(a.dtype, np.integer) or np.all(a == np.round(a))):
+            raise InvalidShapeError("anchors must be a non-empty 1-D array of integer indices")
+        a = a.astype(np.int64)
+        if a[0] < 0 or a[-1] >= n or np.any(np.diff(a) <= 0):
+            raise InvalidShapeError(f"anchors must be strictly increasing indices in [0, {n - 1}]")
+        if not self.closed and (a.size < 2 or a[0] != 0 or a[-1] != n - 1):
+            raise InvalidShapeError("open contours need anchors[0] == 0 and anchors[-1] == N - 1")
+        a.setflags(write=False)
+        return a
+
+    def _choose_axes(
+        self, fP: np.ndarray, fQ: np.ndarray, ia: np.ndarray, ib: np.ndarray, arc1: np.ndarray, arc2: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Frame-vertex pair whose direction is each feature's x axis.
+
+        Normally the feature's own frame edge; for a degenerate edge the
+        nearest wider pair ``(a - r, b + s)`` that is non-degenerate in both
+        shapes, or a fixed global axis if there is none.
+        """
+        k = self._k
+        ai, aj = ia.copy(), ib.copy()
+        fixed = np.zeros(ia.shape[0], dtype=bool)
+        for f in np.flatnonzero(self._degenerate):  # set-up only, degenerate features are rare
+            best = None
+            for spread in range(1, k):
+                for r in range(spread + 1):
+                    i, j = ia[f] - r, ib[f] + (spread - r)
+                    if self.closed:
+                        i, j = i % k, j % k
+                    elif i < 0 or j >= k:
+                        continue
+                    tol1 = _DEGENERATE_REL * max(arc1[f], abs(fP[j] - fP[i]))
+                    tol2 = _DEGENERATE_REL * max(arc2[f], abs(fQ[j] - fQ[i]))
+                    if abs(fP[j] - fP[i]) > tol1 and abs(fQ[j] - fQ[i]) > tol2:
+                        best = (i, j)
+                        break
+                if best is not None:
+                    break
+            if best is None:
+                fixed[f] = True
+            else:
+                ai[f], aj[f] = best
+        return ai, aj, fixed
+
+    def _unit_axis(self, frames: np.ndarray) -> np.ndarray:
+        """(T, F) unit complex x axis of each feature's local frame."""
+        d = frames[:, self._axis_j] - frames[:, self._axis_i]
+        mag = np.abs(d)
+        u = np.where(mag > 0.0, d / np.where(mag > 0.0, mag, 1.0), 1.0)
+        u[:, self._axis_fixed] = 1.0
+        return u
+
+    def __call__(self, ts: ArrayLike, frames: ArrayLike) -> np.ndarray:
+        """Reconstructed contours at times ``ts`` on the given frame polygons.
+
+        Parameters
+        ----------
+        ts : float or (T,) array_like
+        frames : (K, 2) or (T, K, 2) array_like
+            Intermediate frame vertices, e.g. from ``FrameInterpolator(...)(ts)``.
+
+        Returns
+        -------
+        (N, 2) or (T, N, 2) ndarray
+            Vertex k corresponds to ``P[k]`` / ``Q[k]``; ``out[anchors] == frames``.
+        """
+        return self._evaluate(ts, frames)[0]
+
+    def _evaluate(self, ts: ArrayLike, frames: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Contours and, for checking gap-freeness, each feature's reconstructed end point."""
+        t, scalar = _as_times(ts)
+        fr = np.asarray(frames, dtype=np.float64)
+        if scalar and fr.ndim == 2:
+            fr = fr[None]
+        if fr.shape != (t.shape[0], self._k, 2):
+            raise InvalidShapeError(f"frames must have shape {(t.shape[0], self._k, 2)}, got {fr.shape}")
+        if not np.all(np.isfinite(fr)):
+            raise InvalidShapeError("frames contains NaN or infinite coordinates")
+        fz = fr[..., 0] + 1j * fr[..., 1]
+        n, n_t = self._n, t.shape[0]
+        n_edges = self._seg.shape[0]
+        out = np.empty((n_t, n), dtype=np.complex128)
+        ends = np.empty((n_t, self._starts.shape[0]), dtype=np.complex128)
+        step = max(1, _CHUNK_ELEMENTS // n_edges)
+        for lo in range(0, n_t, step):  # chunks bound memory; each chunk is fully vectorised
+            hi = min(lo + step, n_t)
+            x, ends[lo:hi] = self._reconstruct(t[lo:hi], fz[lo:hi])
+            if self.closed:
+                out[lo:hi, self._a0 :] = x[:, : n - self._a0]
+                out[lo:hi, : self._a0] = x[:, n - self._a0 :]
+            else:
+                out[lo:hi, : n - 1] = x
+                out[lo:hi, n - 1] = fz[lo:hi, -1]
+        res = out.view(np.float64).reshape(n_t, n, 2)
+        ends_xy = ends.view(np.float64).reshape(n_t, -1, 2)
+        return (res[0], ends_xy[0]) if scalar else (res, ends_xy)
+
+    def _reconstruct(self, t: np.ndarray, fz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Global positions of the edge starts (flat order) and of each feature's end, for one chunk."""
+        starts, seg = self._starts, self._seg
+        tc = t[:, None]
+        unit = _unit_complex(self._beta1 + tc * self._dbeta)
+        lengths = self._L1 + tc * self._dL
+        v_a, v_b = fz[:, self._ia], fz[:, self._ib]
+        axis = self._unit_axis(fz)
+        target = np.conj(axis) * (v_b - v_a)  # frame edge end in the local frame: (l(t), 0) normally
+        if self.closing == "paper":
+            tweaked, ok = _length_tweak(lengths, unit, self._w_tweak, target, starts, seg)
+            lengths = np.where(ok[:, seg], tweaked, lengths)
+        edges = np.multiply(lengths, unit, out=unit)
+        # One running sum over all features; each feature's local positions are it minus
+        # the sum before the feature starts (``base``), folded into a per-feature offset below.
+        reach = np.cumsum(edges, axis=1)
+        base = reach[:, starts] - edges[:, starts]
+        end = reach[:, starts + self._counts - 1] - base
+        arc = np.add.reduceat(lengths, starts, axis=-1)
+        additive = self._degenerate[None, :] | (np.abs(end) <= _LOOP_REL * arc)
+        # Similarity about the local origin (exact; ~identity after a successful tweak),
+        # or, for loops, the end-point error spread along the arc length.
+        scale = np.where(additive, 1.0, target / np.where(additive, 1.0, end))
+        shift = np.where(additive, target - end, 0.0)
+        coef = axis * scale
+        x = np.subtract(reach, edges, out=reach)  # exclusive running sum: the edge starts
+        x *= coef[:, seg]
+        x += (v_a - coef * base)[:, seg]
+        if additive.any():
+            x += (axis * shift)[:, seg] * (self._frac1 + tc * self._dfrac)
+        end_global = v_a + axis * (scale * end + shift)
+        return x, end_global

@@ -1,0 +1,277 @@
+"""A self-contained HTML player: shapes embedded as JSON, an inline SVG, a few controls.
+
+The page loads nothing: no external script, style, font or image, and a
+Content-Security-Policy of ``default-src 'none'`` makes the browser refuse any
+request it might otherwise make.  It works offline from ``file://``.
+
+Opening the page with the fragment ``#selftest`` runs a short scripted check
+(slider to 0, slider to the end, play for half a second) and writes the
+results as JSON into ``<pre id="selftest">``, with the resources the page
+loaded and any request the security policy blocked; the test suite reads it through
+headless Chromium's ``--dump-dom``.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.io.atomic import atomic_path, check_output_path
+from shapemorph.io.render import RenderOptions, as_frames, as_times, view_transform
+
+__all__ = ["write_html"]
+
+# Coordinates are stored as integers in units of max(width, height) / _QUANT pixels.
+_QUANT = 10000
+_SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0)
+
+_TEMPLATE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta http-equiv="Content-Security-Policy" content="default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta name="generator" content="shapemorph">
+<title>{title}</title>
+<style>
+body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
+#view {{ display: block; max-width: 100%; height: auto; border: 1px solid #ddd; }}
+#controls {{ display: flex; gap: .75em; align-items: center; flex-wrap: wrap; margin-top: .5em; }}
+#t {{ flex: 1 1 16em; }}
+#tval {{ font-variant-numeric: tabular-nums; min-width: 5em; }}
+</style>
+</head>
+<body>
+<svg id="view" width="{width}" height="{height}" viewBox="0 0 {width} {height}" role="img" aria-label="{title}">
+{background}<path id="shape" fill="{fill}" fill-rule="evenodd"{stroke} d=""/>
+</svg>
+<div id="controls">
+<button id="play" type="button" aria-pressed="false">Play</button>
+<input id="t" type="range" min="0" max="{last}" step="any" value="0" aria-label="frame">
+<span id="tval">t = 0.000</span>
+<label>speed <select id="speed">{speeds}</select></label>
+<label>loop <select id="loop">
+<option value="forward"{fwd}>forward</option><option value="pingpong"{png}>ping-pong</option>
+</select></label>
+</div>
+<script type="application/json" id="data">{data}</script>
+<script>
+(function () {{
+  "use strict";
+  var D = JSON.parse(document.getElementById("data").textContent);
+  var N = D.frames.length, U = D.unit;
+  var shape = document.getElementById("shape"), slider = document.getElementById("t");
+  var playBtn = document.getElementById("play"), speedSel = document.getElementById("speed");
+  var loopSel = document.getElementById("loop"), tval = document.getElementById("tval");
+  var pos = 0, dir = 1, playing = false, last = null, ticking = false, pending = null;
+
+  function pathAt(p) {{
+    var i = Math.max(0, Math.min(N - 1, Math.floor(p))), s = p - i;
+    if (i >= N - 1) {{ i = N - 1; s = 0; }}
+    var A = D.frames[i], B = s > 0 ? D.frames[i + 1] : A, out = [];
+    for (var c = 0; c < A.length; c++) {{
+      var a = A[c], b = B[c], mix = s > 0 && b.length === a.length, pts = [];
+      if (s > 0 && !mix && s >= 0.5) a = b;
+      for (var k = 0; k < a.length; k += 2) {{
+        var x = a[k], y = a[k + 1];
+        if (mix) {{ x += (b[k] - x) * s; y += (b[k + 1] - y) * s; }}
+        pts.push((x * U).toFixed(2) + "," + (y * U).toFixed(2));
+      }}
+      out.push("M" + pts[0] + "L" + pts.slice(1).join(" ") + "Z");
+    }}
+    return out.join("");
+  }}
+  function show(p) {{
+    pos = Math.max(0, Math.min(N - 1, p));
+    shape.setAttribute("d", pathAt(pos));
+    slider.value = String(pos);
+    var i = Math.min(N - 1, Math.floor(pos)), s = pos - i;
+    var t = i < N - 1 ? D.ts[i] + (D.ts[i + 1] - D.ts[i]) * s : D.ts[N - 1];
+    tval.textContent = "t = " + t.toFixed(3);
+  }}
+  function step(now) {{
+    if (!playing) {{ ticking = false; return; }}
+    if (last !== null && N > 1) {{
+      var p = pos + dir * (now - last) / 1000 * D.fps * parseFloat(speedSel.value), end = N - 1;
+      if (loopSel.value === "pingpong") {{
+        while (p > end || p < 0) {{
+          if (p > end) {{ p = 2 * end - p; dir = -1; }} else {{ p = -p; dir = 1; }}
+        }}
+      }} else {{
+        dir = 1;
+        p = p % end;
+      }}
+      show(p);
+    }}
+    last = now;
+    schedule();
+  }}
+  function schedule() {{
+    // Animation frames pace playback; the timer keeps it going where they are
+    // not delivered (some headless and embedded views). Whichever fires first wins.
+    ticking = true;
+    var token = {{}}, timer;
+    pending = token;
+    function once(now) {{
+      if (pending !== token) return;
+      pending = null; clearTimeout(timer);
+      step(typeof now === "number" ? now : performance.now());
+    }}
+    requestAnimationFrame(once);
+    timer = setTimeout(once, 50);
+  }}
+  function play() {{
+    if (playing || N < 2) return;
+    playing = true; last = null;
+    playBtn.textContent = "Pause"; playBtn.setAttribute("aria-pressed", "true");
+    if (!ticking) schedule();
+  }}
+  function pause() {{
+    playing = false;
+    playBtn.textContent = "Play"; playBtn.setAttribute("aria-pressed", "false");
+  }}
+  playBtn.addEventListener("click", function () {{ if (playing) pause(); else play(); }});
+  slider.addEventListener("input", function () {{ show(parseFloat(slider.value)); }});
+  document.addEventListener("keydown", function (e) {{
+    if (e.key === " " && e.target === document.body) {{ e.preventDefault(); playBtn.click(); }}
+  }});
+  show(0);
+  window.shapemorph = {{
+    show: show, play: play, pause: pause, frames: N,
+    path: function () {{ return shape.getAttribute("d"); }}
+  }};
+
+  if (location.hash === "#selftest") {{
+    var r = {{ violations: [] }};
+    document.addEventListener("securitypolicyviolation", function (e) {{ r.violations.push(e.blockedURI); }});
+    function setSlider(v) {{ slider.value = String(v); slider.dispatchEvent(new Event("input")); }}
+    setSlider(0); r.first = shape.getAttribute("d");
+    setSlider(slider.max); r.last = shape.getAttribute("d");
+    setSlider(0);
+    playBtn.click();
+    var t0 = performance.now(); r.samples = [];
+    var timer = setInterval(function () {{
+      r.samples.push(shape.getAttribute("d"));
+      if (r.samples.length === 5) {{
+        clearInterval(timer);
+        r.playing = playing; r.elapsed_ms = performance.now() - t0;
+        playBtn.click(); r.paused = !playing;
+        r.resources = performance.getEntriesByType("resource").map(function (e) {{ return e.name; }});
+        var pre = document.createElement("pre");
+        pre.id = "selftest"; pre.textContent = JSON.stringify(r);
+        document.body.appendChild(pre);
+      }}
+    }}, 100);
+  }}
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def _forward_part(ts: np.ndarray) -> int:
+    """Length of the rising sweep if ``ts`` goes up then back down, else ``len(ts)``."""
+    k = int(np.argmax(ts))
+    d = np.diff(ts)
+    if 0 < k < ts.size - 1 and (d[:k] >= 0).all() and (d[k:] <= 0).all():
+        return k + 1
+    return ts.size
+
+
+def write_html(
+    path: str | os.PathLike[str],
+    frames: Sequence[Sequence[ArrayLike]],
+    holes: Sequence[bool],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write one self-contained HTML page that plays the morph.
+
+    The page holds an inline ``<svg>`` whose ``<path id="shape">`` shows the
+    current frame (all contours as subpaths, ``fill-rule="evenodd"``), a
+    slider ``#t`` over the frames (0 shows the first, its maximum the last;
+    in between, neighbouring frames with equal vertex counts are blended), a
+    play/pause button ``#play``, a speed select ``#speed`` and a loop select
+    ``#loop`` (forward or ping-pong).  If ``ts`` rises and then falls (a
+    ping-pong sequence from :func:`~shapemorph.io.render.frame_times`), only
+    the rising sweep is stored and the player starts in ping-pong mode.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file.
+    frames : sequence of sequence of (N_c, 2) array_like
+        ``T`` frames, y up, in display order.
+    holes : sequence of bool
+        One flag per contour.
+    ts : (T,) array_like
+        Morph time of each frame (shown next to the slider).
+    options : RenderOptions, optional
+        ``size``, ``fps`` (playback at speed 1), ``fill``, ``stroke``,
+        ``stroke_width``, ``background`` and ``margin_rel`` are used.
+    progress : callable, optional
+        ``progress(done, total)`` after each encoded frame.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    check_output_path(path)
+    checked, _ = as_frames(frames, holes)
+    times = as_times(ts, len(checked))
+    n_keep = _forward_part(times)
+    pingpong = n_keep < len(checked)
+    checked, times = checked[:n_keep], times[:n_keep]
+    view = view_transform(checked, options)
+    width, height = options.size
+    unit = max(width, height) / _QUANT
+    encoded = []
+    for i, frame in enumerate(checked):
+        encoded.append([np.rint(view.apply(c) / unit).astype(np.int64).ravel().tolist() for c in frame])
+        if progress is not None:
+            progress(i + 1, n_keep)
+    data = {
+        "width": width,
+        "height": height,
+        "unit": unit,
+        "fps": float(options.fps),
+        "ts": [round(float(t), 6) for t in times],
+        "frames": encoded,
+    }
+    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    esc = lambda s: html.escape(str(s), quote=True)  # noqa: E731
+    stroke = ""
+    if options.draws_stroke:
+        stroke = (f' stroke="{esc(options.stroke)}" stroke-width="{options.stroke_width:g}"'
+                  ' stroke-linejoin="round"')
+    background = "" if options.transparent else (
+        f'<rect width="{width}" height="{height}" fill="{esc(options.background)}"/>\n')
+    speeds = "".join(
+        f'<option value="{s:g}"{" selected" if s == 1.0 else ""}>{s:g}&times;</option>' for s in _SPEEDS
+    )
+    page = _TEMPLATE.format(
+        title="shapemorph player",
+        width=width,
+        height=height,
+        background=background,
+        fill=esc(options.fill),
+        stroke=stroke,
+        last=n_keep - 1,
+        speeds=speeds,
+        fwd="" if pingpong else " selected",
+        png=" selected" if pingpong else "",
+        data=payload,
+    )
+    with atomic_path(path) as tmp:
+        tmp.write_text(page, encoding="utf-8")
+    return Path(path)

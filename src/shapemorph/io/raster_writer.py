@@ -1,0 +1,303 @@
+"""Raster animation outputs with Pillow: GIF, APNG and a folder of PNG frames."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import secrets
+import shutil
+import warnings
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.errors import InputFileError
+from shapemorph.io.atomic import atomic_path, check_output_path
+from shapemorph.io.render import RenderOptions, _import_pil, as_frames, as_times, render_frame, view_transform
+
+__all__ = ["write_apng", "write_gif", "write_png_frames"]
+
+# GIF stores 1-bit transparency: coverage below half is see-through.
+_GIF_ALPHA_CUT = 128
+_GIF_TRANSPARENT_INDEX = 255
+
+
+def _checked(
+    frames: Sequence[Sequence[ArrayLike]], holes: Sequence[bool], ts: ArrayLike
+) -> tuple[tuple[tuple[np.ndarray, ...], ...], tuple[bool, ...]]:
+    checked, flags = as_frames(frames, holes)
+    as_times(ts, len(checked))
+    _import_pil()
+    return checked, flags
+
+
+def _rendered(
+    checked: Sequence[Sequence[np.ndarray]],
+    flags: Sequence[bool],
+    options: RenderOptions,
+    progress: Callable[[int, int], None] | None,
+) -> Iterator:
+    view = view_transform(checked, options)
+    for i, frame in enumerate(checked):
+        yield render_frame(frame, flags, view, options)
+        if progress is not None:
+            progress(i + 1, len(checked))
+
+
+def _durations_ms(n_frames: int, fps: float, tick_ms: float) -> list[int]:
+    # Round the cumulative clock, not each frame, so the average rate stays exact.
+    clock = np.round(np.arange(n_frames + 1) * (1000.0 / fps) / tick_ms) * tick_ms
+    return [max(int(tick_ms), int(d)) for d in np.diff(clock)]
+
+
+def _to_gif_frames(images: Iterable, transparent: bool) -> list:  # PIL images in and out
+    """Index RGBA frames for GIF: an exact palette when a frame has at most 255
+    colours, else the nearest entries of one median-cut palette (built from the
+    first such frame; all frames mix the same few colours)."""
+    from PIL import Image
+
+    shared = None
+    out = []
+    for image in images:
+        a = np.array(image)
+        if transparent:
+            opaque = a[..., 3] >= _GIF_ALPHA_CUT
+            a[~opaque] = 0
+            a[opaque, 3] = 255
+        else:
+            a[..., 3] = 255
+        packed = a.view("<u4").reshape(a.shape[:2])
+        # getcolors counts in C with a hash table; np.unique would sort every pixel.
+        counted = Image.frombytes("RGBA", image.size, a.tobytes()).getcolors(maxcolors=packed.size)
+        colours = np.sort(np.array([r | g << 8 | b << 16 | al << 24 for _, (r, g, b, al) in counted], dtype="<u4"))
+        solid = colours[colours >> 24 == 255]
+        rgb = np.stack([solid & 255, (solid >> 8) & 255, (solid >> 16) & 255], axis=1).astype(np.int64)
+        if solid.size <= _GIF_TRANSPARENT_INDEX:
+            palette, nearest = rgb, np.arange(solid.size)
+        else:
+            if shared is None:
+                q = image.convert("RGB").quantize(colors=255, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+                shared = np.array(q.getpalette()[: 3 * 255], dtype=np.int64).reshape(-1, 3)
+            palette = shared
+            nearest = np.argmin(((rgb[:, None, :] - palette[None, :, :]) ** 2).sum(axis=2), axis=1)
+        lut = np.full(colours.size, _GIF_TRANSPARENT_INDEX, dtype=np.uint8)
+        lut[colours >> 24 == 255] = nearest
+        frame = Image.frombytes("P", image.size, lut[np.searchsorted(colours, packed)].tobytes())
+        frame.putpalette(palette.astype(np.uint8).ravel().tolist() or [0, 0, 0])
+        if transparent:
+            frame.info["transparency"] = _GIF_TRANSPARENT_INDEX
+        out.append(frame)
+    return out
+
+
+def write_gif(
+    path: str | os.PathLike[str],
+    frames: Sequence[Sequence[ArrayLike]],
+    holes: Sequence[bool],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write a looping animated GIF.
+
+    Frame delays come from ``options.fps`` in GIF's 10 ms ticks, rounded on
+    the cumulative clock so the average rate is kept.  A transparent
+    background becomes the GIF transparency index (1-bit: edge pixels with
+    less than half coverage are transparent).  Pillow merges consecutive
+    identical frames into one with the summed delay, so a file can hold fewer
+    frames than given while playing for the same time.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file.
+    frames : sequence of sequence of (N_c, 2) array_like
+        ``T`` frames, y up, in display order.
+    holes : sequence of bool
+        One flag per contour.
+    ts : (T,) array_like
+        Morph time of each frame.
+    options : RenderOptions, optional
+    progress : callable, optional
+        ``progress(done, total)`` after each rendered frame.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Warns
+    -----
+    UserWarning
+        If ``options.fps > 50``: browsers slow GIF delays under 20 ms down to 100 ms.
+    """
+    if options.fps > 50:
+        warnings.warn(
+            f"fps={options.fps:g}: GIF delays under 20 ms are played at 100 ms by most browsers",
+            stacklevel=2,
+        )
+    check_output_path(path)
+    checked, flags = _checked(frames, holes, ts)
+    gif_frames = _to_gif_frames(_rendered(checked, flags, options, progress), options.transparent)
+    durations = _durations_ms(len(gif_frames), options.fps, 10.0)
+    save = {
+        "save_all": True,
+        "append_images": gif_frames[1:],
+        "duration": durations if len(gif_frames) > 1 else durations[0],
+        "loop": 0,
+        "optimize": False,
+    }
+    if options.transparent:
+        save.update(transparency=_GIF_TRANSPARENT_INDEX, disposal=2)
+    with atomic_path(path) as tmp:
+        gif_frames[0].save(tmp, format="GIF", **save)
+    return Path(path)
+
+
+def write_apng(
+    path: str | os.PathLike[str],
+    frames: Sequence[Sequence[ArrayLike]],
+    holes: Sequence[bool],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write a looping animated PNG (APNG) with full alpha.
+
+    Viewers without APNG support show the first frame.  As with GIF, Pillow
+    merges consecutive identical frames and sums their delays.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file (``.apng`` or ``.png``).
+    frames : sequence of sequence of (N_c, 2) array_like
+        ``T`` frames, y up, in display order.
+    holes : sequence of bool
+        One flag per contour.
+    ts : (T,) array_like
+        Morph time of each frame.
+    options : RenderOptions, optional
+    progress : callable, optional
+        ``progress(done, total)`` after each rendered frame.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    check_output_path(path)
+    checked, flags = _checked(frames, holes, ts)
+    from PIL import PngImagePlugin
+    images = list(_rendered(checked, flags, options, progress))
+    durations = [float(d) for d in _durations_ms(len(images), options.fps, 1.0)]
+    with atomic_path(path) as tmp:
+        images[0].save(
+            tmp,
+            format="PNG",
+            save_all=True,
+            append_images=images[1:],
+            duration=durations if len(images) > 1 else durations[0],
+            loop=0,
+            default_image=False,
+            # Each frame replaces its region outright, so transparent pixels stay transparent.
+            disposal=PngImagePlugin.Disposal.OP_NONE,
+            blend=PngImagePlugin.Blend.OP_SOURCE,
+        )
+    return Path(path)
+
+
+def _make_sibling_folder(target: Path) -> Path:
+    # Like tempfile.mkdtemp, but os.mkdir's default mode honours the umask, so
+    # the folder renamed into place gets the permissions of any new folder.
+    parent = target.parent if str(target.parent) else Path(".")
+    while True:
+        tmp = parent / f".{target.name}.{secrets.token_hex(4)}.part"
+        try:
+            os.mkdir(tmp)
+        except FileExistsError:
+            continue
+        return tmp
+
+
+_FRAME_NAME = re.compile(r"frame_\d{4,}\.png")
+
+
+def write_png_frames(
+    path: str | os.PathLike[str],
+    frames: Sequence[Sequence[ArrayLike]],
+    holes: Sequence[bool],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write one RGBA PNG per frame, ``frame_0000.png``, ``frame_0001.png``, ...
+
+    The frames are written into a temporary sibling folder first.  A new
+    folder is then renamed into place in one step; into an existing folder the
+    frames are moved one by one, older ``frame_NNNN.png`` files beyond the new
+    count are removed, and every other file is left alone.  An error or
+    Ctrl-C while rendering leaves ``path`` as it was.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output folder; its parent must exist.
+    frames : sequence of sequence of (N_c, 2) array_like
+        ``T`` frames, y up, in display order.
+    holes : sequence of bool
+        One flag per contour.
+    ts : (T,) array_like
+        Morph time of each frame.
+    options : RenderOptions, optional
+    progress : callable, optional
+        ``progress(done, total)`` after each rendered frame.
+
+    Returns
+    -------
+    Path
+        The folder.
+
+    Raises
+    ------
+    InputFileError
+        If ``path`` is an existing file or its parent folder is missing or not writable.
+    """
+    target = Path(path)
+    parent = target.parent if str(target.parent) else Path(".")
+    if target.exists() and not target.is_dir():
+        raise InputFileError(f"{target}: exists and is not a folder")
+    if not parent.is_dir():
+        raise InputFileError(f"{target}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (target.is_dir() and not os.access(target, os.W_OK)):
+        raise InputFileError(f"{target}: the folder is not writable")
+    checked, flags = _checked(frames, holes, ts)
+    digits = max(4, len(str(len(checked) - 1)))
+    names = []
+    tmp = _make_sibling_folder(target)
+    try:
+        for i, image in enumerate(_rendered(checked, flags, options, progress)):
+            name = f"frame_{i:0{digits}d}.png"
+            image.save(tmp / name, format="PNG")
+            names.append(name)
+        if not target.exists():
+            with contextlib.suppress(OSError):
+                os.rename(tmp, target)  # atomic; fails if the folder appeared meanwhile
+        if tmp.exists():
+            for name in names:
+                os.replace(tmp / name, target / name)
+            keep = set(names)
+            for old in target.iterdir():
+                if _FRAME_NAME.fullmatch(old.name) and old.name not in keep and old.is_file():
+                    old.unlink()
+            tmp.rmdir()
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return target

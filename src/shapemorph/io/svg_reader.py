@@ -1,0 +1,651 @@
+"""SVG input, and the curve flattening shared with the font reader.
+
+The file is parsed with svgelements (extra ``svg``), which resolves nested
+``transform`` attributes, ``viewBox``/viewport scaling, ``<use>`` and the
+basic shapes (``rect`` with rounded corners, ``circle``, ``ellipse``,
+``polygon``, ``polyline``, ``line``).  Geometry is taken in each element's
+local frame and mapped through its full transform here, so arcs stay exact
+under skews and non-uniform scales.
+
+Frame
+    The result is in viewport units (CSS px after ``viewBox`` scaling), y up:
+    ``y_up = viewport_height - y_svg``.  Nothing else in the package knows
+    that SVG is y-down.
+
+Curves
+    Every segment becomes one or more cubic Béziers (lines and quadratics
+    exactly; elliptical arcs within a quarter of the tolerance), and each
+    cubic is sampled uniformly in its parameter with as many points as Wang's
+    bound requires for the chord error to stay below the rest of the
+    tolerance.  The tolerance is a fraction of the bounding-box diagonal of
+    the element (default :data:`DEFAULT_TOLERANCE_REL`).
+
+Which element
+    By default the filled shape element of largest area (holes subtracted);
+    elements filled with pure white count only if nothing else is filled
+    (they are usually a background), unfilled ones only if nothing is filled.
+    ``element`` picks one by id.  Every subpath of the element becomes a
+    contour; subpaths of a filled element are closed (filling closes them),
+    those of an unfilled one only where the data says ``Z``.  Holes follow the
+    element's ``fill-rule`` (default nonzero).
+
+Safety
+    Files that declare XML entities (``<!ENTITY``: external entities, the
+    "billion laughs") are refused before parsing; nothing is fetched.
+    Malformed ``d`` or ``points`` data is an error rather than being cut
+    short silently as browsers do.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+from xml.etree.ElementTree import ParseError
+
+import numpy as np
+
+from shapemorph.errors import InputFileError, MissingDependencyError
+from shapemorph.io.readers import MAX_INPUT_BYTES, ShapeData, assemble_shape, check_input_file
+
+__all__ = [
+    "DEFAULT_TOLERANCE_REL",
+    "EllipticalArc",
+    "check_tolerance",
+    "flatten_subpaths",
+    "line_cubics",
+    "quadratic_cubics",
+    "read_svg",
+]
+
+#: Default flattening tolerance, as a fraction of the bounding-box diagonal.
+#: A shape drawn to fit 1000 px has a diagonal of at most ~1414 px, so its
+#: polygon is within 0.35 px of the true curve: below half a pixel.
+DEFAULT_TOLERANCE_REL = 2.5e-4
+_TOLERANCE_RANGE = (1e-6, 0.1)
+# Points per cubic are capped so that a pathological file cannot exhaust memory.
+_MAX_POINTS_PER_CUBIC = 100_000
+# First pass, used only to measure the bounding box and compare areas.
+_COARSE_TOLERANCE_REL = 1e-2
+
+
+# --------------------------------------------------------------------------
+# Flattening (also used by the font reader)
+# --------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class EllipticalArc:
+    """The arc ``center + u cos t + v sin t`` for t from ``t0`` to ``t0 + sweep``.
+
+    ``u`` and ``v`` are conjugate semi-diameters, so the form survives any
+    affine map exactly.
+    """
+
+    center: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    t0: float
+    sweep: float
+    start: np.ndarray
+    end: np.ndarray
+
+    def mapped(self, linear: np.ndarray, offset: np.ndarray) -> "EllipticalArc":
+        """The arc under ``p -> linear @ p + offset``."""
+        return EllipticalArc(
+            linear @ self.center + offset, linear @ self.u, linear @ self.v,
+            self.t0, self.sweep, linear @ self.start + offset, linear @ self.end + offset,
+        )
+
+    def cubics(self, tolerance: float) -> np.ndarray:
+        """``(K, 4, 2)`` cubic Béziers within ``tolerance`` of the arc."""
+        major = float(np.linalg.svd(np.column_stack([self.u, self.v]), compute_uv=False)[0])
+        # Radial error of the k = 4/3 tan(d/4) fit to a unit arc of angle d is
+        # (2/27) sin^6(d/4) / cos^2(d/4) <= (2/27) (d/4)^6 / cos^2(pi/8) for d <= pi/2.
+        if major > 0 and tolerance > 0:
+            d_max = 4.0 * (tolerance / major * 13.5 * math.cos(math.pi / 8) ** 2) ** (1 / 6)
+            d_max = min(d_max, math.pi / 2)
+        else:
+            d_max = math.pi / 2
+        m = max(1, math.ceil(abs(self.sweep) / d_max - 1e-9))
+        m = min(m, _MAX_POINTS_PER_CUBIC)
+        a = self.t0 + self.sweep * np.arange(m) / m
+        b = self.t0 + self.sweep * np.arange(1, m + 1) / m
+        k = (4.0 / 3.0) * np.tan((b - a) / 4.0)
+        ca, sa, cb, sb = np.cos(a), np.sin(a), np.cos(b), np.sin(b)
+        unit = np.empty((m, 4, 2))
+        unit[:, 0] = np.column_stack([ca, sa])
+        unit[:, 1] = np.column_stack([ca - k * sa, sa + k * ca])
+        unit[:, 2] = np.column_stack([cb + k * sb, sb - k * cb])
+        unit[:, 3] = np.column_stack([cb, sb])
+        out = self.center + unit[..., :1] * self.u + unit[..., 1:] * self.v
+        out[0, 0] = self.start
+        out[-1, 3] = self.end
+        return out
+
+
+def line_cubics(points: np.ndarray) -> np.ndarray:
+    """Cubic Béziers ``(K, 4, 2)`` for the polyline through ``(K + 1, 2)`` points."""
+    p0, p1 = points[:-1], points[1:]
+    d = p1 - p0
+    return np.stack([p0, p0 + d / 3.0, p1 - d / 3.0, p1], axis=1)
+
+
+def quadratic_cubics(quads: np.ndarray) -> np.ndarray:
+    """Exact degree elevation of ``(K, 3, 2)`` quadratic Béziers to ``(K, 4, 2)`` cubics."""
+    q0, q1, q2 = quads[:, 0], quads[:, 1], quads[:, 2]
+    return np.stack([q0, q0 + 2.0 / 3.0 * (q1 - q0), q2 + 2.0 / 3.0 * (q1 - q2), q2], axis=1)
+
+
+def _as_cubics(pieces: Sequence[Any], tolerance: float) -> np.ndarray:
+    blocks = [p.cubics(tolerance) if isinstance(p, EllipticalArc) else p for p in pieces]
+    blocks = [b for b in blocks if len(b)]
+    return np.concatenate(blocks) if blocks else np.zeros((0, 4, 2))
+
+
+def _sample_cubics(cubics: np.ndarray, tolerance: float, closed: bool) -> np.ndarray:
+    """Sample a chain of cubics so that every chord is within ``tolerance`` of its arc."""
+    if len(cubics) == 0:
+        return np.zeros((0, 2))
+    p0, p1, p2, p3 = cubics[:, 0], cubics[:, 1], cubics[:, 2], cubics[:, 3]
+    # Wang's bound: chord error <= (1/8) h^2 max|B''|, max|B''| <= 6 max|second differences|.
+    second = np.maximum(
+        np.hypot(*(p0 - 2 * p1 + p2).T), np.hypot(*(p1 - 2 * p2 + p3).T)
+    )
+    if tolerance > 0:
+        with np.errstate(over="ignore", invalid="ignore"):
+            n = np.ceil(np.sqrt(0.75 * second / tolerance))
+        n = np.nan_to_num(n, nan=1.0, posinf=_MAX_POINTS_PER_CUBIC)
+        n = np.clip(n, 1, _MAX_POINTS_PER_CUBIC).astype(np.int64)
+    else:
+        n = np.ones(len(cubics), dtype=np.int64)
+    seg = np.repeat(np.arange(len(cubics)), n)
+    first = np.cumsum(n) - n
+    t = (np.arange(int(n.sum())) - first[seg]) / n[seg]
+    if not closed:
+        seg = np.append(seg, len(cubics) - 1)
+        t = np.append(t, 1.0)
+    s = 1.0 - t
+    w = np.stack([s**3, 3 * s * s * t, 3 * s * t * t, t**3], axis=1)
+    return np.einsum("mk,mkd->md", w, cubics[seg])
+
+
+def _drop_repeats(points: np.ndarray, closed: bool, eps: float) -> np.ndarray:
+    if len(points) < 2:
+        return points
+    keep = np.concatenate([[True], np.abs(np.diff(points, axis=0)).max(axis=1) > eps])
+    points = points[keep]
+    while closed and len(points) > 1 and np.abs(points[-1] - points[0]).max() <= eps:
+        points = points[:-1]
+    return points
+
+
+def _bbox_diagonal(polylines: Sequence[np.ndarray]) -> float:
+    pts = [p for p in polylines if len(p)]
+    if not pts:
+        return 0.0
+    allp = np.concatenate(pts)
+    return float(np.hypot(*(allp.max(axis=0) - allp.min(axis=0))))
+
+
+def check_tolerance(tolerance: float | None) -> float:
+    """The relative flattening tolerance to use, validated.
+
+    Raises
+    ------
+    ValueError
+        If ``tolerance`` is not a number in [1e-6, 0.1].
+    """
+    if tolerance is None:
+        return DEFAULT_TOLERANCE_REL
+    lo, hi = _TOLERANCE_RANGE
+    try:
+        value = float(tolerance)
+    except (TypeError, ValueError):
+        raise ValueError(f"tolerance must be a number in [{lo:g}, {hi:g}], got {tolerance!r}") from None
+    if not lo <= value <= hi:
+        raise ValueError(
+            f"tolerance must be in [{lo:g}, {hi:g}] (a fraction of the shape's diagonal), got {value:g}"
+        )
+    return value
+
+
+def flatten_subpaths(
+    subpaths: Sequence[Sequence[Any]],
+    closed: Sequence[bool],
+    tolerance_rel: float,
+) -> list[np.ndarray]:
+    """Polygons within a relative tolerance of curved subpaths.
+
+    Parameters
+    ----------
+    subpaths : sequence of sequence of pieces
+        Each subpath is a chain of pieces: ``(K, 4, 2)`` cubic Bézier arrays
+        or :class:`EllipticalArc` objects, end to end.
+    closed : sequence of bool
+        Whether each subpath is closed; a closed one whose last point is not
+        its first gets a straight closing edge.
+    tolerance_rel : float
+        Largest distance between curve and polygon, as a fraction of the
+        bounding-box diagonal of all subpaths together.
+
+    Returns
+    -------
+    list of (N, 2) ndarray
+        One polygon per subpath; closed ones do not repeat their first point.
+    """
+    chains = []
+    for pieces, is_closed in zip(subpaths, closed):
+        chains.append((list(pieces), is_closed))
+    coarse_tol = _COARSE_TOLERANCE_REL * _control_diagonal(chains)
+    coarse = [_flatten_chain(p, c, coarse_tol) for p, c in chains]
+    # The coarse vertices lie on the curves, so this diagonal never exceeds the true one.
+    tol = tolerance_rel * _bbox_diagonal(coarse)
+    eps = 1e-12 * max(_bbox_diagonal(coarse), 1e-300)
+    return [_drop_repeats(_flatten_chain(p, c, tol), c, eps) for p, c in chains]
+
+
+def _control_diagonal(chains: list[tuple[list[Any], bool]]) -> float:
+    pts = []
+    for pieces, _ in chains:
+        for p in pieces:
+            if isinstance(p, EllipticalArc):
+                r = np.abs(p.u) + np.abs(p.v)
+                pts.append(np.stack([p.center - r, p.center + r]))
+            elif len(p):
+                pts.append(p.reshape(-1, 2))
+    return _bbox_diagonal(pts)
+
+
+def _flatten_chain(pieces: list[Any], closed: bool, tolerance: float) -> np.ndarray:
+    # A quarter of the budget for fitting arcs with cubics, the rest for chords.
+    cubics = _as_cubics(pieces, 0.25 * tolerance)
+    if len(cubics) == 0:
+        return np.zeros((0, 2))
+    if closed and np.any(cubics[-1, 3] != cubics[0, 0]):
+        cubics = np.concatenate([cubics, line_cubics(np.stack([cubics[-1, 3], cubics[0, 0]]))])
+    return _sample_cubics(cubics, 0.75 * tolerance, closed)
+
+
+# --------------------------------------------------------------------------
+# Path data validation (svgelements silently stops at the first error)
+# --------------------------------------------------------------------------
+
+_ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
+_NUM = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_WSP = re.compile(r"[ \t\r\n\f]*,?[ \t\r\n\f]*")
+_LEAD = re.compile(r"[ \t\r\n\f]*")
+
+
+def _path_data_error(d: str) -> str | None:
+    """What is wrong with SVG path data ``d``, or None if it is well-formed."""
+    n = len(d)
+    pos = _LEAD.match(d).end()
+    if pos == n:
+        return None
+    if d[pos] not in "Mm":
+        return f"it must start with a moveto (M), found {d[pos]!r}"
+    while pos < n:
+        cmd = d[pos].upper()
+        if cmd not in _ARGS:
+            return f"unexpected {d[pos]!r} at character {pos}"
+        pos = _LEAD.match(d, pos + 1).end()
+        if _ARGS[cmd] == 0:
+            continue
+        # One argument group is required; more may follow without repeating the letter.
+        while True:
+            if pos < n and d[pos].isalpha() and d[pos] not in "eE":
+                return f"unexpected {d[pos]!r} at character {pos}"
+            pos, problem = _read_group(d, pos, cmd)
+            if problem:
+                return problem
+            if pos >= n or d[pos].upper() in _ARGS:
+                break
+    return None
+
+
+def _read_group(d: str, pos: int, cmd: str) -> tuple[int, str | None]:
+    for i in range(_ARGS[cmd]):
+        if cmd == "A" and i in (3, 4):
+            if pos < len(d) and d[pos] in "01":
+                pos += 1
+            else:
+                return pos, f"bad arc flag at character {pos} (expected 0 or 1)"
+        else:
+            m = _NUM.match(d, pos)
+            if m is None:
+                found = repr(d[pos]) if pos < len(d) else "the end of the data"
+                return pos, f"expected a number for {cmd} at character {pos}, found {found}"
+            if not math.isfinite(float(m.group())):
+                return pos, f"number out of range at character {pos}"
+            pos = m.end()
+        pos = _WSP.match(d, pos).end()
+    return pos, None
+
+
+def _points_error(points: str) -> str | None:
+    tokens = [t for t in re.split(r"[\s,]+", points.strip()) if t]
+    for t in tokens:
+        if not _NUM.fullmatch(t):
+            return f"{t[:20]!r} is not a number"
+        if not math.isfinite(float(t)):
+            return f"{t[:20]!r} is out of range"
+    if len(tokens) % 2:
+        return "it holds an odd number of coordinates"
+    return None
+
+
+# --------------------------------------------------------------------------
+# Reading
+# --------------------------------------------------------------------------
+
+def _load_bytes(path: Path) -> bytes:
+    check_input_file(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if data[:2] == b"\x1f\x8b":
+        inflater = zlib.decompressobj(16 + zlib.MAX_WBITS)
+        try:
+            data = inflater.decompress(data, MAX_INPUT_BYTES + 1)
+        except zlib.error as exc:
+            raise InputFileError(f"{path}: is a damaged gzip (.svgz) file ({exc})") from None
+        if len(data) > MAX_INPUT_BYTES:
+            raise InputFileError(f"{path}: decompresses to more than {MAX_INPUT_BYTES // 2**20} MiB")
+        if not inflater.eof:
+            raise InputFileError(f"{path}: is a truncated gzip (.svgz) file")
+    return data
+
+
+def _refuse_entities(path: Path, data: bytes) -> None:
+    head = data[:4]
+    if head.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in head:
+        for codec in ("utf-32", "utf-16") if b"\x00\x00" in head else ("utf-16", "utf-32"):
+            try:
+                text = data.decode(codec)
+                break
+            except UnicodeDecodeError:
+                continue
+        else:
+            text = data.decode("utf-16-le", errors="replace")
+        found = "<!ENTITY" in text
+    else:
+        found = b"<!ENTITY" in data
+    if found:
+        raise InputFileError(
+            f"{path}: declares XML entities (<!ENTITY ...>); refused for safety "
+            "(external entities and entity expansion are not supported)"
+        )
+
+
+def _import_svgelements() -> Any:
+    try:
+        import svgelements
+    except ImportError:
+        raise MissingDependencyError("svgelements", "svg", "Reading SVG files") from None
+    return svgelements
+
+
+@dataclass
+class _Candidate:
+    element: Any
+    label: str
+    subpaths: list[list[Any]]
+    closed: list[bool]
+    fill_rule: str
+    filled: bool
+    white: bool
+
+
+def _pt(p: Any) -> np.ndarray:
+    return np.array([float(p[0]), float(p[1])])
+
+
+def _local_subpaths(se: Any, element: Any) -> tuple[list[list[Any]], list[bool]]:
+    """Subpaths of ``element`` in its local frame, and whether each ends with Z."""
+    subpaths: list[list[Any]] = []
+    closed: list[bool] = []
+    current: list[Any] | None = None
+
+    def begin() -> list[Any]:
+        subpaths.append([])
+        closed.append(False)
+        return subpaths[-1]
+
+    for seg in element.segments(transformed=False):
+        if isinstance(seg, se.Move):
+            current = begin()
+            continue
+        if seg.start is None or seg.end is None:
+            continue
+        if current is None:
+            current = begin()
+        start, end = _pt(seg.start), _pt(seg.end)
+        if isinstance(seg, (se.Line, se.Close)):
+            if isinstance(seg, se.Close):
+                closed[-1] = True
+            if np.any(start != end):
+                current.append(line_cubics(np.stack([start, end])))
+            if isinstance(seg, se.Close):
+                current = None
+        elif isinstance(seg, se.QuadraticBezier):
+            current.append(quadratic_cubics(np.stack([start, _pt(seg.control), end])[None]))
+        elif isinstance(seg, se.CubicBezier):
+            current.append(
+                np.stack([start, _pt(seg.control1), _pt(seg.control2), end])[None]
+            )
+        elif isinstance(seg, se.Arc):
+            current.append(_local_arc(seg, start, end))
+    keep = [k for k, s in enumerate(subpaths) if s]
+    return [subpaths[k] for k in keep], [closed[k] for k in keep]
+
+
+def _local_arc(seg: Any, start: np.ndarray, end: np.ndarray) -> Any:
+    center = _pt(seg.center)
+    u, v = _pt(seg.prx) - center, _pt(seg.pry) - center
+    cross = u[0] * v[1] - u[1] * v[0]
+    sweep = float(seg.sweep or 0.0)
+    if cross == 0 or sweep == 0 or not np.all(np.isfinite([*u, *v, cross])):
+        # Zero radius: SVG draws a straight line.
+        return line_cubics(np.stack([start, end]))
+    # svgelements measures t against the axis +90 degrees from u; ours against v.
+    sweep *= math.copysign(1.0, cross)
+    cos_t0, sin_t0 = np.linalg.solve(np.column_stack([u, v]), start - center)
+    return EllipticalArc(center, u, v, math.atan2(sin_t0, cos_t0), sweep, start, end)
+
+
+def _map_pieces(pieces: list[Any], linear: np.ndarray, offset: np.ndarray) -> list[Any]:
+    out = []
+    for p in pieces:
+        if isinstance(p, EllipticalArc):
+            out.append(p.mapped(linear, offset))
+        else:
+            out.append(p @ linear.T + offset)
+    return out
+
+
+def _label(element: Any, index: int) -> str:
+    return f"'{element.id}'" if element.id else f"{type(element).__name__.lower()} #{index}"
+
+
+def _net_area(polys: list[np.ndarray], closed: list[bool], fill_rule: str) -> float:
+    from shapemorph.geometry.contour import signed_area
+    from shapemorph.geometry.nesting import classify_contours
+
+    ring = [p for p, c in zip(polys, closed) if c and len(p) >= 3]
+    oriented, _, _ = classify_contours(ring, fill_rule)
+    return float(sum(signed_area(p) for p in oriented))
+
+
+def _raise_for_bad_path_data(path: Path, data: bytes) -> None:
+    """Name the malformed path that made svgelements fail, if there is one."""
+    from xml.etree import ElementTree
+
+    try:
+        root = ElementTree.fromstring(data)
+    except (ParseError, ValueError, RecursionError):
+        return
+    for index, node in enumerate(root.iter()):
+        if isinstance(node.tag, str) and node.tag.rsplit("}", 1)[-1] == "path":
+            problem = _path_data_error(node.get("d", ""))
+            if problem:
+                label = f"'{node.get('id')}'" if node.get("id") else f"path #{index}"
+                raise InputFileError(f"{path}: malformed path data in element {label}: {problem}")
+
+
+def read_svg(
+    path: str | Path, *, element: str | None = None, tolerance: float | None = None
+) -> ShapeData:
+    """Read the contours of one SVG element.
+
+    Parameters
+    ----------
+    path : str or Path
+        An ``.svg`` or gzip-compressed ``.svgz`` file.
+    element : str, optional
+        The id of the element to read; by default the largest filled shape.
+    tolerance : float, optional
+        Flattening tolerance as a fraction of the element's bounding-box
+        diagonal (default :data:`DEFAULT_TOLERANCE_REL`).
+
+    Returns
+    -------
+    ShapeData
+
+    Raises
+    ------
+    InputFileError
+        If the file declares entities, is not well-formed XML, has malformed
+        path or points data, has no drawable shape, or has no shape with the
+        id ``element``.
+    MissingDependencyError
+        If svgelements is not installed.
+    ValueError
+        If ``tolerance`` is out of range.
+    """
+    path = Path(path)
+    tol_rel = check_tolerance(tolerance)
+    se = _import_svgelements()
+    data = _load_bytes(path)
+    _refuse_entities(path, data)
+    try:
+        svg = se.SVG.parse(io.BytesIO(data), reify=False)
+    except ParseError as exc:
+        line, col = getattr(exc, "position", (0, 0))
+        raise InputFileError(f"{path}: is not well-formed XML (line {line}, column {col})") from None
+    except RecursionError:
+        raise InputFileError(f"{path}: is nested too deeply to be read") from None
+    except Exception as exc:  # svgelements raises arbitrary errors on bad attribute values
+        _raise_for_bad_path_data(path, data)
+        raise InputFileError(f"{path}: could not be read as SVG ({type(exc).__name__}: {exc})") from None
+    if not hasattr(svg, "elements"):
+        raise InputFileError(f"{path}: has no <svg> root element")
+    height = getattr(svg, "height", None)
+    height = float(height) if isinstance(height, (int, float)) and math.isfinite(height) else 0.0
+    flip = np.array([[1.0, 0.0], [0.0, -1.0]])
+
+    candidates: list[_Candidate] = []
+    other_ids: dict[str, str] = {}
+    try:
+        elements = list(svg.elements())
+    except Exception as exc:  # see above
+        raise InputFileError(f"{path}: could not be read as SVG ({type(exc).__name__}: {exc})") from None
+    for index, el in enumerate(elements):
+        if not isinstance(el, se.Shape):
+            if getattr(el, "id", None):
+                other_ids.setdefault(el.id, type(el).__name__)
+            continue
+        label = _label(el, index)
+        values = getattr(el, "values", {}) or {}
+        if isinstance(el, se.Path):
+            problem = _path_data_error(str(values.get("d", "")))
+            if problem:
+                raise InputFileError(f"{path}: malformed path data in element {label}: {problem}")
+        if isinstance(el, (se.Polygon, se.Polyline)) and values.get("points") is not None:
+            problem = _points_error(str(values.get("points")))
+            if problem:
+                raise InputFileError(f"{path}: malformed points in element {label}: {problem}")
+        try:
+            subpaths, closed = _local_subpaths(se, el)
+            m = el.transform
+            linear = flip @ np.array([[m.a, m.c], [m.b, m.d]], dtype=np.float64)
+            offset = flip @ np.array([m.e, m.f], dtype=np.float64) + np.array([0.0, height])
+        except (ParseError, RecursionError):
+            raise
+        except Exception as exc:  # see above
+            raise InputFileError(
+                f"{path}: could not read element {label} ({type(exc).__name__}: {exc})"
+            ) from None
+        if not subpaths:
+            continue
+        fill = getattr(el, "fill", None)
+        opacity = _float_or(values.get("fill-opacity"), 1.0)
+        filled = (
+            not isinstance(el, se.SimpleLine)
+            and fill is not None and fill.value is not None and fill.alpha > 0 and opacity > 0
+        )
+        white = filled and fill.red == fill.green == fill.blue == 255
+        if filled:
+            closed = [True] * len(closed)
+        rule = str(values.get("fill-rule", "nonzero")).strip().lower()
+        pieces = [_map_pieces(s, linear, offset) for s in subpaths]
+        for s in pieces:
+            for p in s:
+                arrays = [p.center, p.u, p.v] if isinstance(p, EllipticalArc) else [p]
+                if not all(np.isfinite(a).all() for a in arrays):
+                    raise InputFileError(f"{path}: element {label} has coordinates that are not finite")
+        candidates.append(
+            _Candidate(el, label, pieces, closed, rule if rule == "evenodd" else "nonzero", filled, white)
+        )
+
+    if element is not None:
+        chosen = [c for c in candidates if c.element.id == element]
+        if not chosen:
+            ids = sorted({c.element.id for c in candidates if c.element.id})
+            listing = ", ".join(ids[:20]) + (", ..." if len(ids) > 20 else "") if ids else "none"
+            if element in other_ids:
+                raise InputFileError(
+                    f"{path}: element {element!r} is a {other_ids[element]}, not a drawable shape; "
+                    f"shape ids: {listing}"
+                )
+            raise InputFileError(f"{path}: has no shape with id {element!r}; shape ids: {listing}")
+        pick = chosen[0]
+        warnings: list[str] = []
+    else:
+        if not candidates:
+            raise InputFileError(f"{path}: has no drawable shape (path, polygon, rect, circle, ...)")
+
+        def rank(c: _Candidate) -> tuple:
+            polys = flatten_subpaths(c.subpaths, c.closed, _COARSE_TOLERANCE_REL)
+            return (c.filled, not c.white, _net_area(polys, c.closed, c.fill_rule),
+                    _bbox_diagonal(polys))
+
+        ranks = [rank(c) for c in candidates]
+        pick = candidates[max(range(len(candidates)), key=lambda k: (ranks[k], -k))]
+        warnings = []
+        if len(candidates) > 1:
+            warnings.append(
+                f"{path}: has {len(candidates)} shape elements; using the largest filled one, "
+                f"{pick.label} (choose another by its id)"
+            )
+    polys = flatten_subpaths(pick.subpaths, pick.closed, tol_rel)
+    keep = [k for k, p in enumerate(polys) if len(p)]
+    if not keep:
+        raise InputFileError(f"{path}: element {pick.label} has no drawable geometry")
+    return assemble_shape(
+        [polys[k] for k in keep], [pick.closed[k] for k in keep],
+        source=str(path), fill_rule=pick.fill_rule, warnings=warnings,
+    )
+
+
+def _float_or(value: Any, default: float) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        return default
+    return out if math.isfinite(out) else default

@@ -1,0 +1,146 @@
+"""The output registry: pick a writer by explicit format or by the path's extension."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from numpy.typing import ArrayLike
+
+from shapemorph.errors import InputFileError
+from shapemorph.io.html_writer import write_html
+from shapemorph.io.raster_writer import write_apng, write_gif, write_png_frames
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
+from shapemorph.io.video_writer import write_mp4
+
+__all__ = ["SUPPORTED_OUTPUTS", "output_format", "write_frames"]
+
+#: Everything ``-o`` accepts, for messages and help text.  ``".json"`` is
+#: written by the caller (it stores the morph, not frames); ``"folder/"``
+#: stands for a folder of PNG frames (a path ending in ``/`` or an existing folder).
+SUPPORTED_OUTPUTS: tuple[str, ...] = (".apng", ".gif", ".html", ".json", ".mp4", ".png", ".svg", "folder/")
+
+# Format name -> extensions that select it.
+_FORMATS: dict[str, tuple[str, ...]] = {
+    "svg": (".svg",),
+    "gif": (".gif",),
+    "apng": (".apng", ".png"),
+    "mp4": (".mp4",),
+    "html": (".html", ".htm"),
+    "frames": (),
+}
+_ALIASES = {"png": "apng", "folder": "frames", "png-frames": "frames", "htm": "html"}
+
+
+def _supported() -> str:
+    return ", ".join(SUPPORTED_OUTPUTS)
+
+
+def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
+    """The output format for ``path``: ``"svg"``, ``"gif"``, ``"apng"``, ``"mp4"``, ``"html"`` or ``"frames"``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output path.  A string ending in ``/`` (or ``os.sep``), or an existing
+        folder, means a folder of PNG frames.
+    fmt : str, optional
+        Explicit format (a name above, ``"png"``, ``"folder"``, or an
+        extension such as ``".gif"``); overrides the extension.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    InputFileError
+        On an unknown format or extension, or ``.json`` (written by the caller).
+    """
+    if fmt is not None:
+        key = str(fmt).strip().lower().lstrip(".")
+        key = _ALIASES.get(key, key)
+        if key == "json":
+            raise InputFileError(f"{path}: JSON output stores the morph itself and is not written from frames")
+        if key not in _FORMATS:
+            raise InputFileError(f"{path}: unknown output format {fmt!r}; supported: {_supported()}")
+        return key
+    text = os.fspath(path)
+    if text.endswith(("/", os.sep)) or Path(text).is_dir():
+        return "frames"
+    ext = Path(text).suffix.lower()
+    if ext == ".json":
+        raise InputFileError(f"{path}: JSON output stores the morph itself and is not written from frames")
+    for key, extensions in _FORMATS.items():
+        if ext in extensions:
+            return key
+    shown = f"extension {ext!r}" if ext else "no extension"
+    raise InputFileError(f"{path}: unsupported output ({shown}); supported: {_supported()}")
+
+
+def write_frames(
+    path: str | os.PathLike[str],
+    frames: Sequence[Sequence[ArrayLike]],
+    holes: Sequence[bool],
+    ts: ArrayLike,
+    *,
+    fmt: str | None = None,
+    options: RenderOptions = RenderOptions(),
+    animate: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write frames in the format chosen by ``fmt`` or the path.
+
+    ``.svg`` gives a filmstrip, or one SMIL-animated path with ``animate=True``
+    (``animate`` does not affect the other formats, which always animate);
+    ``.gif``; ``.apng`` or ``.png`` (APNG); ``.mp4``; ``.html`` (player); a
+    path ending in ``/`` or an existing folder: ``frame_0000.png``, ...
+    Every file is written atomically: on failure nothing at ``path`` changes.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output path.
+    frames : sequence of sequence of (N_c, 2) array_like
+        ``T`` frames in display order, each the same number of contours, y up.
+    holes : sequence of bool
+        One flag per contour.
+    ts : (T,) array_like
+        Morph time of each frame (e.g. from :func:`~shapemorph.io.render.frame_times`).
+    fmt : str, optional
+        Explicit format, see :func:`output_format`.
+    options : RenderOptions, optional
+        Size, fps, colours, margin.
+    animate : bool, optional
+        SVG only: animated SVG instead of a filmstrip.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frame.
+
+    Returns
+    -------
+    Path
+        The file or folder written.
+
+    Raises
+    ------
+    InputFileError
+        On an unsupported format or an output path that cannot be written.
+    InvalidShapeError
+        On inconsistent frames, holes or times.
+    MissingDependencyError
+        If the format needs an optional package that is missing.
+    """
+    kind = output_format(path, fmt)
+    if kind == "svg":
+        writer = write_animated_svg if animate else write_svg_filmstrip
+    else:
+        writer = {
+            "gif": write_gif,
+            "apng": write_apng,
+            "mp4": write_mp4,
+            "html": write_html,
+            "frames": write_png_frames,
+        }[kind]
+    return writer(path, frames, holes, ts, options=options, progress=progress)

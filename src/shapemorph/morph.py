@@ -1,0 +1,197 @@
+"""The public entry point: ``morph(source, target) -> Morph``, a callable in t.
+
+The default method is Yang & Feng's two-level hierarchical interpolation:
+the frame polygon through the matched feature points moves as-rigid-as-
+possible (:class:`~shapemorph.interpolate.frame.FrameInterpolator`), each
+feature is interpolated intrinsically in its frame edge's local frame and
+fitted gap-free onto the intermediate frame
+(:class:`~shapemorph.interpolate.intrinsic.FeatureInterpolator`).  The
+baselines ``"linear"`` (vertex-wise) and ``"intrinsic"`` (Sederberg et al.
+1993 on the whole contour) use the same alignment, for comparison.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.geometry.contour import Contour
+from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
+from shapemorph.interpolate.frame import FrameInterpolator
+from shapemorph.interpolate.intrinsic import FeatureInterpolator
+from shapemorph.params import MatchParams
+
+__all__ = ["METHODS", "Morph", "morph"]
+
+METHODS = ("hierarchical", "intrinsic", "linear")
+_CLOSINGS = ("similarity", "paper")
+
+
+class Morph:
+    """A morph between two aligned contours, evaluated at any t in [0, 1].
+
+    Build it with :func:`morph`.  ``m(t)`` gives one frame as an ``(M, 2)``
+    array; ``m.frames(ts)`` gives ``(T, M, 2)`` for many t at once.  Vertex k
+    corresponds across all frames; ``m(0)`` is the aligned source and
+    ``m(1)`` the aligned target.
+
+    Attributes
+    ----------
+    correspondence : Correspondence
+        Feature points, pairs and the alignment.
+    method : str
+        ``"hierarchical"``, ``"intrinsic"`` or ``"linear"``.
+    closing : str
+        Gap closing of the hierarchical method: ``"similarity"`` (default) or
+        ``"paper"``.
+    """
+
+    def __init__(self, correspondence: Correspondence, method: str = "hierarchical", closing: str = "similarity"):
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+        if closing not in _CLOSINGS:
+            raise ValueError(f"closing must be one of {', '.join(_CLOSINGS)}; got {closing!r}")
+        self.correspondence = correspondence
+        self.method = method
+        self.closing = closing
+        al = correspondence.alignment
+        closed = correspondence.closed
+        self._frame = None
+        self._features = None
+        self._intrinsic = None
+        if method == "hierarchical":
+            self._frame = FrameInterpolator(al.source[al.anchors], al.target[al.anchors], closed)
+            self._features = FeatureInterpolator(al.source, al.target, al.anchors, closed, closing=closing)
+        elif method == "intrinsic":
+            self._intrinsic = IntrinsicContourInterpolator(al.source, al.target, closed)
+
+    # -- what the morph exposes -------------------------------------------------
+    @property
+    def closed(self) -> bool:
+        """Whether the contours are closed."""
+        return self.correspondence.closed
+
+    @property
+    def source(self) -> np.ndarray:
+        """Aligned source contour, ``(M, 2)``."""
+        return self.correspondence.alignment.source
+
+    @property
+    def target(self) -> np.ndarray:
+        """Aligned target contour, ``(M, 2)``."""
+        return self.correspondence.alignment.target
+
+    @property
+    def anchors(self) -> np.ndarray:
+        """Indices of the matched feature points in the aligned contours."""
+        return self.correspondence.alignment.anchors
+
+    @property
+    def source_features(self) -> np.ndarray:
+        """Detected source feature points (indices into the caller's source points)."""
+        return self.correspondence.input_features()[0]
+
+    @property
+    def target_features(self) -> np.ndarray:
+        """Detected target feature points (indices into the caller's target points)."""
+        return self.correspondence.input_features()[1]
+
+    @property
+    def pairs(self) -> np.ndarray:
+        """Matched pairs ``(i, j)`` as indices into the caller's points."""
+        return self.correspondence.input_pairs()
+
+    @property
+    def n_vertices(self) -> int:
+        """Vertices per frame."""
+        return int(self.source.shape[0])
+
+    def frame_polygons(self, ts: ArrayLike) -> np.ndarray:
+        """Intermediate frame polygons ``(T, K, 2)`` (linear for the baselines)."""
+        ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
+        if self._frame is not None:
+            return self._frame(ts)
+        a = self.anchors
+        return linear_frames(self.source[a], self.target[a], ts)
+
+    # -- evaluation -------------------------------------------------------------
+    def frames(self, ts: ArrayLike) -> np.ndarray:
+        """Frames at many times at once.
+
+        Parameters
+        ----------
+        ts : (T,) array_like
+            Times in [0, 1].
+
+        Returns
+        -------
+        (T, M, 2) ndarray
+        """
+        ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
+        if ts.ndim != 1:
+            raise ValueError("ts must be a one-dimensional sequence of times")
+        if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
+            raise ValueError("times must lie in [0, 1]")
+        if self.method == "linear":
+            out = linear_frames(self.source, self.target, ts)
+        elif self.method == "intrinsic":
+            out = self._intrinsic(ts)
+        else:
+            out = self._features(ts, self._frame(ts))
+        # Exact ends, whatever rounding the methods do.
+        out[ts == 0.0] = self.source
+        out[ts == 1.0] = self.target
+        return out
+
+    def __call__(self, t: float) -> np.ndarray:
+        """One frame, ``(M, 2)``."""
+        return self.frames(np.array([float(t)]))[0]
+
+    def __repr__(self) -> str:
+        k = self.anchors.size
+        return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
+
+
+def morph(
+    source: ArrayLike | Contour,
+    target: ArrayLike | Contour,
+    *,
+    method: str = "hierarchical",
+    closing: str = "similarity",
+    closed: bool = True,
+    params: MatchParams | None = None,
+    **match_options,
+) -> Morph:
+    """Morph one contour into another.
+
+    Parameters
+    ----------
+    source, target : (N, 2) array_like or Contour
+        Polylines ``(x, y)``; closed ones need not share orientation or start.
+    method : {"hierarchical", "intrinsic", "linear"}, optional
+        Interpolation; the default is Yang & Feng's hierarchical method.
+    closing : {"similarity", "paper"}, optional
+        How the hierarchical method fits each feature onto its frame edge.
+    closed : bool, optional
+        Whether array inputs are closed.
+    params : MatchParams, optional
+        Matching settings; ``match_options`` override single fields
+        (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
+
+    Returns
+    -------
+    Morph
+
+    Examples
+    --------
+    >>> import numpy as np, shapemorph
+    >>> square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    >>> m = shapemorph.morph(square, 2 * square[::-1])
+    >>> m.frames(np.linspace(0, 1, 5)).shape[0]
+    5
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+    corr = match_features(source, target, closed=closed, params=params, **match_options)
+    return Morph(corr, method=method, closing=closing)

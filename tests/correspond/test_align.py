@@ -1,0 +1,55 @@
+import numpy as np
+import pytest
+
+from shapemorph.correspond.align import align_vertices
+
+
+def circle(n, r=1.0, phase=0.0):
+    t = np.linspace(0, 2 * np.pi, n, endpoint=False) + phase
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def contains_rows(big, small, tol=1e-12):
+    d = np.abs(big[:, None, :] - small[None, :, :]).max(-1)
+    return (d.min(0) <= tol).all()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_alignment_keeps_every_vertex_and_gives_equal_counts(seed):
+    rng = np.random.default_rng(seed)
+    n1, n2 = rng.integers(10, 60, size=2)
+    P = circle(n1) * (1 + 0.1 * rng.random((n1, 1)))
+    Q = circle(n2, 2.0) * (1 + 0.1 * rng.random((n2, 1)))
+    k = 4
+    i = np.sort(rng.choice(n1, k, replace=False))
+    j = np.sort(rng.choice(n2, k, replace=False))
+    j = np.roll(j, rng.integers(k))  # cyclic start anywhere
+    a = align_vertices(P, Q, np.c_[i, j])
+    assert a.source.shape == a.target.shape
+    assert contains_rows(a.source, P) and contains_rows(a.target, Q)
+    np.testing.assert_array_equal(a.source[a.anchors], P[i])
+    np.testing.assert_array_equal(a.target[a.anchors], Q[j])
+    assert set(a.source_vertex[a.source_vertex >= 0]) == set(range(n1))
+    assert set(a.target_vertex[a.target_vertex >= 0]) == set(range(n2))
+
+
+def test_proportional_chord_length_between_anchors():
+    # Source edge [0,0]-[1,0] with midpoint; target edge [0,0]-[4,0] with a vertex at 1.
+    P = np.array([[0, 0], [0.5, 0], [1, 0], [1, 1], [0, 1]], float)
+    Q = np.array([[0, 0], [1, 0], [4, 0], [4, 4], [0, 4]], float)
+    a = align_vertices(P, Q, np.array([[0, 0], [2, 2], [3, 3], [4, 4]]))
+    # The target vertex at 1/4 of the feature inserts a source point at x=0.25.
+    assert any(np.allclose(p, [0.25, 0]) for p in a.source)
+    assert any(np.allclose(q, [2.0, 0]) for q in a.target)  # source midpoint -> x=2 on target
+    # Parameters equal for every aligned vertex along the first feature.
+    first = slice(a.anchors[0], a.anchors[1] + 1)
+    np.testing.assert_allclose(a.source[first, 0] / 1.0, a.target[first, 0] / 4.0)
+
+
+def test_open_alignment_keeps_endpoints():
+    P = np.c_[np.linspace(0, 1, 7), np.zeros(7)]
+    Q = np.c_[np.linspace(0, 3, 4), np.ones(4)]
+    a = align_vertices(P, Q, np.array([[0, 0], [6, 3]]), closed=False)
+    np.testing.assert_array_equal(a.source[[0, -1]], P[[0, -1]])
+    np.testing.assert_array_equal(a.target[[0, -1]], Q[[0, -1]])
+    np.testing.assert_allclose(a.source[:, 0], a.target[:, 0] / 3)

@@ -1,0 +1,211 @@
+"""Tests for shapemorph.io.html_writer: the page's structure, and the player in headless Chromium."""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+
+from shapemorph.errors import InputFileError
+from shapemorph.io.html_writer import write_html
+from shapemorph.io.render import RenderOptions, frame_times, view_transform
+
+
+def circle(n: int, r: float, *, clockwise: bool = False) -> np.ndarray:
+    a = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    return r * np.c_[np.cos(a), -np.sin(a) if clockwise else np.sin(a)]
+
+
+def square(n: int, half: float) -> np.ndarray:
+    c = circle(n, 1.0)
+    return half * c / np.abs(c).max(axis=1, keepdims=True)
+
+
+def ring_to_square(n_frames: int = 6, *, loop: str = "forward"):
+    """A ring (outer CCW, hole CW) morphing linearly into a square with a bigger hole."""
+    ts = frame_times(n_frames, loop=loop)
+    src = [circle(48, 1.0), circle(48, 0.4, clockwise=True)]
+    tgt = [square(48, 1.3), circle(48, 0.6, clockwise=True)]
+    frames = [[(1 - t) * a + t * b for a, b in zip(src, tgt)] for t in ts]
+    return frames, [False, True], ts
+
+
+class _Elements(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.elements: list[tuple[str, dict[str, str | None]]] = []
+        self.data: dict[str, str] = {}
+        self._open: str | None = None
+
+    def handle_starttag(self, tag, attrs):
+        self.elements.append((tag, dict(attrs)))
+        self._open = dict(attrs).get("id")
+
+    def handle_startendtag(self, tag, attrs):
+        self.elements.append((tag, dict(attrs)))
+
+    def handle_data(self, data):
+        if self._open:
+            self.data[self._open] = self.data.get(self._open, "") + data
+
+    def by_id(self, ident):
+        return next(attrs | {"tag": tag} for tag, attrs in self.elements if attrs.get("id") == ident)
+
+
+def parse(path):
+    p = _Elements()
+    p.feed(path.read_text(encoding="utf-8"))
+    return p
+
+
+def subpaths(d: str) -> list[np.ndarray]:
+    return [np.array([float(v) for v in re.findall(r"-?\d+(?:\.\d+)?", part)]).reshape(-1, 2)
+            for part in re.findall(r"M[^M]*", d)]
+
+
+def assert_path_matches(d: str, frame, view, tol: float) -> None:
+    parts = subpaths(d)
+    assert len(parts) == len(frame)
+    for part, contour in zip(parts, frame):
+        np.testing.assert_allclose(part, view.apply(contour), atol=tol)
+
+
+# ---------------------------------------------------------------- the file itself
+
+
+def test_page_structure_and_embedded_frames(tmp_path):
+    frames, holes, ts = ring_to_square(7)
+    opts = RenderOptions(size=(300, 200), fps=10)
+    out = write_html(tmp_path / "p.html", frames, holes, ts, options=opts)
+    page = parse(out)
+    assert page.by_id("t")["tag"] == "input" and page.by_id("t")["type"] == "range"
+    assert page.by_id("t")["min"] == "0" and page.by_id("t")["max"] == "6"
+    assert page.by_id("play")["tag"] == "button"
+    assert page.by_id("speed")["tag"] == "select" and page.by_id("loop")["tag"] == "select"
+    shape = page.by_id("shape")
+    assert shape["tag"] == "path" and shape["fill-rule"] == "evenodd"
+    data = json.loads(page.data["data"])
+    assert len(data["frames"]) == 7 and data["fps"] == 10 and (data["width"], data["height"]) == (300, 200)
+    np.testing.assert_allclose(data["ts"], ts, atol=1e-6)
+    view = view_transform(frames, opts)
+    for i in (0, 6):
+        for flat, contour in zip(data["frames"][i], frames[i]):
+            pts = np.array(flat, dtype=float).reshape(-1, 2) * data["unit"]
+            np.testing.assert_allclose(pts, view.apply(contour), atol=data["unit"])
+
+
+def test_page_is_self_contained(tmp_path):
+    frames, holes, ts = ring_to_square(3)
+    out = write_html(tmp_path / "p.html", frames, holes, ts)
+    text = out.read_text(encoding="utf-8")
+    assert not re.search(r"https?:|ftp:|//[a-z0-9]", text, re.I)
+    page = parse(out)
+    for tag, attrs in page.elements:
+        for key in ("src", "href", "action", "xlink:href", "data", "poster"):
+            value = attrs.get(key)
+            assert value is None or value.startswith(("data:", "#")), (tag, key, value)
+        assert not (tag == "link" and attrs.get("rel") == "stylesheet")
+    assert "@import" not in text and "url(" not in text
+    csp = next(a["content"] for t, a in page.elements if a.get("http-equiv") == "Content-Security-Policy")
+    assert "default-src 'none'" in csp
+
+
+def test_pingpong_sequence_stores_one_sweep(tmp_path):
+    frames, holes, ts = ring_to_square(9, loop="pingpong")  # 0 .. 1 .. 0
+    page = parse(write_html(tmp_path / "p.html", frames, holes, ts))
+    assert len(json.loads(page.data["data"])["frames"]) == 5
+    assert page.by_id("t")["max"] == "4"
+    selected = [a.get("value") for t, a in page.elements if t == "option" and "selected" in a]
+    assert "pingpong" in selected and "forward" not in selected
+
+
+def test_file_size_is_modest(tmp_path):
+    a = np.linspace(0, 2 * np.pi, 1000, endpoint=False)
+    frames = [[np.c_[np.cos(a), np.sin(a)] * (1 + 0.3 * t * np.sin(5 * a))[:, None]] for t in np.linspace(0, 1, 120)]
+    out = write_html(tmp_path / "big.html", frames, [False], np.linspace(0, 1, 120))
+    assert out.stat().st_size < 12 * 2 * 1000 * 120  # under 12 bytes per coordinate
+
+
+def test_html_atomic_and_bad_path(tmp_path):
+    frames, holes, ts = ring_to_square(4)
+    target = tmp_path / "p.html"
+    target.write_text("keep")
+
+    def interrupt(done, total):
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_html(target, frames, holes, ts, progress=interrupt)
+    assert target.read_text() == "keep"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p.html"]
+    with pytest.raises(InputFileError):
+        write_html(tmp_path / "nope" / "p.html", frames, holes, ts)
+
+
+# ---------------------------------------------------------------- in a browser
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return "/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None
+
+
+CHROMIUM = _chromium()
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None and not os.environ.get("CI"),
+    reason="chromium is not installed (the test is required when CI is set)",
+)
+
+
+def run_selftest(page, tmp_path) -> dict:
+    if CHROMIUM is None:
+        pytest.fail("CI is set but chromium is not installed")
+    cmd = [
+        CHROMIUM,
+        "--headless=new",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--no-default-browser-check",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--virtual-time-budget=5000",
+        "--dump-dom",
+        page.resolve().as_uri() + "#selftest",
+    ]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    match = re.search(r'<pre id="selftest">(.*?)</pre>', proc.stdout, re.S)
+    assert match, f"no self-test output; chromium exit {proc.returncode}: {proc.stderr[-2000:]}"
+    return json.loads(html.unescape(match.group(1)))
+
+
+@needs_chromium
+def test_player_in_headless_chromium(tmp_path):
+    frames, holes, ts = ring_to_square(9)
+    opts = RenderOptions(size=(240, 200), fps=10)
+    page = write_html(tmp_path / "player.html", frames, holes, ts, options=opts)
+    result = run_selftest(page, tmp_path)
+    view = view_transform(frames, opts)
+    tol = max(opts.size) / 10000 + 0.006  # storage unit + two printed decimals
+    assert_path_matches(result["first"], frames[0], view, tol)  # slider at 0: the source
+    assert_path_matches(result["last"], frames[-1], view, tol)  # slider at max: the target
+    samples = result["samples"]
+    assert result["playing"] and result["paused"]
+    assert len(set(samples)) >= 4 and result["first"] not in samples[1:]  # play moves the shape
+    for d in samples:
+        assert len(subpaths(d)) == 2
+    assert result["resources"] == [] and result["violations"] == []  # no request made or attempted

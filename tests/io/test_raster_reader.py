@@ -1,0 +1,156 @@
+"""Tests for shapemorph.io.raster_reader on silhouettes rendered by the tests."""
+
+import numpy as np
+import pytest
+
+from shapemorph.errors import InputFileError
+from shapemorph.geometry.contour import signed_area
+from shapemorph.io.raster_reader import read_image
+
+Image = pytest.importorskip("PIL.Image")
+ImageDraw = pytest.importorskip("PIL.ImageDraw")
+pytest.importorskip("skimage")
+
+W, H = 480, 360
+SS = 4  # supersampling factor for anti-aliased rendering
+
+
+def render(discs, *, background=255, mode="L", size=(W, H), antialias=True):
+    """Draw discs ``(cx, cy, r, value)`` given in continuous pixel coordinates (y down)."""
+    scale = SS if antialias else 1
+    img = Image.new(mode, (size[0] * scale, size[1] * scale), background)
+    draw = ImageDraw.Draw(img)
+    for cx, cy, r, value in discs:
+        # Pillow's box is inclusive of its last pixel: [x0, x1 - 1] covers [x0, x1).
+        x0, y0, x1, y1 = ((cx - r) * scale, (cy - r) * scale, (cx + r) * scale, (cy + r) * scale)
+        draw.ellipse([round(x0), round(y0), round(x1) - 1, round(y1) - 1], fill=value)
+    if antialias:
+        img = img.resize(size, Image.Resampling.BOX)
+    return img
+
+
+def save(tmp_path, img, name="shape.png"):
+    path = tmp_path / name
+    img.save(path)
+    return path
+
+
+def radial_error(contour, cx, cy_down, r):
+    """Largest distance from the circle of centre (cx, H - cy_down) and radius r."""
+    d = np.hypot(contour[:, 0] - cx, contour[:, 1] - (H - cy_down))
+    return float(np.abs(d - r).max())
+
+
+@pytest.mark.parametrize("antialias", [True, False])
+def test_dark_disc_on_light_background(tmp_path, antialias):
+    cx, cy, r = 250.0, 120.0, 90.0
+    shape = read_image(save(tmp_path, render([(cx, cy, r, 0)], antialias=antialias)))
+    assert len(shape.contours) == 1 and shape.holes == (False,) and shape.closed == (True,)
+    c = shape.contours[0]
+    assert radial_error(c, cx, cy, r) < (0.5 if antialias else 1.2)
+    assert signed_area(c) > 0
+    # y up: the disc is drawn in the upper part of the picture.
+    assert c[:, 1].mean() > H / 2
+    np.testing.assert_allclose(c.mean(axis=0), [cx, H - cy], atol=0.3)
+    assert shape.warnings == ()
+
+
+def test_light_disc_on_dark_background_and_invert(tmp_path):
+    cx, cy, r = 200.0, 200.0, 100.0
+    path = save(tmp_path, render([(cx, cy, r, 255)], background=0))
+    shape = read_image(path)  # the class off the border is the shape
+    assert shape.holes == (False,)
+    assert radial_error(shape.contours[0], cx, cy, r) < 0.5
+    inverted = read_image(path, invert=True)  # the dark surround, with the disc as a hole
+    assert inverted.holes == (False, True) and inverted.parents == (-1, 0)
+    outer, hole = inverted.contours
+    assert signed_area(outer) > 0 > signed_area(hole)
+    assert radial_error(hole, cx, cy, r) < 0.5
+    np.testing.assert_allclose([outer[:, 0].min(), outer[:, 0].max()], [0.5, W - 0.5], atol=0.6)
+
+
+def test_same_shape_through_invert_of_the_negative(tmp_path):
+    cx, cy, r = 240.0, 180.0, 120.0
+    positive = read_image(save(tmp_path, render([(cx, cy, r, 0)]), "p.png"))
+    negative = read_image(save(tmp_path, render([(cx, cy, r, 255)], background=0), "n.png"))
+    np.testing.assert_allclose(positive.contours[0].mean(axis=0),
+                               negative.contours[0].mean(axis=0), atol=0.05)
+
+
+def test_ring_gives_an_outer_contour_and_a_hole(tmp_path):
+    shape = read_image(save(tmp_path, render([(240, 180, 150, 0), (240, 180, 60, 255)])))
+    assert shape.holes == (False, True) and shape.parents == (-1, 0)
+    outer, hole = shape.contours
+    assert signed_area(outer) > 0 > signed_area(hole)
+    assert radial_error(outer, 240, 180, 150) < 0.5
+    assert radial_error(hole, 240, 180, 60) < 0.5
+
+
+def test_transparent_background_uses_alpha(tmp_path):
+    # A white disc on a transparent canvas: colour alone would find nothing.
+    shape = read_image(save(tmp_path, render([(200, 150, 80, (255, 255, 255, 255))],
+                                             background=(255, 255, 255, 0), mode="RGBA")))
+    assert shape.holes == (False,)
+    assert radial_error(shape.contours[0], 200, 150, 80) < 0.5
+
+
+def test_shape_touching_the_border_is_closed(tmp_path):
+    shape = read_image(save(tmp_path, render([(0, 0, 150, 0)])))
+    assert shape.closed == (True,)
+    c = shape.contours[0]
+    assert signed_area(c) > 0
+    assert c[:, 0].min() < 1 and c[:, 1].max() > H - 1
+
+
+def test_specks_are_dropped_unless_min_area_allows(tmp_path):
+    path = save(tmp_path, render([(240, 180, 100, 0), (20, 20, 3, 0), (460, 340, 2, 0)]))
+    shape = read_image(path)
+    assert len(shape.contours) == 1
+    assert any("speck" in w for w in shape.warnings)
+    assert len(read_image(path, min_area=0).contours) == 3
+    with pytest.raises(InputFileError, match="min_area"):
+        read_image(path, min_area=1e6)
+
+
+def test_explicit_threshold(tmp_path):
+    # A grey disc (0.4) and a black one: at 0.2 only the black one is darker.
+    path = save(tmp_path, render([(120, 180, 80, 102), (360, 180, 80, 0)]))
+    assert len(read_image(path).contours) == 2
+    only_black = read_image(path, threshold=0.2)
+    assert len(only_black.contours) == 1
+    assert only_black.contours[0][:, 0].mean() > W / 2
+    with pytest.raises(ValueError, match="threshold"):
+        read_image(path, threshold=128)
+
+
+@pytest.mark.parametrize("colour", [255, 0])
+def test_uniform_images_are_refused(tmp_path, colour):
+    path = save(tmp_path, Image.new("RGB", (64, 48), (colour,) * 3))
+    with pytest.raises(InputFileError) as exc_info:
+        read_image(path)
+    msg = str(exc_info.value)
+    assert msg.startswith(str(path)) and "all background or all foreground" in msg
+
+
+def test_threshold_outside_the_grey_levels_is_refused(tmp_path):
+    path = save(tmp_path, render([(240, 180, 100, 100)], background=200))
+    with pytest.raises(InputFileError, match="one side of the threshold"):
+        read_image(path, threshold=0.9)
+
+
+@pytest.mark.parametrize("content", [b"not an image", b"\x89PNG\r\n\x1a\n" + b"\x00" * 40])
+def test_garbage_is_refused(tmp_path, content):
+    path = tmp_path / "bad.png"
+    path.write_bytes(content)
+    with pytest.raises(InputFileError) as exc_info:
+        read_image(path)
+    assert str(exc_info.value).startswith(str(path))
+
+
+def test_truncated_png_is_refused(tmp_path):
+    full = save(tmp_path, render([(240, 180, 100, 0)]), "full.png").read_bytes()
+    path = tmp_path / "cut.png"
+    path.write_bytes(full[: len(full) // 2])
+    with pytest.raises(InputFileError) as exc_info:
+        read_image(path)
+    assert str(exc_info.value).startswith(str(path))

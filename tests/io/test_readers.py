@@ -1,0 +1,202 @@
+"""Tests for shapemorph.io.readers: the registry, ShapeData and main_contour."""
+
+import dataclasses
+import json
+import shutil
+import sys
+
+import numpy as np
+import pytest
+
+from shapemorph.errors import InputFileError
+from shapemorph.geometry.contour import signed_area
+from shapemorph.io.readers import (
+    FORMATS,
+    ShapeData,
+    check_input_file,
+    format_for_path,
+    main_contour,
+    read_shape,
+)
+
+SQUARE = [[0, 0], [10, 0], [10, 10], [0, 10]]
+SVG = ('<svg xmlns="http://www.w3.org/2000/svg" width="20" height="20">'
+       '<rect x="0" y="0" width="10" height="10"/></svg>')
+
+
+def expected_square(shape):
+    assert len(shape.contours) == 1
+    assert sorted(map(tuple, shape.contours[0])) == [(0, 0), (0, 10), (10, 0), (10, 10)]
+    assert signed_area(shape.contours[0]) > 0
+
+
+def test_dispatch_by_extension(tmp_path):
+    (tmp_path / "a.json").write_text(json.dumps({"contours": [SQUARE]}))
+    (tmp_path / "a.csv").write_text("x,y\n" + "\n".join(f"{x},{y}" for x, y in SQUARE))
+    np.save(tmp_path / "a.npy", np.array(SQUARE))
+    (tmp_path / "a.svg").write_text(SVG)
+    for name in ("a.json", "a.csv", "a.npy"):
+        expected_square(read_shape(tmp_path / name))
+    svg = read_shape(str(tmp_path / "a.svg"))
+    # SVG is flipped: the square at the top of a 20 px high picture spans y 10..20.
+    assert sorted(map(tuple, svg.contours[0])) == [(0, 10), (0, 20), (10, 10), (10, 20)]
+    assert read_shape(tmp_path / "a.json").source == str(tmp_path / "a.json")
+
+
+def test_dispatch_to_image_reader(tmp_path):
+    Image = pytest.importorskip("PIL.Image")
+    pytest.importorskip("skimage")
+    img = Image.new("L", (40, 40), 255)
+    img.paste(0, (10, 10, 30, 30))
+    img.save(tmp_path / "a.png")
+    shape = read_shape(tmp_path / "a.png")
+    assert shape.holes == (False,)
+    c = shape.contours[0]
+    np.testing.assert_allclose([c[:, 0].min(), c[:, 0].max()], [10, 30], atol=0.6)
+
+
+def test_fmt_overrides_the_extension(tmp_path):
+    path = tmp_path / "shape.dat"
+    path.write_text(json.dumps(SQUARE))
+    expected_square(read_shape(path, fmt="json"))
+    with pytest.raises(InputFileError, match="unknown input format '.dat'"):
+        read_shape(path)
+    svg_named = tmp_path / "b.svg"
+    svg_named.write_text("<svg")
+    with pytest.raises(InputFileError, match="not valid JSON"):
+        read_shape(svg_named, fmt="json")
+    with pytest.raises(ValueError, match="json, csv, npy, svg, image, font"):
+        read_shape(path, fmt="xml")
+    assert FORMATS == ("json", "csv", "npy", "svg", "image", "font")
+
+
+@pytest.mark.parametrize("kind,fragment", [
+    ("missing", "no such file"), ("folder", "is a folder"), ("empty", "is empty"),
+])
+@pytest.mark.parametrize("ext", [".json", ".csv", ".npy", ".svg", ".png", ".ttf"])
+def test_unusable_files(tmp_path, kind, fragment, ext):
+    path = tmp_path / f"x{ext}"
+    if kind == "folder":
+        path.mkdir()
+    elif kind == "empty":
+        path.write_bytes(b"")
+    spec = f"{path}:A" if ext == ".ttf" else str(path)
+    with pytest.raises(InputFileError) as exc_info:
+        read_shape(spec)
+    msg = str(exc_info.value)
+    assert msg.startswith(str(path)) and fragment in msg and "\n" not in msg
+
+
+def test_size_limit(tmp_path):
+    path = tmp_path / "big.json"
+    path.write_text(json.dumps(SQUARE))
+    with pytest.raises(InputFileError, match="MiB"):
+        check_input_file(path, max_bytes=10)
+    assert check_input_file(path) == path.stat().st_size
+
+
+def test_colon_in_a_plain_path(tmp_path):
+    path = tmp_path / "a.json"
+    path.write_text(json.dumps(SQUARE))
+    # Not a font on the left of the colon: the whole spec is a (missing) path.
+    with pytest.raises(InputFileError) as exc_info:
+        read_shape(f"{path}:3")
+    assert str(exc_info.value).startswith(f"{path}:3: no such file")
+    odd = tmp_path / "odd:name.json"
+    odd.write_text(json.dumps(SQUARE))
+    expected_square(read_shape(str(odd)))
+
+
+def test_format_for_path():
+    assert format_for_path("x.SVG") == "svg"
+    assert format_for_path("a/b.jpeg") == "image"
+    assert format_for_path("f.otf") == "font"
+    assert format_for_path("noext") is None
+
+
+# --- ShapeData ----------------------------------------------------------------
+
+def make_shape(**kw):
+    fields = dict(contours=(np.array(SQUARE, float),), closed=(True,), holes=(False,),
+                  parents=(-1,), source="s")
+    fields.update(kw)
+    return ShapeData(**fields)
+
+
+def test_shape_data_is_immutable_and_owns_its_arrays():
+    original = np.array(SQUARE, dtype=np.int64)
+    shape = make_shape(contours=(original,))
+    original[0, 0] = 99
+    c = shape.contours[0]
+    assert c[0, 0] == 0 and c.dtype == np.float64 and c.flags.c_contiguous
+    with pytest.raises(ValueError):
+        c[0, 0] = 1
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        shape.source = "other"
+
+
+def test_shape_data_checks_lengths_and_shapes():
+    with pytest.raises(ValueError, match="one closed/hole/parent entry per contour"):
+        make_shape(holes=(False, True))
+    with pytest.raises(ValueError, match=r"\(N, 2\)"):
+        make_shape(contours=(np.zeros((4, 3)),))
+
+
+# --- main_contour ---------------------------------------------------------------
+
+def square(cx, cy, half, ccw=True):
+    pts = np.array([[cx - half, cy - half], [cx + half, cy - half],
+                    [cx + half, cy + half], [cx - half, cy + half]], dtype=float)
+    return pts if ccw else pts[::-1]
+
+
+def test_main_contour_picks_the_largest_part_net_of_holes():
+    # Part 0 is bigger, but its hole leaves less than part 2.
+    shape = ShapeData(
+        contours=(square(0, 0, 10), square(0, 0, 9, ccw=False), square(50, 0, 8)),
+        closed=(True, True, True), holes=(False, True, False), parents=(-1, 0, -1),
+        source="pic.svg", warnings=("earlier warning",),
+    )
+    points, closed, warnings = main_contour(shape)
+    np.testing.assert_array_equal(points, square(50, 0, 8))
+    assert closed is True
+    assert warnings == ["pic.svg: has 3 contours; using the outer contour of the largest part "
+                        "(multi-contour morphing not used)"]
+
+
+def test_main_contour_single_and_open():
+    points, closed, warnings = main_contour(make_shape())
+    assert warnings == [] and closed
+    np.testing.assert_array_equal(points, SQUARE)
+    shape = ShapeData(contours=(np.array([[0, 0], [1, 0]], float), np.array([[0, 0], [5, 5]], float)),
+                      closed=(False, False), holes=(False, False), parents=(-1, -1), source="o.json")
+    points, closed, warnings = main_contour(shape)
+    assert not closed and len(warnings) == 1
+    np.testing.assert_array_equal(points, [[0, 0], [5, 5]])
+
+
+@pytest.mark.skipif(shutil.which("fc-match") is None, reason="fontconfig is not installed")
+def test_font_name_spec_needs_a_real_match():
+    from shapemorph.io.font_reader import resolve_font_name
+
+    if resolve_font_name("DejaVu Sans") is None:
+        pytest.skip("DejaVu Sans is not installed")
+    shape = read_shape("DejaVu Sans:o")
+    assert shape.holes.count(True) == 1
+    assert read_shape("DejaVu Sans", glyph="o").holes == shape.holes
+
+
+@pytest.mark.parametrize("module,ext,extra", [
+    ("svgelements", ".svg", "svg"), ("PIL", ".png", "raster"), ("skimage", ".png", "raster"),
+    ("fontTools", ".ttf", "fonts"),
+])
+def test_missing_optional_package_names_the_extra(tmp_path, monkeypatch, module, ext, extra):
+    from shapemorph.errors import MissingDependencyError
+
+    path = tmp_path / f"x{ext}"
+    path.write_bytes(b"placeholder")
+    monkeypatch.setitem(sys.modules, module, None)
+    with pytest.raises(MissingDependencyError) as exc_info:
+        read_shape(f"{path}:A" if ext == ".ttf" else path)
+    assert exc_info.value.extra == extra
+    assert f"shapemorph[{extra}]" in str(exc_info.value)

@@ -1,0 +1,119 @@
+"""The public morph: ends exact, rigid motions stay rigid, baselines differ, frames vectorised."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph.geometry.contour import signed_area
+
+BENCH = Path(__file__).resolve().parents[2] / "shared" / "bench"
+METHODS = ["hierarchical", "intrinsic", "linear"]
+
+
+def rot(deg):
+    a = np.deg2rad(deg)
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def diag(P):
+    return float(np.hypot(*(P.max(0) - P.min(0))))
+
+
+def hand():
+    """A blob with five fingers of different lengths: fingers are features, no symmetry."""
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    finger = np.maximum(0, np.cos(5 * t)) ** 6
+    length = np.array([0.3, 0.5, 0.7, 0.45, 0.6])[np.floor((t + np.pi / 5) / (2 * np.pi / 5)).astype(int) % 5]
+    r = 1 + length * finger + 0.1 * np.cos(t)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def test_public_api_is_pinned():
+    assert shapemorph.__all__ == sorted(shapemorph.__all__)
+    assert {"morph", "Morph", "match_features", "detect_features", "feature_similarity", "align_vertices"} <= set(
+        shapemorph.__all__
+    )
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_ends_are_exact(method):
+    P = shapemorph.example_shape("star")
+    Q = shapemorph.example_shape("heart") * 3 + [5, 1]
+    m = shapemorph.morph(P, Q, method=method)
+    f = m.frames([0.0, 0.5, 1.0])
+    tol = 1e-9 * diag(m.target)
+    np.testing.assert_allclose(f[0], m.source, atol=tol)
+    np.testing.assert_allclose(f[-1], m.target, atol=tol)
+    assert np.isfinite(f).all()
+    np.testing.assert_allclose(m(0.0), m.source, atol=tol)
+    np.testing.assert_allclose(m(1.0), m.target, atol=tol)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_frames_equal_stacked_single_calls(method):
+    m = shapemorph.morph(hand(), hand() @ rot(40).T * 1.5, method=method)
+    ts = np.linspace(0, 1, 7)
+    np.testing.assert_allclose(m.frames(ts), np.stack([m(t) for t in ts]), atol=1e-12)
+
+
+@pytest.mark.parametrize("deg", [90, 150])
+def test_rotated_copy_stays_congruent_with_hierarchical_but_linear_shrinks(deg):
+    P = hand()
+    Q = np.roll(P @ rot(deg).T, 37, axis=0)
+    m = shapemorph.morph(P, Q)
+    lin = shapemorph.morph(P, Q, method="linear")
+    area0 = signed_area(m.source)
+    edges0 = np.linalg.norm(np.roll(m.source, -1, 0) - m.source, axis=1)
+    for t in np.linspace(0, 1, 11):
+        f = m(t)
+        assert signed_area(f) == pytest.approx(area0, rel=1e-6)
+        np.testing.assert_allclose(np.linalg.norm(np.roll(f, -1, 0) - f, axis=1), edges0, atol=1e-6)
+    assert signed_area(lin(0.5)) < 0.8 * area0
+
+
+def test_morph_exposes_features_pairs_and_frame_polygons():
+    P = shapemorph.example_shape("star")
+    Q = shapemorph.example_shape("heart")
+    m = shapemorph.morph(P, Q)
+    assert m.pairs.shape[1] == 2 and m.pairs.shape[0] == m.anchors.size >= 3
+    fp = m.frame_polygons([0.0, 1.0])
+    np.testing.assert_allclose(fp[0], m.source[m.anchors], atol=1e-12)
+    np.testing.assert_allclose(fp[1], m.target[m.anchors], atol=1e-12)
+    assert set(m.pairs[:, 0]) <= set(range(len(P)))
+    assert "Morph(" in repr(m)
+
+
+def test_bad_arguments_raise():
+    P = shapemorph.example_shape("star")
+    with pytest.raises(ValueError):
+        shapemorph.morph(P, P, method="warp")
+    m = shapemorph.morph(P, P)
+    with pytest.raises(ValueError):
+        m.frames([1.5])
+
+
+def _bench_real_pairs():
+    root = BENCH / "real"
+    return sorted(p for p in root.iterdir() if (p / "source.json").exists()) if root.is_dir() else []
+
+
+def _outer(path):
+    c = json.loads(path.read_text())["contours"]
+    return max((np.asarray(a, float) for a in c), key=lambda a: abs(signed_area(a)))
+
+
+@pytest.mark.skipif(not _bench_real_pairs(), reason="../shared/bench/real not present")
+def test_no_popping_on_real_pairs():
+    ts = np.linspace(0, 1, 101)
+    worst = []
+    for pdir in _bench_real_pairs():
+        m = shapemorph.morph(_outer(pdir / "source.json"), _outer(pdir / "target.json"))
+        f = m.frames(ts)
+        assert np.isfinite(f).all(), pdir.name
+        step = np.linalg.norm(np.diff(f, axis=0), axis=-1)
+        ratio = step.max() / max(np.median(step), 1e-300)
+        worst.append((ratio, pdir.name))
+    assert max(worst)[0] <= 10.0, sorted(worst)[-3:]

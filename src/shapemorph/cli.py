@@ -371,8 +371,6 @@ def _render_and_write(args, reporter, m, n_default_still: int = 11):
         raise UsageError("give either --frames or --duration, not both")
     if args.duration is not None:
         n = max(2, int(round(args.duration * args.fps)))
-        if args.loop == "pingpong":
-            n = max(2, n // 2 + 1)
     else:
         n = args.frames if args.frames is not None else (n_default_still if still else 50)
     if fmt == "json":

@@ -18,7 +18,7 @@ pytest.importorskip("svgelements")
 SVG_NS = 'xmlns="http://www.w3.org/2000/svg"'
 
 
-def write(tmp_path, body, name="shape.svg", head=f'width="400" height="200" viewBox="0 0 200 100"'):
+def write(tmp_path, body, name="shape.svg", head='width="400" height="200" viewBox="0 0 200 100"'):
     path = tmp_path / name
     path.write_text(f"<svg {SVG_NS} {head}>{body}</svg>", encoding="utf-8")
     return path

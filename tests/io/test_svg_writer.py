@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import json
+import os
 import re
+import select
+import shutil
+import subprocess
+import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -165,3 +171,129 @@ def test_svg_progress_and_bad_paths(tmp_path):
     with pytest.raises(InputFileError, match="folder"):
         write_animated_svg(tmp_path, frames, holes, ts)
     assert not Path(tmp_path / "missing").exists()
+
+
+# ---------------------------------------------------------------- in a browser
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser"):
+        if shutil.which(name):
+            return shutil.which(name)
+    return "/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None
+
+
+class DevToolsPipe:
+    """Minimal Chrome DevTools Protocol client over ``--remote-debugging-pipe`` (stdlib only).
+
+    Chromium reads NUL-terminated JSON commands on fd 3 and answers on fd 4.
+    """
+
+    def __init__(self, browser: str, profile) -> None:
+        to_chrome_r, self._to_chrome = os.pipe()
+        self._from_chrome, from_chrome_w = os.pipe()
+        keep_r, keep_w = os.dup(to_chrome_r), os.dup(from_chrome_w)
+
+        def as_fds_3_and_4() -> None:
+            os.dup2(keep_r, 3)
+            os.dup2(keep_w, 4)
+
+        self.proc = subprocess.Popen(
+            [browser, "--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+             "--no-first-run", "--disable-background-networking", f"--user-data-dir={profile}",
+             "--remote-debugging-pipe", "about:blank"],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            preexec_fn=as_fds_3_and_4, close_fds=False,
+        )
+        for fd in (to_chrome_r, from_chrome_w, keep_r, keep_w):
+            os.close(fd)
+        self._buffer = b""
+        self._id = 0
+
+    def send(self, method: str, params: dict | None = None, session: str | None = None, timeout: float = 60.0):
+        self._id += 1
+        message = {"id": self._id, "method": method, "params": params or {}}
+        if session:
+            message["sessionId"] = session
+        os.write(self._to_chrome, json.dumps(message).encode() + b"\0")
+        deadline = time.monotonic() + timeout
+        while True:
+            while b"\0" not in self._buffer:
+                ready, _, _ = select.select([self._from_chrome], [], [], max(0.0, deadline - time.monotonic()))
+                if not ready:
+                    raise TimeoutError(f"no answer to {method}")
+                chunk = os.read(self._from_chrome, 1 << 16)
+                if not chunk:
+                    raise EOFError("chromium closed the pipe")
+                self._buffer += chunk
+            raw, self._buffer = self._buffer.split(b"\0", 1)
+            reply = json.loads(raw)
+            if reply.get("id") == self._id:  # anything else is an event
+                if "error" in reply:
+                    raise RuntimeError(f"{method}: {reply['error']}")
+                return reply["result"]
+
+    def open_page(self, url: str) -> str:
+        target = self.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+        session = self.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+        self.send("Page.navigate", {"url": url}, session)
+        self.evaluate(session, "new Promise(r => document.readyState === 'complete' ? r() : addEventListener('load', r))")
+        return session
+
+    def evaluate(self, session: str, expression: str):
+        result = self.send("Runtime.evaluate", {"expression": expression, "awaitPromise": True,
+                                                "returnByValue": True}, session)
+        if "exceptionDetails" in result:
+            raise RuntimeError(result["exceptionDetails"])
+        return result["result"].get("value")
+
+    def close(self) -> None:
+        try:
+            self.send("Browser.close", timeout=10)
+            self.proc.wait(timeout=10)
+        except Exception:
+            self.proc.kill()
+            self.proc.wait()
+        finally:
+            os.close(self._to_chrome)
+            os.close(self._from_chrome)
+
+
+@pytest.mark.skipif(
+    _chromium() is None and not os.environ.get("CI"),
+    reason="chromium is not installed (the test is required when CI is set)",
+)
+def test_animated_svg_plays_in_chromium_without_script(tmp_path):
+    browser = _chromium()
+    if browser is None:
+        pytest.fail("CI is set but chromium is not installed")
+    frames, holes, ts = ring_to_square(5)
+    opts = RenderOptions(size=(100, 80), fps=4)  # 4 keyframe intervals: one cycle lasts 1 s
+    page = write_animated_svg(tmp_path / "anim.svg", frames, holes, ts, options=opts)
+    assert b"<script" not in page.read_bytes()
+    view = view_transform(frames, opts)
+    # The browser's animation clock is set through the SVG DOM, from DevTools; the file is not touched.
+    probe = """(async () => {{
+        const svg = document.documentElement;
+        svg.pauseAnimations(); svg.setCurrentTime({t});
+        await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+        return getComputedStyle(document.getElementById("shape")).d;
+    }})()"""
+    chrome = DevToolsPipe(browser, tmp_path / "profile")
+    try:
+        session = chrome.open_page(page.resolve().as_uri())
+        shown = {t: chrome.evaluate(session, probe.format(t=t)) for t in (0.0, 0.25, 0.375, 0.999, 1.25)}
+    finally:
+        chrome.close()
+
+    def assert_frame(d: str, frame, tol: float = 0.02) -> None:
+        parts = subpaths(d)
+        assert len(parts) == len(frame)
+        for part, contour in zip(parts, frame):
+            np.testing.assert_allclose(part, view.apply(contour), atol=tol)
+
+    assert_frame(shown[0.0], frames[0])  # start: the source
+    assert_frame(shown[0.25], frames[1])  # keyTimes evenly spaced
+    assert_frame(shown[0.375], [(a + b) / 2 for a, b in zip(frames[1], frames[2])])  # interpolated in between
+    assert_frame(shown[0.999], frames[-1], tol=0.1)  # end: the target
+    assert_frame(shown[1.25], frames[1])  # and it repeats

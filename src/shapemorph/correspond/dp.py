@@ -39,7 +39,7 @@ def _as_cost(cost: np.ndarray) -> np.ndarray:
 
 
 def _node_tables(c: np.ndarray) -> np.ndarray:
-    """Cumulative node costs D for a batch of grids ``c`` (B, R, C).
+    """Cumulative node costs D for a batch of grids ``c`` (R, C, B), batch last.
 
     D[0, 0] = c[0, 0] and D[i, j] = c[i, j] + min(D[i-1, j], D[i, j-1],
     D[i-1, j-1]).  Within a row, with a_j = min(D[i-1, j], D[i-1, j-1]) and P
@@ -47,16 +47,16 @@ def _node_tables(c: np.ndarray) -> np.ndarray:
     running minimum per row instead of a loop over j.
     """
     d = np.empty_like(c)
-    prefix = np.cumsum(c, axis=2)
-    d[:, 0] = prefix[:, 0]
-    shifted = np.zeros_like(prefix[:, 0])
-    for i in range(1, c.shape[1]):
-        prev = d[:, i - 1]
+    prefix = np.cumsum(c, axis=1)
+    d[0] = prefix[0]
+    shifted = np.zeros_like(prefix[0])
+    for i in range(1, c.shape[0]):
+        prev = d[i - 1]
         a = prev.copy()
-        np.minimum(prev[:, 1:], prev[:, :-1], out=a[:, 1:])
-        p = prefix[:, i]
-        shifted[:, 1:] = p[:, :-1]
-        d[:, i] = p + np.minimum.accumulate(a - shifted, axis=1)
+        np.minimum(prev[1:], prev[:-1], out=a[1:])
+        p = prefix[i]
+        shifted[1:] = p[:-1]
+        d[i] = p + np.minimum.accumulate(a - shifted, axis=0)
     return d
 
 
@@ -126,11 +126,11 @@ def cyclic_dp(cost: np.ndarray) -> tuple[float, np.ndarray]:
     shifts = np.arange(n2)
     rows = np.arange(n1 + 1) % n1
     cols = (np.arange(n2 + 1)[None, :] + shifts[:, None]) % n2
-    grid = c[rows[None, :, None], cols[:, None, :]]  # (N2 shifts, N1 + 1, N2 + 1)
+    grid = c[rows[:, None, None], cols.T[None, :, :]]  # (N1 + 1, N2 + 1, N2 shifts)
     d = _node_tables(grid)
-    totals = d[:, n1, n2] - grid[:, 0, 0]
+    totals = d[n1, n2] - grid[0, 0]
     k = int(np.argmin(totals))
-    nodes = _backtrack(d[k], n1, n2)[:-1]
+    nodes = _backtrack(d[:, :, k], n1, n2)[:-1]
     return float(totals[k]), _dedupe([(i % n1, (j + k) % n2) for i, j in nodes])
 
 
@@ -158,7 +158,7 @@ def open_dp(cost: np.ndarray) -> tuple[float, np.ndarray]:
     """
     c = _as_cost(cost)
     n1, n2 = c.shape
-    d = _node_tables(c[None])[0]
+    d = _node_tables(c[:, :, None])[:, :, 0]
     nodes = _backtrack(d, n1 - 1, n2 - 1)
     return float(d[n1 - 1, n2 - 1]), np.array(nodes, dtype=np.intp).reshape(-1, 2)
 

@@ -44,12 +44,11 @@ _DEGENERATE_REL = 1e-12
 _REFINE_REL = 1e-6
 # Kinks per block of the merged parameter order in the table (see _cross_moments).
 _BLOCK_SIZE = 32
-# Blocks per sweep step: at most 64, and few enough that the step's matrix
-# product has <= 2**18 multiply-adds.  Temporaries stay small, and OpenBLAS
-# runs products that small on one thread (its threaded path is very slow when
-# the cores are busy).
-_MAX_CHUNK_BLOCKS = 64
-_MAX_CHUNK_MADDS = 1 << 18
+# Blocks per sweep step (keeps the temporaries small).
+_CHUNK_BLOCKS = 64
+# Complex multiply-adds per matrix product.  OpenBLAS runs zgemm on one thread
+# up to 2**16 of them; its threads cost 3-4x the whole table on a busy machine.
+_MAX_PRODUCT_MADDS = 1 << 16
 
 
 class Similarity(NamedTuple):
@@ -266,7 +265,8 @@ def _features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -
     zc = zk - mean[fid]
     z0, z1 = zc[i0], zc[i0 + 1]
     res_mean = np.add.reduceat(d * (z0 + z1), seg_first) / 2.0
-    s_zz = np.add.reduceat(d * (z0.real**2 + z0.imag**2 + (z0.conj() * z1).real + z1.real**2 + z1.imag**2), seg_first) / 3.0
+    sq = z0.real**2 + z0.imag**2 + (z0.conj() * z1).real + z1.real**2 + z1.imag**2
+    s_zz = np.add.reduceat(d * sq, seg_first) / 3.0
     s_zz -= np.abs(res_mean) ** 2
     pos = d > 0.0
     slope = np.where(pos, (z1 - z0) / np.where(pos, d, 1.0), 0.0)
@@ -299,6 +299,16 @@ def _powers(x: np.ndarray) -> np.ndarray:
     out[:, 1] = x
     np.multiply(x, x, out=out[:, 2])
     np.multiply(out[:, 2], x, out=out[:, 3])
+    return out
+
+
+def _matmul_small(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` summed over slices of the inner dimension of at most _MAX_PRODUCT_MADDS each."""
+    k = a.shape[1]
+    step = max(1, _MAX_PRODUCT_MADDS // max(1, a.shape[0] * b.shape[1]))
+    out = a[:, :step] @ b[:step]
+    for lo in range(step, k, step):
+        out += a[:, lo : lo + step] @ b[lo : lo + step]
     return out
 
 
@@ -345,7 +355,7 @@ def _cross_moments(fa: _Features, fb: _Features) -> np.ndarray:
     binom = np.array([1.0, 3.0, 3.0, 1.0])
     carry = np.zeros((4, n2), dtype=np.complex128)  # w moments of all later chunks
     n_items = order.size
-    chunk = _BLOCK_SIZE * int(np.clip(_MAX_CHUNK_MADDS // (4 * n1 * n2), 1, _MAX_CHUNK_BLOCKS))
+    chunk = _BLOCK_SIZE * _CHUNK_BLOCKS
     for lo in range(((n_items - 1) // chunk) * chunk, -1, -chunk):
         sl = slice(lo, min(lo + chunk, n_items))
         x, t, w, f, g = item_x[sl], item_t[sl], item_w[sl], item_f[sl], item_g[sl]
@@ -355,7 +365,8 @@ def _cross_moments(fa: _Features, fb: _Features) -> np.ndarray:
         # w side: moments sum kappa (tau - 1/2)^i per (block, g), then the
         # suffix over strictly later blocks (and chunks).
         xq = _powers(x[qw])
-        agg_g = _bincount_complex(((blk[qw] * 4)[:, None] + np.arange(4)) * n2 + f[qw, None], w[qw, None] * xq, n_blk * 4 * n2)
+        cell = ((blk[qw] * 4)[:, None] + np.arange(4)) * n2 + f[qw, None]
+        agg_g = _bincount_complex(cell, w[qw, None] * xq, n_blk * 4 * n2)
         agg_g = agg_g.reshape(n_blk, 4, n2)
         suffix = np.empty_like(agg_g)
         suffix[-1] = carry
@@ -367,7 +378,7 @@ def _cross_moments(fa: _Features, fb: _Features) -> np.ndarray:
         # z side: binomial weights of (tau - t)^3 = sum_i C(3,i) (tau-1/2)^i (1/2-t)^(3-i).
         wz = (w[jz, None] * binom) * _powers(x[jz])[:, ::-1]
         agg_f = _bincount_complex(((f[jz] * n_blk + blk[jz]) * 4)[:, None] + np.arange(4), wz, n1 * n_blk * 4)
-        out += agg_f.reshape(n1, n_blk * 4) @ suffix.reshape(n_blk * 4, n2)
+        out += _matmul_small(agg_f.reshape(n1, n_blk * 4), suffix.reshape(n_blk * 4, n2))
         # Same block, z kink before w kink: summed directly.
         g_before = np.cumsum(g) - g
         g_end = np.append(g_before[_BLOCK_SIZE::_BLOCK_SIZE], qw.size)
@@ -408,8 +419,9 @@ def _residual_energy(fa: _Features, fb: _Features, pf: np.ndarray, pg: np.ndarra
     off_f = np.concatenate([[0], np.cumsum(cf)[:-1]])
     off_g = np.concatenate([[0], np.cumsum(cg)[:-1]])
 
-    def interp(feats: _Features, knots: np.ndarray, first_local: np.ndarray, n_seg: np.ndarray, t: np.ndarray) -> np.ndarray:
-        seg = np.clip(first_local, 0, n_seg - 1)
+    def interp(feats: _Features, knots: np.ndarray, seg: np.ndarray, n_seg: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Feature values at ``t``; ``knots`` first knot, ``seg`` segment (clipped)."""
+        seg = np.clip(seg, 0, n_seg - 1)
         k0 = knots + seg
         t0, t1 = feats.t[k0], feats.t[k0 + 1]
         dt = t1 - t0

@@ -161,6 +161,7 @@ def _first_hit(
     """
     r2 = radius * radius
     out = walk.end[rows].copy()
+    start = start.copy()
     width = np.full(rows.size, 4, dtype=np.int64)
     pending = np.arange(rows.size)
     last = walk.s.size - 1
@@ -179,6 +180,8 @@ def _first_hit(
             out[sub[has]] = start[sub[has]] + np.argmax(hit[has], axis=1)
             again.append(sub[~has & (start[sub] + w < out[sub])])
         pending = np.concatenate(again)
+        # Continue past the window just searched, with a wider one.
+        start[pending] += np.maximum(width[pending], 1)
         width[pending] *= 4
     return out
 
@@ -242,11 +245,13 @@ def _arms(walk: _Walk, d_min: float, d_max: float, h: float) -> _Arms:
         o_star = walk.s[vstar[i]] - s0[i]
         k_o = np.floor(o_star / h).astype(np.int64)
         k_o -= k_o * h >= o_star
-        t_c = _crossing(walk, pos[i], vstar[i], d_max)
-        k1[i] = np.minimum(np.minimum(np.floor(t_c / h).astype(np.int64) + 1, k_o), k_cap[i])
+        t_c = np.zeros(rows.size)
+        t_c[i] = _crossing(walk, pos[i], vstar[i], d_max)
+        k1[i] = np.minimum(np.minimum(np.floor(t_c[i] / h).astype(np.int64) + 1, k_o), k_cap[i])
         k1 = np.maximum(k1, k0 - 1)
     else:
         k1 = np.full(rows.size, k0 - 1, dtype=np.int64)
+        t_c = np.zeros(rows.size)
 
     # Arms that turn one way by at most 90 degrees up to the stop.
     a, b = pos + 1, np.maximum(vstar, pos + 1)
@@ -260,38 +265,64 @@ def _arms(walk: _Walk, d_min: float, d_max: float, h: float) -> _Arms:
     hi = np.zeros((rows.size, 2))
     r = np.flatnonzero(simple)
     if r.size:
-        k1[r] = _monotone_ends(walk, r, st, vstar, k0, k1, d_min, d_max, h, nonempty, lo, hi)
+        k1[r] = _monotone_ends(walk, r, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo, hi)
     return _Arms(st, n_vert, k0, k1, simple, nonempty, lo, hi)
 
 
-def _monotone_ends(walk, rows, st, vstar, k0, k1, d_min, d_max, h, nonempty, lo, hi):
+def _grid_run_end(walk, p, k, h, ok_fn, step):
+    """Refine grid steps ``k`` whose closed-form value sat on an integer.
+
+    ``ok_fn(dx, dy)`` tests a sample; the first passing step of
+    ``k - step, k, k + step`` (in that order) wins, or ``k`` if none passes.
+    """
+    ks = k[:, None] + step * np.arange(-1, 2)
+    gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
+    ok = ok_fn(gx - walk.x[p, None], gy - walk.y[p, None]) & (ks >= 0)
+    return np.where(ok.any(1), ks[np.arange(k.size), np.argmax(ok, 1)], k)
+
+
+def _monotone_ends(walk, rows, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo, hi):
     """First and last admissible samples of monotone arms; returns their last grid step.
 
-    Distance grows along these arms, so the admissible samples run from the
-    d_min crossing to the stop, and the direction turns one way along them.
+    Distance grows strictly along these arms, so the admissible samples run
+    from the d_min crossing to the stop, and the direction turns one way.
     """
     p = walk.pos[rows]
     px, py = walk.x[p], walk.y[p]
     vs = vstar[rows]
     j1 = np.minimum(_first_hit(walk, rows, st[rows], d_min, strict=False), vs)
     has_vert = j1 < vs
-    ka = np.full(rows.size, np.iinfo(np.int64).max)
-    kb = np.full(rows.size, -1, dtype=np.int64)
     if h > 0:
         o_star = walk.s[vs] - walk.s[p]
-        # Closed-form crossings locate the runs' ends; the exact samples decide.
-        t_min = _crossing(walk, p, np.maximum(j1, p + 1), d_min)
-        ks = np.maximum(np.ceil(t_min / h).astype(np.int64)[:, None] + np.arange(-1, 2), k0)
-        gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
-        dx, dy = gx - px[:, None], gy - py[:, None]
-        ok = (dx * dx + dy * dy >= d_min * d_min) & (ks * h < o_star[:, None])
-        ka = np.where(ok.any(1), ks[np.arange(rows.size), np.argmax(ok, 1)], ka)
-        ks = np.maximum(k1[rows][:, None] - np.arange(3), 0)
-        gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
-        dx, dy = gx - px[:, None], gy - py[:, None]
-        ok = (dx * dx + dy * dy <= d_max * d_max) & (ks * h < o_star[:, None]) & (ks >= k0)
-        kb = np.where(ok.any(1), ks[np.arange(rows.size), np.argmax(ok, 1)], kb)
-    has_grid = ka <= kb
+        # Grid run: from the first step past the d_min crossing to the last
+        # before the d_max crossing (and before the vertex beyond it).
+        qa = _crossing(walk, p, np.maximum(j1, p + 1), d_min) / h
+        qb = t_c[rows] / h
+        ka = np.maximum(np.ceil(qa).astype(np.int64), k0)
+        kb = np.floor(qb).astype(np.int64)
+        k_o = np.floor(o_star / h).astype(np.int64)
+        k_o -= k_o * h >= o_star
+        # Where a crossing falls on a grid step, rounding decides: test the samples.
+        near = np.flatnonzero(np.abs(qa - np.round(qa)) < 1e-9)
+        if near.size:
+            ka[near] = np.maximum(
+                _grid_run_end(
+                    walk, p[near], ka[near], h,
+                    lambda dx, dy: dx * dx + dy * dy >= d_min * d_min, 1,
+                ),
+                k0,
+            )
+        near = np.flatnonzero(np.abs(qb - np.round(qb)) < 1e-9)
+        if near.size:
+            kb[near] = _grid_run_end(
+                walk, p[near], kb[near], h,
+                lambda dx, dy: dx * dx + dy * dy <= d_max * d_max, -1,
+            )
+        kb = np.minimum(kb, k_o)
+        has_grid = ka <= kb
+    else:
+        ka = kb = np.zeros(rows.size, dtype=np.int64)
+        has_grid = np.zeros(rows.size, dtype=bool)
     ga = walk.s[p] + np.where(has_grid, ka, 0) * h
     gb = walk.s[p] + np.where(has_grid, kb, 0) * h
     gax, gay = _point_at(walk, ga)
@@ -524,8 +555,11 @@ def suppress_non_maxima(
 
     walk = _make_walk(pts, closed)
     rows = np.concatenate([cand, 2 * n - 1 - cand])
-    start = walk.pos[rows] + 1
-    run = _first_hit(walk, rows, start, d_max, strict=True) - start
+    pos = walk.pos[rows]
+    # Vertices within arc d_max are inside the disc; only the last may be borderline.
+    e0 = np.searchsorted(walk.s, walk.s[pos] + d_max, side="right") - 1
+    start = np.clip(e0, pos + 1, walk.end[rows])
+    run = _first_hit(walk, rows, start, d_max, strict=True) - (pos + 1)
     fwd, bwd = run[: cand.size], run[cand.size :]
     if closed:
         best = _range_max(np.tile(rank, 3), n + cand - bwd, n + cand + fwd)

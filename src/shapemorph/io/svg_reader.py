@@ -575,8 +575,6 @@ def read_svg(
             m = el.transform
             linear = flip @ np.array([[m.a, m.c], [m.b, m.d]], dtype=np.float64)
             offset = flip @ np.array([m.e, m.f], dtype=np.float64) + np.array([0.0, height])
-        except (ParseError, RecursionError):
-            raise
         except Exception as exc:  # see above
             raise InputFileError(
                 f"{path}: could not read element {label} ({type(exc).__name__}: {exc})"

@@ -1,0 +1,154 @@
+"""The command line: JSON contracts, exit codes and one-line errors."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shapemorph.cli import main
+from shapemorph.examples import example_path, example_shape
+
+
+def run(*args):
+    """Run the CLI in a subprocess, as a user would."""
+    r = subprocess.run([sys.executable, "-m", "shapemorph.cli", *map(str, args)], capture_output=True, text=True)
+    return r.returncode, r.stdout, r.stderr
+
+
+def write(tmp_path, name, obj):
+    p = tmp_path / name
+    p.write_text(obj if isinstance(obj, str) else json.dumps(obj))
+    return p
+
+
+def test_match_writes_the_documented_json(tmp_path):
+    src, dst = example_path("star"), example_path("heart")
+    out = tmp_path / "m.json"
+    assert main(["match", src, dst, "-o", str(out), "-q"]) == 0
+    doc = json.loads(out.read_text())
+    assert {"source_features", "target_features", "pairs", "aligned_source", "aligned_target"} <= set(doc)
+    a, b = np.array(doc["aligned_source"]), np.array(doc["aligned_target"])
+    assert a.shape == b.shape and a.shape[1] == 2
+    S, T = example_shape("star"), example_shape("heart")
+    for i, j in doc["pairs"]:
+        assert i in doc["source_features"] or len(doc["pairs"]) <= 3
+        # indices refer to the input files' own vertices
+        assert np.isclose(np.abs(a - S[i]).sum(1), 0).any()
+        assert np.isclose(np.abs(b - T[j]).sum(1), 0).any()
+
+
+def test_morph_json_contract(tmp_path):
+    out = tmp_path / "f.json"
+    assert main(["morph", example_path("star"), example_path("heart"), "-o", str(out), "--frames", "6", "-q"]) == 0
+    doc = json.loads(out.read_text())
+    ts = [f["t"] for f in doc["frames"]]
+    np.testing.assert_allclose(ts, np.linspace(0, 1, 6))
+    counts = {len(f["contours"][0]) for f in doc["frames"]}
+    assert len(counts) == 1
+    assert {"source_features", "target_features", "pairs"} <= set(doc)
+    # first frame is the source (up to inserted vertices), in the input's units
+    first = np.array(doc["frames"][0]["contours"][0])
+    S = example_shape("star")
+    assert np.abs(first[:, None, :] - S[None]).max(-1).min(0).max() < 1e-12
+
+
+@pytest.mark.parametrize("method", ["hierarchical", "intrinsic", "linear"])
+def test_morph_methods_and_svg_filmstrip(tmp_path, method):
+    out = tmp_path / "f.svg"
+    assert main(["morph", example_path("star"), example_path("heart"), "-o", str(out), "--method", method, "-q"]) == 0
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(out).getroot()
+    assert root.tag.endswith("svg")
+
+
+def test_demo_prints_where_it_wrote(tmp_path):
+    out = tmp_path / "demo.svg"
+    code, stdout, _ = run("demo", "-o", out)
+    assert code == 0 and str(out) in stdout and out.exists()
+
+
+def test_features_command(tmp_path):
+    code, stdout, _ = run("features", example_path("star"))
+    assert code == 0
+    doc = json.loads(stdout)
+    assert len(doc["features"]) == 10
+
+
+BAD_INPUTS = {
+    "missing": None,
+    "empty.json": "",
+    "garbage.json": "\x00\x01\x02 not json",
+    "truncated.json": '{"contours": [[[0, 0], [1, 0]',
+    "wrong_structure.json": {"shapes": 3},
+    "strings.json": {"contours": [[["a", "b"], [1, 0], [0, 1]]]},
+    "nulls.json": {"contours": [[[None, 0], [1, 0], [0, 1]]]},
+    "two_points.json": [[0, 0], [1, 1]],
+    "all_equal.json": [[1, 1], [1, 1], [1, 1], [1, 1]],
+    "collinear.json": [[0, 0], [1, 1], [2, 2], [3, 3]],
+    "nan.json": '[[0, 0], [NaN, 1], [1, 0]]',
+    "inf.json": '[[0, 0], [Infinity, 1], [1, 0]]',
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_INPUTS))
+def test_bad_inputs_give_one_line_errors_naming_the_file(tmp_path, name):
+    content = BAD_INPUTS[name]
+    path = tmp_path / name if content is None else write(tmp_path, name, content)
+    code, stdout, stderr = run("match", path, example_path("heart"), "-o", tmp_path / "out.json")
+    assert code == 1, stderr
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, stderr
+    assert "Traceback" not in stderr
+    assert str(path) in lines[0] or path.name in lines[0]
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_a_folder_as_input_is_refused(tmp_path):
+    code, _, stderr = run("match", tmp_path, example_path("heart"))
+    assert code == 1 and str(tmp_path) in stderr and "Traceback" not in stderr
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["match"],
+        ["morph", "a.json", "b.json"],  # -o is required
+        ["match", "a.json", "b.json", "--weights", "1,2"],
+        ["match", "a.json", "b.json", "--weights", "0,0,0"],
+        ["match", "a.json", "b.json", "--alpha-max", "-3"],
+        ["match", "a.json", "b.json", "--dmin", "abc"],
+        ["morph", "a.json", "b.json", "-o", "x.json", "--frames", "0"],
+        ["morph", "a.json", "b.json", "-o", "x.json", "--frames", "-2"],
+        ["frobnicate"],
+    ],
+)
+def test_usage_errors_exit_2(args):
+    code, _, stderr = run(*args)
+    assert code == 2, stderr
+    assert "Traceback" not in stderr
+
+
+def test_unknown_output_extension_and_missing_folder(tmp_path):
+    code, _, stderr = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "x.xyz")
+    assert code == 1 and "x.xyz" in stderr
+    code, _, stderr = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "no" / "x.json")
+    assert code == 1 and "does not exist" in stderr
+
+
+def test_existing_output_untouched_on_failure(tmp_path):
+    out = tmp_path / "keep.json"
+    out.write_text("precious")
+    bad = write(tmp_path, "bad.json", [[0, 0], [1, 1]])
+    code, _, _ = run("morph", bad, example_path("heart"), "-o", out)
+    assert code == 1 and out.read_text() == "precious"
+
+
+def test_help_documents_every_option():
+    code, stdout, _ = run("morph", "--help")
+    assert code == 0
+    for opt in ["--frames", "--method", "--matcher", "--weights", "--smooth", "--alpha-max", "--dmin", "--figure"]:
+        assert opt in stdout

@@ -184,7 +184,8 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
 
     p = sub.add_parser("demo", help="morph the bundled example shapes and write a filmstrip",
-                       description="Morph the bundled star into the bundled heart and write the result.")
+                       description="Morph the bundled figure with its arms down into the same figure with its arms raised, "
+                                   "and write the result (an SVG filmstrip by default).")
     p.add_argument("-o", "--output", metavar="OUT", default="shapemorph-demo.svg",
                    help="output file (default: shapemorph-demo.svg in the current folder)")
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N", help="number of frames")
@@ -417,7 +418,7 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     from shapemorph.examples import example_shape
     from shapemorph.morph import morph
 
-    m = morph(example_shape("star"), example_shape("heart"))
+    m = morph(example_shape("person_arms_down"), example_shape("person_arms_up"))
     args.to_fmt = getattr(args, "to_fmt", None)
     _render_and_write(args, reporter, m, n_default_still=9)
     print(f"wrote {Path(args.output).resolve()}")

@@ -9,7 +9,7 @@ import numpy as np
 
 __all__ = ["EXAMPLES", "example_shape"]
 
-EXAMPLES = ("heart", "star")
+EXAMPLES = ("heart", "person_arms_down", "person_arms_up", "star")
 
 
 def example_shape(name: str) -> np.ndarray:

@@ -1,0 +1,31 @@
+"""The example scripts behind the README's pictures keep running."""
+
+import runpy
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.parametrize("script", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)
+def test_example_script_runs(script, tmp_path, monkeypatch):
+    out = tmp_path / "out.png"
+    monkeypatch.setattr(sys, "argv", [str(script), str(out)])
+    runpy.run_path(str(script), run_name="__main__")
+    assert out.exists() and out.stat().st_size > 1000
+
+
+def test_bundled_figure_keeps_its_arm_length_while_linear_shrinks_it():
+    import shapemorph
+
+    src = shapemorph.example_shape("person_arms_down")
+    dst = shapemorph.example_shape("person_arms_up")
+    hier = shapemorph.morph(src, dst)
+    lin = shapemorph.morph(src, dst, method="linear")
+    # Horizontal reach at mid-way: the arms stick out sideways with the hierarchical method.
+    width0 = np.ptp(hier(0.0)[:, 0])
+    assert np.ptp(hier(0.5)[:, 0]) > 1.3 * width0
+    assert np.ptp(lin(0.5)[:, 0]) < np.ptp(hier(0.5)[:, 0]) * 0.85

@@ -131,6 +131,10 @@ def _chunks(width: np.ndarray, rows: np.ndarray):
     if rows.size == 0:
         return
     w = np.maximum(width[rows], 1)
+    w_max = int(w.max())
+    if rows.size * w_max <= _BUDGET:
+        yield rows, w_max
+        return
     order = np.argsort(w, kind="stable")
     rows, w = rows[order], w[order]
     octave = np.floor(np.log2(w)).astype(np.int64)
@@ -341,17 +345,18 @@ def _monotone_ends(walk, rows, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo
     return np.where(has_grid, kb, k0 - 1)
 
 
-def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
-    """Padded admissible samples of ``rows`` relative to p: ``vx, vy, mask``."""
+def _sample_parts(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
+    """Padded admissible samples of ``rows`` relative to p, as ``[(vx, vy, mask), ...]``.
+
+    One part for the vertex samples and, if any, one for the grid samples.
+    """
     p = walk.pos[rows]
     px, py = walk.x[p, None], walk.y[p, None]
     nv = arms.n_vert[rows]
     wv = max(1, int(nv.max()))
-    m = arms.st[rows, None] + np.arange(wv)
-    valid = np.arange(wv) < nv[:, None]
-    m = np.minimum(m, walk.s.size - 1)
+    m = np.minimum(arms.st[rows, None] + np.arange(wv), walk.s.size - 1)
     vx, vy = walk.x[m] - px, walk.y[m] - py
-    mask = valid & (vx * vx + vy * vy >= d_min * d_min)
+    parts = [(vx, vy, (np.arange(wv) < nv[:, None]) & (vx * vx + vy * vy >= d_min * d_min))]
     wg = int((arms.k1[rows] - arms.k0 + 1).max())
     if h > 0 and wg > 0:
         k = arms.k0 + np.arange(wg)
@@ -359,9 +364,14 @@ def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
         gx, gy = gx - px, gy - py
         dg2 = gx * gx + gy * gy
         gmask = (k <= arms.k1[rows, None]) & (dg2 >= d_min * d_min) & (dg2 <= d_max * d_max)
-        vx, vy = np.hstack([vx, gx]), np.hstack([vy, gy])
-        mask = np.hstack([mask, gmask])
-    return vx, vy, mask
+        parts.append((gx, gy, gmask))
+    return parts
+
+
+def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
+    """Padded admissible samples of ``rows`` relative to p: ``vx, vy, mask``."""
+    parts = _sample_parts(walk, arms, rows, d_min, d_max, h)
+    return tuple(np.hstack(q) for q in zip(*parts))
 
 
 def _cos_angle(ax, ay, bx, by):
@@ -408,6 +418,86 @@ def _exact_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h) -> np.ndarray:
         c = _cos_angle(vx[r, iu], vy[r, iu], vx[r, iw], vy[r, iw])
         out[sub[found]] = np.arccos(c[found])
     return out
+
+
+def _ref_dir(walk: _Walk, rows: np.ndarray, d_min: float):
+    """Unit direction from each row's vertex to the point at arc ``d_min`` along its arm."""
+    p = walk.pos[rows]
+    x, y = _point_at(walk, walk.s[p] + np.minimum(d_min, walk.cap[rows]))
+    x, y = x - walk.x[p], y - walk.y[p]
+    norm = np.hypot(x, y)
+    norm[norm == 0] = 1.0
+    return x / norm, y / norm
+
+
+def _extremes(parts, rx, ry):
+    """Clockwise- and counter-clockwise-most samples about the cut opposite ``r``.
+
+    Directions are ranked by ``tan(psi / 2) = (r x v) / (|v| + r . v)`` with
+    ``psi`` the angle from ``r``, monotone on ``(-pi, pi)``.  Returns the
+    minimum and maximum rank, the samples holding them, whether the arm has
+    samples, and whether a sample sits on the cut.
+    """
+    n = rx.size
+    r = np.arange(n)
+    t_lo, t_hi = np.full(n, np.inf), np.full(n, -np.inf)
+    lo, hi = np.zeros((n, 2)), np.zeros((n, 2))
+    any_, on_cut = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    for vx, vy, mask in parts:
+        d = np.sqrt(vx * vx + vy * vy)
+        den = d + rx[:, None] * vx + ry[:, None] * vy
+        on_cut |= (mask & (den <= 1e-9 * d)).any(axis=1)
+        tan = (rx[:, None] * vy - ry[:, None] * vx) / np.where(den > 0, den, 1.0)
+        any_ |= mask.any(axis=1)
+        for bound, store, fill, pick, better in (
+            (t_lo, lo, np.inf, np.argmin, np.less),
+            (t_hi, hi, -np.inf, np.argmax, np.greater),
+        ):
+            v = np.where(mask, tan, fill)
+            j = pick(v, axis=1)
+            b = better(v[r, j], bound)
+            bound[b] = v[r, j][b]
+            store[b, 0], store[b, 1] = vx[r, j][b], vy[r, j][b]
+    return t_lo, t_hi, lo, hi, any_, on_cut
+
+
+def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
+    """Smallest opening angle where the two arms' directions do not interleave.
+
+    Seen from a cut opposite the bisector of the arms' reference directions,
+    each arm's directions occupy an interval; if the intervals are disjoint,
+    the closest pair is one of the two pairs of facing ends.  Returns the
+    angles (NaN if an arm is empty) and a mask of the rows this cannot decide.
+    """
+    fx, fy = _ref_dir(walk, f_rows, d_min)
+    bx, by = _ref_dir(walk, b_rows, d_min)
+    rx, ry = fx + bx, fy + by
+    norm = np.hypot(rx, ry)
+    flat = norm < 1e-6
+    rx, ry = np.where(flat, -fy, rx), np.where(flat, fx, ry)
+    norm = np.where(flat, 1.0, norm)
+    rx, ry = rx / norm, ry / norm
+    out = np.full(f_rows.size, np.nan)
+    undecided = np.zeros(f_rows.size, dtype=bool)
+    size = arms.n_vert + np.maximum(arms.k1 - arms.k0 + 1, 0)
+    width = size[f_rows] + size[b_rows]
+    for sub, _ in _chunks(width, np.arange(f_rows.size)):
+        f_lo_t, f_hi_t, f_lo, f_hi, f_any, f_cut = _extremes(
+            _sample_parts(walk, arms, f_rows[sub], d_min, d_max, h), rx[sub], ry[sub]
+        )
+        b_lo_t, b_hi_t, b_lo, b_hi, b_any, b_cut = _extremes(
+            _sample_parts(walk, arms, b_rows[sub], d_min, d_max, h), rx[sub], ry[sub]
+        )
+        both = f_any & b_any
+        ok = both & ~f_cut & ~b_cut & ((b_lo_t > f_hi_t) | (b_hi_t < f_lo_t))
+        f_lo, f_hi, b_lo, b_hi = f_lo[ok], f_hi[ok], b_lo[ok], b_hi[ok]
+        c = np.maximum(
+            _cos_angle(f_hi[:, 0], f_hi[:, 1], b_lo[:, 0], b_lo[:, 1]),
+            _cos_angle(f_lo[:, 0], f_lo[:, 1], b_hi[:, 0], b_hi[:, 1]),
+        )
+        out[sub[ok]] = np.arccos(c)
+        undecided[sub[both & ~ok]] = True
+    return out, undecided
 
 
 def _in_arc(x, lo, width):
@@ -477,7 +567,8 @@ def ipan_sharpness(
     wb = np.where(wb > np.pi, 0.0, wb)
     overlap = _in_arc(b1, a1, wa) | _in_arc(b2, a1, wa) | _in_arc(a1, b1, wb)
     quick = np.flatnonzero(simple & both & ~overlap)
-    exact = np.flatnonzero(~simple | (both & overlap))
+    hull = np.flatnonzero(~simple)
+    exact = simple & both & overlap
 
     alpha = np.full(n, np.nan)
     cos_best = np.full(quick.size, -1.0)
@@ -485,6 +576,10 @@ def ipan_sharpness(
         for w in (arms.lo[b[quick]], arms.hi[b[quick]]):
             cos_best = np.maximum(cos_best, _cos_angle(u[:, 0], u[:, 1], w[:, 0], w[:, 1]))
     alpha[quick] = np.arccos(cos_best)
+    if hull.size:
+        alpha[hull], undecided = _hull_alpha(walk, arms, f[hull], b[hull], d_min, d_max, h)
+        exact[hull[undecided]] = True
+    exact = np.flatnonzero(exact)
     if exact.size:
         alpha[exact] = _exact_alpha(walk, arms, f[exact], b[exact], d_min, d_max, h)
 

@@ -30,6 +30,20 @@ _LOOP_REL = 1e-6  # reconstructed end closer to the start than this times the ar
 _CHUNK_ELEMENTS = 1 << 15  # (frames x edges) per evaluation chunk: bounded memory, cache-friendly
 
 
+_BLEND_CHORD_REL = (0.1, 0.3)  # chord / arc below which the similarity closing fades out
+
+
+def _similarity_weight(chord_rel: np.ndarray) -> np.ndarray:
+    """Weight of the similarity closing against the additive one, by chord / arc length.
+
+    1 above ``_BLEND_CHORD_REL[1]``, 0 below ``_BLEND_CHORD_REL[0]``, a smoothstep
+    between: continuous in t because the reconstructed chord is.
+    """
+    lo, hi = _BLEND_CHORD_REL
+    x = np.clip((chord_rel - lo) / (hi - lo), 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
 def _unit_complex(angle: np.ndarray) -> np.ndarray:
     """``exp(1j * angle)``; separate cos and sin are about twice as fast as complex exp."""
     out = np.empty(angle.shape, dtype=np.complex128)
@@ -154,7 +168,12 @@ class FeatureInterpolator:
 
         - ``"similarity"`` (default): apply the similarity about the feature
           start that maps the intrinsic end point onto ``(l(t), 0)``.  Exact
-          and continuous in t.
+          and continuous in t.  Where the reconstructed chord is short against
+          the feature's arc (below 0.3 of it; a frond that goes out and comes
+          back), the similarity's ratio swings fast and the closing blends
+          smoothly into spreading the end-point error along the arc length
+          (fully below 0.1): on the tree -> palm bench pair this took the
+          largest frame-to-frame step from 37x to a few times the median.
         - ``"paper"``: Yang & Feng's use of the Sederberg et al. 1993
           edge-length tweak (closed-form Lagrange solution), falling back to
           the similarity for a (t, feature) where a length would turn
@@ -371,13 +390,22 @@ class FeatureInterpolator:
         additive = self._degenerate[None, :] | (np.abs(end) <= _LOOP_REL * arc)
         # Similarity about the local origin (exact; ~identity after a successful tweak),
         # or, for loops, the end-point error spread along the arc length.
-        scale = np.where(additive, 1.0, target / np.where(additive, 1.0, end))
-        shift = np.where(additive, target - end, 0.0)
+        ratio = np.where(additive, 1.0, target / np.where(additive, 1.0, end))
+        if self.closing == "similarity":
+            # A feature whose chord is short against its arc (a frond that goes out and
+            # comes back) makes the similarity's ratio swing fast near the ends of the
+            # morph; there the closing blends smoothly into the additive spread.
+            w = _similarity_weight(np.abs(end) / np.maximum(arc, 1e-300))
+            w = np.where(additive, 0.0, w)
+        else:
+            w = np.where(additive, 0.0, 1.0)
+        scale = w * ratio + (1.0 - w)
+        shift = (1.0 - w) * (target - end)
         coef = axis * scale
         x = np.subtract(reach, edges, out=reach)  # exclusive running sum: the edge starts
         x *= coef[:, seg]
         x += (v_a - coef * base)[:, seg]
-        if additive.any():
+        if np.any(w < 1.0):
             x += (axis * shift)[:, seg] * (self._frac1 + tc * self._dfrac)
         end_global = v_a + axis * (scale * end + shift)
         return x, end_global

@@ -1,0 +1,118 @@
+"""Run the JavaScript peers (``peers/run_peer.mjs``) from the benchmark scripts.
+
+The peers are installed with ``npm ci`` in ``benchmarks/peers/`` (pinned by its
+``package-lock.json``).  :func:`run_jobs` writes one batch of jobs to a
+temporary JSON file, runs Node once on it and returns one result per job,
+with ``"error"`` set where the library failed.
+
+:data:`PEER_CONFIGS` lists each library at its defaults plus the settings that
+make the comparison fair where the defaults are not:
+
+- flubber's ``maxSegmentLength`` is absolute (10 units, tuned for a few hundred
+  pixels): the fair setting is 2% of the larger input's bounding-box side,
+  which is the default on a 500-unit canvas;
+- polymorph rounds its output to integers (``precision: 0``): the fair setting
+  is ``precision: 6``.
+
+GSAP is read from its raw path (full precision), so its string rounding does
+not enter; d3-interpolate-path has no setting that bears on the geometry.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+PEERS_DIR = Path(__file__).resolve().parent / "peers"
+
+__all__ = ["PEERS_DIR", "PEER_CONFIGS", "PeerConfig", "peers_available", "run_jobs"]
+
+
+def _no_options(P: np.ndarray, Q: np.ndarray) -> dict:
+    return {}
+
+
+def _flubber_relative(P: np.ndarray, Q: np.ndarray) -> dict:
+    side = max(float(np.ptp(P, axis=0).max()), float(np.ptp(Q, axis=0).max()))
+    return {"maxSegmentLength": 0.02 * side}
+
+
+@dataclass(frozen=True)
+class PeerConfig:
+    """One library with one group of settings.
+
+    Attributes
+    ----------
+    name : str
+        Label in the tables.
+    peer : str
+        Library key understood by ``run_peer.mjs``.
+    options : callable
+        ``options(P, Q) -> dict`` of library options for a pair (some are
+        relative to the pair's size).
+    note : str
+        What the settings are.
+    """
+
+    name: str
+    peer: str
+    options: Callable[[np.ndarray, np.ndarray], dict] = field(default=_no_options)
+    note: str = "defaults"
+
+
+PEER_CONFIGS: tuple[PeerConfig, ...] = (
+    PeerConfig("flubber", "flubber", note="defaults (maxSegmentLength 10 units)"),
+    PeerConfig("flubber (rel. segments)", "flubber", _flubber_relative, "maxSegmentLength = 2% of the larger bbox side"),
+    PeerConfig("GSAP MorphSVG", "gsap", note="defaults (linear, shapeIndex auto, map size)"),
+    PeerConfig("polymorph", "polymorph", note="defaults (rounds to integers)"),
+    PeerConfig("polymorph (precision 6)", "polymorph", lambda P, Q: {"precision": 6}, "precision 6"),
+    PeerConfig("d3-interpolate-path", "d3-interpolate-path"),
+)
+
+
+def peers_available(peers_dir: Path = PEERS_DIR) -> str | None:
+    """``None`` if the peers can run, else the reason they cannot."""
+    if shutil.which("node") is None:
+        return "node is not on PATH"
+    if not (peers_dir / "node_modules").is_dir():
+        return f"no {peers_dir / 'node_modules'} (run `npm ci` in {peers_dir})"
+    return None
+
+
+def run_jobs(jobs: list[dict], peers_dir: Path = PEERS_DIR, timeout_s: float = 3600) -> list[dict]:
+    """Run jobs in one Node process.
+
+    Parameters
+    ----------
+    jobs : list of dict
+        Each with ``peer``, ``options``, ``source`` and ``target`` (point lists
+        or JSON paths), ``ts``, and optionally ``repeat``, ``out`` and ``label``.
+
+    Returns
+    -------
+    list of dict
+        One per job, in order: the timings and vertex counts, or ``"error"``.
+    """
+    if not jobs:
+        return []
+    with tempfile.TemporaryDirectory(prefix="shapemorph-peers-") as td:
+        path = Path(td) / "jobs.json"
+        path.write_text(json.dumps({"jobs": jobs}))
+        proc = subprocess.run(
+            ["node", str(peers_dir / "run_peer.mjs"), str(path)],
+            cwd=peers_dir,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+        )
+    results = [json.loads(line) for line in proc.stdout.splitlines() if line.startswith("{")]
+    if len(results) != len(jobs):
+        raise RuntimeError(f"run_peer.mjs returned {len(results)} results for {len(jobs)} jobs: {proc.stderr[-2000:]}")
+    return results

@@ -17,8 +17,8 @@
 // (path strings, or point arrays for flubber), parsing included; frames = evaluating it at
 // every t, in the library's cheapest output form (point arrays for flubber, the raw path for
 // GSAP, path strings for polymorph and d3-interpolate-path, which return nothing else).
-// Converting that output to points for the JSON is not timed.  With repeat > 1 one untimed
-// warm-up run goes first and the medians are reported.
+// Converting that output to points for the JSON is not timed.  With repeat > 1 untimed
+// warm-up runs go first and the medians are reported.
 
 import { readFileSync, writeFileSync } from "node:fs";
 import { performance } from "node:perf_hooks";
@@ -183,18 +183,30 @@ function runJob(job) {
   const src = readRing(job.source), dst = readRing(job.target);
   const a = peer.input(src), b = peer.input(dst);
 
+  // Warm-up (with repeat > 1): V8 compiles hot code after it has run a while, and the
+  // first library in a process must not pay for that alone.  At least two untimed runs,
+  // more while they take under WARMUP_MS in all (at most ten).
+  const WARMUP_MS = 300;
+  let warm = 0;
+  if (repeat > 1) {
+    const start = performance.now();
+    while (warm < 10 && (warm < 2 || performance.now() - start < WARMUP_MS)) {
+      const state = peer.setup(a, b, opts);
+      for (const t of ts) peer.frame(state, t);
+      peer.dispose && peer.dispose(state);
+      warm += 1;
+    }
+  }
   const setupMs = [], framesMs = [];
-  for (let r = repeat > 1 ? -1 : 0; r < repeat; r++) {
-    let t0 = performance.now();
+  for (let r = 0; r < repeat; r++) {
+    const t0 = performance.now();
     const state = peer.setup(a, b, opts);
     const t1 = performance.now();
     const outs = new Array(ts.length);
     for (let k = 0; k < ts.length; k++) outs[k] = peer.frame(state, ts[k]);
     const t2 = performance.now();
-    if (r >= 0) {
-      setupMs.push(t1 - t0);
-      framesMs.push(t2 - t1);
-    }
+    setupMs.push(t1 - t0);
+    framesMs.push(t2 - t1);
     peer.dispose && peer.dispose(state);
   }
 
@@ -215,6 +227,7 @@ function runJob(job) {
     frames_ms: median(framesMs),
     n_frames: ts.length,
     repeat,
+    warmup_runs: warm,
     input_vertices: [src.length, dst.length],
     vertices: median(counts),
     vertices_min: Math.min(...counts),

@@ -10,6 +10,7 @@ possible frame polygon plus intrinsic features), after Yang & Feng 2009.
 """
 
 from shapemorph.correspond.align import Alignment, align_vertices
+from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, match_contours
 from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment
 from shapemorph.correspond.similarity import Similarity, feature_similarity
@@ -24,11 +25,15 @@ from shapemorph.examples import example_shape
 from shapemorph.features.detect import detect_features
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.morph import METHODS, Morph, morph
+from shapemorph.multimorph import ShapeMorph, morph_shapes
 from shapemorph.params import DetectionParams, MatchParams
+from shapemorph.shape import Shape, as_shape
 
 __all__ = [
     "Alignment",
     "Contour",
+    "ContourCorrespondence",
+    "ContourMatchParams",
     "Correspondence",
     "DetectionParams",
     "GlobalAlignment",
@@ -39,14 +44,19 @@ __all__ = [
     "MatchingError",
     "MissingDependencyError",
     "Morph",
+    "Shape",
+    "ShapeMorph",
     "ShapemorphError",
     "Similarity",
     "align_vertices",
     "as_contour",
+    "as_shape",
     "detect_features",
     "example_shape",
     "feature_similarity",
     "global_alignment",
+    "match_contours",
     "match_features",
     "morph",
+    "morph_shapes",
 ]

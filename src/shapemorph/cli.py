@@ -81,6 +81,19 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def _contour_pairs(text: str) -> list[tuple[int, int]]:
+    pairs = []
+    for item in text.split(","):
+        try:
+            i, j = (int(v) for v in item.split(":"))
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected SRC:DST contour index pairs such as 0:0,1:2 (-1: no partner), got {text!r}"
+            ) from None
+        pairs.append((i, j))
+    return pairs
+
+
 def _input_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("input")
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
@@ -178,6 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
                    help="how features are fitted onto the frame: 'similarity' (continuous in t) or the paper's length tweak")
     p.add_argument("--figure", metavar="OUT.png", help="also draw the frame polygons (the paper's Figs. 5 and 6)")
+    p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
+                   help="shapes of several contours: source contour I becomes target contour J "
+                        "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
     _input_options(p)
     _matching_options(p)
     _render_options(p)
@@ -237,8 +253,11 @@ class _Reporter:
 
 # --------------------------------------------------------------------------- commands
 def _read(spec: str, args, reporter: _Reporter):
-    from shapemorph.geometry.contour import as_contour
-    from shapemorph.io.readers import main_contour, read_shape
+    return _main_contour(_read_data(spec, args, reporter), spec, args, reporter)
+
+
+def _read_data(spec: str, args, reporter: _Reporter):
+    from shapemorph.io.readers import read_shape
 
     shape = read_shape(
         spec,
@@ -252,6 +271,13 @@ def _read(spec: str, args, reporter: _Reporter):
     )
     for w in shape.warnings:
         reporter.warn(w)
+    return shape
+
+
+def _main_contour(shape, spec: str, args, reporter: _Reporter):
+    from shapemorph.geometry.contour import as_contour
+    from shapemorph.io.readers import main_contour
+
     points, closed, warnings = main_contour(shape)
     for w in warnings:
         reporter.warn(w)
@@ -381,27 +407,79 @@ def _render_and_write(args, reporter, m, n_default_still: int = 11):
     else:
         ts = _frame_times(n, args)
     frames = m.frames(ts)
+    multi = hasattr(m, "contour_pairs")  # a ShapeMorph: frames are lists of contours already
+    contours, holes = (frames, list(m.holes)) if multi else ([[f] for f in frames], [False])
     if fmt == "json":
         from shapemorph.io.json_writer import morph_document, write_json
 
-        write_json(args.output, morph_document(ts, [[f] for f in frames], m.source_features,
-                                               m.target_features, m.pairs, method=m.method))
+        if multi:
+            write_json(args.output, _multi_document(ts, contours, m))
+        else:
+            write_json(args.output, morph_document(ts, contours, m.source_features,
+                                                   m.target_features, m.pairs, method=m.method))
         return
     from shapemorph.io.render import RenderOptions
     from shapemorph.io.writers import write_frames
 
     options = RenderOptions(size=args.size, fps=args.fps, fill=args.fill, stroke=args.stroke,
                             stroke_width=args.stroke_width, background=args.background)
-    write_frames(args.output, [[f] for f in frames], [False], ts,
+    write_frames(args.output, contours, holes, ts,
                  fmt=None if fmt in ("svg", "gif", "apng", "png", "mp4", "html") and not args.to_fmt else fmt,
                  options=options, animate=args.animate, progress=reporter.progress)
+
+
+def _multi_document(ts, frames, m) -> dict:
+    """The morph JSON of a shape of several contours: every contour, the hole flags and the pairs.
+
+    ``source_features``, ``target_features`` and ``pairs`` are those of the
+    main pair of outer contours (vertex indices of its own contours).
+    """
+    from shapemorph.io.json_writer import morph_document
+
+    main = m.correspondences[m.main_pair] if m.main_pair >= 0 else None
+    f1, f2 = main.input_features() if main is not None else ([], [])
+    pairs = main.input_pairs() if main is not None else np.zeros((0, 2), int)
+    doc = morph_document(ts, frames, f1, f2, pairs, holes=m.holes, method=m.method)
+    doc["parents"] = list(m.parents)
+    doc["contour_pairs"] = [list(p) for p in m.contour_pairs]
+    return doc
+
+
+def _several_contours(src_data, dst_data, args, reporter: _Reporter) -> bool:
+    """Whether to morph every contour: either input has several, all closed, and --open is not given."""
+    several = max(len(src_data.contours), len(dst_data.contours)) > 1
+    usable = several and all(src_data.closed) and all(dst_data.closed) and not getattr(args, "open_curve", False)
+    if getattr(args, "contour_pairs", None) and not usable:
+        reporter.warn("--contour-pairs ignored: it needs inputs of closed contours, one of them with several")
+    return usable
+
+
+def _cmd_morph_shapes(args, reporter: _Reporter, src_data, dst_data) -> int:
+    from shapemorph.morph import Morph
+    from shapemorph.multimorph import morph_shapes
+
+    m = morph_shapes(src_data, dst_data, method=args.method, closing=args.closing, params=_match_params(args),
+                     contour_pairs=args.contour_pairs)
+    _render_and_write(args, reporter, m)
+    if args.figure and m.main_pair >= 0:
+        from shapemorph.viz.figures import frame_figure
+
+        main = Morph(m.correspondences[m.main_pair], method=args.method, closing=args.closing)
+        frame_figure(args.figure, main.source, main.target, main.anchors,
+                     main.frame_polygons(np.linspace(0, 1, 5)), closed=True)
+    reporter.info(f"wrote {args.output}")
+    return EXIT_OK
 
 
 def _cmd_morph(args, reporter: _Reporter) -> int:
     from shapemorph.morph import morph
 
-    src = _read(args.src, args, reporter)
-    dst = _read(args.dst, args, reporter)
+    src_data = _read_data(args.src, args, reporter)
+    dst_data = _read_data(args.dst, args, reporter)
+    if _several_contours(src_data, dst_data, args, reporter):
+        return _cmd_morph_shapes(args, reporter, src_data, dst_data)
+    src = _main_contour(src_data, args.src, args, reporter)
+    dst = _main_contour(dst_data, args.dst, args, reporter)
     _check_same_kind(src, dst, args)
     m = morph(src, dst, method=args.method, closing=args.closing, params=_match_params(args))
     _render_and_write(args, reporter, m)

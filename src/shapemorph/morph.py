@@ -60,11 +60,19 @@ class Morph:
         self._frame = None
         self._features = None
         self._intrinsic = None
+        # The interpolators square lengths: they run at unit size (one similarity for both
+        # contours, undone in frames()) so coordinates near 1e300 or 1e-300 stay finite.
+        lo = np.minimum(al.source.min(0), al.target.min(0))
+        hi = np.maximum(al.source.max(0), al.target.max(0))
+        self._centre = 0.5 * lo + 0.5 * hi
+        self._scale = float(np.max(hi - lo))
+        src, tgt = (al.source - self._centre) / self._scale, (al.target - self._centre) / self._scale
+        self._unit = (src, tgt)
         if method == "hierarchical":
-            self._frame = FrameInterpolator(al.source[al.anchors], al.target[al.anchors], closed)
-            self._features = FeatureInterpolator(al.source, al.target, al.anchors, closed, closing=closing)
+            self._frame = FrameInterpolator(src[al.anchors], tgt[al.anchors], closed)
+            self._features = FeatureInterpolator(src, tgt, al.anchors, closed, closing=closing)
         elif method == "intrinsic":
-            self._intrinsic = IntrinsicContourInterpolator(al.source, al.target, closed)
+            self._intrinsic = IntrinsicContourInterpolator(src, tgt, closed)
 
     # -- what the morph exposes -------------------------------------------------
     @property
@@ -111,9 +119,9 @@ class Morph:
         """Intermediate frame polygons ``(T, K, 2)`` (linear for the baselines)."""
         ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
         if self._frame is not None:
-            return self._frame(ts)
+            return self._frame(ts) * self._scale + self._centre
         a = self.anchors
-        return linear_frames(self.source[a], self.target[a], ts)
+        return linear_frames(self._unit[0][a], self._unit[1][a], ts) * self._scale + self._centre
 
     # -- evaluation -------------------------------------------------------------
     def frames(self, ts: ArrayLike) -> np.ndarray:
@@ -134,11 +142,12 @@ class Morph:
         if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
             raise ValueError("times must lie in [0, 1]")
         if self.method == "linear":
-            out = linear_frames(self.source, self.target, ts)
+            out = linear_frames(*self._unit, ts)
         elif self.method == "intrinsic":
             out = self._intrinsic(ts)
         else:
             out = self._features(ts, self._frame(ts))
+        out = out * self._scale + self._centre
         # Exact ends, whatever rounding the methods do.
         out[ts == 0.0] = self.source
         out[ts == 1.0] = self.target

@@ -50,6 +50,7 @@ __all__ = [
     "ShapeSimilarity",
     "contour_cost",
     "match_contours",
+    "point_inside_body",
 ]
 
 _N_SAMPLES = 256  # arc-length samples per contour for the shape similarity
@@ -244,7 +245,10 @@ def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, flo
 def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) -> ShapeSimilarity:
     """Least-squares similarity from the matched contours (bounding boxes if none)."""
     zs, ws, wts = [], [], []
-    for i, j in pairs:
+    # A canonical order (by position): the sums, hence every later tie-break, do not
+    # depend on the order of the contours in the files.
+    key = {i: tuple(_centroid(source.contours[i])) for i, _ in pairs}
+    for i, j in sorted(pairs, key=lambda p: key[p[0]]):
         p, q = _ccw(source.contours[i]), _ccw(target.contours[j])
         g = global_alignment(p, q, n_samples=_N_SAMPLES)
         z = resample_uniform(p, True, _N_SAMPLES) @ np.array([1.0, 1.0j])

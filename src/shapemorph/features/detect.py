@@ -10,8 +10,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.features.ipan import ipan_sharpness, suppress_non_maxima
+from shapemorph.features.ipan import _ipan_features, ipan_sharpness
 from shapemorph.geometry.contour import Contour, as_contour
+from shapemorph.geometry.normalise import normalise_for_matching
 from shapemorph.geometry.smoothing import gaussian_smooth
 from shapemorph.params import DetectionParams
 
@@ -21,14 +22,19 @@ _DEFAULT = DetectionParams()
 
 
 def _detection_curve(contour: Contour, params: DetectionParams) -> np.ndarray:
-    """The points detection runs on: the contour, or its smoothed copy."""
-    pts = contour.points
+    """The points detection runs on: the contour, or its smoothed copy, at unit size.
+
+    IPAN99 is invariant to translation and scale; at unit size its squared
+    lengths stay finite for coordinates near 1e300 or 1e-300.
+    """
+    extent = float(np.max(np.ptp(contour.points, axis=0)))
+    pts = normalise_for_matching(np.asarray(contour.points))
     if params.smooth is None:
-        return np.asarray(pts)
+        return pts
     if params.smooth == "auto":
-        sigma = float(contour.edge_lengths.mean())
+        sigma = float(contour.edge_lengths.mean()) / extent
     else:
-        sigma = float(params.smooth)
+        sigma = float(params.smooth) / extent
     return gaussian_smooth(pts, contour.closed, sigma, int(params.smooth_iterations))
 
 
@@ -129,8 +135,7 @@ def detect_features(
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
     d_min, d_max = _window(pts, c.closed, params, 1.0)
-    sigma = ipan_sharpness(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
-    found = suppress_non_maxima(pts, c.closed, sigma, d_max)
+    found = _ipan_features(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
     if not c.closed:
         found = np.union1d(found, [0, c.n_vertices - 1])
     return found.astype(np.int64)

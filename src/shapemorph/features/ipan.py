@@ -41,12 +41,14 @@ import numpy as np
 __all__ = ["ipan_sharpness", "suppress_non_maxima"]
 
 # Elements per padded work array; bounds memory on densely sampled inputs.
-_BUDGET = 1 << 18
+_BUDGET = 1 << 15
 # Sharpness values are compared after rounding to this many radians.
 _TIE_RAD = 1e-9
 # Turning angles below this count as straight when testing an arm for convexity.
 _STRAIGHT_RAD = 1e-12
 _TWO_PI = 2.0 * np.pi
+# Vertex arrays are padded by this many entries for sliding windows.
+_PAD = 256
 
 
 @dataclass(frozen=True)
@@ -65,8 +67,11 @@ class _Walk:
 
     x: np.ndarray
     y: np.ndarray
+    xp: np.ndarray
+    yp: np.ndarray
     s: np.ndarray
     n: int
+    closed: bool
     pos: np.ndarray
     cap: np.ndarray
     end: np.ndarray
@@ -77,46 +82,42 @@ class _Walk:
 
 def _make_walk(points: np.ndarray, closed: bool) -> _Walk:
     n = points.shape[0]
-    xs, ys, ss, taus, pos, caps, ends = [], [], [], [], [], [], []
-    base, offset, length = 0, 0.0, None
-    for block in (points, points[::-1]):
-        ext = np.vstack([block, block, block[:1]]) if closed else block
-        e = np.diff(ext, axis=0)
-        s = np.concatenate([[0.0], np.cumsum(np.hypot(e[:, 0], e[:, 1]))])
-        if length is None:
-            # One perimeter for both directions keeps their caps identical.
-            length = float(s[n]) if closed else float(s[-1])
-        if closed:
-            cap = np.full(n, 0.5 * length)
-            end = np.searchsorted(s, s[:n] + cap, side="right")
-            end = np.minimum(end, np.arange(n) + n)
-        else:
-            cap = s[-1] - s
-            end = np.full(n, n)
-        tau = np.zeros(ext.shape[0])
-        tau[1:-1] = np.arctan2(
-            e[:-1, 0] * e[1:, 1] - e[:-1, 1] * e[1:, 0],
-            e[:-1, 0] * e[1:, 0] + e[:-1, 1] * e[1:, 1],
-        )
-        xs.append(ext[:, 0])
-        ys.append(ext[:, 1])
-        ss.append(s + offset)
-        taus.append(tau)
-        pos.append(base + np.arange(n))
-        caps.append(cap)
-        ends.append(base + end)
-        base += ext.shape[0]
-        offset += float(s[-1]) + length  # a gap no arm can bridge
-    tau = np.concatenate(taus)
+    blocks = np.stack([points, points[::-1]])
+    ext = np.concatenate([blocks, blocks, blocks[:, :1]], axis=1) if closed else blocks
+    size = ext.shape[1]
+    e = np.diff(ext, axis=1)
+    s = np.zeros((2, size))
+    np.cumsum(np.hypot(e[..., 0], e[..., 1]), axis=1, out=s[:, 1:])
+    # One perimeter for both directions keeps their caps identical.
+    length = float(s[0, n]) if closed else float(s[0, -1])
+    block_end = s[:, -1].copy()
+    s[1] += block_end[0] + length  # a gap no arm can bridge
+    tau = np.zeros((2, size))
+    tau[:, 1:-1] = np.arctan2(
+        e[:, :-1, 0] * e[:, 1:, 1] - e[:, :-1, 1] * e[:, 1:, 0],
+        e[:, :-1, 0] * e[:, 1:, 0] + e[:, :-1, 1] * e[:, 1:, 1],
+    )
+    s, tau = s.ravel(), tau.ravel()
+    pos = (np.arange(2)[:, None] * size + np.arange(n)).ravel()
+    if closed:
+        cap = np.full(2 * n, 0.5 * length)
+        end = np.minimum(np.searchsorted(s, s[pos] + cap, side="right"), pos + n)
+    else:
+        cap = np.repeat(block_end, n) - (s[pos] - np.repeat([0.0, s[size]], n))
+        end = np.repeat([n, size + n], n)
     zero = np.zeros(1)
+    x, y = ext[..., 0].ravel(), ext[..., 1].ravel()
     return _Walk(
-        x=np.concatenate(xs),
-        y=np.concatenate(ys),
-        s=np.concatenate(ss),
+        x=x,
+        y=y,
+        xp=np.concatenate([x, np.full(_PAD, x[-1])]),
+        yp=np.concatenate([y, np.full(_PAD, y[-1])]),
+        s=s,
         n=n,
-        pos=np.concatenate(pos),
-        cap=np.concatenate(caps),
-        end=np.concatenate(ends),
+        closed=bool(closed),
+        pos=pos,
+        cap=cap,
+        end=end,
         turn_sum=np.concatenate([zero, np.cumsum(tau)]),
         n_left=np.concatenate([zero, np.cumsum(tau > _STRAIGHT_RAD)]),
         n_right=np.concatenate([zero, np.cumsum(tau < -_STRAIGHT_RAD)]),
@@ -148,11 +149,23 @@ def _chunks(width: np.ndarray, rows: np.ndarray):
 def _point_at(walk: _Walk, arc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Points at arc positions ``arc`` (any shape) of the unrolled walk."""
     seg = np.searchsorted(walk.s, arc, side="right") - 1
-    seg = np.clip(seg, 0, walk.s.size - 2)
+    seg = np.minimum(np.maximum(seg, 0), walk.s.size - 2)
     frac = (arc - walk.s[seg]) / (walk.s[seg + 1] - walk.s[seg])
     x = walk.x[seg] + frac * (walk.x[seg + 1] - walk.x[seg])
     y = walk.y[seg] + frac * (walk.y[seg + 1] - walk.y[seg])
     return x, y
+
+
+def _windows(walk: _Walk, start: np.ndarray, width: int):
+    """Coordinates of vertices ``start .. start + width - 1`` per row, as (n, width) arrays.
+
+    Indices past the end read the last vertex; callers mask them.
+    """
+    if width <= _PAD:
+        view = np.lib.stride_tricks.sliding_window_view
+        return view(walk.xp, width)[start], view(walk.yp, width)[start]
+    m = np.minimum(start[:, None] + np.arange(width), walk.s.size - 1)
+    return walk.x[m], walk.y[m]
 
 
 def _first_hit(
@@ -165,28 +178,28 @@ def _first_hit(
     """
     r2 = radius * radius
     out = walk.end[rows].copy()
-    start = start.copy()
-    width = np.full(rows.size, 4, dtype=np.int64)
+    start = np.array(start)
+    width = 4
     pending = np.arange(rows.size)
-    last = walk.s.size - 1
     while pending.size:
         again = []
-        for sub, w in _chunks(width, pending):
+        step = max(1, _BUDGET // width)
+        for a in range(0, pending.size, step):
+            sub = pending[a : a + step]
             p = walk.pos[rows[sub]]
-            m = start[sub, None] + np.arange(w)[None, :]
-            mm = np.minimum(m, last)
-            dx = walk.x[mm] - walk.x[p, None]
-            dy = walk.y[mm] - walk.y[p, None]
+            wx, wy = _windows(walk, start[sub], width)
+            dx = wx - walk.x[p, None]
+            dy = wy - walk.y[p, None]
             d2 = dx * dx + dy * dy
             hit = (d2 > r2) if strict else (d2 >= r2)
-            hit &= m < out[sub, None]
+            hit &= np.arange(width) < (out[sub] - start[sub])[:, None]
             has = hit.any(axis=1)
             out[sub[has]] = start[sub[has]] + np.argmax(hit[has], axis=1)
-            again.append(sub[~has & (start[sub] + w < out[sub])])
+            again.append(sub[~has & (start[sub] + width < out[sub])])
         pending = np.concatenate(again)
         # Continue past the window just searched, with a wider one.
-        start[pending] += np.maximum(width[pending], 1)
-        width[pending] *= 4
+        start[pending] += width
+        width = min(4 * width, _PAD)
     return out
 
 
@@ -203,7 +216,7 @@ def _crossing(walk: _Walk, p: np.ndarray, b: np.ndarray, radius: float) -> np.nd
     qb = ax * ex + ay * ey
     qc = ax * ax + ay * ay - radius * radius
     u = (-qb + np.sqrt(np.maximum(qb * qb - qa * qc, 0.0))) / qa
-    return (walk.s[a] - walk.s[p]) + np.clip(u, 0.0, 1.0) * np.sqrt(qa)
+    return (walk.s[a] - walk.s[p]) + np.minimum(np.maximum(u, 0.0), 1.0) * np.sqrt(qa)
 
 
 @dataclass(frozen=True)
@@ -233,7 +246,7 @@ def _arms(walk: _Walk, d_min: float, d_max: float, h: float) -> _Arms:
     st = np.searchsorted(walk.s, s0 + d_min, side="left") - 1
     st = np.minimum(np.maximum(st, pos + 1), end)
     e0 = np.searchsorted(walk.s, s0 + d_max, side="right") - 1
-    vstar = _first_hit(walk, rows, np.clip(e0, st, end), d_max, strict=True)
+    vstar = _first_hit(walk, rows, np.minimum(np.maximum(e0, st), end), d_max, strict=True)
     has = vstar < end
     n_vert = vstar - st
     k0 = max(1, int(np.floor(d_min / h * (1.0 - 1e-12)))) if h > 0 else 1
@@ -345,18 +358,18 @@ def _monotone_ends(walk, rows, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo
     return np.where(has_grid, kb, k0 - 1)
 
 
-def _sample_parts(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
-    """Padded admissible samples of ``rows`` relative to p, as ``[(vx, vy, mask), ...]``.
+def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
+    """Padded admissible samples of ``rows`` relative to p: ``vx, vy, mask`` (n, w).
 
-    One part for the vertex samples and, if any, one for the grid samples.
+    The vertex samples come first, then the grid samples.
     """
     p = walk.pos[rows]
     px, py = walk.x[p, None], walk.y[p, None]
     nv = arms.n_vert[rows]
     wv = max(1, int(nv.max()))
-    m = np.minimum(arms.st[rows, None] + np.arange(wv), walk.s.size - 1)
-    vx, vy = walk.x[m] - px, walk.y[m] - py
-    parts = [(vx, vy, (np.arange(wv) < nv[:, None]) & (vx * vx + vy * vy >= d_min * d_min))]
+    wx, wy = _windows(walk, arms.st[rows], wv)
+    vx, vy = wx - px, wy - py
+    mask = (np.arange(wv) < nv[:, None]) & (vx * vx + vy * vy >= d_min * d_min)
     wg = int((arms.k1[rows] - arms.k0 + 1).max())
     if h > 0 and wg > 0:
         k = arms.k0 + np.arange(wg)
@@ -364,14 +377,8 @@ def _sample_parts(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
         gx, gy = gx - px, gy - py
         dg2 = gx * gx + gy * gy
         gmask = (k <= arms.k1[rows, None]) & (dg2 >= d_min * d_min) & (dg2 <= d_max * d_max)
-        parts.append((gx, gy, gmask))
-    return parts
-
-
-def _arm_samples(walk: _Walk, arms: _Arms, rows, d_min, d_max, h):
-    """Padded admissible samples of ``rows`` relative to p: ``vx, vy, mask``."""
-    parts = _sample_parts(walk, arms, rows, d_min, d_max, h)
-    return tuple(np.hstack(q) for q in zip(*parts))
+        vx, vy, mask = np.hstack([vx, gx]), np.hstack([vy, gy]), np.hstack([mask, gmask])
+    return vx, vy, mask
 
 
 def _cos_angle(ax, ay, bx, by):
@@ -379,7 +386,26 @@ def _cos_angle(ax, ay, bx, by):
     a2 = ax * ax + ay * ay
     b2 = bx * bx + by * by
     c2 = (ax - bx) ** 2 + (ay - by) ** 2
-    return np.clip((a2 + b2 - c2) / (2.0 * np.sqrt(a2 * b2)), -1.0, 1.0)
+    cos = (a2 + b2 - c2) / (2.0 * np.sqrt(a2 * b2))
+    return np.minimum(np.maximum(cos, -1.0), 1.0)
+
+
+def _pair_samples(walk, arms, f_rows, b_rows, d_min, d_max, h):
+    """Samples of the forward and backward arms of the same vertices, side by side.
+
+    Returns ``vx, vy, mask, side`` of shape (n, A + B); ``side`` is True for
+    the backward arm.
+    """
+    k = f_rows.size
+    vx, vy, mask = _arm_samples(walk, arms, np.concatenate([f_rows, b_rows]), d_min, d_max, h)
+    side = np.zeros((k, 2 * vx.shape[1]), dtype=bool)
+    side[:, vx.shape[1] :] = True
+    return (
+        np.hstack([vx[:k], vx[k:]]),
+        np.hstack([vy[:k], vy[k:]]),
+        np.hstack([mask[:k], mask[k:]]),
+        side,
+    )
 
 
 def _exact_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h) -> np.ndarray:
@@ -390,14 +416,10 @@ def _exact_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h) -> np.ndarray:
     """
     out = np.full(f_rows.size, np.nan)
     size = arms.n_vert + np.maximum(arms.k1 - arms.k0 + 1, 0)
-    width = np.zeros(f_rows.size, dtype=np.int64)
-    width[:] = size[f_rows] + size[b_rows]
+    width = 2 * np.maximum(size[f_rows], size[b_rows])
     for sub, _ in _chunks(width, np.arange(f_rows.size)):
-        fx, fy, fm = _arm_samples(walk, arms, f_rows[sub], d_min, d_max, h)
-        bx, by, bm = _arm_samples(walk, arms, b_rows[sub], d_min, d_max, h)
-        vx, vy = np.hstack([fx, bx]), np.hstack([fy, by])
-        valid = np.hstack([fm, bm])
-        side = np.hstack([np.zeros(fm.shape, dtype=bool), np.ones(bm.shape, dtype=bool)])
+        vx, vy, valid, side = _pair_samples(walk, arms, f_rows[sub], b_rows[sub], d_min, d_max, h)
+        nonempty = (valid & ~side).any(axis=1) & (valid & side).any(axis=1)
         theta = np.where(valid, np.arctan2(vy, vx), 4.0 * np.pi)  # invalid sort last
         order = np.argsort(theta, axis=1)
         theta = np.take_along_axis(theta, order, axis=1)
@@ -405,18 +427,19 @@ def _exact_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h) -> np.ndarray:
         count = valid.sum(axis=1)
         r = np.arange(sub.size)
         last = np.maximum(count - 1, 0)
-        gap = np.full((sub.size, theta.shape[1]), np.inf)
-        inner = (side[:, 1:] != side[:, :-1]) & (np.arange(1, theta.shape[1]) < count[:, None])
+        w = theta.shape[1]
+        gap = np.empty((sub.size, w))
+        inner = (side[:, 1:] != side[:, :-1]) & (np.arange(1, w) < count[:, None])
         gap[:, :-1] = np.where(inner, theta[:, 1:] - theta[:, :-1], np.inf)
         wrap = side[r, last] != side[:, 0]
         gap[:, -1] = np.where(wrap, theta[:, 0] + _TWO_PI - theta[r, last], np.inf)
         j = np.argmin(gap, axis=1)
-        found = np.isfinite(gap[r, j]) & fm.any(axis=1) & bm.any(axis=1)
-        u = np.where(j < theta.shape[1] - 1, j, last)
-        w = np.where(j < theta.shape[1] - 1, j + 1, 0)
-        iu, iw = order[r, u], order[r, w]
-        c = _cos_angle(vx[r, iu], vy[r, iu], vx[r, iw], vy[r, iw])
-        out[sub[found]] = np.arccos(c[found])
+        found = np.flatnonzero(nonempty & np.isfinite(gap[r, j]))
+        j = j[found]
+        iu = order[found, np.where(j < w - 1, j, last[found])]
+        iw = order[found, np.where(j < w - 1, j + 1, 0)]
+        c = _cos_angle(vx[found, iu], vy[found, iu], vx[found, iw], vy[found, iw])
+        out[sub[found]] = np.arccos(c)
     return out
 
 
@@ -430,35 +453,23 @@ def _ref_dir(walk: _Walk, rows: np.ndarray, d_min: float):
     return x / norm, y / norm
 
 
-def _extremes(parts, rx, ry):
+def _extremes(vx, vy, mask, rx, ry):
     """Clockwise- and counter-clockwise-most samples about the cut opposite ``r``.
 
     Directions are ranked by ``tan(psi / 2) = (r x v) / (|v| + r . v)`` with
     ``psi`` the angle from ``r``, monotone on ``(-pi, pi)``.  Returns the
-    minimum and maximum rank, the samples holding them, whether the arm has
-    samples, and whether a sample sits on the cut.
+    minimum and maximum rank, the columns holding them, and whether a sample
+    sits on the cut.
     """
-    n = rx.size
-    r = np.arange(n)
-    t_lo, t_hi = np.full(n, np.inf), np.full(n, -np.inf)
-    lo, hi = np.zeros((n, 2)), np.zeros((n, 2))
-    any_, on_cut = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    for vx, vy, mask in parts:
-        d = np.sqrt(vx * vx + vy * vy)
-        den = d + rx[:, None] * vx + ry[:, None] * vy
-        on_cut |= (mask & (den <= 1e-9 * d)).any(axis=1)
-        tan = (rx[:, None] * vy - ry[:, None] * vx) / np.where(den > 0, den, 1.0)
-        any_ |= mask.any(axis=1)
-        for bound, store, fill, pick, better in (
-            (t_lo, lo, np.inf, np.argmin, np.less),
-            (t_hi, hi, -np.inf, np.argmax, np.greater),
-        ):
-            v = np.where(mask, tan, fill)
-            j = pick(v, axis=1)
-            b = better(v[r, j], bound)
-            bound[b] = v[r, j][b]
-            store[b, 0], store[b, 1] = vx[r, j][b], vy[r, j][b]
-    return t_lo, t_hi, lo, hi, any_, on_cut
+    d = np.sqrt(vx * vx + vy * vy)
+    den = d + rx[:, None] * vx + ry[:, None] * vy
+    on_cut = (mask & (den <= 1e-9 * d)).any(axis=1)
+    tan = (rx[:, None] * vy - ry[:, None] * vx) / np.where(den > 0, den, 1.0)
+    lo_v = np.where(mask, tan, np.inf)
+    hi_v = np.where(mask, tan, -np.inf)
+    r = np.arange(rx.size)
+    j_lo, j_hi = np.argmin(lo_v, axis=1), np.argmax(hi_v, axis=1)
+    return lo_v[r, j_lo], hi_v[r, j_hi], j_lo, j_hi, on_cut
 
 
 def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
@@ -469,33 +480,39 @@ def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
     the closest pair is one of the two pairs of facing ends.  Returns the
     angles (NaN if an arm is empty) and a mask of the rows this cannot decide.
     """
-    fx, fy = _ref_dir(walk, f_rows, d_min)
-    bx, by = _ref_dir(walk, b_rows, d_min)
+    k = f_rows.size
+    ux, uy = _ref_dir(walk, np.concatenate([f_rows, b_rows]), d_min)
+    fx, fy, bx, by = ux[:k], uy[:k], ux[k:], uy[k:]
     rx, ry = fx + bx, fy + by
     norm = np.hypot(rx, ry)
     flat = norm < 1e-6
     rx, ry = np.where(flat, -fy, rx), np.where(flat, fx, ry)
     norm = np.where(flat, 1.0, norm)
     rx, ry = rx / norm, ry / norm
-    out = np.full(f_rows.size, np.nan)
-    undecided = np.zeros(f_rows.size, dtype=bool)
+    out = np.full(k, np.nan)
+    undecided = np.zeros(k, dtype=bool)
     size = arms.n_vert + np.maximum(arms.k1 - arms.k0 + 1, 0)
-    width = size[f_rows] + size[b_rows]
-    for sub, _ in _chunks(width, np.arange(f_rows.size)):
-        f_lo_t, f_hi_t, f_lo, f_hi, f_any, f_cut = _extremes(
-            _sample_parts(walk, arms, f_rows[sub], d_min, d_max, h), rx[sub], ry[sub]
-        )
-        b_lo_t, b_hi_t, b_lo, b_hi, b_any, b_cut = _extremes(
-            _sample_parts(walk, arms, b_rows[sub], d_min, d_max, h), rx[sub], ry[sub]
-        )
-        both = f_any & b_any
-        ok = both & ~f_cut & ~b_cut & ((b_lo_t > f_hi_t) | (b_hi_t < f_lo_t))
-        f_lo, f_hi, b_lo, b_hi = f_lo[ok], f_hi[ok], b_lo[ok], b_hi[ok]
+    width = 2 * np.maximum(size[f_rows], size[b_rows])
+    for sub, _ in _chunks(width, np.arange(k)):
+        m = sub.size
+        rows = np.concatenate([f_rows[sub], b_rows[sub]])
+        vx, vy, mask = _arm_samples(walk, arms, rows, d_min, d_max, h)
+        rrx, rry = np.concatenate([rx[sub], rx[sub]]), np.concatenate([ry[sub], ry[sub]])
+        t_lo, t_hi, j_lo, j_hi, on_cut = _extremes(vx, vy, mask, rrx, rry)
+        nonempty = mask.any(axis=1)
+        both = nonempty[:m] & nonempty[m:]
+        ok = both & ~on_cut[:m] & ~on_cut[m:] & ((t_lo[m:] > t_hi[:m]) | (t_hi[m:] < t_lo[:m]))
+        q = np.flatnonzero(ok)
+        # Facing ends: forward max with backward min, forward min with backward max.
         c = np.maximum(
-            _cos_angle(f_hi[:, 0], f_hi[:, 1], b_lo[:, 0], b_lo[:, 1]),
-            _cos_angle(f_lo[:, 0], f_lo[:, 1], b_hi[:, 0], b_hi[:, 1]),
+            _cos_angle(
+                vx[q, j_hi[q]], vy[q, j_hi[q]], vx[m + q, j_lo[m + q]], vy[m + q, j_lo[m + q]]
+            ),
+            _cos_angle(
+                vx[q, j_lo[q]], vy[q, j_lo[q]], vx[m + q, j_hi[m + q]], vy[m + q, j_hi[m + q]]
+            ),
         )
-        out[sub[ok]] = np.arccos(c)
+        out[sub[q]] = np.arccos(c)
         undecided[sub[both & ~ok]] = True
     return out, undecided
 
@@ -548,9 +565,12 @@ def ipan_sharpness(
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
-    n = pts.shape[0]
+    return _sharpness(_make_walk(pts, closed), d_min, d_max, alpha_max_rad)
+
+
+def _sharpness(walk: _Walk, d_min: float, d_max: float, alpha_max_rad: float) -> np.ndarray:
+    n = walk.n
     h = (d_max - d_min) / 6.0
-    walk = _make_walk(pts, closed)
     arms = _arms(walk, d_min, d_max, h)
     f = np.arange(n)
     b = 2 * n - 1 - f  # backward arm of vertex i: reversed vertex n - 1 - i
@@ -640,7 +660,11 @@ def suppress_non_maxima(
     """
     pts = np.ascontiguousarray(points, dtype=np.float64)
     sigma = np.asarray(sharpness, dtype=np.float64)
-    n = pts.shape[0]
+    return _suppress(_make_walk(pts, closed), sigma, d_max)
+
+
+def _suppress(walk: _Walk, sigma: np.ndarray, d_max: float) -> np.ndarray:
+    n = walk.n
     cand = np.flatnonzero(~np.isnan(sigma))
     if cand.size == 0:
         return cand.astype(np.int64)
@@ -648,16 +672,26 @@ def suppress_non_maxima(
     rank = np.full(n, -1, dtype=np.int64)
     rank[cand[order]] = np.arange(cand.size)
 
-    walk = _make_walk(pts, closed)
     rows = np.concatenate([cand, 2 * n - 1 - cand])
     pos = walk.pos[rows]
     # Vertices within arc d_max are inside the disc; only the last may be borderline.
     e0 = np.searchsorted(walk.s, walk.s[pos] + d_max, side="right") - 1
-    start = np.clip(e0, pos + 1, walk.end[rows])
+    start = np.minimum(np.maximum(e0, pos + 1), walk.end[rows])
     run = _first_hit(walk, rows, start, d_max, strict=True) - (pos + 1)
     fwd, bwd = run[: cand.size], run[cand.size :]
-    if closed:
+    if walk.closed:
         best = _range_max(np.tile(rank, 3), n + cand - bwd, n + cand + fwd)
     else:
         best = _range_max(rank, cand - bwd, cand + fwd)
     return np.sort(cand[best <= rank[cand]]).astype(np.int64)
+
+
+def _ipan_features(
+    points: np.ndarray, closed: bool, d_min: float, d_max: float, alpha_max_rad: float
+) -> np.ndarray:
+    """Both IPAN99 passes on one shared walk (what :func:`detect_features` runs)."""
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    if not 0.0 < d_min <= d_max:
+        raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
+    walk = _make_walk(pts, closed)
+    return _suppress(walk, _sharpness(walk, d_min, d_max, alpha_max_rad), d_max)

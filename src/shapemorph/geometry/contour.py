@@ -17,6 +17,11 @@ from shapemorph.errors import InvalidShapeError
 
 __all__ = ["Contour", "as_contour", "signed_area"]
 
+# Coordinates beyond these overflow sums of many points, or come near the subnormal
+# floats that hold fewer digits; inside them the package computes at unit size.
+_MAX_COORDINATE = 1e302
+_MIN_EXTENT = 1e-302
+
 
 def signed_area(points: np.ndarray) -> float:
     """Signed area of the closed polygon through ``points`` (positive if CCW).
@@ -26,7 +31,7 @@ def signed_area(points: np.ndarray) -> float:
     points : (N, 2) ndarray
         Vertices, first point not repeated.
     """
-    centre = points.mean(0)
+    centre = 0.5 * points.min(0) + 0.5 * points.max(0)  # a mean could overflow
     extent = float(np.max(np.abs(points - centre))) or 1.0
     # Scaled first so coordinates near 1e300 do not overflow the products.
     x = (points[:, 0] - centre[0]) / extent
@@ -143,9 +148,19 @@ def as_contour(
             f"{name}: needs at least {n_min} distinct points, got {arr.shape[0]}"
         )
     scale = float(np.abs(arr).max())
+    if scale > _MAX_COORDINATE:
+        raise InvalidShapeError(
+            f"{name}: coordinates as large as {scale:.3g} are out of range "
+            f"(at most {_MAX_COORDINATE:g}); scale the shape down"
+        )
     extent = float(np.max(arr.max(0) - arr.min(0)))
     if extent == 0.0 or not np.isfinite(extent):
         raise InvalidShapeError(f"{name}: all points are equal (zero perimeter)")
+    if extent < _MIN_EXTENT:
+        raise InvalidShapeError(
+            f"{name}: the shape is only {extent:.3g} across, too small to compute with "
+            f"(at least {_MIN_EXTENT:g}); scale it up"
+        )
     tol = max(extent, scale * 1e-15) * 1e-12
     index = np.arange(arr.shape[0])
     step = np.abs(np.diff(arr, axis=0)).max(axis=1)

@@ -1,0 +1,184 @@
+"""Contour correspondence: assignment of outer contours and holes, unmatched contours."""
+
+import numpy as np
+import pytest
+
+from shapemorph.correspond.contours import (
+    ContourMatchParams,
+    contour_cost,
+    match_contours,
+    point_inside_body,
+)
+from shapemorph.errors import InvalidShapeError
+from shapemorph.shape import as_shape
+
+
+def circle(r=1.0, c=(0.0, 0.0), n=48, start=0.0):
+    t = start + np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([c[0] + r * np.cos(t), c[1] + r * np.sin(t)])
+
+
+def rect(x0, y0, x1, y1, n_side=4):
+    u = np.linspace(0, 1, n_side, endpoint=False)
+    return np.vstack([
+        np.column_stack([x0 + u * (x1 - x0), np.full_like(u, y0)]),
+        np.column_stack([np.full_like(u, x1), y0 + u * (y1 - y0)]),
+        np.column_stack([x1 - u * (x1 - x0), np.full_like(u, y1)]),
+        np.column_stack([np.full_like(u, x0), y1 - u * (y1 - y0)]),
+    ])
+
+
+# A "B"-like block: small upper counter, big lower one; and an "8"-like shape with round counters.
+B_LIKE = [rect(0, 0, 1, 2), rect(0.25, 1.2, 0.7, 1.75), rect(0.25, 0.25, 0.75, 1.0)]
+EIGHT_LIKE = [
+    np.column_stack([0.5 + 0.55 * np.cos(np.linspace(0, 2 * np.pi, 80, endpoint=False)),
+                     1.0 + 1.05 * np.sin(np.linspace(0, 2 * np.pi, 80, endpoint=False))]),
+    circle(0.22, (0.5, 1.5), 32),
+    circle(0.3, (0.5, 0.55), 32),
+]
+
+
+def test_pairs_outer_with_outer_and_holes_by_position():
+    cc = match_contours(as_shape(B_LIKE), as_shape(EIGHT_LIKE))
+    assert cc.index_pairs == [(0, 0), (1, 1), (2, 2)]
+    assert all(p.point is None for p in cc.pairs)
+
+
+def _permuted(contours, order, shifts, flips):
+    out = []
+    for k in order:
+        c = np.roll(contours[k], shifts[k], axis=0)
+        out.append(c[::-1] if flips[k] else c)
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pairing_invariant_to_subpath_order_start_and_orientation(seed):
+    rng = np.random.default_rng(seed)
+    base = match_contours(as_shape(B_LIKE), as_shape(EIGHT_LIKE)).index_pairs
+    o_s, o_t = rng.permutation(3), rng.permutation(3)
+    src = _permuted(B_LIKE, o_s, rng.integers(0, 12, 3), rng.integers(0, 2, 3))
+    tgt = _permuted(EIGHT_LIKE, o_t, rng.integers(0, 30, 3), rng.integers(0, 2, 3))
+    got = match_contours(as_shape(src), as_shape(tgt)).index_pairs
+    # Map back to the original numbering.
+    back = {(int(o_s[i]), int(o_t[j])) for i, j in got}
+    assert back == set(base)
+
+
+def test_cost_prefers_similar_position_and_size():
+    src = as_shape([circle(1.0), circle(0.3, (3, 0))])
+    tgt = as_shape([circle(0.3, (3.1, 0.1)), circle(1.1)])
+    cost = contour_cost(src, tgt, [0, 1], [0, 1])
+    assert cost[0, 1] < cost[0, 0] and cost[1, 0] < cost[1, 1]
+    assert match_contours(src, tgt).index_pairs == [(0, 1), (1, 0)]
+
+
+def test_hole_vanishes_into_a_point_inside_the_matched_body():
+    ring = as_shape([circle(1.0), circle(0.5)])
+    disc = as_shape([circle(1.0)])
+    cc = match_contours(ring, disc)
+    assert cc.index_pairs == [(0, 0), (1, -1)]
+    point = np.array(cc.pairs[1].point)
+    assert np.linalg.norm(point) < 0.5  # inside the disc, well clear of its edge
+
+
+def test_hole_appears_from_a_point_inside_the_source_body():
+    cc = match_contours(as_shape([circle(1.0)]), as_shape([circle(1.0), circle(0.5)]))
+    assert cc.index_pairs == [(0, 0), (-1, 1)]
+    assert np.linalg.norm(cc.pairs[1].point) < 0.5
+
+
+def test_appearing_hole_avoids_existing_holes_and_the_stroke_edge():
+    # The source has one hole where the target's lower one is; the target's upper
+    # hole must grow from a point in the source's body, not inside its hole.
+    src = as_shape([rect(0, 0, 1, 2), rect(0.25, 0.25, 0.75, 1.6)])
+    tgt = as_shape(B_LIKE)
+    cc = match_contours(src, tgt)
+    new = [p for p in cc.pairs if p.source == -1]
+    assert len(new) == 1 and tgt.holes[new[0].target]
+    x, y = new[0].point
+    inside_outer = 0 < x < 1 and 0 < y < 2
+    inside_hole = 0.25 <= x <= 0.75 and 0.25 <= y <= 1.6
+    assert inside_outer and not inside_hole
+    # At least half the largest clearance of the body (stroke half-width 0.2 here).
+    clearance = min(x, 1 - x, y, 2 - y, *(() if not (0.25 <= x <= 0.75) else (y - 1.6,)))
+    assert clearance >= 0.09
+
+
+def test_point_inside_body_keeps_a_good_point():
+    disc = as_shape([circle(1.0)])
+    np.testing.assert_allclose(point_inside_body(disc, 0, np.array([0.1, 0.2])), [0.1, 0.2])
+    far = point_inside_body(disc, 0, np.array([5.0, 0.0]))
+    assert 0.0 < far[0] < 0.6 and abs(far[1]) < 0.2
+
+
+def test_unmatched_outer_vanishes_where_the_whole_motion_takes_it():
+    src = as_shape([circle(1.0), circle(0.4, (2.0, 0.0), 32)])
+    tgt = as_shape([circle(1.2, (0.2, 0.0))])
+    cc = match_contours(src, tgt)
+    assert cc.index_pairs == [(0, 0), (1, -1)]
+    # The similarity is the big disc's: scale 1.2, shift 0.2.
+    assert cc.similarity.scale == pytest.approx(1.2, rel=1e-3)
+    np.testing.assert_allclose(cc.pairs[1].point, [2.6, 0.0], atol=1e-2)
+
+
+def test_holes_of_a_vanishing_outer_vanish_with_it():
+    src = as_shape([circle(1.0), circle(0.5, (3, 0), 32), circle(0.2, (3, 0), 24)])
+    tgt = as_shape([circle(1.0)])
+    cc = match_contours(src, tgt)
+    assert cc.index_pairs == [(0, 0), (1, -1), (2, -1)]
+    np.testing.assert_allclose(cc.pairs[1].point, cc.pairs[2].point)
+
+
+def test_user_pairs_override_and_the_rest_is_automatic():
+    src, tgt = as_shape(B_LIKE), as_shape(EIGHT_LIKE)
+    cc = match_contours(src, tgt, contour_pairs=[(1, 2)])
+    assert set(cc.index_pairs) == {(0, 0), (1, 2), (2, 1)}
+    cc = match_contours(src, tgt, contour_pairs=[(1, -1)])
+    assert (1, -1) in cc.index_pairs and (2, 2) in cc.index_pairs and (-1, 1) in cc.index_pairs
+
+
+@pytest.mark.parametrize(
+    "pairs",
+    [[(0, 1)], [(3, 0)], [(0, 5)], [(1, 1), (1, 2)], [(-1, -1)], [("a", 0)]],
+)
+def test_bad_user_pairs_are_rejected(pairs):
+    with pytest.raises(ValueError):
+        match_contours(as_shape(B_LIKE), as_shape(EIGHT_LIKE), contour_pairs=pairs)
+
+
+def test_holes_of_unpaired_outers_cannot_be_paired():
+    src = as_shape([circle(1.0), circle(0.5), circle(1.0, (5, 0)), circle(0.5, (5, 0))])
+    tgt = as_shape([circle(1.0), circle(0.5), circle(1.0, (5, 0)), circle(0.5, (5, 0))])
+    with pytest.raises(ValueError, match="not paired"):
+        match_contours(src, tgt, contour_pairs=[(0, 0), (1, 3)])
+
+
+def test_params_are_validated():
+    with pytest.raises(InvalidShapeError):
+        ContourMatchParams(unmatched_cost=0.0)
+    with pytest.raises(InvalidShapeError):
+        ContourMatchParams(position_weight=-1.0)
+
+
+def test_high_unmatched_cost_never_leaves_equal_counts_unmatched():
+    src = as_shape([circle(1.0), circle(0.3, (0, 0.2), 24)])
+    tgt = as_shape([rect(-1, -1, 1, 1), rect(0.5, -0.9, 0.9, -0.5)])
+    cc = match_contours(src, tgt, params=ContourMatchParams(unmatched_cost=10.0))
+    assert cc.index_pairs == [(0, 0), (1, 1)]
+    cc = match_contours(src, tgt, params=ContourMatchParams(unmatched_cost=0.01))
+    assert (1, -1) in cc.index_pairs and (-1, 1) in cc.index_pairs
+
+
+def test_similarity_round_trip():
+    src = as_shape(B_LIKE)
+    ang, s, shift = 0.3, 1.7, np.array([2.0, -1.0])
+    R = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+    tgt = as_shape([s * c @ R.T + shift for c in B_LIKE])
+    cc = match_contours(src, tgt)
+    assert cc.index_pairs == [(0, 0), (1, 1), (2, 2)]
+    sim = cc.similarity
+    assert sim.scale == pytest.approx(s, rel=1e-2)
+    assert sim.rotation_rad == pytest.approx(ang, abs=1e-2)
+    p = np.array([[0.3, 0.4], [1.0, 2.0]])
+    np.testing.assert_allclose(sim.inverse(sim.apply(p)), p, atol=1e-12)

@@ -144,7 +144,7 @@ def correspondence(bench: Path, names: list[str], use_peers: bool, tmp: Path) ->
             t0 = time.perf_counter()
             m = shapemorph.morph(P, Q, matcher=matcher)
             res[label][n] = {**scorer.score(P, Q, truths[n], m.source, m.target), "seconds": time.perf_counter() - t0}
-    res["uniform arc length + best cyclic shift"] = {
+    res["uniform arc length + best cyclic shift (shapemorph prior, no features)"] = {
         n: scorer.score(P, Q, truths[n], *uniform_baseline(P, Q)) for n, (P, Q) in pairs.items()
     }
     if use_peers:

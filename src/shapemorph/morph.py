@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FrameInterpolator
@@ -45,9 +46,26 @@ class Morph:
     closing : str
         Gap closing of the hierarchical method: ``"similarity"`` (default) or
         ``"paper"``.
+    frame_anchors : ndarray of int
+        Vertices of the frame polygon (indices into the aligned contours): the
+        matched feature points, plus, where a feature is longer than
+        ``max_feature_rel`` of its contour's length in either shape, aligned
+        vertices that split it evenly.  The paper's argument for the frame
+        polygon is that it approximates the overall shape; three matched
+        points on a smooth icon make a triangle that does not, and the
+        features' intrinsic blend then drifts (on the bench's real pairs the
+        median area deviation fell from 0.089 with the matched points alone
+        to the figure in ``benchmarks/results``).  ``None`` keeps the
+        matched points only, as in the paper.
     """
 
-    def __init__(self, correspondence: Correspondence, method: str = "hierarchical", closing: str = "similarity"):
+    def __init__(
+        self,
+        correspondence: Correspondence,
+        method: str = "hierarchical",
+        closing: str = "similarity",
+        max_feature_rel: float | None = 0.1,
+    ):
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
         if closing not in _CLOSINGS:
@@ -68,9 +86,12 @@ class Morph:
         self._scale = float(np.max(hi - lo))
         src, tgt = (al.source - self._centre) / self._scale, (al.target - self._centre) / self._scale
         self._unit = (src, tgt)
+        self.frame_anchors = _frame_anchors(src, tgt, al.anchors, closed, max_feature_rel)
+        self.frame_anchors.setflags(write=False)
         if method == "hierarchical":
-            self._frame = FrameInterpolator(src[al.anchors], tgt[al.anchors], closed)
-            self._features = FeatureInterpolator(src, tgt, al.anchors, closed, closing=closing)
+            fa = self.frame_anchors
+            self._frame = FrameInterpolator(src[fa], tgt[fa], closed)
+            self._features = FeatureInterpolator(src, tgt, fa, closed, closing=closing)
         elif method == "intrinsic":
             self._intrinsic = IntrinsicContourInterpolator(src, tgt, closed)
 
@@ -120,7 +141,7 @@ class Morph:
         ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
         if self._frame is not None:
             return self._frame(ts) * self._scale + self._centre
-        a = self.anchors
+        a = self.frame_anchors
         return linear_frames(self._unit[0][a], self._unit[1][a], ts) * self._scale + self._centre
 
     # -- evaluation -------------------------------------------------------------
@@ -162,6 +183,53 @@ class Morph:
         return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
 
 
+def _frame_anchors(
+    source: np.ndarray, target: np.ndarray, anchors: np.ndarray, closed: bool, max_rel: float | None
+) -> np.ndarray:
+    """Matched anchors plus even splits of every feature longer than ``max_rel`` of the perimeter."""
+    anchors = np.asarray(anchors, dtype=np.int64)
+    if max_rel is None:
+        return anchors
+    n = source.shape[0]
+    u = []
+    for P in (source, target):
+        s = cumulative_length(P, closed)
+        u.append(s / s[-1])
+    u_mean = 0.5 * (u[0] + u[1])  # (n + 1,) if closed, else (n,)
+    ends = np.append(anchors[1:], anchors[0] + n) if closed else anchors[1:]
+    starts = anchors if closed else anchors[:-1]
+    extra = []
+    for a, b in zip(starts, ends):
+        span = max(_span(u[0], a, b, n), _span(u[1], a, b, n))
+        pieces = int(np.ceil(span / max_rel - 1e-9))
+        if pieces <= 1 or b - a < 2:
+            continue
+        idx = np.arange(a, b + 1)
+        par = _unwrapped(u_mean, idx, n)
+        want = par[0] + (par[-1] - par[0]) * np.arange(1, pieces) / pieces
+        pick = idx[np.clip(np.searchsorted(par, want), 1, idx.size - 2)]
+        extra.extend(int(i) % n for i in pick)
+    out = np.unique(np.concatenate([anchors, np.asarray(extra, dtype=np.int64)]))
+    if closed:
+        # Keep the first matched anchor first so features start where the matching put them.
+        out = np.roll(out, -int(np.searchsorted(out, anchors[0])))
+    return out
+
+
+def _span(u: np.ndarray, a: int, b: int, n: int) -> float:
+    """Normalised arc length from aligned vertex a to b (b may exceed n for the wrap)."""
+    ua = u[a]
+    ub = u[b] if b <= n else u[b - n] + 1.0
+    if b == n:
+        ub = 1.0
+    return float(ub - ua)
+
+
+def _unwrapped(u: np.ndarray, idx: np.ndarray, n: int) -> np.ndarray:
+    wrap = idx >= n
+    return np.where(wrap, u[np.minimum(idx - n, n)] + 1.0, u[np.minimum(idx, n)])
+
+
 def morph(
     source: ArrayLike | Contour,
     target: ArrayLike | Contour,
@@ -169,6 +237,7 @@ def morph(
     method: str = "hierarchical",
     closing: str = "similarity",
     closed: bool = True,
+    max_feature_rel: float | None = 0.1,
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
@@ -184,6 +253,10 @@ def morph(
         How the hierarchical method fits each feature onto its frame edge.
     closed : bool, optional
         Whether array inputs are closed.
+    max_feature_rel : float or None, optional
+        Longest feature, as a fraction of the contour length, before the frame
+        polygon gets extra vertices to split it (see :class:`Morph`); None
+        uses the matched feature points alone, as the paper does.
     params : MatchParams, optional
         Matching settings; ``match_options`` override single fields
         (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
@@ -203,4 +276,4 @@ def morph(
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     corr = match_features(source, target, closed=closed, params=params, **match_options)
-    return Morph(corr, method=method, closing=closing)
+    return Morph(corr, method=method, closing=closing, max_feature_rel=max_feature_rel)

@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from shapemorph.features import detect_features, feature_sharpness, ipan_sharpness
+from shapemorph.features import (
+    detect_features,
+    feature_sharpness,
+    ipan_sharpness,
+    suppress_non_maxima,
+)
 from shapemorph.geometry import as_contour
 from shapemorph.params import DetectionParams
 
@@ -187,9 +192,9 @@ def test_stable_under_inserting_points_on_edges(seed):
 
 def test_open_l_shape_gives_corner_and_endpoints():
     leg = np.linspace(0, 1, 30, endpoint=False)
-    points = np.vstack(
-        [np.column_stack([leg, np.zeros_like(leg)]), np.column_stack([np.ones(31), np.linspace(0, 1, 31)])]
-    )
+    bottom = np.column_stack([leg, np.zeros_like(leg)])
+    right = np.column_stack([np.ones(31), np.linspace(0, 1, 31)])
+    points = np.vstack([bottom, right])
     np.testing.assert_array_equal(detect_features(points, closed=False), [0, 30, 60])
 
 
@@ -257,3 +262,20 @@ def test_feature_sharpness_scale_persistence():
     assert np.isfinite(at2).sum() > np.isfinite(at1).sum()
     with pytest.raises(ValueError):
         feature_sharpness(points, scale=0.0)
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_detect_is_the_two_passes(closed):
+    rng = np.random.default_rng(9)
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    r = 1 + 0.3 * np.sin(5 * t) + rng.normal(0, 0.01, t.size)
+    points = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    if not closed:
+        points = points[:200]
+    contour = as_contour(points, closed=closed)
+    length = contour.perimeter
+    sigma = ipan_sharpness(contour.points, closed, 0.015 * length, 0.03 * length, np.deg2rad(165))
+    want = suppress_non_maxima(contour.points, closed, sigma, 0.03 * length)
+    if not closed:
+        want = np.union1d(want, [0, contour.n_vertices - 1])
+    np.testing.assert_array_equal(detect_features(contour), want)

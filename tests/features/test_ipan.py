@@ -165,7 +165,8 @@ def test_sharpness_matches_brute_force_on_exact_grid_ties(per_side):
     # Axis-aligned straight edges put grid samples exactly on d_min and d_max.
     corners = np.array([(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (0.0, 1.0)])
     t = np.arange(per_side) / per_side
-    points = np.vstack([a + (b - a) * t[:, None] for a, b in zip(corners, np.roll(corners, -1, 0))])
+    nxt = np.roll(corners, -1, axis=0)
+    points = np.vstack([a + (b - a) * t[:, None] for a, b in zip(corners, nxt)])
     length = 10.0
     for rel, ratio in [(0.015, 2.0), (0.05, 2.0), (0.1, 1.5)]:
         args = (points, True, rel * length, rel * ratio * length, np.deg2rad(165))

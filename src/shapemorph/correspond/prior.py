@@ -60,6 +60,7 @@ def global_alignment(
     n_samples: int = 512,
     tie_tolerance: float = 0.002,
     tie_relative: float = 0.15,
+    rotation_penalty: float = 0.6,
 ) -> GlobalAlignment:
     """Fit a similarity between two closed contours at every cyclic offset.
 
@@ -78,6 +79,13 @@ def global_alignment(
         wins.  The readings of a symmetric shape differ by ~1e-4 relative, a
         posed asymmetric shape's wrong readings by far more (a heart rotated
         by 92 degrees: 0.014 against 0.020 for the next reading).
+    rotation_penalty : float, optional
+        Offsets are ranked by ``residual * (1 + rotation_penalty * (1 - cos
+        rotation) / 2)``: a half turn costs 60% more residual by default.
+        Rotated copies of one shape fit so much better at the true rotation
+        that they keep it; different shapes drawn in the same orientation,
+        which fit about equally badly at every rotation, keep their
+        orientation.
 
     Returns
     -------
@@ -94,12 +102,15 @@ def global_alignment(
     c = np.fft.ifft(np.conj(np.fft.fft(z)) * np.fft.fft(w))
     residuals = np.clip(1.0 - np.abs(c) ** 2 / (s_zz * s_ww), 0.0, 1.0)
     rotations = np.angle(c)
-    best = float(residuals.min())
-    near = np.flatnonzero(residuals <= best + tie_tolerance + tie_relative * best)
+    # Rotation costs in proportion to how poorly the shapes fit at all: two different
+    # outlines in the same orientation (a residual of 0.3 at several rotations) read
+    # without rotation, while a rotated copy of one shape (a residual of 0.01) still
+    # reads as rotated.
+    score = residuals * (1.0 + rotation_penalty * 0.5 * (1.0 - np.cos(rotations)))
+    best = float(score.min())
+    near = np.flatnonzero(score <= best + tie_tolerance + tie_relative * best)
     # Several separate minima may lie within the tolerance; keep local minima only.
-    local = near[
-        (residuals[near] <= residuals[(near - 1) % n]) & (residuals[near] <= residuals[(near + 1) % n])
-    ]
+    local = near[(score[near] <= score[(near - 1) % n]) & (score[near] <= score[(near + 1) % n])]
     if local.size == 0:
         local = near
     k = int(local[np.argmin(np.abs(rotations[local]) + 1e-9 * residuals[local])])

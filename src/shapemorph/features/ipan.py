@@ -17,13 +17,19 @@ vertex beyond ``d_max`` and grid steps before it, all with distance in
 ``[d_min, d_max]``": padded 2-D arrays, no sequential walk.
 
 The smallest opening angle over all pairs of samples of the two arms is the
-smallest angular gap between the two sets of directions.  Most arms turn one
-way by less than 90 degrees up to the stop; along such an arm distance and
-direction from ``p`` both grow monotonically, so its directions span the
-interval between its first and last admissible samples, and when the two
-intervals are disjoint the closest pair is a pair of their ends.  Every
-other vertex gets the exact answer from the sorted directions of all its
-samples: the closest pair of the two sets is adjacent in circular order.
+smallest angular gap between the two sets of directions, found in one of
+three ways:
+
+- Most arms turn one way by less than 90 degrees up to the stop.  Along such
+  an arm distance and direction from ``p`` both grow monotonically, so its
+  directions span the interval between its first and last admissible
+  samples, found in O(1); when the two intervals are disjoint the closest
+  pair is a pair of their ends.
+- Otherwise all samples are ranked by direction about a cut opposite the
+  bisector of the two arms; if the two arms' ranges do not interleave, the
+  closest pair is again a pair of facing ends.
+- The rest (hair-pins, arms curling past the cut) sort the directions of all
+  their samples: the closest pair of two sets is adjacent in circular order.
 
 References
 ----------
@@ -49,6 +55,8 @@ _STRAIGHT_RAD = 1e-12
 _TWO_PI = 2.0 * np.pi
 # Vertex arrays are padded by this many entries for sliding windows.
 _PAD = 256
+# Vertices a search steps through one at a time before using windows.
+_FIRST_STEPS = 8
 
 
 @dataclass(frozen=True)
@@ -179,17 +187,32 @@ def _first_hit(
     r2 = radius * radius
     out = walk.end[rows].copy()
     start = np.array(start)
-    width = 4
-    pending = np.arange(rows.size)
+    p = walk.pos[rows]
+    # Most searches end within a few vertices: step column by column over the
+    # rows still searching, then switch to 2-D windows for the long ones.
+    act = np.flatnonzero(start < out)
+    for _ in range(_FIRST_STEPS):
+        if act.size == 0:
+            return out
+        m = start[act]
+        dx = walk.x[m] - walk.x[p[act]]
+        dy = walk.y[m] - walk.y[p[act]]
+        d2 = dx * dx + dy * dy
+        hit = (d2 > r2) if strict else (d2 >= r2)
+        out[act[hit]] = m[hit]
+        start[act] += 1
+        act = act[~hit]
+        act = act[start[act] < out[act]]
+    width = 4 * _FIRST_STEPS
+    pending = act
     while pending.size:
         again = []
         step = max(1, _BUDGET // width)
         for a in range(0, pending.size, step):
             sub = pending[a : a + step]
-            p = walk.pos[rows[sub]]
             wx, wy = _windows(walk, start[sub], width)
-            dx = wx - walk.x[p, None]
-            dy = wy - walk.y[p, None]
+            dx = wx - walk.x[p[sub], None]
+            dy = wy - walk.y[p[sub], None]
             d2 = dx * dx + dy * dy
             hit = (d2 > r2) if strict else (d2 >= r2)
             hit &= np.arange(width) < (out[sub] - start[sub])[:, None]
@@ -223,6 +246,7 @@ def _crossing(walk: _Walk, p: np.ndarray, b: np.ndarray, radius: float) -> np.nd
 class _Arms:
     """Where every row's admissible samples are.
 
+    ``vstar`` is the first vertex outside the d_max disc (or ``end``).
     Vertex samples: indices ``st .. st + n_vert - 1`` with distance >= d_min.
     Grid samples: steps ``k0 .. k1`` with distance in ``[d_min, d_max]``.
     For ``simple`` rows (monotone arms) ``nonempty`` and the extreme
@@ -230,6 +254,7 @@ class _Arms:
     """
 
     st: np.ndarray
+    vstar: np.ndarray
     n_vert: np.ndarray
     k0: int
     k1: np.ndarray
@@ -283,18 +308,21 @@ def _arms(walk: _Walk, d_min: float, d_max: float, h: float) -> _Arms:
     r = np.flatnonzero(simple)
     if r.size:
         k1[r] = _monotone_ends(walk, r, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo, hi)
-    return _Arms(st, n_vert, k0, k1, simple, nonempty, lo, hi)
+    return _Arms(st, vstar, n_vert, k0, k1, simple, nonempty, lo, hi)
 
 
-def _grid_run_end(walk, p, k, h, ok_fn, step):
-    """Refine grid steps ``k`` whose closed-form value sat on an integer.
+def _grid_run_end(walk, p, k, h, radius, outward):
+    """Settle grid steps ``k`` whose closed-form value fell on an integer.
 
-    ``ok_fn(dx, dy)`` tests a sample; the first passing step of
-    ``k - step, k, k + step`` (in that order) wins, or ``k`` if none passes.
+    ``outward``: the first of ``k - 1, k, k + 1`` at distance >= ``radius``;
+    otherwise the last of them at distance <= ``radius``.  Keeps ``k`` if none
+    qualifies.
     """
-    ks = k[:, None] + step * np.arange(-1, 2)
+    ks = k[:, None] + (np.arange(-1, 2) if outward else np.arange(1, -2, -1))
     gx, gy = _point_at(walk, walk.s[p, None] + ks * h)
-    ok = ok_fn(gx - walk.x[p, None], gy - walk.y[p, None]) & (ks >= 0)
+    dx, dy = gx - walk.x[p, None], gy - walk.y[p, None]
+    d2 = dx * dx + dy * dy
+    ok = ((d2 >= radius * radius) if outward else (d2 <= radius * radius)) & (ks >= 0)
     return np.where(ok.any(1), ks[np.arange(k.size), np.argmax(ok, 1)], k)
 
 
@@ -322,19 +350,11 @@ def _monotone_ends(walk, rows, st, vstar, t_c, k0, d_min, d_max, h, nonempty, lo
         # Where a crossing falls on a grid step, rounding decides: test the samples.
         near = np.flatnonzero(np.abs(qa - np.round(qa)) < 1e-9)
         if near.size:
-            ka[near] = np.maximum(
-                _grid_run_end(
-                    walk, p[near], ka[near], h,
-                    lambda dx, dy: dx * dx + dy * dy >= d_min * d_min, 1,
-                ),
-                k0,
-            )
+            ka[near] = _grid_run_end(walk, p[near], ka[near], h, d_min, outward=True)
+            ka[near] = np.maximum(ka[near], k0)
         near = np.flatnonzero(np.abs(qb - np.round(qb)) < 1e-9)
         if near.size:
-            kb[near] = _grid_run_end(
-                walk, p[near], kb[near], h,
-                lambda dx, dy: dx * dx + dy * dy <= d_max * d_max, -1,
-            )
+            kb[near] = _grid_run_end(walk, p[near], kb[near], h, d_max, outward=False)
         kb = np.minimum(kb, k_o)
         has_grid = ka <= kb
     else:
@@ -518,6 +538,7 @@ def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
 
 
 def _in_arc(x, lo, width):
+    """Whether direction ``x`` lies on the counter-clockwise arc from ``lo`` of ``width``."""
     return np.mod(x - lo, _TWO_PI) <= width + 1e-12
 
 
@@ -565,10 +586,11 @@ def ipan_sharpness(
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
-    return _sharpness(_make_walk(pts, closed), d_min, d_max, alpha_max_rad)
+    return _sharpness(_make_walk(pts, closed), d_min, d_max, alpha_max_rad)[0]
 
 
-def _sharpness(walk: _Walk, d_min: float, d_max: float, alpha_max_rad: float) -> np.ndarray:
+def _sharpness(walk: _Walk, d_min: float, d_max: float, alpha_max_rad: float):
+    """Pass 1 on a walk; also returns each row's first vertex outside the d_max disc."""
     n = walk.n
     h = (d_max - d_min) / 6.0
     arms = _arms(walk, d_min, d_max, h)
@@ -605,7 +627,7 @@ def _sharpness(walk: _Walk, d_min: float, d_max: float, alpha_max_rad: float) ->
 
     sharp = np.pi - alpha
     sharp[~(alpha <= alpha_max_rad)] = np.nan
-    return sharp
+    return sharp, arms.vstar
 
 
 def _range_max(values: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -663,7 +685,8 @@ def suppress_non_maxima(
     return _suppress(_make_walk(pts, closed), sigma, d_max)
 
 
-def _suppress(walk: _Walk, sigma: np.ndarray, d_max: float) -> np.ndarray:
+def _suppress(walk: _Walk, sigma: np.ndarray, d_max: float, vstar=None) -> np.ndarray:
+    """Pass 2 on a walk; ``vstar`` from pass 1 (same ``d_max``) saves the walks."""
     n = walk.n
     cand = np.flatnonzero(~np.isnan(sigma))
     if cand.size == 0:
@@ -674,10 +697,13 @@ def _suppress(walk: _Walk, sigma: np.ndarray, d_max: float) -> np.ndarray:
 
     rows = np.concatenate([cand, 2 * n - 1 - cand])
     pos = walk.pos[rows]
-    # Vertices within arc d_max are inside the disc; only the last may be borderline.
-    e0 = np.searchsorted(walk.s, walk.s[pos] + d_max, side="right") - 1
-    start = np.minimum(np.maximum(e0, pos + 1), walk.end[rows])
-    run = _first_hit(walk, rows, start, d_max, strict=True) - (pos + 1)
+    if vstar is None:
+        # Vertices within arc d_max are inside the disc; only the last may be borderline.
+        e0 = np.searchsorted(walk.s, walk.s[pos] + d_max, side="right") - 1
+        start = np.minimum(np.maximum(e0, pos + 1), walk.end[rows])
+        run = _first_hit(walk, rows, start, d_max, strict=True) - (pos + 1)
+    else:
+        run = vstar[rows] - (pos + 1)
     fwd, bwd = run[: cand.size], run[cand.size :]
     if walk.closed:
         best = _range_max(np.tile(rank, 3), n + cand - bwd, n + cand + fwd)
@@ -694,4 +720,5 @@ def _ipan_features(
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
     walk = _make_walk(pts, closed)
-    return _suppress(walk, _sharpness(walk, d_min, d_max, alpha_max_rad), d_max)
+    sharp, vstar = _sharpness(walk, d_min, d_max, alpha_max_rad)
+    return _suppress(walk, sharp, d_max, vstar)

@@ -80,8 +80,11 @@ def test_morph_exposes_features_pairs_and_frame_polygons():
     m = shapemorph.morph(P, Q)
     assert m.pairs.shape[1] == 2 and m.pairs.shape[0] == m.anchors.size >= 3
     fp = m.frame_polygons([0.0, 1.0])
-    np.testing.assert_allclose(fp[0], m.source[m.anchors], atol=1e-12)
-    np.testing.assert_allclose(fp[1], m.target[m.anchors], atol=1e-12)
+    assert set(m.anchors.tolist()) <= set(m.frame_anchors.tolist())
+    np.testing.assert_allclose(fp[0], m.source[m.frame_anchors], atol=1e-12)
+    np.testing.assert_allclose(fp[1], m.target[m.frame_anchors], atol=1e-12)
+    paper = shapemorph.morph(P, Q, max_feature_rel=None)
+    np.testing.assert_array_equal(paper.frame_anchors, paper.anchors)
     assert set(m.pairs[:, 0]) <= set(range(len(P)))
     assert "Morph(" in repr(m)
 

@@ -18,6 +18,14 @@ import numpy as np
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
+DEFAULT_MAX_VERTICES = 200_000
+# Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
+_CROSSING_CHECK_MAX = 20_000
+MAX_FRAMES = 10_000
+# Frames x vertices held at once (float64: 16 bytes each), and pixels of the frames a GIF
+# or APNG is assembled from in memory (about 10 bytes each).
+_MAX_FRAME_VERTICES = 50_000_000
+_MAX_BUFFERED_PIXELS = 2**28
 
 
 class UsageError(Exception):
@@ -108,6 +116,8 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--glyph", help="fonts: the glyph (a character, U+XXXX or a glyph name) when not given as FONT:GLYPH")
     g.add_argument("--open", dest="open_curve", action="store_true",
                    help="treat point-list inputs as open curves (JSON inputs may say \"closed\": false)")
+    g.add_argument("--max-vertices", type=_positive_int, default=DEFAULT_MAX_VERTICES, metavar="N",
+                   help=f"refuse inputs with more vertices than this (default: {DEFAULT_MAX_VERTICES})")
 
 
 def _detection_options(p: argparse.ArgumentParser) -> None:
@@ -271,6 +281,10 @@ def _read_data(spec: str, args, reporter: _Reporter):
     )
     for w in shape.warnings:
         reporter.warn(w)
+    n = sum(len(c) for c in shape.contours)
+    limit = getattr(args, "max_vertices", DEFAULT_MAX_VERTICES)
+    if n > limit:
+        raise _Failure(f"{spec}: has {n} vertices, more than --max-vertices {limit}; raise the limit to try")
     return shape
 
 
@@ -283,7 +297,13 @@ def _main_contour(shape, spec: str, args, reporter: _Reporter):
         reporter.warn(w)
     if getattr(args, "open_curve", False):
         closed = False
-    return as_contour(points, closed=closed, name=spec)
+    contour = as_contour(points, closed=closed, name=spec)
+    if not reporter.quiet and contour.n_vertices <= _CROSSING_CHECK_MAX:
+        from shapemorph.geometry.intersect import crosses_itself
+
+        if crosses_itself(contour.points, contour.closed):
+            reporter.warn(f"{spec}: the outline crosses itself; the morph may fold")
+    return contour
 
 
 def _detection_params(args):
@@ -384,7 +404,7 @@ def _frame_times(n: int, args):
     return frame_times(n, getattr(args, "easing", "linear"), getattr(args, "loop", "forward"))
 
 
-def _render_and_write(args, reporter, m, n_default_still: int = 11):
+def _checked_output_format(args) -> str:
     fmt = _output_format(args.output, getattr(args, "to_fmt", None))
     known = {"json", "svg", "gif", "apng", "png", "mp4", "html", "frames"}
     if fmt not in known:
@@ -393,6 +413,27 @@ def _render_and_write(args, reporter, m, n_default_still: int = 11):
             "use .json, .svg, .gif, .apng, .png, .mp4, .html or a folder ending in /"
         )
     _check_output(args.output, fmt)
+    return fmt
+
+
+def _check_outputs_early(args) -> None:
+    """Refuse unusable output paths before any work, so that a long morph does not fail at its end."""
+    from shapemorph.io.atomic import check_output_path
+
+    if args.command in ("morph", "demo"):
+        _checked_output_format(args)
+    elif getattr(args, "output", None):
+        _check_output(args.output, "json")
+    figure = getattr(args, "figure", None)
+    if figure:
+        if Path(figure).suffix.lower() not in (".pdf", ".png", ".svg"):
+            raise _Failure(f"{figure}: unsupported figure format {Path(figure).suffix or '(no extension)'!r}; "
+                           "use one of .pdf, .png, .svg")
+        check_output_path(figure)
+
+
+def _render_and_write(args, reporter, m, n_default_still: int = 11):
+    fmt = _checked_output_format(args)
     still = fmt == "json" or (fmt == "svg" and not args.animate)
     if args.duration is not None and args.frames is not None:
         raise UsageError("give either --frames or --duration, not both")
@@ -400,6 +441,17 @@ def _render_and_write(args, reporter, m, n_default_still: int = 11):
         n = max(2, int(round(args.duration * args.fps)))
     else:
         n = args.frames if args.frames is not None else (n_default_still if still else 50)
+    if n > MAX_FRAMES:
+        raise UsageError(f"{n} frames is more than the {MAX_FRAMES} shapemorph writes; "
+                         "use fewer --frames, a shorter --duration or a lower --fps")
+    per_frame = m.n_vertices if hasattr(m, "n_vertices") else sum(len(c) for c in m.frames(np.zeros(1))[0])
+    if n * per_frame > _MAX_FRAME_VERTICES:
+        raise _Failure(f"{args.output}: {n} frames of {per_frame} vertices is more than "
+                       f"{_MAX_FRAME_VERTICES} vertices in all; use fewer --frames")
+    if fmt in ("gif", "apng", "png") and n * args.size[0] * args.size[1] > _MAX_BUFFERED_PIXELS:
+        raise UsageError(f"{n} frames of {args.size[0]}x{args.size[1]} pixels is more than the "
+                         f"{_MAX_BUFFERED_PIXELS} pixels a GIF or APNG is built from in memory; "
+                         "lower --size or --frames")
     if fmt == "json":
         ts = np.linspace(0.0, 1.0, n) if n > 1 else np.array([0.0])
     elif still:
@@ -423,9 +475,15 @@ def _render_and_write(args, reporter, m, n_default_still: int = 11):
 
     options = RenderOptions(size=args.size, fps=args.fps, fill=args.fill, stroke=args.stroke,
                             stroke_width=args.stroke_width, background=args.background)
-    write_frames(args.output, contours, holes, ts,
-                 fmt=None if fmt in ("svg", "gif", "apng", "png", "mp4", "html") and not args.to_fmt else fmt,
-                 options=options, animate=args.animate, progress=reporter.progress)
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:  # as one-line warnings, not Python's two
+        warnings.simplefilter("always")
+        write_frames(args.output, contours, holes, ts,
+                     fmt=None if fmt in ("svg", "gif", "apng", "png", "mp4", "html") and not args.to_fmt else fmt,
+                     options=options, animate=args.animate, progress=reporter.progress)
+    for message in dict.fromkeys(str(w.message) for w in caught):
+        reporter.warn(message)
 
 
 def _multi_document(ts, frames, m) -> dict:
@@ -465,7 +523,7 @@ def _cmd_morph_shapes(args, reporter: _Reporter, src_data, dst_data) -> int:
         from shapemorph.viz.figures import frame_figure
 
         main = Morph(m.correspondences[m.main_pair], method=args.method, closing=args.closing)
-        frame_figure(args.figure, main.source, main.target, main.anchors,
+        frame_figure(args.figure, main.source, main.target, main.frame_anchors,
                      main.frame_polygons(np.linspace(0, 1, 5)), closed=True)
     reporter.info(f"wrote {args.output}")
     return EXIT_OK
@@ -486,7 +544,7 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
     if args.figure:
         from shapemorph.viz.figures import frame_figure
 
-        frame_figure(args.figure, m.source, m.target, m.anchors, m.frame_polygons(np.linspace(0, 1, 5)),
+        frame_figure(args.figure, m.source, m.target, m.frame_anchors, m.frame_polygons(np.linspace(0, 1, 5)),
                      closed=m.closed)
     reporter.info(f"wrote {args.output}")
     return EXIT_OK
@@ -514,6 +572,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     reporter = _Reporter(getattr(args, "quiet", False))
     try:
+        _check_outputs_early(args)
         return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
         parser.print_usage(sys.stderr)

@@ -85,11 +85,12 @@ from shapemorph.correspond.contours import (
     ContourCorrespondence,
     ContourMatchParams,
     _centroid,
-    _inside,
+    
     match_contours,
 )
 from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.errors import InvalidShapeError
+from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.morph import METHODS, Morph
 from shapemorph.params import MatchParams
@@ -262,7 +263,7 @@ def _linking_triangles(points: np.ndarray, owner: np.ndarray, shape: Shape) -> t
     centre = points[tri].mean(axis=1)
     filled = np.zeros(len(tri), dtype=bool)
     for ring in shape.contours:
-        filled ^= _inside(centre, ring)
+        filled ^= points_in_polygon(centre, ring)
     keep = mixed | filled
     return tri[keep], filled[keep]
 

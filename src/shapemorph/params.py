@@ -73,6 +73,11 @@ class MatchParams:
     skip_cost : float
         Default matcher: price of leaving one feature point unmatched, in the
         units of the correspondence cost.
+    rotation_penalty : float
+        Default matcher: the global alignment ranks cyclic offsets by
+        ``residual * (1 + rotation_penalty * (1 - cos rotation) / 2)``, so
+        different shapes drawn in the same orientation are read without
+        turning while a rotated copy of a shape still reads as rotated.
     persistence_scale : float or None
         Default matcher: keep only feature points that are still IPAN
         candidates with the arm lengths multiplied by this factor (points on
@@ -86,6 +91,7 @@ class MatchParams:
     prior_weight: float = 1.0
     skip_cost: float = 0.25
     persistence_scale: float | None = 2.0
+    rotation_penalty: float = 0.0
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)
@@ -97,6 +103,8 @@ class MatchParams:
         for name in ("prior_sigma", "skip_cost"):
             if not getattr(self, name) > 0.0:
                 raise InvalidShapeError(f"{name} must be positive, got {getattr(self, name)}")
+        if not self.rotation_penalty >= 0.0:
+            raise InvalidShapeError(f"rotation_penalty must be >= 0, got {self.rotation_penalty}")
         if not self.prior_weight >= 0.0:
             raise InvalidShapeError(f"prior_weight must be >= 0, got {self.prior_weight}")
         if self.persistence_scale is not None and not self.persistence_scale >= 1.0:

@@ -39,6 +39,7 @@ from scipy.optimize import linear_sum_assignment
 
 from shapemorph.correspond.prior import global_alignment
 from shapemorph.errors import InvalidShapeError
+from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.geometry.arclength import resample_uniform
 from shapemorph.geometry.contour import signed_area
 from shapemorph.shape import Shape
@@ -272,21 +273,6 @@ def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) 
     return ShapeSimilarity(scale, 0.0, (float(shift[0]), float(shift[1])))
 
 
-def _inside(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
-    """Even-odd point-in-polygon test of ``(m, 2)`` points against one polygon."""
-    x0, y0 = polygon[:, 0], polygon[:, 1]
-    x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    out = np.zeros(len(points), dtype=bool)
-    step = max(1, (1 << 20) // max(1, len(polygon)))
-    dy = np.where(y1 == y0, 1.0, y1 - y0)
-    slope = (x1 - x0) / dy
-    for s in range(0, len(points), step):
-        px, py = points[s : s + step, :1], points[s : s + step, 1:]
-        straddle = (y0 > py) != (y1 > py)
-        out[s : s + step] = np.count_nonzero(straddle & (px < x0 + (py - y0) * slope), axis=1) % 2 == 1
-    return out
-
-
 def _distance_to_boundary(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
     """Distance from each point to the nearest edge of any ring."""
     a = np.vstack(rings)
@@ -316,9 +302,9 @@ def point_inside_body(shape: Shape, outer: int, near: np.ndarray, exclude: Seque
     u = (np.arange(_GRID) + 0.5) / _GRID
     gx, gy = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
     cand = np.vstack([np.column_stack([gx.ravel(), gy.ravel()]), np.asarray(near, dtype=np.float64)[None]])
-    inside = _inside(cand, rings[0])
+    inside = points_in_polygon(cand, rings[0])
     for r in rings[1:]:
-        inside &= ~_inside(cand, r)
+        inside &= ~points_in_polygon(cand, r)
     cand = cand[inside]
     if cand.shape[0] == 0:  # a sliver thinner than the grid: its vertex mean
         return rings[0].mean(axis=0)

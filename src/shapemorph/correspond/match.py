@@ -205,7 +205,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     closed = src.closed
     idx1 = _persistent(src, idx1, params)
     idx2 = _persistent(tgt, idx2, params)
-    prior = global_alignment(P, Q) if closed else open_alignment(P, Q)
+    prior = global_alignment(P, Q, rotation_penalty=params.rotation_penalty) if closed else open_alignment(P, Q)
     if idx1.size == 0 or idx2.size == 0:
         return np.zeros((0, 2), np.int64), prior, idx1, idx2
     u1 = vertex_params(P, closed)[idx1]

@@ -21,7 +21,7 @@ import numpy as np
 
 from shapemorph.geometry.contour import signed_area
 
-__all__ = ["FILL_RULES", "assign_parents", "classify_contours", "orient_contours", "signed_areas"]
+__all__ = ["FILL_RULES", "assign_parents", "classify_contours", "orient_contours", "points_in_polygon", "signed_areas"]
 
 FILL_RULES = ("nonzero", "evenodd")
 
@@ -77,7 +77,7 @@ def _normalised(contours: Sequence[np.ndarray]) -> list[np.ndarray]:
     return [(c - centre) / scale for c in arrays]
 
 
-def _points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
+def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     """Crossing-number test of ``(M, 2)`` points against a closed ``(N, 2)`` polygon.
 
     Large problems are cut into horizontal strips so that each point is only
@@ -166,7 +166,7 @@ def _containment(
         ]
         if cand.size == 0:
             continue
-        hits = _points_in_polygon(samples[cand].reshape(-1, 2), contours[j])
+        hits = points_in_polygon(samples[cand].reshape(-1, 2), contours[j])
         votes = hits.reshape(cand.size, _N_SAMPLES).sum(axis=1)
         inside = cand[2 * votes > _N_SAMPLES]
         inner_parts.append(inside)

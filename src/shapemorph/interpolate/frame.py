@@ -66,7 +66,7 @@ def _triangles(n_vertices: int, closed: bool) -> np.ndarray:
     return np.column_stack([(k - 1) % n_vertices, k, (k + 1) % n_vertices])
 
 
-def _consistent_polar(A: np.ndarray, live: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _consistent_polar(A: np.ndarray, live: np.ndarray, n_chain: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Rotation angles and stretches ``A = R(theta) S`` chosen consistently.
 
     2D closed form theta = atan2(A21 - A12, A11 + A22).  For det A < 0 both
@@ -82,7 +82,9 @@ def _consistent_polar(A: np.ndarray, live: np.ndarray) -> tuple[np.ndarray, np.n
     take_alt = live & (det < 0.0) & (np.abs(_wrap(alt - rho)) < np.abs(_wrap(theta - rho)))
     theta = np.where(take_alt, alt, theta)
     theta = rho + _wrap(theta - rho)
-    idx = np.flatnonzero(live)
+    # The sweep runs along the frame's own triangles; extra (filling) triangles
+    # stay within pi of the reference.
+    idx = np.flatnonzero(live[:n_chain] if n_chain is not None else live)
     for prev, k in zip(idx[:-1], idx[1:]):  # set-up only; a handful of triangles
         theta[k] += 2.0 * np.pi * np.round((theta[prev] - theta[k]) / (2.0 * np.pi))
     c, s = np.cos(theta), np.sin(theta)
@@ -111,6 +113,12 @@ class FrameInterpolator:
         ``K >= 3`` if closed, ``K >= 2`` if open.
     closed : bool
         Whether the frame is a polygon (True) or a polyline.
+    fill_triangles : (m, 3) array_like of int, keyword-only
+        Extra triangles over the frame vertices, e.g. a triangulation of the
+        source frame polygon's interior.  The paper's per-vertex triangles
+        only glue a frame of a few vertices together; triangles spanning the
+        interior keep a finer frame rigid as a whole (Alexa et al. 2000 use
+        only those).
     collinear_rel : float, keyword-only
         A source triangle with ``|det M_P| <= collinear_rel |Pa - Pb| |Pc - Pb|``
         is weighted out (``w_T = 0``); its inverse would blow up.  If the
@@ -140,7 +148,15 @@ class FrameInterpolator:
     Yang & Feng 2009, §3.3.2 Step 1.
     """
 
-    def __init__(self, P: ArrayLike, Q: ArrayLike, closed: bool = True, *, collinear_rel: float = 1e-6) -> None:
+    def __init__(
+        self,
+        P: ArrayLike,
+        Q: ArrayLike,
+        closed: bool = True,
+        *,
+        collinear_rel: float = 1e-6,
+        fill_triangles: ArrayLike | None = None,
+    ) -> None:
         min_k = 3 if closed else 2
         self._P = _as_points(P, "P", min_k)
         self._Q = _as_points(Q, "Q", min_k)
@@ -151,6 +167,12 @@ class FrameInterpolator:
         self._c_P = self._P.mean(axis=0)
         self._c_Q = self._Q.mean(axis=0)
         tri = _triangles(n, self.closed)
+        self._n_chain = tri.shape[0]
+        if fill_triangles is not None and tri.shape[0]:
+            extra = np.asarray(fill_triangles, dtype=np.intp).reshape(-1, 3)
+            if extra.size and (extra.min() < 0 or extra.max() >= n):
+                raise InvalidShapeError(f"fill_triangles must index the {n} frame vertices")
+            tri = np.vstack([tri, extra])
         self._n_vertices = n
         self.fallback = False
         if tri.shape[0] == 0:
@@ -193,7 +215,7 @@ class FrameInterpolator:
         else:
             self.fallback = True
         A = M_Q @ M_P_inv
-        self.theta_rad, S = _consistent_polar(A, live)
+        self.theta_rad, S = _consistent_polar(A, live, self._n_chain)
         self.weights = w
         if self.fallback:
             return

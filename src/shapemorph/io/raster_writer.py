@@ -222,6 +222,8 @@ def _make_sibling_folder(target: Path) -> Path:
             os.mkdir(tmp)
         except FileExistsError:
             continue
+        except OSError as exc:  # e.g. /proc, a read-only mount: os.access cannot tell
+            raise InputFileError(f"{target}: cannot be written ({exc.strerror or exc})") from None
         return tmp
 
 

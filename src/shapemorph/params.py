@@ -78,6 +78,9 @@ class MatchParams:
         ``residual * (1 + rotation_penalty * (1 - cos rotation) / 2)``, so
         different shapes drawn in the same orientation are read without
         turning while a rotated copy of a shape still reads as rotated.
+        Off by default: measured on held-out ground-truth pairs and on the
+        real pairs, 0.6 with tighter ties lost on both (it misreads a posed
+        heart and raised the median area deviation from 0.046 to 0.061).
     persistence_scale : float or None
         Default matcher: keep only feature points that are still IPAN
         candidates with the arm lengths multiplied by this factor (points on

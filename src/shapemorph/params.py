@@ -84,7 +84,9 @@ class MatchParams:
     persistence_scale : float or None
         Default matcher: keep only feature points that are still IPAN
         candidates with the arm lengths multiplied by this factor (points on
-        smooth arcs drop out); None keeps every detection.
+        smooth arcs drop out); None (default) keeps every detection.  With
+        skips in the DP, 2.0 gained nothing on the ground-truth pairs and
+        doubled the detection time.
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
@@ -93,7 +95,7 @@ class MatchParams:
     prior_sigma: float = 0.05
     prior_weight: float = 1.0
     skip_cost: float = 0.25
-    persistence_scale: float | None = 2.0
+    persistence_scale: float | None = None
     rotation_penalty: float = 0.0
 
     def __post_init__(self) -> None:

@@ -22,13 +22,32 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
    (:func:`~shapemorph.correspond.skip_dp.cyclic_skip_dp`) may leave a
    feature point unmatched at ``skip_cost``, so one-to-one pairs come out
    of the optimisation itself rather than from pruning.
-3. **Persistent detections**: a candidate is kept only if it is still an
-   IPAN candidate with arms ``persistence_scale`` times longer, so points
-   that the sampling scatters along smooth arcs drop out.
+Optional, off by default because they did not pay: a persistence filter on
+detections (``persistence_scale``: keep a candidate only if it is still one
+with arms twice as long) and a rotation penalty in the prior
+(``rotation_penalty``).
 
-Measured on the bench pairs (mean correspondence error of the target
-diagonal; see the benchmark ``benchmarks/match_quality.py``), the choices
-were compared one at a time; the figures are in that script's docstring.
+Measured with ``benchmarks/match_quality.py`` (the 22 ground-truth bench
+pairs) and ``benchmarks/synthetic_pairs.py`` (held-out pairs made the same
+way from 64 other outlines), mean error over the target diagonal,
+aligned / posed family:
+
+======================================  ===============  ===============
+matcher                                 bench pairs      held-out pairs
+======================================  ===============  ===============
+paper (published, exact)                0.056 / 0.065    0.101 / 0.086
+global prior alone (uniform arc length) 0.012 / 0.020    0.016 / 0.026
+prior + skip DP (default)               0.007 / 0.017    0.014 / 0.020
+default + persistence filter (x2)       0.007 / 0.017    0.014 / 0.020
+default + rotation penalty 0.6          0.007 / 0.017    0.014 / 0.020
+======================================  ===============  ===============
+
+The persistence filter doubles the detection time for no gain; the rotation
+penalty (with the tighter tie rule it needs) raised the median area
+deviation on the real pairs from 0.046 to 0.061 and misread a posed heart
+unless its ties were loose.  A plain tie rule on the prior (offsets whose
+residual is within 0.002 + 15% of the best count as ties; the least
+rotation wins) resolves symmetric shapes.
 """
 
 from __future__ import annotations

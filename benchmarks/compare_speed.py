@@ -165,7 +165,7 @@ def child(n: int, repeat: int) -> dict:
         t0 = time.perf_counter()
         m = shapemorph.morph(P, Q)
         setups.append(time.perf_counter() - t0)
-        peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    setup_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     t0 = time.perf_counter()
     m.frames(TS)
     frames_s = time.perf_counter() - t0
@@ -181,6 +181,7 @@ def child(n: int, repeat: int) -> dict:
         "setup_runs_s": setups,
         "frames_per_s": N_FRAMES / frames_s,
         "peak_rss_mb": peak_kb / 1024,
+        "peak_rss_setup_mb": setup_kb / 1024,
         "rss_before_morph_mb": base_kb / 1024,
         "morph_traced_peak_mb": traced_peak / 2**20,
     }
@@ -247,15 +248,16 @@ def tables(rows: dict[str, dict[str, dict]], sizes) -> str:
 
 def large_table(big: dict[str, dict], rows: dict[str, dict[str, dict]]) -> str:
     lines = [
-        "| vertices | set-up, s | frames/s (100 frames) | peak RSS, MB | traced peak of morph(), MB |",
-        "|---|---|---|---|---|",
+        "| vertices | set-up, s | frames/s (100 frames) | peak RSS after set-up, MB | peak RSS after 100 frames, MB | RSS before, MB | traced peak of morph(), MB |",
+        "|---|---|---|---|---|---|---|",
     ]
     for n, r in big.items():
         if "error" in r:
-            lines.append(f"| {int(n):,} | failed | | | |")
+            lines.append(f"| {int(n):,} | failed | | | | | |")
             continue
         lines.append(
-            f"| {int(n):,} | {r['setup_s']:.2f} | {r['frames_per_s']:,.1f} | {r['peak_rss_mb']:,.0f} | {r['morph_traced_peak_mb']:,.0f} |"
+            f"| {int(n):,} | {r['setup_s']:.2f} | {r['frames_per_s']:,.1f} | {r['peak_rss_setup_mb']:,.0f} | "
+            f"{r['peak_rss_mb']:,.0f} | {r['rss_before_morph_mb']:,.0f} | {r['morph_traced_peak_mb']:,.0f} |"
         )
     return "\n".join(lines)
 
@@ -301,8 +303,11 @@ def targets(rows, big, grow, sizes, large_sizes) -> list[dict]:
     nb = str(max(large_sizes))
     if nb in big and "error" not in big[nb]:
         b = big[nb]
-        out.append({"target": f"{int(nb):,}-vertex set-up <= 2 s", "shapemorph": b["setup_s"], "met": b["setup_s"] <= 2})
-        out.append({"target": f"{int(nb):,}-vertex peak memory <= 1 GB", "shapemorph": b["peak_rss_mb"], "met": b["peak_rss_mb"] <= 1024})
+        out.append({"target": f"{int(nb):,}-vertex set-up <= 2 s, s", "shapemorph": b["setup_s"], "met": b["setup_s"] <= 2})
+        out.append({"target": f"{int(nb):,}-vertex peak memory (RSS, set-up) <= 1 GB, MB", "shapemorph": b["peak_rss_setup_mb"],
+                    "met": b["peak_rss_setup_mb"] <= 1024})
+        out.append({"target": f"{int(nb):,}-vertex peak memory (RSS, set-up + 100 frames at once) <= 1 GB, MB",
+                    "shapemorph": b["peak_rss_mb"], "met": b["peak_rss_mb"] <= 1024})
     if grow:
         out.append({"target": "set-up grows no faster than n log n", "steps": grow, "met": all(g["within_nlogn"] for g in grow)})
     return out
@@ -367,7 +372,9 @@ def main(argv=None) -> int:
             "",
             "## shapemorph alone at large sizes",
             "",
-            "One fresh process per size (default hierarchical method); set-up median of the runs.",
+            "One fresh process per size (default hierarchical method); set-up median of the runs. "
+            "Peak RSS is the whole process's (interpreter and imports included: see \"RSS before\"); "
+            "100 frames of n + 0.95 n vertices are themselves 100 × 1.95 n × 16 bytes.",
             "",
             t_large,
             "",

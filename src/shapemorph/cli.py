@@ -107,7 +107,7 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
                    help="input format (default: from the file extension)")
     g.add_argument("--element", metavar="ID", help="SVG: use the element with this id (default: the largest filled shape)")
-    g.add_argument("--tolerance", type=_number(0.0, strict_low=True), metavar="REL",
+    g.add_argument("--tolerance", type=_number(1e-6, 0.1), metavar="REL",
                    help="SVG/font: curve flattening tolerance as a fraction of the shape's diagonal")
     g.add_argument("--threshold", type=_number(0.0, 1.0), metavar="LEVEL",
                    help="images: grey level in [0, 1] separating shape from background (default: Otsu)")

@@ -26,6 +26,10 @@ class DetectionParams:
         (sigma = mean edge length, as the paper) or a sigma in shape units.
     smooth_iterations : int
         Passes of the smoothing filter.
+    max_detection_vertices : int or None
+        Denser contours are detected on a subset of their vertices (evenly
+        spaced in arc length plus the sharpest turns), which keeps detection
+        near-linear in the vertex count; None always uses every vertex.
     """
 
     alpha_max_deg: float = 165.0
@@ -33,6 +37,7 @@ class DetectionParams:
     d_max_ratio: float = 2.0
     smooth: None | str | float = None
     smooth_iterations: int = 1
+    max_detection_vertices: int | None = 2048
 
     def __post_init__(self) -> None:
         if not 0.0 < self.alpha_max_deg < 180.0:
@@ -46,6 +51,8 @@ class DetectionParams:
                 raise InvalidShapeError(f"smooth must be None, 'auto' or a number, got {self.smooth!r}")
         elif self.smooth is not None and not float(self.smooth) >= 0.0:
             raise InvalidShapeError(f"smooth sigma must be >= 0, got {self.smooth}")
+        if self.max_detection_vertices is not None and int(self.max_detection_vertices) < 16:
+            raise InvalidShapeError("max_detection_vertices must be at least 16 (or None)")
         if int(self.smooth_iterations) < 1:
             raise InvalidShapeError("smooth_iterations must be >= 1")
 

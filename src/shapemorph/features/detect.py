@@ -38,6 +38,35 @@ def _detection_curve(contour: Contour, params: DetectionParams) -> np.ndarray:
     return gaussian_smooth(pts, contour.closed, sigma, int(params.smooth_iterations))
 
 
+def _decimation(points: np.ndarray, closed: bool, n_max: int | None) -> np.ndarray | None:
+    """Vertices to detect on when a contour is denser than ``n_max``, or None for all.
+
+    IPAN's arms span ``d_max = 0.03`` of the perimeter, so on a dense contour
+    each vertex would look at thousands of others (quadratic work).  Detection
+    then runs on the original vertices nearest to ``3/4 n_max`` arc-length
+    steps plus the ``n_max/4`` vertices that turn most, so corners survive;
+    every detection is still an original vertex.  ``d_min`` and ``d_max`` come
+    from the full contour's perimeter.
+    """
+    n = points.shape[0]
+    if n_max is None or n <= n_max:
+        return None
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+    total = s[-1] + (float(np.hypot(*(points[0] - points[-1]))) if closed else 0.0)
+    n_uniform = max(3, (3 * n_max) // 4)
+    u = np.arange(n_uniform) * (total / n_uniform if closed else s[-1] / (n_uniform - 1))
+    near = np.clip(np.searchsorted(s, u), 1, n - 1)
+    near = np.where(np.abs(s[near - 1] - u) <= np.abs(s[near] - u), near - 1, near)
+    e = (np.roll(points, -1, axis=0) - points) if closed else np.diff(points, axis=0)
+    e_prev = np.roll(e, 1, axis=0) if closed else e[:-1]
+    e_next = e if closed else e[1:]
+    turn = np.abs(np.arctan2(e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0], (e_prev * e_next).sum(1)))
+    if not closed:
+        turn = np.concatenate([[np.pi], turn, [np.pi]])  # keep the endpoints
+    sharp = np.argpartition(-turn, n_max - n_uniform)[: n_max - n_uniform]
+    return np.unique(np.concatenate([near, sharp]))
+
+
 def _window(points: np.ndarray, closed: bool, params: DetectionParams, scale: float):
     seg = np.diff(np.vstack([points, points[:1]]) if closed else points, axis=0)
     perimeter = float(np.hypot(seg[:, 0], seg[:, 1]).sum())
@@ -135,7 +164,11 @@ def detect_features(
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
     d_min, d_max = _window(pts, c.closed, params, 1.0)
-    found = _ipan_features(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
+    keep = _decimation(pts, c.closed, params.max_detection_vertices)
+    if keep is None:
+        found = _ipan_features(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
+    else:
+        found = keep[_ipan_features(pts[keep], c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))]
     if not c.closed:
         found = np.union1d(found, [0, c.n_vertices - 1])
     return found.astype(np.int64)

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path
 
 __all__ = ["match_document", "morph_document", "write_json"]
@@ -87,5 +88,8 @@ def write_json(path: str | os.PathLike[str], document: dict) -> None:
     """Write ``document`` atomically (temporary file, then rename)."""
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(document, fh, separators=(",", ":"), allow_nan=False)
+            try:
+                json.dump(document, fh, separators=(",", ":"), allow_nan=False)
+            except ValueError:  # NaN or infinity: JSON has no spelling for them
+                raise InvalidShapeError(f"{path}: the result holds NaN or infinity; nothing was written") from None
             fh.write("\n")

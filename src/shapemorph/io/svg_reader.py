@@ -70,6 +70,9 @@ DEFAULT_TOLERANCE_REL = 2.5e-4
 _TOLERANCE_RANGE = (1e-6, 0.1)
 # Points per cubic are capped so that a pathological file cannot exhaust memory.
 _MAX_POINTS_PER_CUBIC = 100_000
+#: Most subpaths read from one file (all shape elements together); each costs a few
+#: milliseconds to flatten and rank, so this bounds the time at about half a minute.
+MAX_SUBPATHS = 10_000
 # First pass, used only to measure the bounding box and compare areas.
 _COARSE_TOLERANCE_REL = 1e-2
 
@@ -551,6 +554,7 @@ def read_svg(
 
     candidates: list[_Candidate] = []
     other_ids: dict[str, str] = {}
+    n_subpaths = 0
     try:
         elements = list(svg.elements())
     except Exception as exc:  # see above
@@ -581,6 +585,12 @@ def read_svg(
             ) from None
         if not subpaths:
             continue
+        n_subpaths += len(subpaths)
+        if n_subpaths > MAX_SUBPATHS:
+            raise InputFileError(
+                f"{path}: has more than {MAX_SUBPATHS} subpaths (counted over all shape elements); "
+                "too many to read"
+            )
         fill = getattr(el, "fill", None)
         opacity = _float_or(values.get("fill-opacity"), 1.0)
         filled = (

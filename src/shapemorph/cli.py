@@ -201,6 +201,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
                    help="how features are fitted onto the frame: 'similarity' (continuous in t) or the paper's length tweak")
     p.add_argument("--figure", metavar="OUT.png", help="also draw the frame polygons (the paper's Figs. 5 and 6)")
+    p.add_argument("--filmstrip", metavar="OUT.png",
+                   help="also draw a filmstrip figure of 7 frames, tinted from source to target (PNG/SVG/PDF)")
     p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
                    help="shapes of several contours: source contour I becomes target contour J "
                         "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
@@ -525,8 +527,19 @@ def _cmd_morph_shapes(args, reporter: _Reporter, src_data, dst_data) -> int:
         main = Morph(m.correspondences[m.main_pair], method=args.method, closing=args.closing)
         frame_figure(args.figure, main.source, main.target, main.frame_anchors,
                      main.frame_polygons(np.linspace(0, 1, 5)), closed=True)
+    if args.filmstrip:
+        _filmstrip(args.filmstrip, m.frames(_FILMSTRIP_TS), list(m.holes))
     reporter.info(f"wrote {args.output}")
     return EXIT_OK
+
+
+_FILMSTRIP_TS = np.linspace(0.0, 1.0, 7)
+
+
+def _filmstrip(path: str, frames, holes, closed: bool = True) -> None:
+    from shapemorph.viz.figures import filmstrip_figure
+
+    filmstrip_figure(path, frames, _FILMSTRIP_TS, holes=holes, closed=closed)
 
 
 def _cmd_morph(args, reporter: _Reporter) -> int:
@@ -546,6 +559,8 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
 
         frame_figure(args.figure, m.source, m.target, m.frame_anchors, m.frame_polygons(np.linspace(0, 1, 5)),
                      closed=m.closed)
+    if args.filmstrip:
+        _filmstrip(args.filmstrip, [[f] for f in m.frames(_FILMSTRIP_TS)], [False], closed=m.closed)
     reporter.info(f"wrote {args.output}")
     return EXIT_OK
 

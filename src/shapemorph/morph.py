@@ -175,7 +175,8 @@ class Morph:
             out = self._intrinsic(ts)
         else:
             out = self._features(ts, self._frame(ts))
-        out = out * self._scale + self._centre
+        out *= self._scale  # in place: frames are large and memory-bound
+        out += self._centre
         # Exact ends, whatever rounding the methods do.
         out[ts == 0.0] = self.source
         out[ts == 1.0] = self.target

@@ -19,7 +19,7 @@ import json
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import shapemorph
@@ -35,16 +35,20 @@ def _rng(seed: int) -> np.random.Generator:
 
 
 def star_polygon(n: int, seed: int) -> np.ndarray:
+    """K corners (3 to 12) at random angles and radii, edges subdivided to n vertices."""
     rng = _rng(seed)
-    gaps = rng.uniform(0.3, 1.0, n)
+    k = int(rng.integers(3, min(12, n) + 1))
+    gaps = rng.uniform(0.3, 1.0, k)
     angles = 2 * np.pi * np.cumsum(gaps) / gaps.sum()
-    # Rough (independent radii) or smooth (a few harmonics), so both spiky and round outlines occur.
-    if rng.random() < 0.5:
-        radii = rng.uniform(0.3, 1.0, n)
-    else:
-        k = np.arange(1, 6)
-        radii = 1.0 + (rng.normal(0, 0.12, 5)[:, None] * np.cos(k[:, None] * angles + rng.uniform(0, 6.3, 5)[:, None])).sum(0)
-    return np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
+    radii = rng.uniform(0.3, 1.0, k)
+    corners = np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
+    # Spread the other n - k vertices over the edges in proportion to their lengths.
+    edges = np.roll(corners, -1, axis=0) - corners
+    length = np.hypot(*edges.T)
+    extra = np.floor((n - k) * length / length.sum()).astype(int)
+    extra[: (n - k) - extra.sum()] += 1
+    parts = [c + np.outer(np.arange(m + 1) / (m + 1), e) for c, e, m in zip(corners, edges, extra)]
+    return np.vstack(parts)
 
 
 def walk_polygon(n: int, seed: int) -> np.ndarray:
@@ -60,12 +64,23 @@ def walk_polygon(n: int, seed: int) -> np.ndarray:
     return poly[:n] if n == 3 else poly
 
 
-def similarity(points: np.ndarray, seed: int) -> np.ndarray:
+def similarity(points: np.ndarray, seed: int, angle_rad: float | None = None) -> np.ndarray:
+    """A random similarity: scale 1e-3 to 1e3, any rotation (or ``angle_rad``), any offset."""
     rng = _rng(seed)
     scale = 10.0 ** rng.uniform(-3, 3)
-    a = rng.uniform(0, 2 * np.pi)
+    a = rng.uniform(0, 2 * np.pi) if angle_rad is None else angle_rad
     rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
     return scale * points @ rot.T + rng.uniform(-1e3, 1e3, 2) * scale
+
+
+def warp(points: np.ndarray, seed: int, amount_rel: float = 0.04) -> np.ndarray:
+    """The same shape posed differently: a smooth displacement of a few percent of its size."""
+    rng = _rng(seed)
+    size = _diagonal(points)
+    u = (points - points.mean(axis=0)) / size
+    f, phase = rng.uniform(5, 20, 2), rng.uniform(0, 2 * np.pi, 2)
+    shift = np.column_stack([np.sin(f[0] * u[:, 1] + phase[0]), np.sin(f[1] * u[:, 0] + phase[1])])
+    return points + amount_rel * size * shift
 
 
 @st.composite
@@ -108,10 +123,11 @@ def test_frames_are_continuous_in_t(P, Q, method):
         assert speed <= 10, (h, speed)  # seen: at most 3
 
 
-@given(polygons(min_n=8), polygons(min_n=8), st.sampled_from([1e-300, 2.0**-40, 3e5, 1e300]))
+@given(polygons(), polygons(), st.sampled_from([1e-300, 2.0**-40, 3e5, 1e300]))
 def test_the_morph_scales_with_its_inputs(P, Q, s):
-    unit = normalise_for_matching(np.vstack([P, Q]))
-    P1, Q1 = unit[: len(P)], unit[len(P):]
+    # Each at unit size, side by side, then both scaled by s: near 1e300 and 1e-300 too.
+    P1 = normalise_for_matching(P)
+    Q1 = normalise_for_matching(Q) + [0.4, 0.3]
     F1 = shapemorph.morph(P1, Q1).frames(np.linspace(0, 1, 5))
     Fs = shapemorph.morph(P1 * s, Q1 * s).frames(np.linspace(0, 1, 5))
     assert np.isfinite(Fs).all()
@@ -121,18 +137,31 @@ def test_the_morph_scales_with_its_inputs(P, Q, s):
 # --------------------------------------------------------------------------- the correspondence
 @given(
     polygons(min_n=8),
-    polygons(min_n=8),
     st.integers(0, 2**32 - 1),
     st.integers(0, 2**32 - 1),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi]),
     st.integers(0, MAX_N),
     st.integers(0, MAX_N),
     st.sampled_from(["default", "paper"]),
 )
-def test_correspondence_invariant_to_similarity_and_start(P, Q, sim1, sim2, k, j, matcher):
+def test_correspondence_invariant_to_similarity_and_start(P, pose, sim1, sim2, angle, k, j, matcher):
+    """Pairs are the same, mapped back, after moving, scaling and renumbering either shape.
+
+    The target is the source posed differently, so the correspondence is well
+    defined (two unrelated random shapes have many near-equal readings).  Both
+    shapes turn by the same angle: the default matcher takes the reading of
+    least *relative* rotation among near-equal ones, on purpose.  The angle is a
+    quarter turn because matching normalises each shape by its bounding box
+    (ALGORITHM A4), which other angles change: the appearance term then moves by
+    a few percent and flips the DP's near-ties in about 1 % of random pairs.
+    """
+    Q = similarity(warp(P, pose), pose)
+    assume(shapely.LinearRing(Q).is_simple)
     k, j = k % len(P), j % len(Q)
     ref = shapemorph.match_features(P, Q, matcher=matcher, weights=(1.0, 0.0, 0.0))
-    P2 = similarity(np.roll(P, -k, axis=0), sim1)
-    Q2 = similarity(np.roll(Q, -j, axis=0), sim2)
+    P2 = similarity(np.roll(P, -k, axis=0), sim1, angle)
+    Q2 = similarity(np.roll(Q, -j, axis=0), sim2, angle)
     got = shapemorph.match_features(P2, Q2, matcher=matcher, weights=(1.0, 0.0, 0.0))
     want = {tuple(p) for p in ref.input_pairs().tolist()}
     mapped = {((a + k) % len(P), (b + j) % len(Q)) for a, b in got.input_pairs().tolist()}
@@ -153,7 +182,7 @@ def _same_shape(a: np.ndarray, b: np.ndarray, tol: float) -> None:
     assert shapely.hausdorff_distance(ra, rb) < tol
 
 
-@given(polygons(), polygons())
+@given(P=polygons(), Q=polygons())
 def test_json_output_reads_back_exactly(P, Q, tmp_path_factory):
     from shapemorph.io.json_writer import morph_document, write_json
     from shapemorph.io.readers import read_shape
@@ -171,7 +200,7 @@ def test_json_output_reads_back_exactly(P, Q, tmp_path_factory):
         assert len(shape.contours) == 1 and np.array_equal(shape.contours[0], F[k])
 
 
-@given(polygons(max_n=200), polygons(max_n=200), st.booleans())
+@given(P=polygons(max_n=200), Q=polygons(max_n=200), animate=st.booleans())
 def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
     import xml.etree.ElementTree as ET
 
@@ -197,18 +226,21 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
 @given(P=polygons(max_n=200), Q=polygons(max_n=200))
 def test_raster_output_traces_back(ext, P, Q, tmp_path_factory):
     from shapemorph.io.readers import read_shape
-    from shapemorph.io.render import RenderOptions
+    from shapemorph.io.render import RenderOptions, view_transform
     from shapemorph.io.writers import write_frames
 
     tmp = tmp_path_factory.mktemp("raster")
     _, ts, F = _frames(P, Q, n=2)
+    options = RenderOptions(size=(256, 256))
     out = tmp / f"m.{ext}"
-    write_frames(out, [[f] for f in F[:1]] * 2, [False], np.array([0.0, 1.0]),
-                 options=RenderOptions(size=(256, 256)))
-    traced = read_shape(out).contours
-    got = shapely.unary_union([shapely.Polygon(c) for c in traced])
-    # Up to the view transform (a similarity): compare at unit size, by overlap.
-    a = shapely.Polygon(normalise_for_matching(max(traced, key=lambda c: abs(shapely.Polygon(c).area))))
-    b = shapely.Polygon(normalise_for_matching(F[0]))
-    assert got.area > 0
-    assert a.intersection(b).area / a.union(b).area > 0.9
+    write_frames(out, [[F[0]], [F[0]]], [False], np.array([0.0, 1.0]), options=options)
+    shape = read_shape(out)
+    outer = [shapely.Polygon(c) for c, h in zip(shape.contours, shape.holes) if not h]
+    holes = [shapely.Polygon(c) for c, h in zip(shape.contours, shape.holes) if h]
+    traced = shapely.difference(shapely.union_all(outer), shapely.union_all(holes))
+    # The drawn outline in the image's own frame (pixels, y up).
+    uv = view_transform([[F[0]]], options).apply(F[0])
+    drawn = shapely.Polygon(np.column_stack([uv[:, 0], options.size[1] - uv[:, 1]]))
+    # Anti-aliasing and tracing move the boundary by about half a pixel, thin spikes vanish.
+    error_px2 = shapely.symmetric_difference(traced, drawn).area
+    assert error_px2 <= 1.0 * drawn.length + 10.0, (error_px2, drawn.length)

@@ -350,7 +350,7 @@ def main(argv=None) -> int:
         use_peers = False
     sizes = QUICK_SIZES if args.quick else SIZES
     large_sizes = QUICK_LARGE_SIZES if args.quick else LARGE_SIZES
-    repeat = 2 if args.quick and not args.repeat else args.repeat
+    repeat = 1 if args.quick and not args.repeat else args.repeat
     t0 = time.perf_counter()
     rows = compare(sizes, use_peers, repeat)
     big = large(large_sizes, repeat=1 if args.quick else 3)

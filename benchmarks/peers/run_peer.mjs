@@ -184,13 +184,14 @@ function runJob(job) {
   const a = peer.input(src), b = peer.input(dst);
 
   // Warm-up (with repeat > 1): V8 compiles hot code after it has run a while, and the
-  // first library in a process must not pay for that alone.  At least two untimed runs,
-  // more while they take under WARMUP_MS in all (at most ten).
-  const WARMUP_MS = 300;
+  // first library in a process must not pay for that alone (measured: flubber's first job
+  // at 5,000 vertices took 3x its steady set-up after two warm-up runs).  At least three
+  // untimed runs, more while they take under WARMUP_MS in all (at most twenty).
+  const WARMUP_MS = 1500;
   let warm = 0;
   if (repeat > 1) {
     const start = performance.now();
-    while (warm < 10 && (warm < 2 || performance.now() - start < WARMUP_MS)) {
+    while (warm < 20 && (warm < 3 || performance.now() - start < WARMUP_MS)) {
       const state = peer.setup(a, b, opts);
       for (const t of ts) peer.frame(state, t);
       peer.dispose && peer.dispose(state);

@@ -169,16 +169,17 @@ def test_correspondence_invariant_to_similarity_and_start(P, pose, sim1, sim2, a
 
 
 # --------------------------------------------------------------------------- writers and readers
-def _frames(P, Q, n=5):
+def _frames(P, Q, n=5, *, side_by_side=False):
+    if side_by_side:  # pictures frame all frames alike: keep both shapes a similar size
+        P, Q = normalise_for_matching(P), normalise_for_matching(Q) + [0.4, 0.3]
     m = shapemorph.morph(P, Q)
     ts = np.linspace(0, 1, n)
     return m, ts, m.frames(ts)
 
 
 def _same_shape(a: np.ndarray, b: np.ndarray, tol: float) -> None:
-    """Hausdorff distance of the two outlines, at unit size, below ``tol``."""
-    both = normalise_for_matching(np.vstack([a, b]))
-    ra, rb = shapely.LinearRing(both[: len(a)]), shapely.LinearRing(both[len(a):])
+    """Hausdorff distance of two outlines related by a similarity, each at unit size, below ``tol``."""
+    ra, rb = shapely.LinearRing(normalise_for_matching(a)), shapely.LinearRing(normalise_for_matching(b))
     assert shapely.hausdorff_distance(ra, rb) < tol
 
 
@@ -208,7 +209,7 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
     from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
 
     tmp = tmp_path_factory.mktemp("svg")
-    _, ts, F = _frames(P, Q)
+    _, ts, F = _frames(P, Q, side_by_side=True)
     out = tmp / "m.svg"
     (write_animated_svg if animate else write_svg_filmstrip)(out, [[f] for f in F], [False], ts)
     root = ET.parse(out).getroot()
@@ -230,7 +231,7 @@ def test_raster_output_traces_back(ext, P, Q, tmp_path_factory):
     from shapemorph.io.writers import write_frames
 
     tmp = tmp_path_factory.mktemp("raster")
-    _, ts, F = _frames(P, Q, n=2)
+    _, ts, F = _frames(P, Q, n=2, side_by_side=True)
     options = RenderOptions(size=(256, 256))
     out = tmp / f"m.{ext}"
     write_frames(out, [[F[0]], [F[0]]], [False], np.array([0.0, 1.0]), options=options)

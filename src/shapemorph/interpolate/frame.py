@@ -23,6 +23,8 @@ __all__ = ["FrameInterpolator"]
 _EDGE_SELECT = np.array([[1.0, 0.0], [-1.0, -1.0], [0.0, 1.0]])
 _ROT90 = np.array([[0.0, -1.0], [1.0, 0.0]])
 _MAX_COND = 1e12
+_SMALL_FRAME = 96  # frames up to this many vertices use the explicit inverse ...
+_INVERSE_COND = 1e6  # ... when it is accurate to ~1e-10
 
 
 def _wrap(angle: np.ndarray | float) -> np.ndarray:
@@ -185,6 +187,7 @@ class FrameInterpolator:
         self.weights.setflags(write=False)
 
     def _init_arap(self, tri: np.ndarray, collinear_rel: float) -> None:
+        self._h_inv = None
         P, Q, n = self._P, self._Q, self._n_vertices
         a, b, c = tri.T
         M_P = np.stack([P[a] - P[b], P[c] - P[b]], axis=-1)  # columns are edge vectors
@@ -206,9 +209,18 @@ class FrameInterpolator:
             np.add.at(H, (tri[:, :, None], tri[:, None, :]), w[:, None, None] * (G_T @ np.swapaxes(G_T, 1, 2)))
             H_red = H[1:, 1:]  # pin vertex 0; translation is restored from the centroid
             try:
-                if not np.isfinite(H_red).all() or np.linalg.cond(H_red) > _MAX_COND:
+                cond = np.linalg.cond(H_red) if np.isfinite(H_red).all() else np.inf
+                if cond > _MAX_COND:
                     raise np.linalg.LinAlgError("ill-conditioned")
                 self._cho = scipy.linalg.cho_factor(H_red, lower=True)
+                # Small, well-conditioned frames are solved with the explicit inverse by
+                # einsum: BLAS would start threads for these tiny products, and on a
+                # busy 2-core machine that cost 8 ms per call against 0.1 ms.
+                self._h_inv = (
+                    scipy.linalg.cho_solve(self._cho, np.eye(n - 1))
+                    if n - 1 <= _SMALL_FRAME and cond < _INVERSE_COND
+                    else None
+                )
             except np.linalg.LinAlgError:
                 continue
             break
@@ -268,9 +280,15 @@ class FrameInterpolator:
         cos, sin = np.cos(ang), np.sin(ang)
         u = (1.0 - t)[:, None]
         coef = np.stack([u * cos, u * sin, t[:, None] * cos, t[:, None] * sin], axis=-1)
-        rhs = coef.reshape(n_t, -1) @ self._rhs_basis  # (T, (K-1)*2)
+        if self._h_inv is not None:
+            rhs = np.einsum("ti,ij->tj", coef.reshape(n_t, -1), self._rhs_basis)  # (T, (K-1)*2)
+        else:
+            rhs = coef.reshape(n_t, -1) @ self._rhs_basis
         rhs = rhs.reshape(n_t, n - 1, 2).transpose(1, 0, 2).reshape(n - 1, 2 * n_t)
-        sol = scipy.linalg.cho_solve(self._cho, rhs, check_finite=False)
+        if self._h_inv is not None:
+            sol = np.einsum("ij,jk->ik", self._h_inv, rhs)
+        else:
+            sol = scipy.linalg.cho_solve(self._cho, rhs, check_finite=False)
         out = np.zeros((n_t, n, 2))
         out[:, 1:, :] = sol.reshape(n - 1, n_t, 2).transpose(1, 0, 2)
         centre = (1.0 - t)[:, None] * self._c_P + t[:, None] * self._c_Q

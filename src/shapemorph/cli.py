@@ -73,6 +73,13 @@ def _weights(text: str) -> tuple[float, float, float]:
     return values  # type: ignore[return-value]
 
 
+def _open_unit(text: str) -> float:
+    value = _number(0.0, 1.0, strict_low=True)(text)
+    if value >= 1.0:
+        raise argparse.ArgumentTypeError(f"must be < 1, got {value:g}")
+    return value
+
+
 def _smooth(text: str) -> str | float:
     if text == "auto":
         return "auto"
@@ -109,8 +116,8 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--element", metavar="ID", help="SVG: use the element with this id (default: the largest filled shape)")
     g.add_argument("--tolerance", type=_number(1e-6, 0.1), metavar="REL",
                    help="SVG/font: curve flattening tolerance as a fraction of the shape's diagonal")
-    g.add_argument("--threshold", type=_number(0.0, 1.0), metavar="LEVEL",
-                   help="images: grey level in [0, 1] separating shape from background (default: Otsu)")
+    g.add_argument("--threshold", type=_open_unit, metavar="LEVEL",
+                   help="images: grey level in (0, 1) separating shape from background (default: Otsu)")
     g.add_argument("--invert", action="store_true", help="images: the shape is light on a dark background")
     g.add_argument("--min-area", type=_number(0.0), metavar="PX", help="images: drop specks smaller than this many pixels")
     g.add_argument("--glyph", help="fonts: the glyph (a character, U+XXXX or a glyph name) when not given as FONT:GLYPH")

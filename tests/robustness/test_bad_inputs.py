@@ -717,6 +717,11 @@ def tolerance_out_of_range(env):
 
 
 @case(2)
+def threshold_at_white(env):
+    return _morph(STAR_FILE(env), env, "--threshold", "1"), "--threshold"
+
+
+@case(2)
 def negative_weight(env):
     return _morph(STAR_FILE(env), env, "--weights", "1,-1,0"), "--weights"
 

@@ -276,31 +276,46 @@ def _complete_pairs(
     guard = 0
     while len(pairs) < n_min and guard < 8:
         guard += 1
-        k_best, best_len = None, -1.0
+        spans = []
         for k in range(len(pairs) if closed else len(pairs) - 1):
             a, b = pairs[k], pairs[(k + 1) % len(pairs)]
             span1 = (u1[b[0]] - u1[a[0]]) % 1.0 if closed else u1[b[0]] - u1[a[0]]
             if closed and len(pairs) == 1:
                 span1 = 1.0
-            if span1 > best_len:
-                k_best, best_len = k, span1
-        a, b = pairs[k_best], pairs[(k_best + 1) % len(pairs)]
-        span1 = best_len
-        span2 = (u2[b[1]] - u2[a[1]]) % 1.0 if closed else u2[b[1]] - u2[a[1]]
-        if closed and len(pairs) == 1:
-            span2 = 1.0
-        mid1 = u1[a[0]] + 0.5 * span1
-        frac = 0.5
-        if prior is not None and closed and span2 > 0:
-            pred = (prior.target_param(np.array([mid1]))[0] - u2[a[1]]) % 1.0
-            if 0.1 * span2 < pred < 0.9 * span2:
-                frac = pred / span2
-        i_new = _nearest_vertex(u1, mid1, closed)
-        j_new = _nearest_vertex(u2, u2[a[1]] + frac * span2, closed)
-        if i_new in {p[0] for p in pairs} or j_new in {p[1] for p in pairs}:
+            spans.append((span1, k))
+        # The longest feature first; where it holds no free vertex (a triangle), the next one.
+        for span1, k_best in sorted(spans, key=lambda sk: -sk[0]):
+            a, b = pairs[k_best], pairs[(k_best + 1) % len(pairs)]
+            span2 = (u2[b[1]] - u2[a[1]]) % 1.0 if closed else u2[b[1]] - u2[a[1]]
+            if closed and len(pairs) == 1:
+                span2 = 1.0
+            mid1 = u1[a[0]] + 0.5 * span1
+            frac = 0.5
+            if prior is not None and closed and span2 > 0:
+                pred = (prior.target_param(np.array([mid1]))[0] - u2[a[1]]) % 1.0
+                if 0.1 * span2 < pred < 0.9 * span2:
+                    frac = pred / span2
+            i_new = _nearest_vertex(u1, mid1, closed)
+            j_new = _nearest_vertex(u2, u2[a[1]] + frac * span2, closed)
+            if i_new in {p[0] for p in pairs}:
+                i_new = _free_vertex(u1, a[0], span1, mid1, {p[0] for p in pairs}, closed)
+            if j_new in {p[1] for p in pairs}:
+                j_new = _free_vertex(u2, a[1], span2, u2[a[1]] + frac * span2, {p[1] for p in pairs}, closed)
+            if i_new is not None and j_new is not None:
+                break
+        else:
             break
         pairs.insert(k_best + 1, (i_new, j_new))
     return _cyclic_sorted(np.array(pairs, dtype=np.int64), closed) if closed else np.array(pairs, dtype=np.int64)
+
+
+def _free_vertex(u: np.ndarray, first: int, span: float, target: float, used: set, closed: bool) -> int | None:
+    """The vertex not in ``used`` strictly inside the span of parameter ``span`` after vertex
+    ``first`` that is nearest to parameter ``target``; None if there is none."""
+    rel = (u - u[first]) % 1.0 if closed else u - u[first]
+    goal = (target - u[first]) % 1.0 if closed else target - u[first]
+    free = [k for k in np.flatnonzero((rel > 0.0) & (rel < span)) if int(k) not in used]
+    return int(min(free, key=lambda k: abs(rel[k] - goal))) if free else None
 
 
 def _nearest_vertex(u: np.ndarray, target: float, closed: bool) -> int:

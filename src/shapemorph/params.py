@@ -37,7 +37,7 @@ class DetectionParams:
     d_max_ratio: float = 2.0
     smooth: None | str | float = None
     smooth_iterations: int = 1
-    max_detection_vertices: int | None = 2048
+    max_detection_vertices: int | None = 1536
 
     def __post_init__(self) -> None:
         if not 0.0 < self.alpha_max_deg < 180.0:

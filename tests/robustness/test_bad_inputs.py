@@ -16,6 +16,7 @@ stderr lines, as they would be in a real run.
 
 from __future__ import annotations
 
+import base64
 import gzip
 import json
 import os
@@ -593,6 +594,17 @@ def image_only_specks(env):
     a = np.full((64, 64), 255)
     a[10, 10] = 0
     p = _png(env, "speck.png", a)
+    return _morph(p, env), p
+
+
+@case(1)
+def damaged_gif_found_by_fuzzing(env):
+    # Pillow reads its frame count with struct.unpack, which raised struct.error here.
+    data = base64.b64decode(
+        "R0lGODdhgQAgABgAAAAAR0lhIDQAN0YYAIEAJQAAAAAAAAAAAP8AzggAAElhIDQAN0YYAIEAJQAAAAAAAAAAAADOCAAA0P///ywAAAAA"
+        "IGEYAEAIAESwoF3BikOKHEnS48f///8sAAAAACBhGABACABEsKBdwYpDihxJ0uPH0P///yw="
+    )
+    p = env.file("damaged.gif", data)
     return _morph(p, env), p
 
 

@@ -26,6 +26,7 @@ Specks
 
 from __future__ import annotations
 
+import struct
 import warnings as _warnings
 from pathlib import Path
 from typing import Any
@@ -79,7 +80,7 @@ def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, bo
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):
         raise InputFileError(f"{path}: has too many pixels (more than {MAX_PIXELS})") from None
     except (OSError, ValueError, SyntaxError, EOFError, IndexError, TypeError, KeyError,
-            MemoryError, ZeroDivisionError) as exc:
+            MemoryError, ZeroDivisionError, struct.error) as exc:
         # Pillow's decoders report damaged and truncated data with any of these.
         raise InputFileError(f"{path}: is a damaged or truncated image ({exc})") from None
 

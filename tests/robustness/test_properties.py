@@ -157,15 +157,18 @@ def test_the_morph_scales_with_its_inputs(P, Q, s, method):
 def test_correspondence_invariant_to_similarity_and_start(P, pose, sim1, sim2, angle, k, j, matcher):
     """Pairs are the same, mapped back, after moving, scaling and renumbering either shape.
 
-    The target is the source posed differently, so the correspondence is well
-    defined (two unrelated random shapes have many near-equal readings).  Both
+    The target is the source posed differently and turned by less than 30 degrees,
+    so the correspondence is well defined: two unrelated random shapes have many
+    near-equal readings, and for a pose turned by about 180 degrees the default
+    matcher's least-rotation rule may prefer one of two readings turned by about
+    90 degrees, which are equally far from the truth.  Both
     shapes turn by the same angle: the default matcher takes the reading of
     least *relative* rotation among near-equal ones, on purpose.  The angle is a
     quarter turn because matching normalises each shape by its bounding box
     (ALGORITHM A4), which other angles change: the appearance term then moves by
     a few percent and flips the DP's near-ties in about 1 % of random pairs.
     """
-    Q = similarity(warp(P, pose), pose)
+    Q = similarity(warp(P, pose), pose, angle_rad=_rng(pose).uniform(-0.5, 0.5))
     assume(shapely.LinearRing(Q).is_simple)
     k, j = k % len(P), j % len(Q)
     ref = shapemorph.match_features(P, Q, matcher=matcher, weights=(1.0, 0.0, 0.0))

@@ -64,9 +64,14 @@ SHAPEMORPH_MATCHERS = (
 )
 SHAPEMORPH_METHODS = (
     ("shapemorph hierarchical", dict(method="hierarchical")),
+    # The interpolation alone: the default scales each frame (by at most 25%) to the
+    # reference size, which by construction removes most of the area deviation.
+    ("shapemorph hierarchical, no size correction", dict(method="hierarchical", size_correction=None)),
     ("shapemorph intrinsic", dict(method="intrinsic")),
     ("shapemorph linear", dict(method="linear")),
     ("shapemorph hierarchical, paper matcher", dict(method="hierarchical", matcher="paper")),
+    ("shapemorph hierarchical, paper matcher, no size correction",
+     dict(method="hierarchical", matcher="paper", size_correction=None)),
 )
 # polymorph at its defaults rounds to integers: on the bench's coordinates (unit-size pairs,
 # 20-unit icons) its frames collapse to a few points, so only precision 6 is measured here.

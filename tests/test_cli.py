@@ -152,3 +152,35 @@ def test_help_documents_every_option():
     assert code == 0
     for opt in ["--frames", "--method", "--matcher", "--weights", "--smooth", "--alpha-max", "--dmin", "--figure"]:
         assert opt in stdout
+
+
+def test_size_correction_option(tmp_path):
+    import shapemorph
+
+    src, dst = example_path("person_arms_down"), example_path("person_arms_up")
+    frames = {}
+    for value in ("0", "0.25"):
+        out = tmp_path / f"m{value}.json"
+        assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "--size-correction", value, "-q"]) == 0
+        frames[value] = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
+    S, T = example_shape("person_arms_down"), example_shape("person_arms_up")
+    ts = np.linspace(0, 1, 5)
+    np.testing.assert_allclose(frames["0"], shapemorph.morph(S, T, size_correction=None).frames(ts), atol=1e-9)
+    np.testing.assert_allclose(frames["0.25"], shapemorph.morph(S, T).frames(ts), atol=1e-9)
+    assert np.abs(frames["0"] - frames["0.25"]).max() > 1e-3  # the flag reaches the morph
+    assert run("morph", src, dst, "-o", tmp_path / "x.json", "--size-correction", "-1")[0] == 2
+
+
+def test_self_crossing_contour_of_a_several_contour_input_warns(tmp_path):
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    eight = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])  # a lemniscate
+    square = np.array([[3, -1], [5, -1], [5, 1], [3, 1]], float)
+    src = write(tmp_path, "two.json", {"contours": [eight.tolist(), square.tolist()]})
+    dst = write(tmp_path, "plain.json", {"contours": [(square - [3, 0]).tolist(), (square + [1, 0]).tolist()]})
+    code, _, stderr = run("morph", src, dst, "-o", tmp_path / "out.json")
+    assert code == 0, stderr
+    warned = [line for line in stderr.splitlines() if "crosses itself" in line]
+    assert len(warned) == 1 and "two.json" in warned[0] and "contour 0 " in warned[0]
+    assert "Traceback" not in stderr
+    code, _, stderr = run("morph", dst, dst, "-o", tmp_path / "out2.json")
+    assert code == 0 and "crosses itself" not in stderr

@@ -120,3 +120,83 @@ def test_no_popping_on_real_pairs():
         ratio = step.max() / max(np.median(step), 1e-300)
         worst.append((ratio, pdir.name))
     assert max(worst)[0] <= 10.0, sorted(worst)[-3:]
+
+
+def _area(F):
+    x, y = F[..., 0], F[..., 1]
+    return 0.5 * np.abs(np.sum(x * np.roll(y, -1, -1) - np.roll(x, -1, -1) * y, axis=-1))
+
+
+def test_size_correction_follows_the_reference_and_only_scales():
+    # A shape stretched 3 : 0.5: blending each triangle's stretch linearly bulges by a third.
+    tall = hand()
+    wide = tall * [3.0, 0.5] + [7.0, 1.0]
+    ts = np.linspace(0, 1, 21)
+    raw = shapemorph.morph(tall, wide, size_correction=None)
+    fixed = shapemorph.morph(tall, wide)
+    A_raw, A_fix = _area(raw.frames(ts)), _area(fixed.frames(ts))
+    ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2
+    assert np.max(np.abs(A_raw - ref) / ref) > 0.2  # the bulge this corrects
+    np.testing.assert_allclose(A_fix, ref, rtol=1e-9)
+    # Each corrected frame is the raw frame scaled about a point: distances scale uniformly.
+    F_raw, F_fix = raw.frames(ts), fixed.frames(ts)
+    for a, b in zip(F_raw, F_fix):
+        d_a = np.linalg.norm(a[:, None] - a[None, ::7], axis=-1)
+        d_b = np.linalg.norm(b[:, None] - b[None, ::7], axis=-1)
+        ratio = d_b[d_a > 1e-9] / d_a[d_a > 1e-9]
+        assert np.ptp(ratio) < 1e-9 * ratio.mean()
+        assert 1 / 1.25 - 1e-12 <= ratio.mean() <= 1.25 + 1e-12
+    np.testing.assert_array_equal(F_fix[0], fixed.source)
+    np.testing.assert_array_equal(F_fix[-1], fixed.target)
+
+
+def test_size_correction_is_off_for_baselines_and_validated():
+    P, Q = hand(), hand() @ rot(40).T * [2.0, 0.7]
+    ts = np.linspace(0, 1, 11)
+    for method in ("linear", "intrinsic"):
+        np.testing.assert_array_equal(
+            shapemorph.morph(P, Q, method=method).frames(ts),
+            shapemorph.morph(P, Q, method=method, size_correction=None).frames(ts),
+        )
+    same = shapemorph.morph(P, Q, size_correction=0)
+    np.testing.assert_array_equal(same.frames(ts), shapemorph.morph(P, Q, size_correction=None).frames(ts))
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="size_correction"):
+            shapemorph.morph(P, Q, size_correction=bad)
+
+
+def test_two_matched_points_still_make_a_frame_polygon():
+    # Two triangles may match with two pairs only; the paper's frame polygon would be one
+    # edge traversed twice, so a third vertex is added where the longest gap is halved.
+    rng = np.random.default_rng(0)
+    seen_two = 0
+    for _ in range(120):
+        P, Q = rng.random((3, 2)), rng.random((3, 2))
+        m = shapemorph.morph(P, Q, max_feature_rel=None)
+        seen_two += m.anchors.size == 2
+        assert m.frame_anchors.size >= 3
+        assert set(m.anchors.tolist()) <= set(m.frame_anchors.tolist())
+        assert m.frame_anchors[0] == m.anchors[0]
+        F = m.frames(np.linspace(0, 1, 11))
+        assert np.isfinite(F).all()
+        np.testing.assert_array_equal(F[0], m.source)
+        np.testing.assert_array_equal(F[-1], m.target)
+    assert seen_two > 10  # the case this guards
+
+
+def test_frame_interior_is_triangulated_from_both_ends():
+    import sys
+
+    mm = sys.modules["shapemorph.morph"]
+    a = np.array([[0, 1, 2], [2, 3, 0]])
+    b = np.array([[1, 2, 0], [1, 3, 2]])  # the first is a's first in another order
+    np.testing.assert_array_equal(mm._union_of_triangles(a, b), [[0, 1, 2], [2, 3, 0], [1, 3, 2]])
+    assert mm._union_of_triangles(None, b) is b and mm._union_of_triangles(a, None) is a
+    P, Q = hand(), hand() @ rot(40).T * [2.0, 0.7]
+    m = shapemorph.morph(P, Q, size_correction=None)
+    src, tgt = m._unit
+    fa = m.frame_anchors
+    s_tri, t_tri = mm._filling_triangles(src[fa], src), mm._filling_triangles(tgt[fa], tgt)
+    union = mm._union_of_triangles(s_tri, t_tri)
+    assert union.shape[0] > s_tri.shape[0]  # the target adds triangles of its own
+    assert m._frame.theta_rad.size == fa.size + union.shape[0]

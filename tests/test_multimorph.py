@@ -338,3 +338,35 @@ def test_cli_contour_pairs_and_svg_with_holes(tmp_path):
     assert main(["morph", src, dst, "-o", str(out), "-q", "--contour-pairs", "0:1"]) == 1
     with pytest.raises(SystemExit):
         main(["morph", src, dst, "-o", str(out), "-q", "--contour-pairs", "zero"])
+
+
+@pytest.mark.parametrize("pair", ["o_B", "A_two_fonts", "two_discs_disc", "ring_disc"])
+def test_size_correction_moves_the_total_area_towards_the_reference(pair):
+    src, tgt = PAIRS[pair]()
+    ts = np.linspace(0, 1, 21)
+
+    def total_areas(frames, holes):
+        return np.array([sum((-1 if h else 1) * Polygon(c).area for c, h in zip(f, holes) if not _point(c))
+                         for f in frames])
+
+    raw = morph_shapes(src, tgt, size_correction=None)
+    fixed = morph_shapes(src, tgt)
+    A_raw = total_areas(raw.frames(ts), raw.holes)
+    A_fix = total_areas(fixed.frames(ts), fixed.holes)
+    ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2
+    dev_raw, dev_fix = np.abs(A_raw / ref - 1), np.abs(A_fix / ref - 1)
+    assert dev_raw.max() > 0.02  # there is something to correct
+    reachable = (A_raw / ref > 1 / 1.25**2) & (A_raw / ref < 1.25**2)
+    np.testing.assert_allclose(A_fix[reachable], ref[reachable], rtol=1e-9)
+    assert np.all(dev_fix <= dev_raw + 1e-12)
+    # All contours are scaled together: each frame is the raw one scaled about one point.
+    for fr, ff in zip(raw.frames(ts), fixed.frames(ts)):
+        a, b = np.vstack(fr), np.vstack(ff)
+        d_a = np.linalg.norm(a[:, None] - a[None, ::5], axis=-1)
+        d_b = np.linalg.norm(b[:, None] - b[None, ::5], axis=-1)
+        big = d_a > 1e-6 * d_a.max()
+        ratio = d_b[big] / d_a[big]
+        assert np.ptp(ratio) < 1e-8 * ratio.mean()
+    for k, (a, b) in enumerate(zip(fixed.frames([0.0, 1.0]), raw.frames([0.0, 1.0]))):
+        for ca, cb in zip(a, b):
+            np.testing.assert_array_equal(ca, cb)

@@ -207,6 +207,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="interpolation (default: hierarchical, Yang & Feng 2009)")
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
                    help="how features are fitted onto the frame: 'similarity' (continuous in t) or the paper's length tweak")
+    p.add_argument("--size-correction", type=_number(0.0, 10.0), default=0.25, metavar="REL",
+                   help="hierarchical method, closed shapes: scale each in-between frame about its centroid by at most "
+                        "this fraction of its size so that its linear size changes linearly from source to target "
+                        "(default: 0.25; 0 leaves the frames as the interpolation makes them)")
     p.add_argument("--figure", metavar="OUT.png", help="also draw the frame polygons (the paper's Figs. 5 and 6)")
     p.add_argument("--filmstrip", metavar="OUT.png",
                    help="also draw a filmstrip figure of 7 frames, tinted from source to target (PNG/SVG/PDF)")
@@ -313,6 +317,27 @@ def _main_contour(shape, spec: str, args, reporter: _Reporter):
         if crosses_itself(contour.points, contour.closed):
             reporter.warn(f"{spec}: the outline crosses itself; the morph may fold")
     return contour
+
+
+def _warn_crossing_contours(shape, spec: str, reporter: _Reporter) -> None:
+    """Warn about each contour of a several-contour input that crosses itself."""
+    if reporter.quiet or sum(len(c) for c in shape.contours) > _CROSSING_CHECK_MAX:
+        return
+    from shapemorph.errors import InvalidShapeError
+    from shapemorph.geometry.contour import as_contour
+    from shapemorph.geometry.intersect import crosses_itself
+
+    crossing = []
+    for k, points in enumerate(shape.contours):
+        try:
+            contour = as_contour(points, closed=True, name=f"{spec} contour {k}")
+        except InvalidShapeError:
+            continue  # refused with its own message by the morph
+        if crosses_itself(contour.points, True):
+            crossing.append(k)
+    if crossing:
+        which = ", ".join(map(str, crossing[:5])) + (" ..." if len(crossing) > 5 else "")
+        reporter.warn(f"{spec}: contour {which} crosses itself; the morph may fold")
 
 
 def _detection_params(args):
@@ -525,8 +550,11 @@ def _cmd_morph_shapes(args, reporter: _Reporter, src_data, dst_data) -> int:
     from shapemorph.morph import Morph
     from shapemorph.multimorph import morph_shapes
 
+    _warn_crossing_contours(src_data, args.src, reporter)
+    _warn_crossing_contours(dst_data, args.dst, reporter)
+
     m = morph_shapes(src_data, dst_data, method=args.method, closing=args.closing, params=_match_params(args),
-                     contour_pairs=args.contour_pairs)
+                     contour_pairs=args.contour_pairs, size_correction=args.size_correction)
     _render_and_write(args, reporter, m)
     if args.figure and m.main_pair >= 0:
         from shapemorph.viz.figures import frame_figure
@@ -559,7 +587,8 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
     src = _main_contour(src_data, args.src, args, reporter)
     dst = _main_contour(dst_data, args.dst, args, reporter)
     _check_same_kind(src, dst, args)
-    m = morph(src, dst, method=args.method, closing=args.closing, params=_match_params(args))
+    m = morph(src, dst, method=args.method, closing=args.closing, params=_match_params(args),
+              size_correction=args.size_correction)
     _render_and_write(args, reporter, m)
     if args.figure:
         from shapemorph.viz.figures import frame_figure

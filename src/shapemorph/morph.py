@@ -23,6 +23,7 @@ from shapemorph.geometry.contour import Contour
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FrameInterpolator
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
+from shapemorph.interpolate.size import size_correction as _size_factors
 from shapemorph.params import MatchParams
 
 __all__ = ["METHODS", "Morph", "morph"]
@@ -58,11 +59,21 @@ class Morph:
         features' intrinsic blend then drifts (on the bench's real pairs the
         median area deviation was 0.089 with the matched points alone).
         ``None`` keeps the matched points only, as in the paper.  The frame's
-        interior is also triangulated (Delaunay triangles of the frame
-        vertices inside the source contour) and those triangles join the
-        as-rigid-as-possible solve, so a finer frame stays rigid as a whole:
-        with both, the median area deviation on those pairs is 0.047 and 3%
-        of in-between frames self-intersect (8.5% before).
+        interior is also triangulated (the Delaunay triangles of the source
+        frame inside the source contour, and those of the target frame
+        inside the target, so neither end is favoured) and those triangles
+        join the as-rigid-as-possible solve, so a finer frame stays rigid as
+        a whole: with both, the median area deviation on those pairs is
+        0.042 before the size correction and 3.8% of in-between frames
+        self-intersect (8.5% with the matched points alone; source
+        triangles only: 0.046 and 4.2%).
+    size_correction : float or None
+        Hierarchical method, closed contours: the largest relative change of
+        a frame's linear size by which it is scaled, about its area
+        centroid, so that its area follows a morph whose linear size
+        changes linearly, ``A_ref(t) = ((1 - t) sqrt(A0) + t sqrt(A1))**2``
+        (see :mod:`shapemorph.interpolate.size`).  ``None`` (or 0) leaves the
+        frames as the paper's interpolation makes them.
     """
 
     def __init__(
@@ -71,6 +82,7 @@ class Morph:
         method: str = "hierarchical",
         closing: str = "similarity",
         max_feature_rel: float | None = 0.1,
+        size_correction: float | None = 0.25,
     ):
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
@@ -79,6 +91,9 @@ class Morph:
         self.correspondence = correspondence
         self.method = method
         self.closing = closing
+        if size_correction is not None and not (np.isfinite(size_correction) and size_correction >= 0.0):
+            raise ValueError(f"size_correction must be None or a non-negative number; got {size_correction!r}")
+        self.size_correction = float(size_correction) if size_correction else None
         al = correspondence.alignment
         closed = correspondence.closed
         self._frame = None
@@ -92,11 +107,12 @@ class Morph:
         self._scale = float(np.max(hi - lo))
         src, tgt = (al.source - self._centre) / self._scale, (al.target - self._centre) / self._scale
         self._unit = (src, tgt)
+        self._end_areas = (_signed_area(src), _signed_area(tgt)) if closed else None
         self.frame_anchors = _frame_anchors(src, tgt, al.anchors, closed, max_feature_rel)
         self.frame_anchors.setflags(write=False)
         if method == "hierarchical":
             fa = self.frame_anchors
-            fill = _filling_triangles(src[fa], src) if closed else None
+            fill = _union_of_triangles(_filling_triangles(src[fa], src), _filling_triangles(tgt[fa], tgt)) if closed else None
             self._frame = FrameInterpolator(src[fa], tgt[fa], closed, fill_triangles=fill)
             self._features = FeatureInterpolator(src, tgt, fa, closed, closing=closing)
         elif method == "intrinsic":
@@ -175,6 +191,14 @@ class Morph:
             out = self._intrinsic(ts)
         else:
             out = self._features(ts, self._frame(ts))
+            if self.size_correction is not None and self._end_areas is not None and ts.size:
+                # Scale about the centroid c by k, folded into the unit -> input mapping below.
+                k, c = _size_factors(out, ts, *self._end_areas, self.size_correction)
+                out *= (k * self._scale)[:, None, None]
+                out += (self._centre + (c * ((1.0 - k) * self._scale)[:, None]))[:, None, :]
+                out[ts == 0.0] = self.source
+                out[ts == 1.0] = self.target
+                return out
         out *= self._scale  # in place: frames are large and memory-bound
         out += self._centre
         # Exact ends, whatever rounding the methods do.
@@ -191,13 +215,19 @@ class Morph:
         return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
 
 
+def _signed_area(points: np.ndarray) -> float:
+    """Signed shoelace area of a closed contour ``(M, 2)``."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
 def _frame_anchors(
     source: np.ndarray, target: np.ndarray, anchors: np.ndarray, closed: bool, max_rel: float | None
 ) -> np.ndarray:
     """Matched anchors plus even splits of every feature longer than ``max_rel`` of the perimeter."""
     anchors = np.asarray(anchors, dtype=np.int64)
     if max_rel is None:
-        return anchors
+        return _at_least_three(source, target, anchors) if closed else anchors
     n = source.shape[0]
     u = []
     for P in (source, target):
@@ -215,13 +245,42 @@ def _frame_anchors(
         idx = np.arange(a, b + 1)
         par = _unwrapped(u_mean, idx, n)
         want = par[0] + (par[-1] - par[0]) * np.arange(1, pieces) / pieces
-        pick = idx[np.clip(np.searchsorted(par, want), 1, idx.size - 2)]
+        # Compared on a 1e-9 grid: evenly spaced vertices often sit exactly where a split
+        # falls, and rounding at 1e-16 must not move the split to the next vertex.
+        pick = idx[np.clip(np.searchsorted(np.round(par, 9), np.round(want, 9)), 1, idx.size - 2)]
         extra.extend(int(i) % n for i in pick)
     out = np.unique(np.concatenate([anchors, np.asarray(extra, dtype=np.int64)]))
     if closed:
         # Keep the first matched anchor first so features start where the matching put them.
         out = np.roll(out, -int(np.searchsorted(out, anchors[0])))
     return out
+
+
+def _at_least_three(source: np.ndarray, target: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+    """A closed frame needs three vertices: split the longest gaps between fewer anchors.
+
+    Two matched points (two triangles can match so) make a frame of one edge
+    traversed twice; the aligned vertex nearest the middle, in arc length, of
+    the longest gap is added until there are three.
+    """
+    n = source.shape[0]
+    out = [int(a) for a in anchors]
+    if len(out) >= 3 or n < 3:
+        return anchors
+    u = 0.5 * (cumulative_length(source, True) / cumulative_length(source, True)[-1]
+               + cumulative_length(target, True) / cumulative_length(target, True)[-1])
+    while len(out) < 3:
+        ring = sorted(out) if out else [0]
+        starts = np.array(ring)
+        ends = np.append(starts[1:], starts[0] + n)
+        spans = np.where(ends - starts >= 2, _unwrapped(u, ends, n) - _unwrapped(u, starts, n), -1.0)
+        g = int(np.argmax(spans))
+        idx = np.arange(starts[g] + 1, ends[g])
+        middle = 0.5 * (_unwrapped(u, starts[g : g + 1], n) + _unwrapped(u, ends[g : g + 1], n))
+        out.append(int(idx[np.argmin(np.abs(_unwrapped(u, idx, n) - middle))]) % n)
+    first = int(anchors[0]) if anchors.size else 0
+    out = np.unique(np.asarray(out, dtype=np.int64))
+    return np.roll(out, -int(np.searchsorted(out, first)))
 
 
 def _filling_triangles(frame: np.ndarray, contour: np.ndarray) -> np.ndarray | None:
@@ -234,6 +293,15 @@ def _filling_triangles(frame: np.ndarray, contour: np.ndarray) -> np.ndarray | N
         return None
     inside = points_in_polygon(frame[tri].mean(axis=1), contour)
     return tri[inside]
+
+
+def _union_of_triangles(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    """Triangles of ``a`` and then those of ``b`` not already in ``a`` (whatever their vertex order)."""
+    if a is None or b is None or b.size == 0:
+        return a if a is not None else b
+    both = np.vstack([a, b])
+    _, first = np.unique(np.sort(both, axis=1), axis=0, return_index=True)
+    return both[np.sort(first)]
 
 
 def _span(u: np.ndarray, a: int, b: int, n: int) -> float:
@@ -258,6 +326,7 @@ def morph(
     closing: str = "similarity",
     closed: bool = True,
     max_feature_rel: float | None = 0.1,
+    size_correction: float | None = 0.25,
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
@@ -277,6 +346,10 @@ def morph(
         Longest feature, as a fraction of the contour length, before the frame
         polygon gets extra vertices to split it (see :class:`Morph`); None
         uses the matched feature points alone, as the paper does.
+    size_correction : float or None, optional
+        Largest relative change of linear size by which a hierarchical frame
+        is scaled so that its area follows the straight blend of the end
+        sizes (see :class:`Morph`); None keeps the paper's frames.
     params : MatchParams, optional
         Matching settings; ``match_options`` override single fields
         (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
@@ -296,4 +369,6 @@ def morph(
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     corr = match_features(source, target, closed=closed, params=params, **match_options)
-    return Morph(corr, method=method, closing=closing, max_feature_rel=max_feature_rel)
+    return Morph(
+        corr, method=method, closing=closing, max_feature_rel=max_feature_rel, size_correction=size_correction
+    )

@@ -92,6 +92,7 @@ from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
+from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.morph import METHODS, Morph
 from shapemorph.params import MatchParams
 from shapemorph.shape import Shape, as_shape
@@ -320,11 +321,16 @@ class ShapeMorph:
         params: MatchParams | None = None,
         link_weight: float = 1.0,
         frame_spacing_rel: float | None = 0.05,
+        size_correction: float | None = 0.25,
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
         if not link_weight >= 0.0:
             raise ValueError(f"link_weight must be >= 0, got {link_weight}")
+        if size_correction is not None and not (np.isfinite(size_correction) and size_correction >= 0.0):
+            raise ValueError(f"size_correction must be None or a non-negative number; got {size_correction!r}")
+        self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
+        self._end_areas: tuple[float, float] | None = None
         self.source, self.target, self.contours, self.method = source, target, contours, method
         pairs = contours.pairs
         out_of_source = {p.source: k for k, p in enumerate(pairs) if p.source >= 0}
@@ -473,6 +479,13 @@ class ShapeMorph:
             raise ValueError("ts must be a one-dimensional sequence of times")
         if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
             raise ValueError("times must lie in [0, 1]")
+        per_contour = self._contour_frames(ts)
+        if self.size_correction is not None and ts.size:
+            self._correct_size(per_contour, ts)
+        return [[np.ascontiguousarray(per_contour[k][i]) for k in range(self.n_contours)] for i in range(ts.size)]
+
+    def _contour_frames(self, ts: np.ndarray) -> dict[int, np.ndarray]:
+        """Frames ``(T, N_c, 2)`` of every output contour, before the size correction."""
         per_contour: dict[int, np.ndarray] = {}
         if self.method == "hierarchical":
             V = self._joint(ts)
@@ -495,7 +508,26 @@ class ShapeMorph:
                 per_contour[k] = f[:, ::-1]
         for g_idx, g in enumerate(self._groups):
             per_contour.update(self._group_frames(g, paths[g_idx], ts))
-        return [[np.ascontiguousarray(per_contour[k][i]) for k in range(self.n_contours)] for i in range(ts.size)]
+        return per_contour
+
+    def _correct_size(self, per_contour: dict[int, np.ndarray], ts: np.ndarray) -> None:
+        """Scale every frame, all contours together, so its area follows the reference (in place)."""
+        if self._end_areas is None:
+            ends = self._contour_frames(np.array([0.0, 1.0]))
+            totals = sum(area_moments(f)[0] for f in ends.values())
+            self._end_areas = (0.5 * float(totals[0]), 0.5 * float(totals[1]))
+        twice_area = np.zeros(ts.size)
+        moments = np.zeros((ts.size, 2))
+        for f in per_contour.values():
+            a, m = area_moments(f)
+            twice_area += a
+            moments += m
+        fallback = np.mean([f.mean(axis=1) for f in per_contour.values()], axis=0)
+        k, c = size_factors(twice_area, moments, ts, *self._end_areas, self.size_correction, fallback)
+        shift = (c * (1.0 - k)[:, None])[:, None, :]
+        for f in per_contour.values():
+            f *= k[:, None, None]
+            f += shift
 
     def _group_frames(self, g: _Group, path: np.ndarray, ts: np.ndarray) -> dict[int, np.ndarray]:
         """Contours of a vanishing (appearing) group: scaled to (from) zero about the moving control point."""
@@ -539,6 +571,7 @@ def morph_shapes(
     contour_params: ContourMatchParams | None = None,
     link_weight: float = 1.0,
     frame_spacing_rel: float | None = 0.05,
+    size_correction: float | None = 0.25,
     **match_options,
 ) -> ShapeMorph:
     """Morph one shape of several contours (outer contours and holes) into another.
@@ -565,6 +598,12 @@ def morph_shapes(
         Weight of the triangles linking different contours in the joint
         frame, relative to a frame polygon's own (0: each pair's frame moves
         on its own).
+    size_correction : float or None, optional
+        Hierarchical method: each frame, all contours together, is scaled
+        about its area centroid by at most this fraction of its size so that
+        its area (holes subtracted) follows a morph whose linear size changes
+        linearly, as :func:`~shapemorph.morph.morph` does for one contour;
+        None leaves the frames as the interpolation makes them.
 
     Returns
     -------
@@ -596,4 +635,4 @@ def morph_shapes(
         params = _resolve_params(params, dict(match_options))
     cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
     return ShapeMorph(src, tgt, cc, method=method, closing=closing, params=params, link_weight=link_weight,
-                      frame_spacing_rel=frame_spacing_rel)
+                      frame_spacing_rel=frame_spacing_rel, size_correction=size_correction)

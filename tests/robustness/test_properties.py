@@ -126,15 +126,14 @@ def test_frames_are_continuous_in_t(P, Q, method):
         assert speed <= 10, (h, speed)  # seen: at most 3
 
 
-@given(polygons(min_n=4), polygons(min_n=4), st.sampled_from([1e-300, 2.0**-40, 3e5, 1e300]),
+@given(polygons(), polygons(), st.sampled_from([1e-300, 2.0**-40, 3e5, 1e300]),
        st.sampled_from(shapemorph.METHODS))
 def test_the_morph_scales_with_its_inputs(P, Q, s, method):
     # Each at unit size, side by side, then both scaled by s: near 1e300 and 1e-300 too.
     # The frame polygon is the paper's (matched points only): with extra vertices splitting
     # long straight features, its triangulation meets collinear vertices, and rounding
     # at the 1e-16 level can pick another triangulation (frames then differ by a few
-    # percent; seen once in a few thousand random pairs).  Not two triangles: their
-    # matching may end with two pairs, too few for the paper's frame polygon.
+    # percent; seen once in a few thousand random pairs).
     P1 = normalise_for_matching(P)
     Q1 = normalise_for_matching(Q) + [0.4, 0.3]
     F1 = shapemorph.morph(P1, Q1, method=method, max_feature_rel=None).frames(np.linspace(0, 1, 5))

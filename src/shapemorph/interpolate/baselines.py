@@ -17,6 +17,7 @@ from shapemorph.interpolate.intrinsic import _edge_angles, _length_tweak, _tweak
 __all__ = ["IntrinsicContourInterpolator", "linear_frames"]
 
 _CHUNK_ELEMENTS = 1 << 15
+_MIN_TWEAKED = 0.05  # shortest tweaked edge, as a fraction of its blended length
 
 
 def linear_frames(P: ArrayLike, Q: ArrayLike, ts: ArrayLike) -> np.ndarray:
@@ -49,8 +50,9 @@ class IntrinsicContourInterpolator:
     unwrapped), the first edge's absolute angle by the shortest difference,
     and the vertex centroid linearly.  A closed contour is closed with the
     edge-length tweak of Sederberg et al. (closed-form Lagrange solution);
-    where that fails (a length would turn non-positive) the closing error is
-    instead spread linearly in arc length along the contour.
+    a tweaked length is kept at 5% or more of its blended length, and the
+    closing error that this clip leaves is spread linearly in arc length
+    along the contour, so frames stay continuous in t.
 
     Parameters
     ----------
@@ -123,8 +125,11 @@ class IntrinsicContourInterpolator:
         lengths = self._L1 + tc * self._dL
         if self.closed:
             target = np.zeros((t.shape[0], 1), dtype=np.complex128)
-            tweaked, ok = _length_tweak(lengths, unit, self._w_tweak, target, self._starts, self._seg)
-            lengths = np.where(ok, tweaked, lengths)
+            tweaked, _ = _length_tweak(lengths, unit, self._w_tweak, target, self._starts, self._seg)
+            # Where the tweak would make a length too short, clip it: the clip starts
+            # continuously in t, and the gap it leaves is spread along the contour below.
+            # (Switching to the untweaked lengths there made the contour jump between frames.)
+            lengths = np.where(np.isfinite(tweaked), np.maximum(tweaked, _MIN_TWEAKED * lengths), lengths)
         edges = lengths * unit
         reach = np.cumsum(edges, axis=1)
         if self.closed:

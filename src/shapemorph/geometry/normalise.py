@@ -1,17 +1,48 @@
-"""Normalisation used for matching only (ALGORITHM A4)."""
+"""Normalisation used for matching only (ALGORITHM A4), and a rotation-invariant variant."""
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["normalise_for_matching"]
+__all__ = ["normalise_for_matching", "normalise_invariant"]
 
 
 def normalise_for_matching(points: np.ndarray) -> np.ndarray:
     """Translate and scale so the bounding box is centred and its longer side is 1.
 
     Each shape is normalised independently, which bounds the appearance
-    term ``v`` of the feature similarity by 0.817.
+    term ``v`` of the feature similarity by 0.817.  The bounding box turns
+    with the shape, so the scale (and with it ``v``) changes by up to a
+    factor sqrt(2) under rotation; :func:`normalise_invariant` does not.
     """
     lo, hi = points.min(0), points.max(0)
     return (points - 0.5 * (lo + hi)) / float(np.max(hi - lo))
+
+
+def normalise_invariant(points: np.ndarray, closed: bool = True) -> np.ndarray:
+    """Centre on the outline's centroid and scale to twice its largest radius.
+
+    The centroid ``c`` is that of the polyline as a curve (edge midpoints
+    weighted by edge length) and the scale is ``2 max_i |p_i - c|``.  Both
+    are unchanged by rotation, translation, the choice of start vertex and
+    extra vertices on the edges (a distance to ``c`` is largest at an
+    edge's end), which the bounding box of :func:`normalise_for_matching`
+    is not under rotation.  The shape fits in a box of side 1 and its
+    diameter lies between 1/2 and 1, so the bound on ``v`` holds.
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+        Vertices, without a repeated closing point.
+    closed : bool, optional
+        Whether the last vertex connects back to the first.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    nxt = np.roll(pts, -1, axis=0) if closed else pts[1:]
+    prev = pts if closed else pts[:-1]
+    length = np.hypot(*(nxt - prev).T)
+    total = float(length.sum())
+    centre = (0.5 * (prev + nxt) * length[:, None]).sum(axis=0) / total if total > 0 else pts.mean(axis=0)
+    shifted = pts - centre
+    radius = float(np.sqrt(np.max(np.einsum("ij,ij->i", shifted, shifted))))
+    return shifted / (2.0 * radius)

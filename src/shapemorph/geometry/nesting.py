@@ -29,6 +29,7 @@ FILL_RULES = ("nonzero", "evenodd")
 _N_SAMPLES = 7
 # Upper bound on the (points x edges) matrix built by one point-in-polygon call.
 _PIP_CHUNK = 4_000_000
+_PIP_DIRECT = 1 << 17  # point-edge pairs up to which all edges are tested (strips win above, measured)
 
 
 def signed_areas(contours: Sequence[np.ndarray]) -> np.ndarray:
@@ -87,7 +88,7 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     x0, y0 = polygon[:, 0], polygon[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
     m, n = len(points), len(polygon)
-    if m * n <= _PIP_CHUNK or n < 64:
+    if m * n <= _PIP_DIRECT or n < 64:
         return _crossings_odd(points, x0, y0, x1, y1)
     y_lo = min(float(points[:, 1].min()), float(polygon[:, 1].min()))
     y_hi = max(float(points[:, 1].max()), float(polygon[:, 1].max()))

@@ -8,6 +8,8 @@ import scipy.linalg
 
 from shapemorph.errors import InvalidShapeError
 from shapemorph.interpolate import FrameInterpolator, linear_frames
+from shapemorph.interpolate import frame as frame_module
+from shapemorph.interpolate.frame import _grid_step, _rotation_factors, _rotations, _serial_matmul
 
 
 def _rot(theta: float) -> np.ndarray:
@@ -226,3 +228,53 @@ def test_nearly_collinear_short_arm_does_not_force_linear_fallback() -> None:
     assert f.weights[1] == 0.0 and f.weights.sum() == 4.0
     for frame in f(np.linspace(0.0, 1.0, 11)):
         assert _area(frame) == pytest.approx(_area(P), rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "ts, spaced",
+    [
+        (np.linspace(0.0, 1.0, 100), True),
+        (np.linspace(0.3, -0.2, 7), True),
+        (np.arange(50) * 0.02, True),
+        (np.full(5, 0.4), True),
+        (np.linspace(0.0, 1.0, 3), False),  # too few times to pay off
+        (np.linspace(0.0, 1.0, 100) + 1e-12 * np.sin(np.arange(100)), False),
+        (np.array([0.0, 0.1, 0.2, 0.4, 0.5]), False),
+    ],
+)
+def test_grid_step_detects_evenly_spaced_times(ts: np.ndarray, spaced: bool) -> None:
+    h = _grid_step(ts)
+    assert (h is not None) == spaced
+    if spaced:
+        np.testing.assert_allclose(ts[0] + h * np.arange(ts.size), ts, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("n_t", [4, 5, 31, 32, 33, 100, 1000])
+@pytest.mark.parametrize("rows", [1, 7, 32, 1000])
+def test_rotation_products_match_direct_cos_sin(n_t: int, rows: int) -> None:
+    rng = np.random.default_rng(n_t)
+    rate = rng.uniform(-40.0, 40.0, 64)
+    angle0 = rng.uniform(-np.pi, np.pi, 64)
+    ts = np.linspace(0.1, 0.95, n_t)
+    factors = _rotation_factors(rate, ts, rows)
+    assert (factors is None) == (rows == 1)
+    got = _rotations(angle0, rate, ts, factors, out=np.empty((n_t, 64), dtype=np.complex128))
+    np.testing.assert_allclose(got, np.exp(1j * (angle0 + ts[:, None] * rate)), rtol=0, atol=1e-13)
+
+
+def test_serial_matmul_matches_matmul_in_blocks(monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(5)
+    a, b = rng.standard_normal((53, 12)), rng.standard_normal((12, 8))
+    for mnk in (1, 12 * 8 * 5, 1 << 18):
+        monkeypatch.setattr(frame_module, "_SERIAL_GEMM_MNK", mnk)
+        np.testing.assert_allclose(_serial_matmul(a, b), a @ b, rtol=0, atol=1e-12)
+
+
+def test_evenly_spaced_times_match_uneven_path() -> None:
+    # linspace takes the rotation products, the same times one by one cos / sin
+    P, Q = HEXAGON, _warped(HEXAGON, 2.6, 3)
+    f = FrameInterpolator(P, Q)
+    ts = np.linspace(0.0, 1.0, 257)
+    assert _grid_step(ts) is not None
+    stacked = np.stack([f(t) for t in ts])
+    np.testing.assert_allclose(f(ts), stacked, rtol=0, atol=1e-12 * _diag(P, Q))

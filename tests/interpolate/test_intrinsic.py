@@ -9,7 +9,8 @@ import scipy.optimize
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry import resample_uniform
 from shapemorph.interpolate import FeatureInterpolator, FrameInterpolator, linear_frames
-from shapemorph.interpolate.intrinsic import _length_tweak, _tweak_weights
+from shapemorph.interpolate import intrinsic as intrinsic_module
+from shapemorph.interpolate.intrinsic import _length_tweak, _similarity_weight, _tweak_weights
 
 CLOSINGS = ["similarity", "paper"]
 
@@ -311,3 +312,77 @@ def test_paper_closing_falls_back_to_similarity_when_tweak_fails() -> None:
     _check_gap_free(paper, frames[None], ends, anchors, True, 1e-12)
     np.testing.assert_allclose(paper[0, :10], sim[0, :10], atol=1e-12)
     assert np.abs(paper[0, 10:] - sim[0, 10:]).max() > 1e-6  # the other features were tweaked
+
+
+def _reference_similarity(fe: FeatureInterpolator, ts: np.ndarray, frames: np.ndarray) -> np.ndarray:
+    """The similarity closing written out feature by feature: exp per edge, local sums, no chunks."""
+    t = ts[:, None]
+    fz = frames[..., 0] + 1j * frames[..., 1]
+    axis = fe._unit_axis(fz)
+    n_edges = fe._seg.size
+    vertex = (fe._a0 + np.arange(n_edges)) % fe._n if fe.closed else np.arange(n_edges)
+    out = np.empty((ts.size, fe._n), dtype=np.complex128)
+    for f, (s, c) in enumerate(zip(fe._starts, fe._counts)):
+        e = slice(s, s + c)
+        lengths = fe._L1[e] + t * fe._dL[e]
+        edges = lengths * np.exp(1j * (fe._beta1[e] + t * fe._dbeta[e]))
+        local = np.cumsum(edges, axis=1) - edges
+        end, arc = edges.sum(axis=1), lengths.sum(axis=1)
+        v_a, v_b = fz[:, fe._ia[f]], fz[:, fe._ib[f]]
+        target = np.conj(axis[:, f]) * (v_b - v_a)
+        additive = fe._degenerate[f] | (np.abs(end) <= 1e-6 * arc)
+        w = np.where(additive, 0.0, _similarity_weight(np.abs(end) / arc))
+        ratio = np.where(additive, 1.0, target / np.where(additive, 1.0, end))
+        inc = fe._inc1[e] + t * fe._dinc[e]
+        frac = np.cumsum(inc, axis=1) - inc
+        local = (w * ratio + 1.0 - w)[:, None] * local + ((1.0 - w) * (target - end))[:, None] * frac
+        out[:, vertex[e]] = v_a[:, None] + axis[:, f, None] * local
+    if not fe.closed:
+        out[:, -1] = fz[:, -1]
+    return out.view(np.float64).reshape(ts.size, fe._n, 2)
+
+
+def _reference_cases():
+    for name, P, Q, anchors, closed in PAIRS:
+        yield name, P, Q, anchors, closed
+    _, P, Q, _, _ = PAIRS[2]
+    yield "star-anchor-5", P, Q, np.array([5, 30, 47, 80, 101]), True
+    yield "frond", _frond(1.0, 1.0, 0.02), _frond(1.6, 0.7, -0.05) @ _rot(0.7).T, np.array([0, 10, 27, 45, 60]), True
+
+
+def _frond(length: float, aspect: float, spread: float) -> np.ndarray:
+    """An ellipse with a thin frond out of vertex 10 and back: its feature's chord is short."""
+    s = 2 * np.pi * np.arange(60) / 60
+    base = np.column_stack([np.cos(s), aspect * np.sin(s)])
+    out_ = np.column_stack([np.linspace(0.05, length, 8), np.zeros(8)])
+    back = np.column_stack([np.linspace(length, 0.05, 8), np.linspace(0.0, spread, 8) + 0.02])
+    return np.vstack([base[:11], base[10] + out_, base[10] + back, base[11:]])
+
+
+@pytest.mark.parametrize("case", list(_reference_cases()), ids=lambda c: c[0])
+@pytest.mark.parametrize("chunk", [None, 64])
+def test_similarity_closing_matches_feature_by_feature_reference(case, chunk, monkeypatch) -> None:
+    # the single running sum over all features, the rotation products of evenly spaced
+    # times and the chunking (small chunks with a remainder) against the plain formula
+    name, P, Q, anchors, closed = case
+    if chunk is not None:
+        monkeypatch.setattr(intrinsic_module, "_CHUNK_ELEMENTS", chunk)
+        monkeypatch.setattr(intrinsic_module, "_MIN_CHUNK_ROWS", 3)
+    fi = FrameInterpolator(P[anchors], Q[anchors], closed)
+    fe = FeatureInterpolator(P, Q, anchors, closed)
+    tol = 1e-11 * _diag(P, Q)
+    for ts in (np.linspace(0.0, 1.0, 101), np.array([0.9, 0.05, 0.37, 0.5, 0.61])):
+        frames = fi(ts)
+        np.testing.assert_allclose(fe(ts, frames), _reference_similarity(fe, ts, frames), rtol=0, atol=tol)
+
+
+def test_frond_uses_the_additive_blend() -> None:
+    # the reference case above must exercise the blend into the additive closing
+    _, P, Q, anchors, closed = next(c for c in _reference_cases() if c[0] == "frond")
+    fe = FeatureInterpolator(P, Q, anchors, closed)
+    fi = FrameInterpolator(P[anchors], Q[anchors], closed)
+    ts = np.linspace(0.0, 1.0, 101)
+    out, ends = fe._evaluate(ts, fi(ts))
+    z = P[anchors[2]] - P[anchors[1]]
+    assert np.hypot(*z) < 0.3 * np.sum(np.hypot(*np.diff(P[anchors[1] : anchors[2] + 1], axis=0).T))
+    _check_gap_free(out, fi(ts), ends, anchors, closed, 1e-9 * _diag(P, Q))

@@ -25,6 +25,10 @@ _ROT90 = np.array([[0.0, -1.0], [1.0, 0.0]])
 _MAX_COND = 1e12
 _SMALL_FRAME = 96  # frames up to this many vertices use the explicit inverse ...
 _INVERSE_COND = 1e6  # ... when it is accurate to ~1e-10
+_GRID_MIN_TIMES = 4  # fewer times than this: direct cos / sin is cheaper than rotation products
+_GRID_ULPS = 8  # times within this many ulp of an arithmetic progression count as one
+_ROTATION_BLOCK = 32  # rows per directly evaluated rotation; products fill the rows in between
+_SERIAL_GEMM_MNK = 1 << 18  # multiply-adds per BLAS call that stay on one thread (see _serial_matmul)
 
 
 def _wrap(angle: np.ndarray | float) -> np.ndarray:
@@ -53,6 +57,83 @@ def _as_times(ts: ArrayLike) -> tuple[np.ndarray, bool]:
     if not np.all(np.isfinite(t)):
         raise InvalidShapeError("ts contains NaN or infinite values")
     return np.atleast_1d(t), t.ndim == 0
+
+
+def _grid_step(t: np.ndarray) -> float | None:
+    """Step ``h`` if ``t[k] == t[0] + k h`` up to rounding (``np.linspace``, ``np.arange``), else None."""
+    n = t.shape[0]
+    if n < _GRID_MIN_TIMES:
+        return None
+    h = (t[-1] - t[0]) / (n - 1)
+    dev = np.max(np.abs(t - (t[0] + h * np.arange(n))))
+    return float(h) if dev <= _GRID_ULPS * np.finfo(np.float64).eps * np.max(np.abs(t)) else None
+
+
+def _rotation_factors(rate: np.ndarray, t: np.ndarray, rows: int) -> list[np.ndarray] | None:
+    """Factors for :func:`_rotations` at times ``t``; None if t is not evenly spaced.
+
+    ``exp(1j * 2^j * h * rate)`` for ``2^j < min(rows, _ROTATION_BLOCK)``, by
+    repeated squaring (factor j is within about ``2^j`` ulp): enough for
+    blocks of ``rows`` times, fewer products where blocks are short.
+    """
+    m = min(rows, _ROTATION_BLOCK, t.shape[0])
+    h = _grid_step(t) if m > 1 else None
+    if h is None:
+        return None
+    a = h * rate
+    out = [np.cos(a) + 1j * np.sin(a)]
+    while 2 ** len(out) < m:
+        out.append(out[-1] * out[-1])
+    return out
+
+
+def _rotations(
+    angle0: np.ndarray | float, rate: np.ndarray, t: np.ndarray, factors: list[np.ndarray] | None, out: np.ndarray
+) -> np.ndarray:
+    """``out[k] = exp(1j * (angle0 + t[k] * rate))``, (T, M) complex.
+
+    With ``factors`` from :func:`_rotation_factors` (evenly spaced t) the
+    first row of every block (``2^len(factors)`` rows, at most
+    ``_ROTATION_BLOCK``) is evaluated directly and row ``lo + k`` of a block
+    is row ``lo`` times one factor per set bit of k (angle addition):
+    complex products instead of a cos and a sin per entry, within a few tens
+    of ulp of the direct values.
+    """
+    if factors is None:
+        ang = rate * t[:, None]
+        ang += angle0
+        np.cos(ang, out=out.real)
+        np.sin(ang, out=out.imag)
+        return out
+    block = min(_ROTATION_BLOCK, 2 ** len(factors))  # rows the factors can fill
+    for lo in range(0, t.shape[0], block):
+        rows = out[lo : lo + block]
+        first = angle0 + t[lo] * rate
+        np.cos(first, out=rows[0].real)
+        np.sin(first, out=rows[0].imag)
+        k = 1
+        for w in factors:
+            p = min(k, rows.shape[0] - k)
+            if p <= 0:
+                break
+            np.multiply(rows[:p], w, out=rows[k : k + p])
+            k += p
+    return out
+
+
+def _serial_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a @ b`` in row blocks of at most ``_SERIAL_GEMM_MNK`` multiply-adds each.
+
+    OpenBLAS runs such a product on one thread (``interface/gemm.c`` threads
+    from ``65536 * GEMM_MULTITHREAD_THRESHOLD``, default 4, multiply-adds).
+    On a busy 2-core machine a (1000, 120) @ (120, 30) product took 5-16 ms
+    in one threaded call, 3 ms by einsum and 0.4 ms in single-threaded blocks.
+    """
+    out = np.empty((a.shape[0], b.shape[1]))
+    rows = max(1, _SERIAL_GEMM_MNK // max(1, a.shape[1] * b.shape[1]))
+    for lo in range(0, a.shape[0], rows):
+        np.matmul(a[lo : lo + rows], b, out=out[lo : lo + rows])
+    return out
 
 
 def _snap_ends(out: np.ndarray, t: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -213,9 +294,10 @@ class FrameInterpolator:
                 if cond > _MAX_COND:
                     raise np.linalg.LinAlgError("ill-conditioned")
                 self._cho = scipy.linalg.cho_factor(H_red, lower=True)
-                # Small, well-conditioned frames are solved with the explicit inverse by
-                # einsum: BLAS would start threads for these tiny products, and on a
-                # busy 2-core machine that cost 8 ms per call against 0.1 ms.
+                # Small, well-conditioned frames are solved with the explicit inverse,
+                # folded into the right-hand side map: one product kept on one BLAS
+                # thread (_serial_matmul).  BLAS threads woken for these tiny products
+                # cost 8 ms per call against 0.1 ms on a busy 2-core machine.
                 self._h_inv = (
                     scipy.linalg.cho_solve(self._cho, np.eye(n - 1))
                     if n - 1 <= _SMALL_FRAME and cond < _INVERSE_COND
@@ -240,6 +322,11 @@ class FrameInterpolator:
         for v in range(3):  # scatter the 3 corners (for K = 3 all triangles share vertices)
             np.add.at(rhs_basis, (np.arange(tri.shape[0]), slice(None), tri[:, v]), contrib[:, :, v])
         self._rhs_basis = rhs_basis[:, :, 1:, :].reshape(tri.shape[0] * 4, (n - 1) * 2)
+        if self._h_inv is not None:
+            # The explicit inverse folded into the map: one small product per evaluation
+            # gives the vertices, with no back-substitution or transposes.
+            sol = np.einsum("wv,ivd->iwd", self._h_inv, rhs_basis[:, :, 1:, :].reshape(-1, n - 1, 2))
+            self._sol_basis = sol.reshape(tri.shape[0] * 4, (n - 1) * 2)
 
     def _init_edge(self) -> None:
         d_P = complex(*(self._P[1] - self._P[0]))
@@ -276,21 +363,19 @@ class FrameInterpolator:
 
     def _eval_arap(self, t: np.ndarray) -> np.ndarray:
         n, n_t = self._n_vertices, t.shape[0]
-        ang = t[:, None] * self.theta_rad[None, :]
-        cos, sin = np.cos(ang), np.sin(ang)
-        u = (1.0 - t)[:, None]
-        coef = np.stack([u * cos, u * sin, t[:, None] * cos, t[:, None] * sin], axis=-1)
-        if self._h_inv is not None:
-            rhs = np.einsum("ti,ij->tj", coef.reshape(n_t, -1), self._rhs_basis)  # (T, (K-1)*2)
-        else:
-            rhs = coef.reshape(n_t, -1) @ self._rhs_basis
-        rhs = rhs.reshape(n_t, n - 1, 2).transpose(1, 0, 2).reshape(n - 1, 2 * n_t)
-        if self._h_inv is not None:
-            sol = np.einsum("ij,jk->ik", self._h_inv, rhs)
-        else:
-            sol = scipy.linalg.cho_solve(self._cho, rhs, check_finite=False)
+        rot = np.empty((n_t, self.theta_rad.shape[0]), dtype=np.complex128)
+        rot = _rotations(0.0, self.theta_rad, t, _rotation_factors(self.theta_rad, t, n_t), out=rot)
+        cos, sin = rot.real, rot.imag
+        u, tc = (1.0 - t)[:, None], t[:, None]
+        coef = np.stack([u * cos, u * sin, tc * cos, tc * sin], axis=-1).reshape(n_t, -1)
         out = np.zeros((n_t, n, 2))
-        out[:, 1:, :] = sol.reshape(n - 1, n_t, 2).transpose(1, 0, 2)
+        if self._h_inv is not None:
+            out[:, 1:, :] = _serial_matmul(coef, self._sol_basis).reshape(n_t, n - 1, 2)
+        else:
+            rhs = coef @ self._rhs_basis
+            rhs = rhs.reshape(n_t, n - 1, 2).transpose(1, 0, 2).reshape(n - 1, 2 * n_t)
+            sol = scipy.linalg.cho_solve(self._cho, rhs, check_finite=False)
+            out[:, 1:, :] = sol.reshape(n - 1, n_t, 2).transpose(1, 0, 2)
         centre = (1.0 - t)[:, None] * self._c_P + t[:, None] * self._c_Q
         out += (centre - out.mean(axis=1))[:, None, :]
         return out

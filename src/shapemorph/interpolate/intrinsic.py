@@ -11,7 +11,10 @@ All features share one flat edge axis (feature after feature), so evaluation
 is vectorised over features and t at once, with per-feature sums as
 ``np.add.reduceat`` over that axis.  Unlike a padded ``(K, M_max)`` layout its
 cost and memory are ``T x N`` however unequal the features are; t is
-processed in chunks to bound memory.
+processed in chunks to bound memory.  Once every edge carries its feature's
+closing, one running sum along that axis places all vertices; for evenly
+spaced t the edge directions come from complex products (angle addition)
+rather than a cos and a sin per (t, edge).
 """
 
 from __future__ import annotations
@@ -20,14 +23,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
-from shapemorph.interpolate.frame import _as_points, _as_times, _wrap
+from shapemorph.interpolate.frame import _as_points, _as_times, _rotation_factors, _rotations, _wrap
 
 __all__ = ["FeatureInterpolator"]
 
 _CLOSINGS = ("paper", "similarity")
 _DEGENERATE_REL = 1e-9  # frame edge shorter than this times the feature's arc length
 _LOOP_REL = 1e-6  # reconstructed end closer to the start than this times the arc length
-_CHUNK_ELEMENTS = 1 << 15  # (frames x edges) per evaluation chunk: bounded memory, cache-friendly
+_CHUNK_ELEMENTS = 1 << 17  # (frames x edges) per evaluation chunk: bounded memory
+_MIN_CHUNK_ROWS = 4  # frames per chunk however long the contour: per-chunk costs amortised
 
 
 _BLEND_CHORD_REL = (0.1, 0.3)  # chord / arc below which the similarity closing fades out
@@ -44,11 +48,15 @@ def _similarity_weight(chord_rel: np.ndarray) -> np.ndarray:
     return x * x * (3.0 - 2.0 * x)
 
 
-def _unit_complex(angle: np.ndarray) -> np.ndarray:
-    """``exp(1j * angle)``; separate cos and sin are about twice as fast as complex exp."""
-    out = np.empty(angle.shape, dtype=np.complex128)
-    out.real = np.cos(angle)
-    out.imag = np.sin(angle)
+def _unit_complex(angle: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """``exp(1j * angle)``, written into ``out`` if given.
+
+    Separate cos and sin are about twice as fast as complex exp.
+    """
+    if out is None:
+        out = np.empty(angle.shape, dtype=np.complex128)
+    np.cos(angle, out=out.real)
+    np.sin(angle, out=out.imag)
     return out
 
 
@@ -259,14 +267,15 @@ class FeatureInterpolator:
         self._beta1 = beta1
         self._dbeta = (_wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
         self._L1, self._dL = L1, L2 - L1
+        self._arc1, self._darc = arc1, arc2 - arc1
         self._w_tweak = _tweak_weights(L1, L2, starts, counts, seg)
-        frac1 = _segment_cumsum(L1, starts, seg, inclusive=False) / np.where(arc1 > 0, arc1, 1.0)[seg]
-        frac2 = _segment_cumsum(L2, starts, seg, inclusive=False) / np.where(arc2 > 0, arc2, 1.0)[seg]
-        by_index = (np.arange(n_edges) - starts[seg]) / counts[seg]
-        frac1 = np.where((arc1 > 0)[seg], frac1, by_index)
-        frac2 = np.where((arc2 > 0)[seg], frac2, by_index)
-        self._frac1, self._dfrac = frac1, frac2 - frac1
-        for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._w_tweak, self._frac1, self._dfrac):
+        # Each edge's share of its feature's arc length (by index if the arc is zero): the
+        # additive closing spreads the end-point error along the arc by these increments.
+        inc1 = np.where((arc1 > 0)[seg], L1 / np.where(arc1 > 0, arc1, 1.0)[seg], 1.0 / counts[seg])
+        inc2 = np.where((arc2 > 0)[seg], L2 / np.where(arc2 > 0, arc2, 1.0)[seg], 1.0 / counts[seg])
+        self._inc1, self._dinc = inc1, inc2 - inc1
+        for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._arc1, self._darc, self._w_tweak,
+                    self._inc1, self._dinc):
             arr.setflags(write=False)
 
     def _check_anchors(self, anchors: ArrayLike, n: int) -> np.ndarray:
@@ -354,39 +363,60 @@ class FeatureInterpolator:
         n_edges = self._seg.shape[0]
         out = np.empty((n_t, n), dtype=np.complex128)
         ends = np.empty((n_t, self._starts.shape[0]), dtype=np.complex128)
-        step = max(1, _CHUNK_ELEMENTS // n_edges)
+        step = min(n_t, max(_MIN_CHUNK_ROWS, _CHUNK_ELEMENTS // n_edges))
+        # Scratch well below the output's size: glibc hands larger freed scratch back to the
+        # system, and page-faulting it in again on every call cost half the run time.
+        step = min(step, max(_MIN_CHUNK_ROWS, n_t // 4, _CHUNK_ELEMENTS // (8 * n_edges)))
+        # Evenly spaced times (the usual linspace): edge directions by complex products
+        # instead of a cos and a sin per (t, edge).
+        factors = _rotation_factors(self._dbeta, t, step)
+        # Scratch reused by every chunk (chunk-sized temporaries allocated afresh cost page
+        # faults once the allocator returns them to the system): the [start, edges...] rows
+        # and a complex work array whose float view first holds the edge lengths.
+        buf = np.empty((step, n_edges + 1), dtype=np.complex128)
+        work = np.empty((step, n_edges), dtype=np.complex128)
         for lo in range(0, n_t, step):  # chunks bound memory; each chunk is fully vectorised
             hi = min(lo + step, n_t)
-            x, ends[lo:hi] = self._reconstruct(t[lo:hi], fz[lo:hi])
-            if self.closed:
-                out[lo:hi, self._a0 :] = x[:, : n - self._a0]
-                out[lo:hi, : self._a0] = x[:, n - self._a0 :]
-            else:
-                out[lo:hi, : n - 1] = x
-                out[lo:hi, n - 1] = fz[lo:hi, -1]
+            m = hi - lo
+            _rotations(self._beta1, self._dbeta, t[lo:hi], factors, out=buf[:m, 1:])
+            lengths = work[:m].view(np.float64)[:, :n_edges]
+            ends[lo:hi] = self._reconstruct(t[lo:hi], fz[lo:hi], buf[:m], out[lo:hi], lengths, work[:m])
         res = out.view(np.float64).reshape(n_t, n, 2)
         ends_xy = ends.view(np.float64).reshape(n_t, -1, 2)
         return (res[0], ends_xy[0]) if scalar else (res, ends_xy)
 
-    def _reconstruct(self, t: np.ndarray, fz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Global positions of the edge starts (flat order) and of each feature's end, for one chunk."""
-        starts, seg = self._starts, self._seg
+    def _reconstruct(
+        self, t: np.ndarray, fz: np.ndarray, buf: np.ndarray, out: np.ndarray, lengths: np.ndarray, gathered: np.ndarray
+    ) -> np.ndarray:
+        """Write one chunk of contours into ``out`` (T, N); return each feature's end point (T, F).
+
+        Each edge is mapped by its feature's closing (the similarity times the
+        edge, plus the edge's share of the additive shift) before a single
+        running sum over all features.  Every closed feature ends on the next
+        one's start, so that sum walks from frame vertex to frame vertex and
+        needs no per-feature offsets.
+
+        ``buf`` (T, E + 1) holds the unit edge directions in ``[:, 1:]`` on
+        entry; it, ``lengths`` (T, E) and ``gathered`` (T, E, complex) are
+        overwritten.  ``lengths`` may share memory with ``gathered``: it is
+        last read before ``gathered`` is written.
+        """
+        starts, seg, counts = self._starts, self._seg, self._counts
         tc = t[:, None]
-        unit = _unit_complex(self._beta1 + tc * self._dbeta)
-        lengths = self._L1 + tc * self._dL
+        unit = buf[:, 1:]
+        np.multiply(tc, self._dL, out=lengths)
+        lengths += self._L1
         v_a, v_b = fz[:, self._ia], fz[:, self._ib]
         axis = self._unit_axis(fz)
         target = np.conj(axis) * (v_b - v_a)  # frame edge end in the local frame: (l(t), 0) normally
         if self.closing == "paper":
             tweaked, ok = _length_tweak(lengths, unit, self._w_tweak, target, starts, seg)
             lengths = np.where(ok[:, seg], tweaked, lengths)
-        edges = np.multiply(lengths, unit, out=unit)
-        # One running sum over all features; each feature's local positions are it minus
-        # the sum before the feature starts (``base``), folded into a per-feature offset below.
-        reach = np.cumsum(edges, axis=1)
-        base = reach[:, starts] - edges[:, starts]
-        end = reach[:, starts + self._counts - 1] - base
-        arc = np.add.reduceat(lengths, starts, axis=-1)
+            arc = np.add.reduceat(lengths, starts, axis=-1)
+        else:
+            arc = self._arc1 + tc * self._darc
+        edges = np.multiply(unit, lengths, out=unit)
+        end = np.add.reduceat(edges, starts, axis=-1)
         additive = self._degenerate[None, :] | (np.abs(end) <= _LOOP_REL * arc)
         # Similarity about the local origin (exact; ~identity after a successful tweak),
         # or, for loops, the end-point error spread along the arc length.
@@ -401,11 +431,21 @@ class FeatureInterpolator:
             w = np.where(additive, 0.0, 1.0)
         scale = w * ratio + (1.0 - w)
         shift = (1.0 - w) * (target - end)
-        coef = axis * scale
-        x = np.subtract(reach, edges, out=reach)  # exclusive running sum: the edge starts
-        x *= coef[:, seg]
-        x += (v_a - coef * base)[:, seg]
-        if np.any(w < 1.0):
-            x += (axis * shift)[:, seg] * (self._frac1 + tc * self._dfrac)
-        end_global = v_a + axis * (scale * end + shift)
-        return x, end_global
+        edges *= np.take(axis * scale, seg, axis=1, out=gathered, mode="clip")  # seg is in range
+        spread = axis * shift
+        for f in np.flatnonzero(np.any(w < 1.0, axis=0)):  # rare: short-chord features and loops
+            e0, e1 = starts[f], starts[f] + counts[f]
+            edges[:, e0:e1] += spread[:, f, None] * (self._inc1[e0:e1] + tc * self._dinc[e0:e1])
+        # Exclusive running sum from the first feature's start: column e of the sum is the
+        # start of flat edge e, i.e. contour vertex (anchors[0] + e) % N.
+        n, a0 = self._n, self._a0
+        buf[:, 0] = v_a[:, 0]
+        if self.closed:
+            np.cumsum(buf[:, : n - a0], axis=1, out=out[:, a0:])
+            if a0:
+                buf[:, n - a0] += out[:, n - 1]
+                np.cumsum(buf[:, n - a0 : n], axis=1, out=out[:, :a0])
+        else:
+            np.cumsum(buf[:, : n - 1], axis=1, out=out[:, : n - 1])
+            out[:, n - 1] = fz[:, -1]
+        return v_a + axis * (scale * end + shift)

@@ -191,16 +191,13 @@ class Morph:
             out = self._intrinsic(ts)
         else:
             out = self._features(ts, self._frame(ts))
-            if self.size_correction is not None and self._end_areas is not None and ts.size:
-                # Scale about the centroid c by k, folded into the unit -> input mapping below.
-                k, c = _size_factors(out, ts, *self._end_areas, self.size_correction)
-                out *= (k * self._scale)[:, None, None]
-                out += (self._centre + (c * ((1.0 - k) * self._scale)[:, None]))[:, None, :]
-                out[ts == 0.0] = self.source
-                out[ts == 1.0] = self.target
-                return out
-        out *= self._scale  # in place: frames are large and memory-bound
-        out += self._centre
+        if self._frame is not None and self.size_correction is not None and self._end_areas is not None and ts.size:
+            # Scale about the centroid c by k, folded into the unit -> input mapping.
+            k, c = _size_factors(out, ts, *self._end_areas, self.size_correction)
+            shift = self._centre + c * ((1.0 - k) * self._scale)[:, None]
+            _affine_in_place(out, (k * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
+        else:
+            _affine_in_place(out, self._scale, complex(self._centre[0], self._centre[1]))
         # Exact ends, whatever rounding the methods do.
         out[ts == 0.0] = self.source
         out[ts == 1.0] = self.target
@@ -213,6 +210,21 @@ class Morph:
     def __repr__(self) -> str:
         k = self.anchors.size
         return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
+
+
+def _affine_in_place(out: np.ndarray, scale, shift) -> None:
+    """``out = scale * out + shift`` on ``(T, M, 2)`` frames viewed as complex numbers.
+
+    Frames are large and memory-bound: in place, one pass each, and on the
+    complex view rather than with a ``(2,)`` shift broadcast over the last axis.
+    """
+    if out.flags.c_contiguous:
+        z = out.view(np.complex128)[..., 0]
+        z *= scale
+        z += shift
+    else:
+        out *= np.real(scale)[..., None] if np.ndim(scale) else scale
+        out += np.stack([np.real(shift), np.imag(shift)], axis=-1)
 
 
 def _signed_area(points: np.ndarray) -> float:

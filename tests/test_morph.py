@@ -200,3 +200,23 @@ def test_frame_interior_is_triangulated_from_both_ends():
     union = mm._union_of_triangles(s_tri, t_tri)
     assert union.shape[0] > s_tri.shape[0]  # the target adds triangles of its own
     assert m._frame.theta_rad.size == fa.size + union.shape[0]
+
+
+def test_filling_triangles_ignore_rounding_on_straight_runs():
+    import sys
+
+    mm = sys.modules["shapemorph.morph"]
+    # A rectangle with evenly spaced vertices on its sides: collinear runs, cocircular corners.
+    side = np.linspace(0, 1, 4)[:-1]
+    corners = np.array([[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]])
+    frame = np.vstack([a + np.outer(side, b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
+    key = lambda tri: sorted(map(tuple, np.sort(tri, axis=1).tolist()))  # noqa: E731
+    ref = mm._filling_triangles(frame, frame)
+    corners_of = frame[ref]
+    e1, e2 = corners_of[:, 1] - corners_of[:, 0], corners_of[:, 2] - corners_of[:, 0]
+    area2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    assert area2.min() > 1e-3  # no flat triangle along a side
+    assert area2.sum() == pytest.approx(2 * 1.0 * 0.5)  # and they tile the rectangle
+    for seed in range(20):
+        noisy = frame * (1 + 1e-16 * np.random.default_rng(seed).standard_normal(frame.shape))
+        assert key(mm._filling_triangles(noisy, noisy)) == key(ref)

@@ -30,6 +30,7 @@ __all__ = ["METHODS", "Morph", "morph"]
 
 METHODS = ("hierarchical", "intrinsic", "linear")
 _CLOSINGS = ("similarity", "paper")
+_FLAT_TRIANGLE = 1e-6  # twice the area over the longest edge squared, below which a filling triangle is dropped
 
 
 class Morph:
@@ -300,9 +301,19 @@ def _filling_triangles(frame: np.ndarray, contour: np.ndarray) -> np.ndarray | N
     if frame.shape[0] < 4:
         return None
     try:
-        tri = Delaunay(frame).simplices
+        # On a 1e-9 grid (the frame is at unit size): exactly collinear or cocircular frame
+        # vertices, common on straight runs, then stay exactly so, and rounding noise in the
+        # input cannot switch qhull to another triangulation.
+        tri = Delaunay(np.round(frame, 9)).simplices
     except Exception:  # qhull refuses collinear or degenerate point sets
         return None
+    # Flat triangles (collinear vertices on a straight run) carry no weight in the solve,
+    # and their centroid lies on the outline, where the inside test is a coin toss.
+    corners = frame[tri]
+    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    area2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    longest = np.max(np.sum((corners - np.roll(corners, 1, axis=1)) ** 2, axis=-1), axis=1)
+    tri = tri[area2 > _FLAT_TRIANGLE * longest]
     inside = points_in_polygon(frame[tri].mean(axis=1), contour)
     return tri[inside]
 

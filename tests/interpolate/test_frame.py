@@ -278,3 +278,37 @@ def test_evenly_spaced_times_match_uneven_path() -> None:
     assert _grid_step(ts) is not None
     stacked = np.stack([f(t) for t in ts])
     np.testing.assert_allclose(f(ts), stacked, rtol=0, atol=1e-12 * _diag(P, Q))
+
+
+# A frame from a random pair (unit size): the target has straight runs, so several of its
+# triangles are exactly flat, and the frame turns by about 180 degrees.
+FLAT_P = [[0.04163748831383851, 0.18357858737635807], [-0.15132342959683187, 0.1552145190198223],
+          [-0.2953733184328341, 0.05140711048630371], [-0.41496769273150247, -0.09012196813570637],
+          [-0.2972511359792989, -0.2733114547977353], [-0.13966978779420602, -0.40932458191909415],
+          [-0.034615555670810774, -0.5], [0.10747559336634495, -0.3375982021096791],
+          [0.24956674240350069, -0.17519640421935823], [0.34429417509493787, -0.06692853895914432],
+          [0.31026257791978373, 0.14931587414901823], [0.10595779428406195, 0.19303327682853663]]
+FLAT_Q = [[0.073930534173618, 0.22257938196063914], [0.073930534173618, 0.043713838429019686],
+          [0.073930534173618, -0.1291954693526439], [0.073930534173618, -0.29912665925932974],
+          [0.24060518114308935, -0.2457587038573036], [0.36914156295587086, -0.2046023311464691],
+          [0.4548324841643918, -0.1771647493392461], [0.4548324841643918, 0.04264833092313411],
+          [0.4548324841643918, 0.26246141118551436], [0.4548324841643918, 0.4090034646937682],
+          [0.4110523525307199, 0.4681138120297047], [0.3205014532107171, 0.4021632794740599]]
+FLAT_FILL = [[7, 5, 6], [4, 5, 7], [10, 11, 9], [8, 0, 7], [11, 8, 9], [8, 11, 0], [1, 4, 7], [0, 1, 7],
+             [4, 2, 3], [1, 2, 4], [1, 5, 7], [5, 1, 2], [4, 5, 2]]
+
+
+@pytest.mark.parametrize("flat_det, stable", [(None, True), (0.0, False)])
+def test_flat_target_triangles_do_not_decide_the_rotation(flat_det, stable, monkeypatch):
+    # A flat triangle's determinant is 0 +- rounding; letting its sign count moved the
+    # mean rotation by 2 pi under a scaling of the inputs (the morph turned the other way).
+    import shapemorph.interpolate.frame as frame
+
+    if flat_det is not None:
+        monkeypatch.setattr(frame, "_FLAT_DET", flat_det)
+    P, Q = np.array(FLAT_P), np.array(FLAT_Q)
+    s = 3 * 2.0**-40
+    ts = np.linspace(0, 1, 5)
+    a = FrameInterpolator(P, Q, fill_triangles=FLAT_FILL)(ts)
+    b = FrameInterpolator(P * s, Q * s, fill_triangles=FLAT_FILL)(ts) / s
+    assert (np.abs(a - b).max() < 1e-9) == stable

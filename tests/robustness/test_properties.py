@@ -130,14 +130,13 @@ def test_frames_are_continuous_in_t(P, Q, method):
        st.sampled_from(shapemorph.METHODS))
 def test_the_morph_scales_with_its_inputs(P, Q, s, method):
     # Each at unit size, side by side, then both scaled by s: near 1e300 and 1e-300 too.
-    # The frame polygon is the paper's (matched points only): with extra vertices splitting
-    # long straight features, its triangulation meets collinear vertices, and rounding
-    # at the 1e-16 level can pick another triangulation (frames then differ by a few
-    # percent; seen once in a few thousand random pairs).
+    # Random polygons have straight runs of evenly spaced vertices, so the frame polygon
+    # meets exact ties (splits landing on a vertex, collinear and cocircular frame
+    # vertices, flat target triangles): rounding at 1e-16 must not break them differently.
     P1 = normalise_for_matching(P)
     Q1 = normalise_for_matching(Q) + [0.4, 0.3]
-    F1 = shapemorph.morph(P1, Q1, method=method, max_feature_rel=None).frames(np.linspace(0, 1, 5))
-    Fs = shapemorph.morph(P1 * s, Q1 * s, method=method, max_feature_rel=None).frames(np.linspace(0, 1, 5))
+    F1 = shapemorph.morph(P1, Q1, method=method).frames(np.linspace(0, 1, 5))
+    Fs = shapemorph.morph(P1 * s, Q1 * s, method=method).frames(np.linspace(0, 1, 5))
     assert np.isfinite(Fs).all()
     np.testing.assert_allclose(Fs / s, F1, rtol=0, atol=1e-9)
 

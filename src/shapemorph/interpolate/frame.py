@@ -23,6 +23,7 @@ __all__ = ["FrameInterpolator"]
 _EDGE_SELECT = np.array([[1.0, 0.0], [-1.0, -1.0], [0.0, 1.0]])
 _ROT90 = np.array([[0.0, -1.0], [1.0, 0.0]])
 _MAX_COND = 1e12
+_FLAT_DET = 1e-9  # |det A| / (|A|_F^2 / 2) below this: a flat target triangle, orientation unknown
 _SMALL_FRAME = 96  # frames up to this many vertices use the explicit inverse ...
 _INVERSE_COND = 1e6  # ... when it is accurate to ~1e-10
 _GRID_MIN_TIMES = 4  # fewer times than this: direct cos / sin is cheaper than rotation products
@@ -155,14 +156,20 @@ def _consistent_polar(A: np.ndarray, live: np.ndarray, n_chain: int | None = Non
     2D closed form theta = atan2(A21 - A12, A11 + A22).  For det A < 0 both
     theta and theta + pi give a symmetric S; take the one closer to the
     circular mean rho of the orientation-preserving triangles, then unwrap
-    along the triangle sequence (Baxter et al. 2008).
+    along the triangle sequence (Baxter et al. 2008).  A triangle that is
+    flat in the target (``|det A|`` below ``_FLAT_DET`` relative to
+    ``|A|^2 / 2``) neither counts towards rho nor flips: the sign of its
+    determinant is rounding.
     """
     theta = np.arctan2(A[:, 1, 0] - A[:, 0, 1], A[:, 0, 0] + A[:, 1, 1])
     det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
-    ref = np.exp(1j * theta[live & (det > 0.0)]).sum()
+    # det relative to |A|^2 / 2 (1 for a similarity): a target triangle that is
+    # collinear gives 0 +- rounding, and its sign must not decide anything.
+    det_rel = det / np.maximum(0.5 * np.einsum("nij,nij->n", A, A), np.finfo(np.float64).tiny)
+    ref = np.exp(1j * theta[live & (det_rel > _FLAT_DET)]).sum()
     rho = float(np.angle(ref)) if abs(ref) > 0.0 else 0.0
     alt = theta + np.pi
-    take_alt = live & (det < 0.0) & (np.abs(_wrap(alt - rho)) < np.abs(_wrap(theta - rho)))
+    take_alt = live & (det_rel < -_FLAT_DET) & (np.abs(_wrap(alt - rho)) < np.abs(_wrap(theta - rho)))
     theta = np.where(take_alt, alt, theta)
     theta = rho + _wrap(theta - rho)
     # The sweep runs along the frame's own triangles; extra (filling) triangles

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shapemorph.features import ipan_sharpness, suppress_non_maxima
+from shapemorph.features import ipan, ipan_sharpness, suppress_non_maxima
 
 
 def _arc_lengths(points, closed):
@@ -249,3 +249,92 @@ def test_no_candidates():
     points = np.array([(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)])
     got = suppress_non_maxima(points, True, np.full(3, np.nan), 0.5)
     assert got.size == 0 and got.dtype == np.int64
+
+
+def _padded_hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
+    """The hull test on padded (rows, samples) arrays, as first written: the reference for the unpadded one."""
+    k = f_rows.size
+    ux, uy = ipan._ref_dir(walk, np.concatenate([f_rows, b_rows]), d_min)
+    fx, fy, bx, by = ux[:k], uy[:k], ux[k:], uy[k:]
+    rx, ry = fx + bx, fy + by
+    norm = np.hypot(rx, ry)
+    flat = norm < 1e-6
+    rx, ry = np.where(flat, -fy, rx), np.where(flat, fx, ry)
+    norm = np.where(flat, 1.0, norm)
+    rx, ry = np.tile(rx / norm, 2)[:, None], np.tile(ry / norm, 2)[:, None]
+    vx, vy, mask = ipan._arm_samples(walk, arms, np.concatenate([f_rows, b_rows]), d_min, d_max, h)
+    d = np.sqrt(vx * vx + vy * vy)
+    den = d + rx * vx + ry * vy
+    on_cut = (mask & (den <= 1e-9 * d)).any(axis=1)
+    tan = (rx * vy - ry * vx) / np.where(den > 0, den, 1.0)
+    lo_v, hi_v = np.where(mask, tan, np.inf), np.where(mask, tan, -np.inf)
+    r = np.arange(2 * k)
+    j_lo, j_hi = np.argmin(lo_v, axis=1), np.argmax(hi_v, axis=1)
+    t_lo, t_hi = lo_v[r, j_lo], hi_v[r, j_hi]
+    nonempty = mask.any(axis=1)
+    both = nonempty[:k] & nonempty[k:]
+    ok = both & ~on_cut[:k] & ~on_cut[k:] & ((t_lo[k:] > t_hi[:k]) | (t_hi[k:] < t_lo[:k]))
+    q = np.flatnonzero(ok)
+    c = np.maximum(
+        ipan._cos_angle(vx[q, j_hi[q]], vy[q, j_hi[q]], vx[k + q, j_lo[k + q]], vy[k + q, j_lo[k + q]]),
+        ipan._cos_angle(vx[q, j_lo[q]], vy[q, j_lo[q]], vx[k + q, j_hi[k + q]], vy[k + q, j_hi[k + q]]),
+    )
+    out = np.full(k, np.nan)
+    out[q] = np.arccos(c)
+    return out, both & ~ok
+
+
+def _hull_cases():
+    rng = np.random.default_rng(11)
+    for trial in range(120):
+        yield _random_case(rng, trial)[:4]
+    for kind in ("smooth", "noise", "spikes", "sawtooth"):
+        points = _noisy_curve(rng, 300, kind)
+        length = _perimeter(points, True)
+        yield points, True, 0.015 * length, 0.03 * length
+        yield points[:150], False, 0.02 * length, 0.05 * length
+    points = _star_polygon(rng, 40)
+    d = 0.1 * _perimeter(points, True)
+    yield points, True, d, d  # no grid samples
+
+
+@pytest.mark.parametrize("budget", [None, 7])
+def test_unpadded_hull_matches_padded_formulation(monkeypatch, budget):
+    if budget is not None:  # many small blocks, and rows larger than a block
+        monkeypatch.setattr(ipan, "_SAMPLES", budget)
+    for points, closed, d_min, d_max in _hull_cases():
+        walk = ipan._make_walk(np.ascontiguousarray(points, dtype=float), closed)
+        h = (d_max - d_min) / 6.0
+        arms = ipan._arms(walk, d_min, d_max, h)
+        f = np.arange(walk.n)
+        b = 2 * walk.n - 1 - f
+        got, got_undecided = ipan._hull_alpha(walk, arms, f, b, d_min, d_max, h)
+        want, want_undecided = _padded_hull_alpha(walk, arms, f, b, d_min, d_max, h)
+        np.testing.assert_array_equal(got, want)  # same samples chosen: bit for bit
+        np.testing.assert_array_equal(got_undecided, want_undecided)
+
+
+@pytest.mark.parametrize("strict", [True, False])
+def test_first_hit_matches_linear_scan(strict):
+    # The arc-length jumps may only pass vertices that are inside the disc.
+    rng = np.random.default_rng(5)
+    for trial in range(60):
+        closed = trial % 2 == 0
+        kind = ("smooth", "noise", "spikes", "sawtooth")[trial % 4]
+        points = _noisy_curve(rng, int(rng.integers(20, 400)), kind)
+        if not closed:
+            points = points[: points.shape[0] // 2]
+        walk = ipan._make_walk(points, closed)
+        radius = rng.uniform(0.01, 0.6) * _perimeter(points, closed)
+        rows = np.arange(walk.pos.size)
+        start = walk.pos + rng.integers(1, 4, rows.size)
+        got = ipan._first_hit(walk, rows, start.copy(), radius, strict)
+        for r in rows:
+            want = walk.end[r]
+            for m in range(start[r], walk.end[r]):
+                dx, dy = walk.x[m] - walk.x[walk.pos[r]], walk.y[m] - walk.y[walk.pos[r]]
+                d2 = dx * dx + dy * dy
+                if (d2 > radius * radius) if strict else (d2 >= radius * radius):
+                    want = m
+                    break
+            assert got[r] == want

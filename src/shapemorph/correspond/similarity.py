@@ -345,7 +345,8 @@ def _cross_moments(fa: _Features, fb: _Features) -> np.ndarray:
 
     # Merged parameter order: item k < nj is z kink k, else w kink k - nj.
     nj = tj.size
-    order = np.argsort(np.concatenate([tj, tq]))
+    # Each feature's kinks are already in parameter order: a stable sort merges those runs.
+    order = np.argsort(np.concatenate([tj, tq]), kind="stable")
     # Per item: parameter about 1/2, complex weight, feature, side.
     item_x = np.concatenate([0.5 - tj, tq - 0.5])[order]
     item_t = np.concatenate([tj, tq])[order]

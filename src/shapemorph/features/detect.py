@@ -27,10 +27,10 @@ def _detection_curve(contour: Contour, params: DetectionParams) -> np.ndarray:
     IPAN99 is invariant to translation and scale; at unit size its squared
     lengths stay finite for coordinates near 1e300 or 1e-300.
     """
-    extent = float(np.max(np.ptp(contour.points, axis=0)))
     pts = normalise_for_matching(np.asarray(contour.points))
     if params.smooth is None:
         return pts
+    extent = float(np.max(np.ptp(contour.points, axis=0)))
     if params.smooth == "auto":
         sigma = float(contour.edge_lengths.mean()) / extent
     else:
@@ -60,7 +60,8 @@ def _decimation(points: np.ndarray, closed: bool, n_max: int | None) -> np.ndarr
     e = (np.roll(points, -1, axis=0) - points) if closed else np.diff(points, axis=0)
     e_prev = np.roll(e, 1, axis=0) if closed else e[:-1]
     e_next = e if closed else e[1:]
-    turn = np.abs(np.arctan2(e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0], (e_prev * e_next).sum(1)))
+    dot = e_prev[:, 0] * e_next[:, 0] + e_prev[:, 1] * e_next[:, 1]
+    turn = np.abs(np.arctan2(e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0], dot))
     if not closed:
         turn = np.concatenate([[np.pi], turn, [np.pi]])  # keep the endpoints
     sharp = np.argpartition(-turn, n_max - n_uniform)[: n_max - n_uniform]

@@ -48,6 +48,8 @@ __all__ = ["ipan_sharpness", "suppress_non_maxima"]
 
 # Elements per padded work array; bounds memory on densely sampled inputs.
 _BUDGET = 1 << 15
+# Samples per block of the unpadded (ragged) sample arrays.
+_SAMPLES = 1 << 13
 # Sharpness values are compared after rounding to this many radians.
 _TIE_RAD = 1e-9
 # Turning angles below this count as straight when testing an arm for convexity.
@@ -57,6 +59,8 @@ _TWO_PI = 2.0 * np.pi
 _PAD = 256
 # Vertices a search steps through one at a time before using windows.
 _FIRST_STEPS = 8
+# Arc-length jumps a search makes over vertices provably inside its disc.
+_SKIPS = 4
 
 
 @dataclass(frozen=True)
@@ -176,6 +180,31 @@ def _windows(walk: _Walk, start: np.ndarray, width: int):
     return walk.x[m], walk.y[m]
 
 
+def _skip_inside(walk: _Walk, p: np.ndarray, start: np.ndarray, end: np.ndarray, radius: float):
+    """Advance ``start`` past vertices that are provably inside the ``radius`` disc about ``p``.
+
+    Distance to ``p`` changes no faster than arc length, so from a vertex at
+    distance ``d`` the vertices less than ``radius - d`` further along are
+    inside.  The margin keeps the proof clear of rounding: the skipped
+    vertices are nearer than ``radius (1 - 1e-9)``.
+    """
+    margin = 1e-9 * radius
+    act = np.flatnonzero(start < end)
+    for _ in range(_SKIPS):
+        if act.size == 0:
+            break
+        m = start[act]
+        d = np.hypot(walk.x[m] - walk.x[p[act]], walk.y[m] - walk.y[p[act]])
+        reach = walk.s[m] + (radius - margin - d)
+        # Last vertex within reach (m itself only if it is inside by the margin).
+        nxt = np.searchsorted(walk.s, reach, side="right")
+        moved = nxt > m
+        act = act[moved]
+        start[act] = np.minimum(nxt[moved], end[act])
+        act = act[start[act] < end[act]]
+    return start
+
+
 def _first_hit(
     walk: _Walk, rows: np.ndarray, start: np.ndarray, radius: float, strict: bool
 ) -> np.ndarray:
@@ -186,8 +215,8 @@ def _first_hit(
     """
     r2 = radius * radius
     out = walk.end[rows].copy()
-    start = np.array(start)
     p = walk.pos[rows]
+    start = _skip_inside(walk, p, np.array(start), out, radius)
     # Most searches end within a few vertices: step column by column over the
     # rows still searching, then switch to 2-D windows for the long ones.
     act = np.flatnonzero(start < out)
@@ -473,23 +502,103 @@ def _ref_dir(walk: _Walk, rows: np.ndarray, d_min: float):
     return x / norm, y / norm
 
 
-def _extremes(vx, vy, mask, rx, ry):
-    """Clockwise- and counter-clockwise-most samples about the cut opposite ``r``.
+def _ranges(first: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Concatenation of ``arange(first[i], first[i] + count[i])``."""
+    total = int(count.sum())
+    return np.arange(total) - np.repeat(np.cumsum(count) - count - first, count)
+
+
+def _row_blocks(count: np.ndarray, budget: int):
+    """Consecutive slices of rows whose ``count`` sums to at most ``budget`` (or one row)."""
+    ends = np.cumsum(count)
+    a = 0
+    while a < count.size:
+        b = max(a + 1, int(np.searchsorted(ends, ends[a] - count[a] + budget, side="right")))
+        yield slice(a, b)
+        a = b
+
+
+def _part_extremes(vx, vy, d2, ok, count, rx, ry):
+    """Extreme samples of ragged rows (``count`` samples each, ``ok`` admissible, ``d2 = |v|^2``).
 
     Directions are ranked by ``tan(psi / 2) = (r x v) / (|v| + r . v)`` with
     ``psi`` the angle from ``r``, monotone on ``(-pi, pi)``.  Returns the
-    minimum and maximum rank, the columns holding them, and whether a sample
-    sits on the cut.
+    minimum and maximum rank per row (``inf`` and ``-inf`` without an
+    admissible sample), the samples holding them (the first of a tie),
+    and whether an admissible sample sits on the cut.
     """
-    d = np.sqrt(vx * vx + vy * vy)
-    den = d + rx[:, None] * vx + ry[:, None] * vy
-    on_cut = (mask & (den <= 1e-9 * d)).any(axis=1)
-    tan = (rx[:, None] * vy - ry[:, None] * vx) / np.where(den > 0, den, 1.0)
-    lo_v = np.where(mask, tan, np.inf)
-    hi_v = np.where(mask, tan, -np.inf)
-    r = np.arange(rx.size)
-    j_lo, j_hi = np.argmin(lo_v, axis=1), np.argmax(hi_v, axis=1)
-    return lo_v[r, j_lo], hi_v[r, j_hi], j_lo, j_hi, on_cut
+    n_rows = count.size
+    rxs, rys = np.repeat(rx, count), np.repeat(ry, count)
+    d = np.sqrt(d2)
+    den = d + rxs * vx + rys * vy
+    tan = (rxs * vy - rys * vx) / np.where(den > 0, den, 1.0)
+    on_cut = np.zeros(n_rows, dtype=bool)
+    on_cut[np.repeat(np.arange(n_rows), count)[ok & (den <= 1e-9 * d)]] = True
+    t_lo, t_hi = np.full(n_rows, np.inf), np.full(n_rows, -np.inf)
+    j_lo, j_hi = np.zeros(n_rows, dtype=np.int64), np.zeros(n_rows, dtype=np.int64)
+    has = np.flatnonzero(count)
+    if has.size:
+        starts = (np.cumsum(count) - count)[has]
+        lo_v = np.where(ok, tan, np.inf)
+        hi_v = np.where(ok, tan, -np.inf)
+        t_lo[has] = np.minimum.reduceat(lo_v, starts)
+        t_hi[has] = np.maximum.reduceat(hi_v, starts)
+        j_lo[has] = _first_equal(lo_v, t_lo[has], count[has], starts)
+        j_hi[has] = _first_equal(hi_v, t_hi[has], count[has], starts)
+    return t_lo, t_hi, j_lo, j_hi, on_cut
+
+
+def _first_equal(values, best, count, starts):
+    """Index of the first of each row's ``values`` equal to its ``best`` (rows contiguous)."""
+    hit = np.flatnonzero(values == np.repeat(best, count))
+    return hit[np.searchsorted(hit, starts)]
+
+
+def _ragged_extremes(walk: _Walk, arms: _Arms, rows, rx, ry, d_min, d_max, h):
+    """Clockwise- and counter-clockwise-most admissible samples of ``rows`` about the cut opposite ``r``.
+
+    The samples are those of :func:`_arm_samples`, unpadded: vertex samples,
+    then grid samples, so ties go to the vertex as in a row of that array.
+    Returns ``t_lo, t_hi, lo, hi, on_cut, nonempty`` (``lo``, ``hi`` the
+    samples relative to p as (n, 2) arrays).
+    """
+    n_rows = rows.size
+    p = walk.pos[rows]
+    px, py = walk.x[p], walk.y[p]
+    nv = arms.n_vert[rows]
+    iv = _ranges(arms.st[rows], nv)
+    vx, vy = walk.x[iv] - np.repeat(px, nv), walk.y[iv] - np.repeat(py, nv)
+    d2 = vx * vx + vy * vy
+    ok = d2 >= d_min * d_min
+    ng = np.maximum(arms.k1[rows] - arms.k0 + 1, 0) if h > 0 else np.zeros(n_rows, dtype=np.int64)
+    if ng.any():
+        # Grid samples as rows of their own, after the vertex rows.
+        k = arms.k0 + _ranges(np.zeros(n_rows, dtype=np.int64), ng)
+        gx, gy = _point_at(walk, np.repeat(walk.s[p], ng) + k * h)
+        gx, gy = gx - np.repeat(px, ng), gy - np.repeat(py, ng)
+        g2 = gx * gx + gy * gy
+        vx, vy = np.concatenate([vx, gx]), np.concatenate([vy, gy])
+        ok = np.concatenate([ok, (g2 >= d_min * d_min) & (g2 <= d_max * d_max)])
+        d2 = np.concatenate([d2, g2])
+        count, rx, ry = np.concatenate([nv, ng]), np.tile(rx, 2), np.tile(ry, 2)
+    else:
+        count = nv
+    t_lo, t_hi, j_lo, j_hi, on_cut = _part_extremes(vx, vy, d2, ok, count, rx, ry)
+    if vx.size:
+        lo, hi = np.column_stack([vx[j_lo], vy[j_lo]]), np.column_stack([vx[j_hi], vy[j_hi]])
+    else:
+        lo, hi = np.zeros((count.size, 2)), np.zeros((count.size, 2))
+    if count.size > n_rows:
+        # Vertex samples precede grid samples: the grid wins strict improvements only.
+        g = np.arange(n_rows, 2 * n_rows)
+        a = np.flatnonzero(t_lo[g] < t_lo[:n_rows])
+        t_lo[a], lo[a] = t_lo[g[a]], lo[g[a]]
+        a = np.flatnonzero(t_hi[g] > t_hi[:n_rows])
+        t_hi[a], hi[a] = t_hi[g[a]], hi[g[a]]
+        on_cut = on_cut[:n_rows] | on_cut[n_rows:]
+        t_lo, t_hi, lo, hi = t_lo[:n_rows], t_hi[:n_rows], lo[:n_rows], hi[:n_rows]
+    # Ranks are finite, so a row has an admissible sample iff its minimum is finite.
+    return t_lo, t_hi, lo, hi, on_cut, t_lo < np.inf
 
 
 def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
@@ -501,40 +610,33 @@ def _hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
     angles (NaN if an arm is empty) and a mask of the rows this cannot decide.
     """
     k = f_rows.size
-    ux, uy = _ref_dir(walk, np.concatenate([f_rows, b_rows]), d_min)
+    rows = np.concatenate([f_rows, b_rows])
+    ux, uy = _ref_dir(walk, rows, d_min)
     fx, fy, bx, by = ux[:k], uy[:k], ux[k:], uy[k:]
     rx, ry = fx + bx, fy + by
     norm = np.hypot(rx, ry)
     flat = norm < 1e-6
     rx, ry = np.where(flat, -fy, rx), np.where(flat, fx, ry)
     norm = np.where(flat, 1.0, norm)
-    rx, ry = rx / norm, ry / norm
+    rx, ry = np.tile(rx / norm, 2), np.tile(ry / norm, 2)
+    t_lo, t_hi = np.empty(2 * k), np.empty(2 * k)
+    lo, hi = np.empty((2 * k, 2)), np.empty((2 * k, 2))
+    on_cut, nonempty = np.empty(2 * k, dtype=bool), np.empty(2 * k, dtype=bool)
+    size = arms.n_vert[rows] + np.maximum(arms.k1[rows] - arms.k0 + 1, 0)
+    for sl in _row_blocks(size, _SAMPLES):
+        ext = _ragged_extremes(walk, arms, rows[sl], rx[sl], ry[sl], d_min, d_max, h)
+        t_lo[sl], t_hi[sl], lo[sl], hi[sl], on_cut[sl], nonempty[sl] = ext
     out = np.full(k, np.nan)
-    undecided = np.zeros(k, dtype=bool)
-    size = arms.n_vert + np.maximum(arms.k1 - arms.k0 + 1, 0)
-    width = 2 * np.maximum(size[f_rows], size[b_rows])
-    for sub, _ in _chunks(width, np.arange(k)):
-        m = sub.size
-        rows = np.concatenate([f_rows[sub], b_rows[sub]])
-        vx, vy, mask = _arm_samples(walk, arms, rows, d_min, d_max, h)
-        rrx, rry = np.concatenate([rx[sub], rx[sub]]), np.concatenate([ry[sub], ry[sub]])
-        t_lo, t_hi, j_lo, j_hi, on_cut = _extremes(vx, vy, mask, rrx, rry)
-        nonempty = mask.any(axis=1)
-        both = nonempty[:m] & nonempty[m:]
-        ok = both & ~on_cut[:m] & ~on_cut[m:] & ((t_lo[m:] > t_hi[:m]) | (t_hi[m:] < t_lo[:m]))
-        q = np.flatnonzero(ok)
-        # Facing ends: forward max with backward min, forward min with backward max.
-        c = np.maximum(
-            _cos_angle(
-                vx[q, j_hi[q]], vy[q, j_hi[q]], vx[m + q, j_lo[m + q]], vy[m + q, j_lo[m + q]]
-            ),
-            _cos_angle(
-                vx[q, j_lo[q]], vy[q, j_lo[q]], vx[m + q, j_hi[m + q]], vy[m + q, j_hi[m + q]]
-            ),
-        )
-        out[sub[q]] = np.arccos(c)
-        undecided[sub[both & ~ok]] = True
-    return out, undecided
+    both = nonempty[:k] & nonempty[k:]
+    ok = both & ~on_cut[:k] & ~on_cut[k:] & ((t_lo[k:] > t_hi[:k]) | (t_hi[k:] < t_lo[:k]))
+    q = np.flatnonzero(ok)
+    # Facing ends: forward max with backward min, forward min with backward max.
+    c = np.maximum(
+        _cos_angle(hi[q, 0], hi[q, 1], lo[k + q, 0], lo[k + q, 1]),
+        _cos_angle(lo[q, 0], lo[q, 1], hi[k + q, 0], hi[k + q, 1]),
+    )
+    out[q] = np.arccos(c)
+    return out, both & ~ok
 
 
 def _in_arc(x, lo, width):

@@ -19,7 +19,7 @@ from scipy.spatial import Delaunay
 from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.nesting import points_in_polygon
-from shapemorph.geometry.contour import Contour
+from shapemorph.geometry.contour import Contour, bounding_box
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FrameInterpolator
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
@@ -102,8 +102,8 @@ class Morph:
         self._intrinsic = None
         # The interpolators square lengths: they run at unit size (one similarity for both
         # contours, undone in frames()) so coordinates near 1e300 or 1e-300 stay finite.
-        lo = np.minimum(al.source.min(0), al.target.min(0))
-        hi = np.maximum(al.source.max(0), al.target.max(0))
+        (lo_s, hi_s), (lo_t, hi_t) = bounding_box(al.source), bounding_box(al.target)
+        lo, hi = np.minimum(lo_s, lo_t), np.maximum(hi_s, hi_t)
         self._centre = 0.5 * lo + 0.5 * hi
         self._scale = float(np.max(hi - lo))
         src, tgt = (al.source - self._centre) / self._scale, (al.target - self._centre) / self._scale
@@ -113,7 +113,15 @@ class Morph:
         self.frame_anchors.setflags(write=False)
         if method == "hierarchical":
             fa = self.frame_anchors
-            fill = _union_of_triangles(_filling_triangles(src[fa], src), _filling_triangles(tgt[fa], tgt)) if closed else None
+            # Inside tests against the input outlines: the same polygons with fewer vertices
+            # (aligning only inserts vertices on their edges).
+            outline_s = (correspondence.source.points - self._centre) / self._scale
+            outline_t = (correspondence.target.points - self._centre) / self._scale
+            fill = (
+                _union_of_triangles(_filling_triangles(src[fa], outline_s), _filling_triangles(tgt[fa], outline_t))
+                if closed
+                else None
+            )
             self._frame = FrameInterpolator(src[fa], tgt[fa], closed, fill_triangles=fill)
             self._features = FeatureInterpolator(src, tgt, fa, closed, closing=closing)
         elif method == "intrinsic":

@@ -48,3 +48,9 @@ def test_the_bounding_box_rule_changes_with_rotation():
     a = np.pi / 4
     turned = normalise_for_matching(p @ rot(a).T) @ rot(a)
     assert np.abs(turned - normalise_for_matching(p)).max() > 1e-3
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e-300])
+def test_invariant_normalisation_at_extreme_scales(scale):
+    p = blob()
+    np.testing.assert_allclose(normalise_invariant(p * scale), normalise_invariant(p), atol=1e-12)

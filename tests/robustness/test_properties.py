@@ -147,7 +147,7 @@ def test_the_morph_scales_with_its_inputs(P, Q, s, method):
     st.integers(0, 2**32 - 1),
     st.integers(0, 2**32 - 1),
     st.integers(0, 2**32 - 1),
-    st.sampled_from([0.0, 0.5 * np.pi, np.pi, 1.5 * np.pi]),
+    st.floats(0.0, 2 * np.pi),
     st.integers(0, MAX_N),
     st.integers(0, MAX_N),
     st.sampled_from(["default", "paper"]),
@@ -161,11 +161,14 @@ def test_correspondence_invariant_to_similarity_and_start(P, pose, sim1, sim2, a
     matcher's least-rotation rule may prefer one of two readings turned by about
     90 degrees, which are equally far from the truth.  Both
     shapes turn by the same angle: the default matcher takes the reading of
-    least *relative* rotation among near-equal ones, on purpose.  The angle is a
-    quarter turn because matching normalises each shape by its bounding box
-    (ALGORITHM A4), which other angles change: the appearance term then moves by
-    a few percent and flips the DP's near-ties in about 1 % of random pairs.
+    least *relative* rotation among near-equal ones, on purpose.  Any angle for
+    the default matcher, whose normalisation does not turn with the shape; a
+    quarter turn for the paper's, which normalises each shape by its bounding
+    box (ALGORITHM A4): other angles change the box, the appearance term moves
+    by a few percent and the DP's near-ties flip in about 1 % of random pairs.
     """
+    if matcher == "paper":
+        angle = 0.5 * np.pi * np.round(angle / (0.5 * np.pi))
     Q = similarity(warp(P, pose), pose, angle_rad=_rng(pose).uniform(-0.5, 0.5))
     assume(shapely.LinearRing(Q).is_simple)
     k, j = k % len(P), j % len(Q)

@@ -65,7 +65,7 @@ from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
 from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
-from shapemorph.geometry.normalise import normalise_for_matching
+from shapemorph.geometry.normalise import normalise_for_matching, normalise_invariant
 from shapemorph.params import DetectionParams, MatchParams
 
 __all__ = ["Correspondence", "match_features"]
@@ -155,8 +155,14 @@ def match_features(
         raise ValueError("source and target must both be closed or both be open")
     idx1 = detect_features(src, params.detection)
     idx2 = detect_features(tgt, params.detection)
-    P = normalise_for_matching(src.points)
-    Q = normalise_for_matching(tgt.points)
+    if params.matcher == "paper":
+        P = normalise_for_matching(src.points)
+        Q = normalise_for_matching(tgt.points)
+    else:
+        # Rotation-invariant, unlike the paper's bounding box (whose side, and with it
+        # the appearance term, changes as a shape turns).
+        P = normalise_invariant(src.points, src.closed)
+        Q = normalise_invariant(tgt.points, tgt.closed)
     if params.matcher == "paper":
         pairs = _match_paper(P, idx1, Q, idx2, params, src.closed)
         prior = None

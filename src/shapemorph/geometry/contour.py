@@ -15,12 +15,23 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "as_contour", "signed_area"]
+__all__ = ["Contour", "as_contour", "bounding_box", "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
 _MAX_COORDINATE = 1e302
 _MIN_EXTENT = 1e-302
+
+
+def bounding_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corners ``(2,)`` of the bounding box of ``(N, 2)`` points.
+
+    Column by column: numpy's ``min(axis=0)`` on an ``(N, 2)`` array runs
+    two-element inner loops and is about 20 times slower.
+    """
+    lo = np.array([points[:, 0].min(), points[:, 1].min()])
+    hi = np.array([points[:, 0].max(), points[:, 1].max()])
+    return lo, hi
 
 
 def signed_area(points: np.ndarray) -> float:
@@ -31,7 +42,8 @@ def signed_area(points: np.ndarray) -> float:
     points : (N, 2) ndarray
         Vertices, first point not repeated.
     """
-    centre = 0.5 * points.min(0) + 0.5 * points.max(0)  # a mean could overflow
+    lo, hi = bounding_box(points)
+    centre = 0.5 * lo + 0.5 * hi  # a mean could overflow
     extent = float(np.max(np.abs(points - centre))) or 1.0
     # Scaled first so coordinates near 1e300 do not overflow the products.
     x = (points[:, 0] - centre[0]) / extent
@@ -84,7 +96,8 @@ class Contour:
     @property
     def diagonal(self) -> float:
         """Length of the bounding-box diagonal."""
-        return float(np.hypot(*(self.points.max(0) - self.points.min(0))))
+        lo, hi = bounding_box(self.points)
+        return float(np.hypot(*(hi - lo)))
 
     def with_points(self, points: np.ndarray) -> "Contour":
         """A contour with the same flag and numbering but moved vertices.
@@ -153,7 +166,8 @@ def as_contour(
             f"{name}: coordinates as large as {scale:.3g} are out of range "
             f"(at most {_MAX_COORDINATE:g}); scale the shape down"
         )
-    extent = float(np.max(arr.max(0) - arr.min(0)))
+    lo, hi = bounding_box(arr)
+    extent = float(np.max(hi - lo))
     if extent == 0.0 or not np.isfinite(extent):
         raise InvalidShapeError(f"{name}: all points are equal (zero perimeter)")
     if extent < _MIN_EXTENT:
@@ -163,7 +177,7 @@ def as_contour(
         )
     tol = max(extent, scale * 1e-15) * 1e-12
     index = np.arange(arr.shape[0])
-    step = np.abs(np.diff(arr, axis=0)).max(axis=1)
+    step = np.maximum(np.abs(np.diff(arr[:, 0])), np.abs(np.diff(arr[:, 1])))
     keep = np.concatenate([[True], step > tol])
     arr, index = arr[keep], index[keep]
     if closed and arr.shape[0] > 1 and np.abs(arr[-1] - arr[0]).max() <= tol:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemorph.geometry.contour import bounding_box
+
 __all__ = ["normalise_for_matching", "normalise_invariant"]
 
 
@@ -15,7 +17,7 @@ def normalise_for_matching(points: np.ndarray) -> np.ndarray:
     with the shape, so the scale (and with it ``v``) changes by up to a
     factor sqrt(2) under rotation; :func:`normalise_invariant` does not.
     """
-    lo, hi = points.min(0), points.max(0)
+    lo, hi = bounding_box(points)
     return (points - 0.5 * (lo + hi)) / float(np.max(hi - lo))
 
 
@@ -37,7 +39,9 @@ def normalise_invariant(points: np.ndarray, closed: bool = True) -> np.ndarray:
     closed : bool, optional
         Whether the last vertex connects back to the first.
     """
-    pts = np.asarray(points, dtype=np.float64)
+    # At unit size first (any similarity: it cancels below), so that coordinates near
+    # 1e300 or 1e-300 neither overflow nor underflow the lengths and moments.
+    pts = normalise_for_matching(np.asarray(points, dtype=np.float64))
     nxt = np.roll(pts, -1, axis=0) if closed else pts[1:]
     prev = pts if closed else pts[:-1]
     length = np.hypot(*(nxt - prev).T)

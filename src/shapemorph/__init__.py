@@ -20,6 +20,7 @@ from shapemorph.errors import (
     MatchingError,
     MissingDependencyError,
     ShapemorphError,
+    VertexLimitError,
 )
 from shapemorph.examples import example_shape
 from shapemorph.features.detect import detect_features
@@ -48,6 +49,7 @@ __all__ = [
     "ShapeMorph",
     "ShapemorphError",
     "Similarity",
+    "VertexLimitError",
     "align_vertices",
     "as_contour",
     "as_shape",

@@ -19,6 +19,9 @@ __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 DEFAULT_MAX_VERTICES = 200_000
+# Contours per input when every contour is morphed: time and memory grow with the square
+# of the count (about 8 s and 0.9 GB for 200 contours).
+DEFAULT_MAX_CONTOURS = 200
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
 _CROSSING_CHECK_MAX = 20_000
 MAX_FRAMES = 10_000
@@ -217,6 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
                    help="shapes of several contours: source contour I becomes target contour J "
                         "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
+    p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
+                   help=f"refuse to morph every contour of inputs with more contours than this "
+                        f"(default: {DEFAULT_MAX_CONTOURS})")
     _input_options(p)
     _matching_options(p)
     _render_options(p)
@@ -280,24 +286,27 @@ def _read(spec: str, args, reporter: _Reporter):
 
 
 def _read_data(spec: str, args, reporter: _Reporter):
+    from shapemorph.errors import VertexLimitError
     from shapemorph.io.readers import read_shape
 
-    shape = read_shape(
-        spec,
-        fmt=getattr(args, "fmt", None),
-        element=getattr(args, "element", None),
-        tolerance=getattr(args, "tolerance", None),
-        threshold=getattr(args, "threshold", None),
-        invert=getattr(args, "invert", False),
-        min_area=getattr(args, "min_area", None),
-        glyph=getattr(args, "glyph", None),
-    )
+    limit = getattr(args, "max_vertices", DEFAULT_MAX_VERTICES)
+    try:
+        shape = read_shape(
+            spec,
+            fmt=getattr(args, "fmt", None),
+            element=getattr(args, "element", None),
+            tolerance=getattr(args, "tolerance", None),
+            threshold=getattr(args, "threshold", None),
+            invert=getattr(args, "invert", False),
+            min_area=getattr(args, "min_area", None),
+            glyph=getattr(args, "glyph", None),
+            max_vertices=limit,
+        )
+    except VertexLimitError as exc:
+        n = f"at least {exc.count}" if exc.at_least else exc.count
+        raise _Failure(f"{spec}: has {n} vertices, more than --max-vertices {limit}; raise the limit to try") from None
     for w in shape.warnings:
         reporter.warn(w)
-    n = sum(len(c) for c in shape.contours)
-    limit = getattr(args, "max_vertices", DEFAULT_MAX_VERTICES)
-    if n > limit:
-        raise _Failure(f"{spec}: has {n} vertices, more than --max-vertices {limit}; raise the limit to try")
     return shape
 
 
@@ -583,6 +592,10 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
     src_data = _read_data(args.src, args, reporter)
     dst_data = _read_data(args.dst, args, reporter)
     if _several_contours(src_data, dst_data, args, reporter):
+        for spec, data in ((args.src, src_data), (args.dst, dst_data)):
+            if len(data.contours) > args.max_contours:
+                raise _Failure(f"{spec}: has {len(data.contours)} contours, more than --max-contours "
+                               f"{args.max_contours}; raise the limit to try")
         return _cmd_morph_shapes(args, reporter, src_data, dst_data)
     src = _main_contour(src_data, args.src, args, reporter)
     dst = _main_contour(dst_data, args.dst, args, reporter)

@@ -8,6 +8,7 @@ __all__ = [
     "MatchingError",
     "MissingDependencyError",
     "ShapemorphError",
+    "VertexLimitError",
 ]
 
 
@@ -37,3 +38,29 @@ class MissingDependencyError(ShapemorphError, ImportError):
         )
         self.package = package
         self.extra = extra
+
+
+class VertexLimitError(InputFileError):
+    """A file holding more vertices than the caller allows.
+
+    Attributes
+    ----------
+    source : str
+        The file as named by the user.
+    count : int
+        The vertices found (a lower bound if ``at_least``).
+    limit : int
+        The largest number allowed.
+    at_least : bool
+        Whether ``count`` was estimated before reading the whole file.
+    """
+
+    def __init__(self, source: str, count: int, limit: int, *, at_least: bool = False) -> None:
+        super().__init__(
+            f"{source}: has {'at least ' if at_least else ''}{count} vertices, more than the "
+            f"max_vertices limit of {limit}"
+        )
+        self.source = source
+        self.count = count
+        self.limit = limit
+        self.at_least = at_least

@@ -182,3 +182,132 @@ def test_similarity_round_trip():
     assert sim.rotation_rad == pytest.approx(ang, abs=1e-2)
     p = np.array([[0.3, 0.4], [1.0, 2.0]])
     np.testing.assert_allclose(sim.inverse(sim.apply(p)), p, atol=1e-12)
+
+
+# --------------------------------------------------------------------------- many contours
+def _blob(rng, centre, radius, n):
+    t = np.sort(rng.uniform(0, 2 * np.pi, n))
+    r = radius * (1 + 0.25 * np.sin(3 * t + rng.uniform(0, 6)))
+    return np.column_stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)])
+
+
+def test_shape_term_is_global_alignment_residual_bit_for_bit():
+    from shapemorph.correspond.contours import _N_SAMPLES, _ccw
+    from shapemorph.correspond.prior import global_alignment
+
+    rng = np.random.default_rng(3)
+    src = as_shape([_blob(rng, (3 * k, 0), 1.0, int(rng.integers(5, 90))) for k in range(6)])
+    tgt = as_shape([_blob(rng, (3 * k, 1), 1.2, int(rng.integers(5, 90))) for k in range(7)])
+    got = contour_cost(src, tgt, range(6), range(7),
+                       ContourMatchParams(position_weight=0.0, size_weight=0.0, shape_weight=1.0))
+    want = np.array([[global_alignment(_ccw(p), _ccw(q), n_samples=_N_SAMPLES).residual
+                      for q in tgt.contours] for p in src.contours])
+    assert np.array_equal(got, want)
+
+
+def _all_edges_distance(points, rings):
+    """Reference: the distance to every edge of every ring, the minimum taken."""
+    a = np.vstack(rings)
+    d = np.vstack([np.roll(r, -1, axis=0) for r in rings]) - a
+    dd = np.maximum((d * d).sum(axis=1), 1e-300)
+    p = points[:, None, :]
+    u = np.clip(((p - a) * d).sum(axis=-1) / dd, 0.0, 1.0)
+    return np.linalg.norm(p - (a + u[..., None] * d), axis=-1).min(axis=1)
+
+
+@pytest.mark.parametrize("seed,tree,nearest", [(0, False, 16), (1, True, 16), (2, True, 2), (3, True, 1)])
+def test_distance_to_boundary_equals_the_all_edges_minimum(seed, tree, nearest, monkeypatch):
+    from shapemorph.correspond.contours import _distance_to_boundary, _inside_body
+    from shapemorph.geometry.nesting import points_in_polygon
+
+    if tree:  # the k-d tree path, with few nearest points so that ball queries are needed too
+        monkeypatch.setattr("shapemorph.correspond.contours._DISTANCE_CHUNK", 0)
+        monkeypatch.setattr("shapemorph.correspond.contours._NEAREST", nearest)
+
+    rng = np.random.default_rng(seed)
+    # Very uneven edges: a long straight side next to finely sampled curves.
+    arc = np.linspace(0, np.pi, 300)
+    outer = np.vstack([[[-5.0, -5.0], [5.0, -5.0]], np.column_stack([5 * np.cos(arc), 5 * np.sin(arc)])])
+    holes = [_blob(rng, c, 0.6, int(rng.integers(3, 60)))[::-1] for c in ([-2, 1], [2, 2], [0, -3])]
+    rings = [outer] + holes
+    points = rng.uniform(-6, 6, (2000, 2))
+    assert np.array_equal(_distance_to_boundary(points, rings), _all_edges_distance(points, rings))
+    inside = points_in_polygon(points, outer)
+    for h in holes:
+        inside &= ~points_in_polygon(points, h)
+    assert np.array_equal(_inside_body(points, rings), inside)
+
+
+def _grid_shape(rng, n_side, holes_kept):
+    """Small rings on a jittered grid; ring k has a hole if holes_kept[k]."""
+    contours = []
+    for k in range(n_side * n_side):
+        c = np.array([k % n_side, k // n_side], dtype=float) * 3.0 + rng.uniform(-0.2, 0.2, 2)
+        contours.append(circle(1.0, c, 24, start=rng.uniform(0, 1)))
+        if holes_kept[k]:
+            contours.append(circle(0.35, c + rng.uniform(-0.1, 0.1, 2), 12, start=rng.uniform(0, 1))[::-1])
+    return contours
+
+
+def test_a_thousand_contours_match_quickly_and_as_built():
+    import time
+
+    from shapemorph.geometry.nesting import points_in_polygon
+
+    rng = np.random.default_rng(7)
+    n_side = 16  # 256 rings per shape, over 900 contours in all
+    keep_s = np.ones(n_side * n_side, bool)
+    keep_t = rng.uniform(size=n_side * n_side) < 0.6
+    src = as_shape(_grid_shape(rng, n_side, keep_s))
+    tgt = as_shape(_grid_shape(rng, n_side, keep_t))
+    assert src.n_contours + tgt.n_contours > 900
+    started = time.perf_counter()
+    cc = match_contours(src, tgt)
+    assert time.perf_counter() - started < 10.0  # all-pairs Python loops took minutes
+    # Ring k of one grid becomes ring k of the other; its hole too, or shrinks into the ring.
+    outer_s, outer_t = list(src.outers), list(tgt.outers)
+    pairs = {p.source: p for p in cc.pairs if p.source >= 0}
+    assert all(pairs[outer_s[k]].target == outer_t[k] for k in range(len(outer_s)))
+    for k, i in enumerate(outer_s):
+        (hole,) = src.holes_of(i)
+        p = pairs[hole]
+        if keep_t[k]:
+            assert p.target == tgt.holes_of(outer_t[k])[0]
+        else:
+            assert p.target == -1
+            point = np.array([p.point])
+            assert points_in_polygon(point, tgt.contours[outer_t[k]])[0]
+    assert all(p.source >= 0 for p in cc.pairs)
+
+
+def _point_inside_body_reference(shape, outer, near):
+    """The grid search written out over every grid point and every edge."""
+    from shapemorph.correspond.contours import _GRID
+    from shapemorph.geometry.nesting import points_in_polygon
+
+    rings = [shape.contours[outer]] + [shape.contours[h] for h in shape.holes_of(outer)]
+    lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
+    u = (np.arange(_GRID) + 0.5) / _GRID
+    gx, gy = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
+    cand = np.vstack([np.column_stack([gx.ravel(), gy.ravel()]), near[None]])
+    inside = points_in_polygon(cand, rings[0])
+    for r in rings[1:]:
+        inside &= ~points_in_polygon(cand, r)
+    cand = cand[inside]
+    clearance = _all_edges_distance(cand, rings)
+    ok = clearance >= 0.5 * clearance.max()
+    if ok[-1] and np.allclose(cand[-1], near):
+        return cand[-1]
+    good = cand[ok]
+    return good[np.argmin(np.linalg.norm(good - near, axis=1))]
+
+
+def test_point_inside_a_body_of_many_holes_equals_the_exhaustive_search():
+    rng = np.random.default_rng(5)
+    holes = [circle(0.3, (x, y), 16, start=rng.uniform(0, 1))[::-1]
+             for x in np.arange(-3.0, 3.1, 1.5) for y in np.arange(-3.0, 3.1, 1.5) if (x, y) != (0.0, 0.0)]
+    body = as_shape([rect(-4, -4, 4, 4, n_side=50)] + holes)
+    assert len(body.holes_of(0)) == 24  # enough edges for the k-d tree path
+    for near in ([0.0, 0.0], [1.5, 0.7], [9.0, 9.0]):
+        near = np.array(near)
+        assert np.array_equal(point_inside_body(body, 0, near), _point_inside_body_reference(body, 0, near))

@@ -154,3 +154,75 @@ def test_truncated_png_is_refused(tmp_path):
     with pytest.raises(InputFileError) as exc_info:
         read_image(path)
     assert str(exc_info.value).startswith(str(path))
+
+
+# --------------------------------------------------------------------------- memory
+def _whole_image_trace(path, level=None):
+    """Reference: the float64 image traced whole, as the reader did before cropping."""
+    from skimage import filters, measure
+
+    with Image.open(path) as img:
+        grey = np.asarray(img.convert("L"), dtype=np.float64) / 255.0
+    level = float(filters.threshold_otsu(grey)) if level is None else level
+    field, field_level = 1.0 - grey, 1.0 - level  # a dark shape on a light background
+    padded = np.pad(field, 1, mode="constant", constant_values=min(field.min(), field_level) - 1.0)
+    out = []
+    for rc in measure.find_contours(padded, field_level, fully_connected="high"):
+        rc = rc[:-1] if np.all(rc[0] == rc[-1]) else rc
+        out.append(np.column_stack([rc[:, 1] - 0.5, grey.shape[0] - (rc[:, 0] - 0.5)]))
+    return level, out
+
+
+@pytest.mark.parametrize("discs", [
+    [(300, 200, 40, 0), (300, 200, 15, 255)],  # a ring far from the border: the crop is small
+    [(10, 10, 30, 0), (470, 350, 25, 0)],  # touching two borders: the crop is the whole image
+])
+def test_cropped_trace_equals_the_whole_image_trace(tmp_path, discs):
+    from skimage import filters
+
+    p = save(tmp_path, render(discs))
+    level, want = _whole_image_trace(p)
+    with Image.open(p) as img:
+        plane = np.asarray(img, dtype=np.uint8)
+    from shapemorph.io.raster_reader import _LEVELS_8, _otsu
+
+    assert _otsu(plane, _LEVELS_8, filters) == level  # from the histogram, bit for bit
+    got = read_image(p, min_area=0).contours
+    assert len(got) == len(want)
+    for g, w in zip(sorted(got, key=len), sorted(want, key=len)):
+        assert g.shape == w.shape
+        # The same vertices, whatever the orientation the reader gave them.
+        k = int(np.argmin(np.abs(w - g[0]).sum(axis=1)))
+        w = np.roll(w, -k, axis=0)
+        if not np.allclose(w, g, rtol=0, atol=1e-9):
+            w = np.roll(w[::-1], 1, axis=0)
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-9)
+
+
+def test_sixteen_bit_otsu_from_the_histogram_is_the_float_one():
+    from skimage import filters
+
+    from shapemorph.io.raster_reader import _LEVELS_16, _otsu
+
+    plane = np.random.default_rng(0).integers(1000, 60000, (64, 80)).astype(np.uint16)
+    assert _otsu(plane, _LEVELS_16, filters) == float(filters.threshold_otsu(plane / 65535.0))
+
+
+def test_a_small_shape_on_a_large_image_needs_little_memory(tmp_path):
+    import tracemalloc
+
+    big = np.full((4000, 4000), 255, np.uint8)  # 16 Mpx: 128 MB as float64
+    yy, xx = np.ogrid[:4000, :4000]
+    big[np.hypot(yy - 1500, xx - 2500) < 200] = 0
+    p = tmp_path / "big.png"
+    Image.fromarray(big).save(p)
+    del big
+    tracemalloc.start()
+    try:
+        shape = read_image(p)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(shape.contours) == 1
+    # Pillow's copy-out doubles the 8-bit plane for a moment; one float64 copy alone would be 8 bytes a pixel.
+    assert peak < 4 * 16_000_000, f"{peak / 2**20:.0f} MiB"

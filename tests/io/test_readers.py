@@ -200,3 +200,16 @@ def test_missing_optional_package_names_the_extra(tmp_path, monkeypatch, module,
         read_shape(f"{path}:A" if ext == ".ttf" else path)
     assert exc_info.value.extra == extra
     assert f"shapemorph[{extra}]" in str(exc_info.value)
+
+
+def test_max_vertices_refuses_any_format_with_the_count(tmp_path):
+    from shapemorph.errors import VertexLimitError
+
+    p = tmp_path / "square.json"
+    p.write_text(json.dumps([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 1.5]]))
+    assert len(read_shape(p, max_vertices=5).contours[0]) == 5
+    with pytest.raises(VertexLimitError, match="has 5 vertices, more than the max_vertices limit of 4") as info:
+        read_shape(p, max_vertices=4)
+    assert (info.value.count, info.value.limit, info.value.at_least) == (5, 4, False)
+    with pytest.raises(ValueError, match="max_vertices"):
+        read_shape(p, max_vertices=0)

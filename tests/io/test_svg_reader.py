@@ -322,3 +322,70 @@ def test_unknown_elements_are_ignored_and_svgz_is_read(tmp_path):
     path = tmp_path / "shape.svgz"
     path.write_bytes(gzip.compress(write(tmp_path, body, name="x.svg").read_bytes()))
     np.testing.assert_array_equal(read_svg(path, element="r").contours[0], plain.contours[0])
+
+
+# --------------------------------------------------------------------------- vertex limit before parsing
+@pytest.mark.parametrize("text,expected", [
+    (b'<path d="M0 0 L1 1 2 2 3 3Z"/>', 3),
+    # 2 implicit linetos, 2 cubics, h, v, one arc; a lone moveto; ".5.5" run together counts once.
+    (b'<path d="M0,0 1,1 2,2 c1 2 3 4 5 6 7 8 9 10 11 12 h5v5 a1 1 0 0 1 5 5 z m1e-5-2 l.5.5"/>', 7),
+    (b"<polygon points='0,0 1,0 1,1 0,1'/>", 3),
+    (b'<path d="m1-2-3-4.5.5"/>', 1),
+    (b'<path data-d="M0 0 L1 1 2 2 3 3"/><rect width="4" height="4"/>', 0),
+    (b'<path d="M0 0 L1 1"/>\n<path\td = "M0 0 L1 1 2 2 3 3 4 4"/>', 4),
+])
+@pytest.mark.parametrize("chunk", [5, 1 << 22])
+def test_min_path_vertices_counts_segment_end_points(text, expected, chunk, monkeypatch):
+    from shapemorph.io import svg_reader
+
+    monkeypatch.setattr(svg_reader, "_SCAN_CHUNK", chunk)  # numbers and commands across pieces
+    assert svg_reader.min_path_vertices(b"<svg>" + text + b"</svg>") == expected
+
+
+def test_min_path_vertices_never_exceeds_the_flattened_vertices(tmp_path):
+    from shapemorph.io.svg_reader import min_path_vertices
+
+    body = ('<path fill="black" d="M10 10 C20 0 30 0 40 10 S60 20 70 10 Q80 0 90 10 T110 10 '
+            'A20 10 30 0 1 130 30 L120 60 H40 V50 l-10 -5 z"/>')
+    p = write(tmp_path, body)
+    n = sum(len(c) for c in read_svg(p).contours)
+    assert 0 < min_path_vertices(p.read_bytes()) <= n
+
+
+@pytest.mark.parametrize("kind", ["path", "polygon"])
+def test_huge_path_data_is_refused_before_parsing(tmp_path, monkeypatch, kind):
+    import svgelements
+
+    from shapemorph.errors import VertexLimitError
+
+    def no_parse(*args, **kwargs):
+        raise AssertionError("parsed although the path data alone exceeds the limit")
+
+    monkeypatch.setattr(svgelements.SVG, "parse", no_parse)
+    xy = np.random.default_rng(0).uniform(0, 100, (200_000, 2))
+    coords = " ".join(f"{x:.2f},{y:.2f}" for x, y in xy)
+    body = f'<path d="M{coords}Z"/>' if kind == "path" else f'<polygon points="{coords}"/>'
+    p = write(tmp_path, body)
+    started = time.perf_counter()
+    with pytest.raises(VertexLimitError, match="at least 199999 vertices") as info:
+        read_svg(p, max_vertices=100_000)
+    assert time.perf_counter() - started < 2.0
+    assert info.value.count == 199_999 and info.value.limit == 100_000 and info.value.at_least
+    assert isinstance(info.value, InputFileError) and str(p) in str(info.value)
+
+
+def test_curves_under_the_limit_are_read_even_if_they_flatten_to_more(tmp_path):
+    from shapemorph.errors import VertexLimitError
+    from shapemorph.io.readers import read_shape
+
+    # 40 cubic segments: 40 end points, far more vertices once flattened.
+    t = np.linspace(0, 2 * np.pi, 41)
+    x, y = 100 + 80 * np.cos(t), 50 + 40 * np.sin(t)
+    segs = " ".join(f"C{x[k] - 5:.2f} {y[k] - 5:.2f} {x[k + 1] + 5:.2f} {y[k + 1] + 5:.2f} "
+                    f"{x[k + 1]:.2f} {y[k + 1]:.2f}" for k in range(40))
+    p = write(tmp_path, f'<path fill="black" d="M{x[0]:.2f} {y[0]:.2f} {segs} Z"/>')
+    n = sum(len(c) for c in read_svg(p, max_vertices=50).contours)
+    assert n > 50
+    with pytest.raises(VertexLimitError, match=f"has {n} vertices") as info:
+        read_shape(p, max_vertices=50)
+    assert not info.value.at_least

@@ -482,6 +482,24 @@ def vertex_limit_raised(env):
     return _morph(p, env, "--max-vertices", "5000"), p
 
 
+@case(1, slow_s=5.0)
+def svg_path_data_over_the_vertex_limit(env):
+    def parse(*args, **kwargs):
+        raise AssertionError("refused only after svgelements parsed the file")
+
+    env.monkeypatch.setattr("svgelements.SVG.parse", parse)  # refused from the raw text
+    points = " ".join(f"{x:.3f},{y:.3f}" for x, y in _circle(3000) * 40 + 50)
+    p = env.file("dense.svg", SVG.format(f'<polygon points="{points}"/>'))
+    return _morph(p, env, "--max-vertices", "1000"), f"{p}: has at least 2999 vertices, more than --max-vertices 1000"
+
+
+@case(1, slow_s=5.0)
+def too_many_contours(env):
+    squares = [(np.asarray(SQUARE) + [2 * (k % 8), 2 * (k // 8)]).tolist() for k in range(40)]
+    p = env.file("squares.json", {"contours": squares})
+    return _morph(p, env, "--max-contours", "30"), f"{p}: has 40 contours, more than --max-contours 30"
+
+
 # -- SVG
 @case(1)
 def svg_without_drawable_shape(env):

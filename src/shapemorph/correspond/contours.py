@@ -31,11 +31,12 @@ correspondence by their global alignments.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
+from scipy.spatial import cKDTree
 
 from shapemorph.correspond.prior import global_alignment
 from shapemorph.errors import InvalidShapeError
@@ -57,6 +58,18 @@ __all__ = [
 _N_SAMPLES = 256  # arc-length samples per contour for the shape similarity
 _GRID = 96  # grid cells per side when searching a point inside a body
 _MAX_BOUNDARY = 512  # boundary vertices used for clearance
+# Contour pairs whose shape similarity is evaluated at once: 2,048 x _N_SAMPLES complex
+# values (8 MiB) per array.
+_PAIR_CHUNK = 2048
+# The ranking of cyclic offsets in global_alignment (its defaults), evaluated here for
+# many pairs at once; a test checks the two agree.
+_TIE_TOLERANCE = 0.002
+_TIE_RELATIVE = 0.15
+_ROTATION_PENALTY = 0.6
+# Clearance: (point, edge) pairs measured all at once below this, else via a k-d tree
+# and the _NEAREST tree points nearest to each point.
+_DISTANCE_CHUNK = 1 << 20
+_NEAREST = 16
 
 
 @dataclass(frozen=True)
@@ -186,9 +199,82 @@ def _descriptors(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = shape.bounds
     diag = float(np.hypot(*(hi - lo)))
     centre = 0.5 * (lo + hi)
-    cents = np.array([(_centroid(c) - centre) / diag for c in shape.contours])
+    cents = np.array([(_centroid(c) - centre) / diag for c in shape.contours]).reshape(-1, 2)
     sizes = np.sqrt(np.maximum(shape.areas, 1e-300)) / diag
     return cents, sizes
+
+
+@dataclass(frozen=True)
+class _ContourFeatures:
+    """What the pair cost needs of every contour of one shape, computed once.
+
+    ``spectra`` are the FFTs of the centred complex arc-length samples of each
+    contour (counter-clockwise) and ``energy`` their squared norms, exactly as
+    :func:`~shapemorph.correspond.prior.global_alignment` computes them; None
+    when the shape term is not used.
+    """
+
+    centroids: np.ndarray
+    sizes: np.ndarray
+    spectra: np.ndarray | None
+    energy: np.ndarray | None
+
+
+def _features(shape: Shape, with_shape: bool) -> _ContourFeatures:
+    cents, sizes = _descriptors(shape)
+    if not with_shape:
+        return _ContourFeatures(cents, sizes, None, None)
+    spectra = np.empty((shape.n_contours, _N_SAMPLES), dtype=np.complex128)
+    energy = np.empty(shape.n_contours)
+    for k, c in enumerate(shape.contours):  # one resampling per contour, not per pair
+        z = resample_uniform(_ccw(c), True, _N_SAMPLES) @ np.array([1.0, 1.0j])
+        z = z - z.mean()
+        energy[k] = float(np.vdot(z, z).real)
+        spectra[k] = np.fft.fft(z)
+    return _ContourFeatures(cents, sizes, spectra, energy)
+
+
+def _alignment_residuals(fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """``global_alignment(...).residual`` of the contour pairs ``(i[k], j[k])``, vectorised.
+
+    The same arithmetic as :func:`~shapemorph.correspond.prior.global_alignment`
+    on the same samples, so the values agree bit for bit.  The rotation-weighted
+    score lies between the residual and ``1 + _ROTATION_PENALTY`` times it, so
+    offsets whose residual alone exceeds the tie window of the best possible
+    score can never be chosen nor block a local minimum; their rotations are
+    not computed.
+    """
+    out = np.empty(i.size)
+    grow = 1.0 + _ROTATION_PENALTY
+    for s in range(0, i.size, _PAIR_CHUNK):
+        a, b = i[s : s + _PAIR_CHUNK], j[s : s + _PAIR_CHUNK]
+        c = np.fft.ifft(np.conj(fs.spectra[a]) * ft.spectra[b], axis=1)
+        residuals = np.clip(1.0 - np.abs(c) ** 2 / (fs.energy[a] * ft.energy[b])[:, None], 0.0, 1.0)
+        bound = grow * residuals.min(axis=1, keepdims=True)
+        live = residuals <= (bound + _TIE_TOLERANCE + _TIE_RELATIVE * bound) * (1.0 + 1e-12)
+        rotations = np.zeros(c.shape)
+        score = np.full(c.shape, np.inf)
+        rotations[live] = np.angle(c[live])
+        score[live] = residuals[live] * (1.0 + _ROTATION_PENALTY * 0.5 * (1.0 - np.cos(rotations[live])))
+        best = score.min(axis=1, keepdims=True)
+        near = score <= best + _TIE_TOLERANCE + _TIE_RELATIVE * best
+        local = near & (score <= np.roll(score, 1, axis=1)) & (score <= np.roll(score, -1, axis=1))
+        local = np.where(local.any(axis=1, keepdims=True), local, near)
+        key = np.where(local, np.abs(rotations) + 1e-9 * residuals, np.inf)
+        out[s : s + _PAIR_CHUNK] = residuals[np.arange(a.size), np.argmin(key, axis=1)]
+    return out
+
+
+def _pair_cost(
+    fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray, params: ContourMatchParams
+) -> np.ndarray:
+    pos = np.linalg.norm(fs.centroids[i][:, None, :] - ft.centroids[j][None, :, :], axis=-1)
+    size = np.abs(np.log(fs.sizes[i][:, None] / ft.sizes[j][None, :]))
+    shape_term = np.zeros((i.size, j.size))
+    if params.shape_weight > 0.0 and i.size and j.size:
+        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size))
+        shape_term = pairs.reshape(i.size, j.size)
+    return params.position_weight * pos + params.size_weight * size + params.shape_weight * shape_term
 
 
 def contour_cost(
@@ -212,20 +298,10 @@ def contour_cost(
     (len(source_idx), len(target_idx)) ndarray
     """
     params = params or ContourMatchParams()
-    cs, ss = _descriptors(source)
-    ct, st = _descriptors(target)
-    i = np.asarray(source_idx, dtype=np.intp)
-    j = np.asarray(target_idx, dtype=np.intp)
-    pos = np.linalg.norm(cs[i][:, None, :] - ct[j][None, :, :], axis=-1)
-    size = np.abs(np.log(ss[i][:, None] / st[j][None, :]))
-    shape_term = np.zeros((i.size, j.size))
-    if params.shape_weight > 0.0:
-        for a, ia in enumerate(i):  # few contours; each fit is one FFT
-            for b, jb in enumerate(j):
-                shape_term[a, b] = global_alignment(
-                    _ccw(source.contours[ia]), _ccw(target.contours[jb]), n_samples=_N_SAMPLES
-                ).residual
-    return params.position_weight * pos + params.size_weight * size + params.shape_weight * shape_term
+    with_shape = params.shape_weight > 0.0
+    i = np.asarray(source_idx, dtype=np.intp).reshape(-1)
+    j = np.asarray(target_idx, dtype=np.intp).reshape(-1)
+    return _pair_cost(_features(source, with_shape), _features(target, with_shape), i, j, params)
 
 
 def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, float]]:
@@ -236,8 +312,8 @@ def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, flo
     big = 1e6 * (1.0 + float(np.abs(cost).max()) + unmatched_cost)
     full = np.full((n + m, m + n), big)
     full[:n, :m] = cost
-    full[:n, m:] = np.where(np.eye(n, dtype=bool), unmatched_cost, big)
-    full[n:, :m] = np.where(np.eye(m, dtype=bool), unmatched_cost, big)
+    full[np.arange(n), m + np.arange(n)] = unmatched_cost
+    full[n + np.arange(m), np.arange(m)] = unmatched_cost
     full[n:, m:] = 0.0
     rows, cols = linear_sum_assignment(full)
     return [(int(r), int(c), float(cost[r, c])) for r, c in zip(rows, cols) if r < n and c < m]
@@ -274,18 +350,96 @@ def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) 
 
 
 def _distance_to_boundary(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
-    """Distance from each point to the nearest edge of any ring."""
+    """Distance from each point to the nearest edge of any ring.
+
+    Small problems measure every (point, edge) pair.  Larger ones use a k-d
+    tree over points spaced at most ``h`` (the mean edge length) along the
+    edges: the edge of a point's nearest tree point gives an upper bound
+    ``d``, and only edges with a tree point within ``d + h / 2`` can be
+    nearer; only those are measured.  Both give the minimum over all edges,
+    computed with the same arithmetic: about ``M log N`` work instead of ``M N``.
+    """
     a = np.vstack(rings)
     b = np.vstack([np.roll(r, -1, axis=0) for r in rings])
     d = b - a
     dd = np.maximum((d * d).sum(axis=1), 1e-300)
-    out = np.empty(len(points))
-    step = max(1, (1 << 20) // max(1, len(a)))
-    for s in range(0, len(points), step):
-        p = points[s : s + step, None, :]
-        u = np.clip(((p - a) * d).sum(axis=-1) / dd, 0.0, 1.0)
-        out[s : s + step] = np.linalg.norm(p - (a + u[..., None] * d), axis=-1).min(axis=1)
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+
+    def exact(p: np.ndarray, e: np.ndarray) -> np.ndarray:
+        u = np.clip(((p - a[e]) * d[e]).sum(axis=-1) / dd[e], 0.0, 1.0)
+        return np.linalg.norm(p - (a[e] + u[..., None] * d[e]), axis=-1)
+
+    if len(points) * len(a) <= _DISTANCE_CHUNK:
+        return exact(points[:, None, :], np.arange(len(a))[None, :]).min(axis=1)
+    length = np.sqrt((d * d).sum(axis=1))
+    spacing = max(float(length.sum()) / len(a), 1e-300)
+    per_edge = np.maximum(1, np.ceil(length / spacing)).astype(np.intp)
+    owner = np.repeat(np.arange(len(a)), per_edge)
+    step = np.arange(owner.size) - np.repeat(np.cumsum(per_edge) - per_edge, per_edge)
+    tree = cKDTree(a[owner] + ((step + 0.5) / per_edge[owner])[:, None] * d[owner])
+    k = min(_NEAREST, owner.size)
+    reach, nearest = tree.query(points, k=k)
+    reach, nearest = reach.reshape(len(points), k), nearest.reshape(len(points), k)
+    out = exact(points[:, None, :], owner[nearest]).min(axis=1)
+    extent = float(np.abs(a).max()) + float(np.abs(points).max())
+    radius = (exact(points, owner[nearest[:, 0]]) + 0.5 * spacing) * (1.0 + 1e-9) + 1e-12 * extent
+    # Where the k-th nearest tree point is still within the radius, more edges may be nearer.
+    for i in np.flatnonzero((reach[:, -1] <= radius) & (k < owner.size)):
+        e = owner[np.asarray(tree.query_ball_point(points[i], radius[i]), dtype=np.intp)]
+        out[i] = min(out[i], float(exact(points[i], e).min()))
     return out
+
+
+def _inside_body(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
+    """Whether each point lies inside ``rings[0]`` and outside every other ring.
+
+    Only points within (a slightly padded) bounding box of a hole are tested
+    against it; outside the box the crossing test cannot find it odd.
+    """
+    inside = points_in_polygon(points, rings[0])
+    for r in rings[1:]:
+        lo, hi = r.min(axis=0), r.max(axis=0)
+        pad = 1e-6 * float(np.max(hi - lo)) + 1e-9 * float(np.abs(r).max())
+        test = inside & np.all((points >= lo - pad) & (points <= hi + pad), axis=1)
+        if test.any():
+            inside[test] = ~points_in_polygon(points[test], r)
+    return inside
+
+
+def _body_rings(shape: Shape, outer: int, holes: Sequence[int]) -> list[np.ndarray]:
+    rings = [shape.contours[outer]] + [shape.contours[h] for h in holes]
+    return [r if len(r) <= _MAX_BOUNDARY else resample_uniform(r, True, _MAX_BOUNDARY) for r in rings]
+
+
+def _body_point_finder(rings: list[np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    """A function ``near -> point`` for :func:`point_inside_body` on one body.
+
+    The grid, its inside test and its clearances are computed once, so that
+    many holes shrinking into one body cost one grid between them.
+    """
+    lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
+    u = (np.arange(_GRID) + 0.5) / _GRID
+    gx, gy = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
+    grid = np.column_stack([gx.ravel(), gy.ravel()])
+    grid = grid[_inside_body(grid, rings)]
+    grid_clearance = _distance_to_boundary(grid, rings) if len(grid) else np.zeros(0)
+
+    def find(near: np.ndarray) -> np.ndarray:
+        near = np.asarray(near, dtype=np.float64)
+        if _inside_body(near[None], rings)[0]:
+            cand = np.vstack([grid, near[None]])
+            clearance = np.append(grid_clearance, _distance_to_boundary(near[None], rings))
+        else:
+            cand, clearance = grid, grid_clearance
+        if cand.shape[0] == 0:  # a sliver thinner than the grid: its vertex mean
+            return rings[0].mean(axis=0)
+        ok = clearance >= 0.5 * clearance.max()
+        if ok[-1] and np.allclose(cand[-1], near):
+            return cand[-1].copy()
+        good = cand[ok]
+        return good[np.argmin(np.linalg.norm(good - near, axis=1))].copy()
+
+    return find
 
 
 def point_inside_body(shape: Shape, outer: int, near: np.ndarray, exclude: Sequence[int] = ()) -> np.ndarray:
@@ -296,24 +450,8 @@ def point_inside_body(shape: Shape, outer: int, near: np.ndarray, exclude: Seque
     at least half the largest such distance, the one nearest to ``near`` is
     returned; ``near`` itself if it qualifies.
     """
-    rings = [shape.contours[outer]] + [shape.contours[h] for h in shape.holes_of(outer) if h not in exclude]
-    rings = [r if len(r) <= _MAX_BOUNDARY else resample_uniform(r, True, _MAX_BOUNDARY) for r in rings]
-    lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
-    u = (np.arange(_GRID) + 0.5) / _GRID
-    gx, gy = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
-    cand = np.vstack([np.column_stack([gx.ravel(), gy.ravel()]), np.asarray(near, dtype=np.float64)[None]])
-    inside = points_in_polygon(cand, rings[0])
-    for r in rings[1:]:
-        inside &= ~points_in_polygon(cand, r)
-    cand = cand[inside]
-    if cand.shape[0] == 0:  # a sliver thinner than the grid: its vertex mean
-        return rings[0].mean(axis=0)
-    clearance = _distance_to_boundary(cand, rings)
-    ok = clearance >= 0.5 * clearance.max()
-    if ok[-1] and np.allclose(cand[-1], near):
-        return cand[-1].copy()
-    good = cand[ok]
-    return good[np.argmin(np.linalg.norm(good - near, axis=1))].copy()
+    holes = [h for h in shape.holes_of(outer) if h not in exclude]
+    return _body_point_finder(_body_rings(shape, outer, holes))(near)
 
 
 # --------------------------------------------------------------------------- matching
@@ -373,26 +511,36 @@ def match_contours(
     fixed_s = {i for i, _ in given}
     fixed_t = {j for _, j in given}
     pair_of: dict[int, tuple[int, float]] = {i: (j, 0.0) for i, j in given if i >= 0}
+    with_shape = params.shape_weight > 0.0
+    feat_s, feat_t = _features(source, with_shape), _features(target, with_shape)
+    holes_s, holes_t = _holes_by_outer(source), _holes_by_outer(target)
+
+    def assign(idx_s: list[int], idx_t: list[int]) -> None:
+        cost = _pair_cost(feat_s, feat_t, np.asarray(idx_s, np.intp), np.asarray(idx_t, np.intp), params)
+        for a, b, c in _assign(cost, params.unmatched_cost):
+            pair_of[idx_s[a]] = (idx_t[b], c)
 
     # Outer contours.
-    free_s = [i for i in source.outers if i not in fixed_s]
-    free_t = [j for j in target.outers if j not in fixed_t]
-    for a, b, c in _assign(contour_cost(source, target, free_s, free_t, params), params.unmatched_cost):
-        pair_of[free_s[a]] = (free_t[b], c)
+    assign([i for i in source.outers if i not in fixed_s], [j for j in target.outers if j not in fixed_t])
     outer_match = {i: j for i, (j, _) in pair_of.items() if j >= 0 and not source.holes[i]}
     for i, j in given:
         if i >= 0 and j >= 0 and source.holes[i] and outer_match.get(source.parents[i]) != target.parents[j]:
             raise ValueError(f"contour_pairs: holes ({i}, {j}) belong to outer contours that are not paired")
     # Holes: only between matched outer contours, after the user's hole pairs.
     for i, j in outer_match.items():
-        hs = [h for h in source.holes_of(i) if h not in fixed_s]
-        ht = [h for h in target.holes_of(j) if h not in fixed_t]
-        for a, b, c in _assign(contour_cost(source, target, hs, ht, params), params.unmatched_cost):
-            pair_of[hs[a]] = (ht[b], c)
+        assign([h for h in holes_s.get(i, ()) if h not in fixed_s],
+               [h for h in holes_t.get(j, ()) if h not in fixed_t])
     matched = [(i, j) for i, (j, _) in pair_of.items() if j >= 0]
     sim = _fit_similarity(source, target, matched)
     matched_t = {j: i for i, j in matched}
     outer_back = {j: i for i, j in outer_match.items()}
+    # One grid per body, however many holes shrink into it.
+    finders: dict[tuple[str, int], Callable[[np.ndarray], np.ndarray]] = {}
+
+    def inside_body(side: str, shape: Shape, outer: int, holes: dict[int, list[int]], near: np.ndarray):
+        if (side, outer) not in finders:
+            finders[side, outer] = _body_point_finder(_body_rings(shape, outer, holes.get(outer, ())))
+        return finders[side, outer](near)
 
     pairs = []
     for i in range(source.n_contours):
@@ -404,7 +552,7 @@ def match_contours(
         if source.holes[i] and parent in outer_match:
             # Shrinks into the matched body, clear of the target's holes.
             near = sim.apply(_centroid(source.contours[i]))
-            pt = point_inside_body(target, outer_match[parent], near)
+            pt = inside_body("target", target, outer_match[parent], holes_t, near)
         else:
             # An outer contour, or a hole going with its unmatched outer contour.
             owner = parent if source.holes[i] else i
@@ -416,9 +564,18 @@ def match_contours(
         parent = target.parents[j]
         if target.holes[j] and parent in outer_back:
             near = sim.inverse(_centroid(target.contours[j]))
-            pt = point_inside_body(source, outer_back[parent], near)
+            pt = inside_body("source", source, outer_back[parent], holes_s, near)
         else:
             owner = parent if target.holes[j] else j
             pt = sim.inverse(_centroid(target.contours[owner]))
         pairs.append(ContourPair(-1, j, (float(pt[0]), float(pt[1])), params.unmatched_cost))
     return ContourCorrespondence(source, target, tuple(pairs), sim)
+
+
+def _holes_by_outer(shape: Shape) -> dict[int, list[int]]:
+    """``{outer: [its holes in index order]}``, as :meth:`Shape.holes_of` gives them."""
+    out: dict[int, list[int]] = {}
+    for k, p in enumerate(shape.parents):
+        if p >= 0:
+            out.setdefault(p, []).append(k)
+    return out

@@ -22,6 +22,12 @@ Specks
     as well as parts); the default is :data:`DEFAULT_MIN_AREA_REL` of the
     image area (0.1 %).  The image is padded with background, so shapes that
     touch the border still get closed contours.
+Memory
+    The image is held as one 8- or 16-bit plane (1 or 2 bytes a pixel) with a
+    table of its grey levels; only the bounding box of the shape, plus a
+    pixel of margin, is converted to floating point for tracing.  A
+    full-frame shape near :data:`MAX_PIXELS` needs about 1.5 GB, a small
+    shape on a large background little more than the plane itself.
 """
 
 from __future__ import annotations
@@ -57,8 +63,8 @@ def _import_raster() -> tuple[Any, Any, Any]:
     return Image, filters, measure
 
 
-def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, bool]:
-    """Grey levels in [0, 1] (or alpha), and whether they are alpha."""
+def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, np.ndarray | None, bool]:
+    """The image as one plane, the grey level of each plane value, and whether it is alpha."""
     try:
         with _warnings.catch_warnings():
             _warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -72,7 +78,7 @@ def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, bo
                 img.load()
                 if n_frames > 1:
                     notes.append(f"{path}: has {n_frames} frames; using the first")
-                return _to_array(img)
+                return _to_plane(img)
     except InputFileError:
         raise
     except Image.UnidentifiedImageError:
@@ -85,18 +91,33 @@ def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, bo
         raise InputFileError(f"{path}: is a damaged or truncated image ({exc})") from None
 
 
-def _to_array(img: Any) -> tuple[np.ndarray, bool]:
+_LEVELS_8 = np.arange(256) / 255.0
+# Pixels counted or converted at once.
+_COUNT_CHUNK = 1 << 22
+_LEVELS_16 = np.arange(65536) / 65535.0
+
+
+def _to_plane(img: Any) -> tuple[np.ndarray, np.ndarray | None, bool]:
+    """``(plane, levels, is_alpha)``: the grey level in [0, 1] of each pixel is ``levels[plane]``.
+
+    8- and 16-bit images stay integer planes (1 or 2 bytes a pixel); the
+    table holds the same float64 values a whole-image conversion would give.
+    32-bit images come as float64 grey levels, ``levels`` None.
+    """
     mode = img.mode
     has_alpha = mode in ("RGBA", "LA", "PA", "La", "RGBa") or (
         mode == "P" and "transparency" in img.info
     ) or (mode in ("L", "RGB") and "transparency" in img.info)
     if has_alpha:
-        alpha = np.asarray(img.convert("RGBA"), dtype=np.float64)[..., 3] / 255.0
-        if alpha.min() < 1.0:
-            return alpha, True
+        band = img.getchannel("A") if mode in ("RGBA", "LA") else img.convert("RGBA").getchannel("A")
+        alpha = np.asarray(band, dtype=np.uint8)
+        del band
+        if alpha.min() < 255:
+            return alpha, _LEVELS_8, True
+        del alpha
     if mode in ("I;16", "I;16B", "I;16L", "I;16N"):
-        grey = np.asarray(img, dtype=np.float64) / 65535.0
-    elif mode in ("I", "F"):
+        return np.asarray(img, dtype=np.uint16), _LEVELS_16, False
+    if mode in ("I", "F"):
         grey = np.asarray(img, dtype=np.float64)
         top = 65535.0 if mode == "I" and grey.min() >= 0 and grey.max() <= 65535 else None
         if top is None:
@@ -106,9 +127,42 @@ def _to_array(img: Any) -> tuple[np.ndarray, bool]:
             grey = (grey - lo) / (hi - lo) if hi > lo else np.zeros_like(grey)
         else:
             grey = grey / top
-    else:
-        grey = np.asarray(img.convert("L"), dtype=np.float64) / 255.0
-    return grey, False
+        return grey, None, False
+    return np.asarray(img if mode == "L" else img.convert("L"), dtype=np.uint8), _LEVELS_8, False
+
+
+def _where_true(table: np.ndarray, plane: np.ndarray) -> np.ndarray:
+    """``table[plane]`` for a boolean table that is all True at one end and all False at the other.
+
+    A single comparison of the plane with the first (or last) True entry, so
+    that no pixel-sized index array is made.
+    """
+    true = np.flatnonzero(table)
+    if true.size == 0:
+        return np.zeros(plane.shape, dtype=bool)
+    if true.size == table.size:
+        return np.ones(plane.shape, dtype=bool)
+    if table[-1]:
+        return plane >= true[0]
+    return plane <= true[-1]
+
+
+def _otsu(plane: np.ndarray, levels: np.ndarray | None, filters: Any) -> float:
+    """Otsu's threshold of the grey levels, from the histogram of the plane values.
+
+    The histogram of the distinct levels weighted by their pixel counts has
+    the same bins and counts as that of the whole float image, so the
+    threshold is the one :func:`skimage.filters.threshold_otsu` finds there.
+    """
+    if levels is None:
+        return float(filters.threshold_otsu(plane))
+    flat = plane.reshape(-1)
+    counts = np.zeros(levels.size, dtype=np.int64)
+    for start in range(0, flat.size, _COUNT_CHUNK):  # bincount makes a pixel-sized index array
+        counts += np.bincount(flat[start : start + _COUNT_CHUNK], minlength=levels.size)
+    present = np.flatnonzero(counts)
+    hist, edges = np.histogram(levels[present], bins=256, weights=counts[present])
+    return float(filters.threshold_otsu(hist=(hist, (edges[:-1] + edges[1:]) / 2.0)))
 
 
 def read_image(
@@ -156,15 +210,17 @@ def read_image(
     Image, filters, measure = _import_raster()
     check_input_file(path)
     notes: list[str] = []
-    values, is_alpha = _intensity(path, Image, notes)
-    height, width = values.shape
-    if float(values.max() - values.min()) <= 1e-12:
+    plane, levels, is_alpha = _intensity(path, Image, notes)
+    height, width = plane.shape
+    lo, hi = plane.min(), plane.max()  # levels increase with the plane values
+    lo_level, hi_level = (float(lo), float(hi)) if levels is None else (float(levels[lo]), float(levels[hi]))
+    if hi_level - lo_level <= 1e-12:
         raise InputFileError(
             f"{path}: is a single uniform {'alpha' if is_alpha else 'grey'} level; "
             "there is no shape to trace (all background or all foreground)"
         )
-    level = float(threshold) if threshold is not None else float(filters.threshold_otsu(values))
-    light = values > level
+    level = float(threshold) if threshold is not None else _otsu(plane, levels, filters)
+    light = plane > level if levels is None else _where_true(levels > level, plane)
     if light.all() or not light.any():
         raise InputFileError(
             f"{path}: every pixel is on one side of the threshold {level:.3g}; "
@@ -177,12 +233,34 @@ def read_image(
         shape_is_light = 2 * np.count_nonzero(border) < border.size
     if invert:
         shape_is_light = not shape_is_light
+    del light
     # Trace a field in which the shape is high, padded with background.
-    field = values if shape_is_light else 1.0 - values
+    if levels is None:
+        def field(values: np.ndarray) -> np.ndarray:
+            return values if shape_is_light else 1.0 - values
+    else:
+        table = levels if shape_is_light else 1.0 - levels
+        field = table.__getitem__
     field_level = level if shape_is_light else 1.0 - level
-    background = min(float(field.min()), field_level) - 1.0
-    padded = np.pad(field, 1, mode="constant", constant_values=background)
-    raw = measure.find_contours(padded, field_level, fully_connected="high")
+    field_min = min(float(field(np.array([lo, hi])).min()), field_level)
+    background = field_min - 1.0
+    high = field(plane) > field_level if levels is None else _where_true(table > field_level, plane)
+    # Only cells with a corner above the level hold contour points: trace the bounding box of
+    # those pixels with a pixel of margin, padded with background as the whole image would be.
+    rows, cols = np.flatnonzero(high.any(axis=1)), np.flatnonzero(high.any(axis=0))
+    del high
+    raw: list[np.ndarray] = []
+    r0 = c0 = 0
+    if rows.size:
+        r0, r1 = max(int(rows[0]) - 1, 0), min(int(rows[-1]) + 2, height)
+        c0, c1 = max(int(cols[0]) - 1, 0), min(int(cols[-1]) + 2, width)
+        padded = np.full((r1 - r0 + 2, c1 - c0 + 2), background)
+        step = max(1, _COUNT_CHUNK // (c1 - c0))
+        for r in range(r0, r1, step):  # in bands: no pixel-sized temporaries
+            padded[1 + r - r0 : 1 + min(r + step, r1) - r0, 1:-1] = field(plane[r : min(r + step, r1), c0:c1])
+        del plane
+        raw = measure.find_contours(padded, field_level, fully_connected="high")
+        del padded
     speck = DEFAULT_MIN_AREA_REL * width * height if min_area is None else float(min_area)
     traced = []
     for rc in raw:
@@ -190,7 +268,9 @@ def read_image(
         if len(rc) > 1 and np.all(rc[0] == rc[-1]):
             rc = rc[:-1]
         if len(rc) >= 3:
-            # Undo the padding, then (row, col) of pixel centres -> (x, y) up.
+            # Undo the crop and the padding, then (row, col) of pixel centres -> (x, y) up.
+            if r0 or c0:
+                rc = rc + np.array([r0, c0], dtype=np.float64)
             traced.append(np.column_stack([rc[:, 1] - 0.5, height - (rc[:, 0] - 0.5)]))
     areas = np.abs(signed_areas(traced))
     contours = [c for c, a in zip(traced, areas) if a >= speck]

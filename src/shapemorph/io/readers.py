@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import InputFileError, VertexLimitError
 from shapemorph.geometry.contour import signed_area
 
 __all__ = [
@@ -63,6 +63,8 @@ _EXTENSIONS = {
     **dict.fromkeys((".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2"), "font"),
 }
 _FONT_EXTENSIONS = frozenset(ext for ext, fmt in _EXTENSIONS.items() if fmt == "font")
+
+
 
 
 @dataclass(frozen=True)
@@ -206,6 +208,7 @@ def read_shape(
     invert: bool = False,
     min_area: float | None = None,
     glyph: str | None = None,
+    max_vertices: int | None = None,
 ) -> ShapeData:
     """Read the contours of one shape from a file.
 
@@ -235,6 +238,10 @@ def read_shape(
     glyph : str, optional
         Fonts: the glyph (character, ``U+XXXX`` or glyph name) when ``spec``
         does not name one; a glyph named in ``spec`` takes precedence.
+    max_vertices : int, optional
+        Refuse a shape of more vertices (all contours together).  SVG files
+        whose path data alone already exceeds it are refused before they are
+        parsed.
 
     Returns
     -------
@@ -242,6 +249,9 @@ def read_shape(
 
     Raises
     ------
+    VertexLimitError
+        If the shape has more than ``max_vertices`` vertices (an
+        :class:`~shapemorph.errors.InputFileError`).
     InputFileError
         If the file is missing, a folder, empty, too large, of an unknown
         format, or does not hold a usable shape; the message starts with the
@@ -253,7 +263,16 @@ def read_shape(
     """
     if fmt is not None and fmt not in FORMATS:
         raise ValueError(f"fmt must be one of {', '.join(FORMATS)}; got {fmt!r}")
-    spec = os.fspath(spec)
+    if max_vertices is not None and not (isinstance(max_vertices, (int, np.integer)) and max_vertices >= 1):
+        raise ValueError(f"max_vertices must be a whole number >= 1, got {max_vertices!r}")
+    shape = _read(os.fspath(spec), fmt, element, tolerance, threshold, invert, min_area, glyph, max_vertices)
+    n = sum(len(c) for c in shape.contours)
+    if max_vertices is not None and n > max_vertices:
+        raise VertexLimitError(shape.source, n, int(max_vertices))
+    return shape
+
+
+def _read(spec, fmt, element, tolerance, threshold, invert, min_area, glyph, max_vertices) -> ShapeData:
     font = _split_font_spec(spec, fmt, glyph)
     if font is not None:
         from shapemorph.io import font_reader
@@ -279,7 +298,7 @@ def read_shape(
     if kind == "svg":
         from shapemorph.io import svg_reader
 
-        return svg_reader.read_svg(path, element=element, tolerance=tolerance)
+        return svg_reader.read_svg(path, element=element, tolerance=tolerance, max_vertices=max_vertices)
     if kind == "image":
         from shapemorph.io import raster_reader
 

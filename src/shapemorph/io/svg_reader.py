@@ -33,7 +33,10 @@ Safety
     Files that declare XML entities (``<!ENTITY``: external entities, the
     "billion laughs") are refused before parsing; nothing is fetched.
     Malformed ``d`` or ``points`` data is an error rather than being cut
-    short silently as browsers do.
+    short silently as browsers do.  With ``max_vertices``, a file whose
+    ``d`` or ``points`` attribute alone already holds more vertices (segment
+    end points, before any curve is flattened) is refused before parsing, in
+    time linear in the file size.
 """
 
 from __future__ import annotations
@@ -50,8 +53,13 @@ from xml.etree.ElementTree import ParseError
 
 import numpy as np
 
-from shapemorph.errors import InputFileError, MissingDependencyError
-from shapemorph.io.readers import MAX_INPUT_BYTES, ShapeData, assemble_shape, check_input_file
+from shapemorph.errors import InputFileError, MissingDependencyError, VertexLimitError
+from shapemorph.io.readers import (
+    MAX_INPUT_BYTES,
+    ShapeData,
+    assemble_shape,
+    check_input_file,
+)
 
 __all__ = [
     "DEFAULT_TOLERANCE_REL",
@@ -59,6 +67,7 @@ __all__ = [
     "check_tolerance",
     "flatten_subpaths",
     "line_cubics",
+    "min_path_vertices",
     "quadratic_cubics",
     "read_svg",
 ]
@@ -365,25 +374,137 @@ def _load_bytes(path: Path) -> bytes:
     return data
 
 
-def _refuse_entities(path: Path, data: bytes) -> None:
+def _decoded(data: bytes) -> bytes | str:
+    """The file as ASCII-compatible bytes, or as text if it is UTF-16 or UTF-32."""
     head = data[:4]
-    if head.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in head:
-        for codec in ("utf-32", "utf-16") if b"\x00\x00" in head else ("utf-16", "utf-32"):
-            try:
-                text = data.decode(codec)
-                break
-            except UnicodeDecodeError:
-                continue
-        else:
-            text = data.decode("utf-16-le", errors="replace")
-        found = "<!ENTITY" in text
-    else:
-        found = b"<!ENTITY" in data
+    if not (head.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in head):
+        return data
+    for codec in ("utf-32", "utf-16") if b"\x00\x00" in head else ("utf-16", "utf-32"):
+        try:
+            return data.decode(codec)
+        except UnicodeDecodeError:
+            continue
+    return data.decode("utf-16-le", errors="replace")
+
+
+def _refuse_entities(path: Path, data: bytes | str) -> None:
+    found = ("<!ENTITY" if isinstance(data, str) else b"<!ENTITY") in data
     if found:
         raise InputFileError(
             f"{path}: declares XML entities (<!ENTITY ...>); refused for safety "
             "(external entities and entity expansion are not supported)"
         )
+
+
+_GEOMETRY_ATTRIBUTE = re.compile(rb"""\s(d|points)\s*=\s*(?:"([^"]*)"|'([^']*)')""")
+
+
+def _byte_table(chars: bytes) -> np.ndarray:
+    table = np.zeros(256, dtype=bool)
+    table[np.frombuffer(chars, np.uint8)] = True
+    table.setflags(write=False)
+    return table
+
+
+_BYTE = {"digit": _byte_table(b"0123456789."), "sign": _byte_table(b"+-"), "exp": _byte_table(b"eE"),
+         "command": _byte_table(b"MmLlHhVvCcSsQqTtAaZz")}
+# Numbers per segment of each command; a moveto's first pair starts a subpath, no segment.
+_COMMAND_ARGS = np.zeros(256, dtype=np.int64)
+for _letter, _n in _ARGS.items():
+    _COMMAND_ARGS[ord(_letter)] = _COMMAND_ARGS[ord(_letter.lower())] = _n
+_COMMAND_ARGS.setflags(write=False)
+
+
+# Bytes of path data scanned at once: the scan's memory stays a small multiple of this.
+_SCAN_CHUNK = 1 << 22
+
+
+def _number_starts(text: np.ndarray, before: int) -> np.ndarray:
+    """Positions where a number starts in path or points data (never more than there are).
+
+    A number starts with a sign not preceded by an exponent letter, or with a
+    digit or point not preceded by a digit, point, sign or exponent letter.
+    Run-together numbers such as ``1.5.5`` count once, so the count never
+    exceeds the true one.  ``before`` is the byte preceding ``text``.
+    """
+    prev = np.empty_like(text)
+    prev[0] = before
+    prev[1:] = text[:-1]
+    after_exp = _BYTE["exp"][prev]
+    in_number = _BYTE["digit"][prev] | _BYTE["sign"][prev] | after_exp
+    return np.flatnonzero((_BYTE["sign"][text] & ~after_exp) | (_BYTE["digit"][text] & ~in_number))
+
+
+def _chunks(raw: bytes, lo: int, hi: int):
+    """``(text, preceding byte)`` for consecutive pieces of ``raw[lo:hi]``, without copying."""
+    for start in range(lo, hi, _SCAN_CHUNK):
+        stop = min(start + _SCAN_CHUNK, hi)
+        before = raw[start - 1] if start > lo else ord(" ")
+        yield np.frombuffer(raw, dtype=np.uint8, count=stop - start, offset=start), before
+
+
+def _segment_count(args: int, numbers: int, moveto: bool) -> int:
+    if args == 0:
+        return 0
+    return max(numbers // args - (1 if moveto else 0), 0)
+
+
+def _segments_in_path_data(raw: bytes, lo: int, hi: int) -> int:
+    """Segments of the path data ``raw[lo:hi]``: argument groups, less each moveto's first pair."""
+    total = 0
+    args, numbers, moveto = 0, 0, False  # the command whose arguments are being counted
+    for text, before in _chunks(raw, lo, hi):
+        starts = _number_starts(text, before)
+        commands = np.flatnonzero(_BYTE["command"][text])
+        # Numbers per command of this piece; slot 0 holds those that continue the previous command.
+        per = np.bincount(np.searchsorted(commands, starts, side="right"), minlength=commands.size + 1)
+        numbers += int(per[0])
+        if commands.size == 0:
+            continue
+        total += _segment_count(args, numbers, moveto)
+        kinds = text[commands]
+        group = _COMMAND_ARGS[kinds]
+        is_move = (kinds | 0x20) == ord("m")
+        done = np.where(group > 0, per[1:] // np.maximum(group, 1) - is_move, 0)
+        total += int(np.maximum(done[:-1], 0).sum())
+        args, numbers, moveto = int(group[-1]), int(per[-1]), bool(is_move[-1])
+    return total + _segment_count(args, numbers, moveto)
+
+
+def _numbers_in(raw: bytes, lo: int, hi: int) -> int:
+    return sum(_number_starts(text, before).size for text, before in _chunks(raw, lo, hi))
+
+
+def min_path_vertices(data: bytes | str) -> int:
+    """A lower bound on the vertices of the largest ``d`` or ``points`` attribute of an SVG document.
+
+    Each segment of path data ends at a vertex of its polygon, and each
+    coordinate pair of a ``points`` list is one, before any curve is
+    flattened into more; the bound is read from the raw text without parsing
+    the document, in time linear in its size.
+
+    Parameters
+    ----------
+    data : bytes or str
+        The document.
+
+    Returns
+    -------
+    int
+        The largest such count over the attributes (0 if there are none).
+        Consecutive repeated points are counted as vertices too.
+    """
+    raw = data.encode("utf-8", errors="replace") if isinstance(data, str) else bytes(data)
+    best = 0
+    for m in _GEOMETRY_ATTRIBUTE.finditer(raw):
+        group = 2 if m.start(2) >= 0 else 3
+        lo, hi = m.span(group)
+        if m.group(1) == b"d":
+            count = _segments_in_path_data(raw, lo, hi)
+        else:
+            count = max(_numbers_in(raw, lo, hi) // 2 - 1, 0)
+        best = max(best, count)
+    return best
 
 
 def _import_svgelements() -> Any:
@@ -502,7 +623,11 @@ def _raise_for_bad_path_data(path: Path, data: bytes) -> None:
 
 
 def read_svg(
-    path: str | Path, *, element: str | None = None, tolerance: float | None = None
+    path: str | Path,
+    *,
+    element: str | None = None,
+    tolerance: float | None = None,
+    max_vertices: int | None = None,
 ) -> ShapeData:
     """Read the contours of one SVG element.
 
@@ -515,6 +640,11 @@ def read_svg(
     tolerance : float, optional
         Flattening tolerance as a fraction of the element's bounding-box
         diagonal (default :data:`DEFAULT_TOLERANCE_REL`).
+    max_vertices : int, optional
+        Refuse, before parsing, a file one of whose ``d`` or ``points``
+        attributes already holds more vertices than this
+        (:func:`min_path_vertices`).  The flattened result may still have
+        more; the caller checks that.
 
     Returns
     -------
@@ -522,6 +652,8 @@ def read_svg(
 
     Raises
     ------
+    VertexLimitError
+        If ``max_vertices`` is given and the raw path data exceeds it.
     InputFileError
         If the file declares entities, is not well-formed XML, has malformed
         path or points data, has no drawable shape, or has no shape with the
@@ -535,7 +667,12 @@ def read_svg(
     tol_rel = check_tolerance(tolerance)
     se = _import_svgelements()
     data = _load_bytes(path)
-    _refuse_entities(path, data)
+    text = _decoded(data)
+    _refuse_entities(path, text)
+    if max_vertices is not None:
+        found = min_path_vertices(text)
+        if found > max_vertices:
+            raise VertexLimitError(str(path), found, int(max_vertices), at_least=True)
     try:
         svg = se.SVG.parse(io.BytesIO(data), reify=False)
     except ParseError as exc:

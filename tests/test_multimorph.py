@@ -370,3 +370,17 @@ def test_size_correction_moves_the_total_area_towards_the_reference(pair):
     for k, (a, b) in enumerate(zip(fixed.frames([0.0, 1.0]), raw.frames([0.0, 1.0]))):
         for ca, cb in zip(a, b):
             np.testing.assert_array_equal(ca, cb)
+
+
+@pytest.mark.parametrize("pair", ["o_B", "A_two_fonts", "two_discs_disc"])
+def test_sparse_joint_solve_equals_the_dense_one(pair, monkeypatch):
+    import shapemorph.multimorph as mm
+
+    src, tgt = PAIRS[pair]()
+    ts = np.linspace(0, 1, 7)
+    dense = morph_shapes(src, tgt).frames(ts)
+    monkeypatch.setattr(mm, "_DENSE_JOINT", 0)
+    sparse = morph_shapes(src, tgt).frames(ts)
+    for fd, fs in zip(dense, sparse):
+        for a, b in zip(fd, fs):
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * max(1.0, np.abs(a).max()))

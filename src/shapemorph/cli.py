@@ -19,9 +19,9 @@ __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 DEFAULT_MAX_VERTICES = 200_000
-# Contours per input when every contour is morphed: time and memory grow with the square
-# of the count (about 8 s and 0.9 GB for 200 contours).
-DEFAULT_MAX_CONTOURS = 200
+# Contours per input when every contour is morphed: pairing them costs time growing with
+# the square of the count (about 6 s for 400 small contours, 23 s for 1,000; 0.2 GB).
+DEFAULT_MAX_CONTOURS = 500
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
 _CROSSING_CHECK_MAX = 20_000
 MAX_FRAMES = 10_000

@@ -78,6 +78,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
 from numpy.typing import ArrayLike
 from scipy.spatial import Delaunay
 
@@ -102,6 +104,7 @@ __all__ = ["ShapeMorph", "morph_shapes"]
 _EDGE_SELECT = np.array([[1.0, 0.0], [-1.0, -1.0], [0.0, 1.0]])
 _ROT90 = np.array([[0.0, -1.0], [1.0, 0.0]])
 _COLLINEAR_REL = 1e-4  # a source triangle flatter than this (sine of its angle) is weighted out
+_DENSE_JOINT = 400  # joint frames up to this many points are solved with dense matrices
 _ANCHOR_REL = 1e-6  # weight of the pull toward the linear path, relative to the mean stiffness
 
 
@@ -177,18 +180,31 @@ class _JointFrame:
         S[~live] = np.eye(2)
         self.theta_rad = theta
 
-        H = np.zeros((n, n))
-        np.add.at(H, (triangles[:, :, None], triangles[:, None, :]), w[:, None, None] * (G @ np.swapaxes(G, 1, 2)))
-        self._eps = _ANCHOR_REL * max(float(np.trace(H)) / n, 1e-300)
-        self._cho = scipy.linalg.cho_factor(H + self._eps * np.eye(n), lower=True)
+        m = triangles.shape[0]
+        # H = sum_T w_T G_T G_T^T scattered over the triangles' vertices.
+        local = w[:, None, None] * (G @ np.swapaxes(G, 1, 2))  # (m, 3, 3)
+        rows = np.broadcast_to(triangles[:, :, None], local.shape).ravel()
+        cols = np.broadcast_to(triangles[:, None, :], local.shape).ravel()
+        H = scipy.sparse.coo_matrix((local.ravel(), (rows, cols)), shape=(n, n)).tocsc()
+        self._eps = _ANCHOR_REL * max(float(H.diagonal().sum()) / n, 1e-300)
+        H = H + self._eps * scipy.sparse.identity(n, format="csc")
         # B(t) = sum_T w_T G_T A_T(t)^T with A_T(t) = sum_m coef_m(t) basis_m: precompute each term.
         eye = np.broadcast_to(np.eye(2), S.shape)
         basis = np.stack([eye, np.broadcast_to(_ROT90, S.shape), S, _ROT90 @ S], 1)  # (m, 4, 2, 2)
         contrib = np.einsum("tvj,tmkj->tmvk", w[:, None, None] * G, basis)  # (m, 4, 3, 2)
-        rhs = np.zeros((triangles.shape[0], 4, n, 2))
-        for v in range(3):
-            np.add.at(rhs, (np.arange(triangles.shape[0]), slice(None), triangles[:, v]), contrib[:, :, v])
-        self._rhs_basis = rhs.reshape(-1, n * 2)
+        # As a sparse (4 m, 2 n) map from the coefficients to the right-hand side: a dense
+        # one grows with the square of the frame (several GB for a few hundred contours).
+        r = (4 * np.arange(m)[:, None, None, None] + np.arange(4)[None, :, None, None]) + np.zeros((1, 1, 3, 2), int)
+        c = 2 * triangles[:, None, :, None] + np.arange(2)[None, None, None, :] + np.zeros((1, 4, 1, 1), int)
+        rhs_map = scipy.sparse.coo_matrix((contrib.ravel(), (r.ravel(), c.ravel())), shape=(4 * m, 2 * n)).tocsr()
+        if n <= _DENSE_JOINT:
+            self._cho = scipy.linalg.cho_factor(H.toarray(), lower=True)
+            self._lu = None
+            self._rhs_basis = rhs_map.toarray()
+        else:
+            self._cho = None
+            self._lu = scipy.sparse.linalg.splu(H)
+            self._rhs_basis = rhs_map.T.tocsr()  # (2 n, 4 m): applied to the coefficients' transpose
 
     def __call__(self, t: np.ndarray) -> np.ndarray:
         n, n_t = self._P.shape[0], t.shape[0]
@@ -196,8 +212,13 @@ class _JointFrame:
         u = (1.0 - t)[:, None]
         coef = np.stack([u * np.cos(ang), u * np.sin(ang), t[:, None] * np.cos(ang), t[:, None] * np.sin(ang)], -1)
         lin = (1.0 - t)[:, None, None] * self._P + t[:, None, None] * self._Q
-        rhs = (coef.reshape(n_t, -1) @ self._rhs_basis).reshape(n_t, n, 2) + self._eps * lin
-        sol = scipy.linalg.cho_solve(self._cho, rhs.transpose(1, 0, 2).reshape(n, 2 * n_t), check_finite=False)
+        if self._lu is None:
+            rhs = (coef.reshape(n_t, -1) @ self._rhs_basis).reshape(n_t, n, 2) + self._eps * lin
+            sol = scipy.linalg.cho_solve(self._cho, rhs.transpose(1, 0, 2).reshape(n, 2 * n_t), check_finite=False)
+        else:
+            rhs = (self._rhs_basis @ coef.reshape(n_t, -1).T).reshape(n, 2, n_t)  # (n, 2, T)
+            rhs += self._eps * lin.transpose(1, 2, 0)
+            sol = self._lu.solve(rhs.transpose(0, 2, 1).reshape(n, 2 * n_t))
         out = sol.reshape(n, n_t, 2).transpose(1, 0, 2)
         out[t == 0.0] = self._P
         out[t == 1.0] = self._Q
@@ -450,9 +471,10 @@ class ShapeMorph:
     def main_pair(self) -> int:
         """Output index of the matched pair of outer contours with the largest source area (-1: none)."""
         best, best_area = -1, -1.0
+        areas = self.source.areas
         for k, corr in enumerate(self.correspondences):
             if corr is not None and not self.holes[k]:
-                area = float(self.source.areas[self.contours.pairs[k].source])
+                area = float(areas[self.contours.pairs[k].source])
                 if area > best_area:
                     best, best_area = k, area
         return best

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -60,10 +61,12 @@ class Shape:
         """Indices of the holes of outer contour ``outer``."""
         return tuple(k for k, p in enumerate(self.parents) if p == outer)
 
-    @property
+    @cached_property
     def areas(self) -> np.ndarray:
-        """Unsigned area of each contour, ``(n_contours,)``."""
-        return np.array([abs(signed_area(c)) for c in self.contours])
+        """Unsigned area of each contour, ``(n_contours,)`` (computed once, read-only)."""
+        out = np.array([abs(signed_area(c)) for c in self.contours])
+        out.setflags(write=False)
+        return out
 
     @property
     def bounds(self) -> np.ndarray:

@@ -221,18 +221,22 @@ class Morph:
         return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
 
 
-def _affine_in_place(out: np.ndarray, scale, shift) -> None:
-    """``out = scale * out + shift`` on ``(T, M, 2)`` frames viewed as complex numbers.
+def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex | np.ndarray) -> None:
+    """``out = scale * out + shift`` on ``(T, M, 2)`` frames; ``scale`` real, ``shift`` complex (x + iy).
 
-    Frames are large and memory-bound: in place, one pass each, and on the
-    complex view rather than with a ``(2,)`` shift broadcast over the last axis.
+    ``scale`` and ``shift`` are scalars or ``(T, 1)`` arrays (one per frame).
+    Frames are large and memory-bound: in place, one pass each, over rows of
+    ``2 M`` floats and ``M`` complex numbers rather than with a ``(2,)`` shift
+    broadcast over the last axis.
     """
+    n_t = out.shape[0]
     if out.flags.c_contiguous:
+        rows = out.reshape(n_t, -1)  # a view: the frames are contiguous
+        rows *= scale
         z = out.view(np.complex128)[..., 0]
-        z *= scale
         z += shift
     else:
-        out *= np.real(scale)[..., None] if np.ndim(scale) else scale
+        out *= np.asarray(scale)[..., None]
         out += np.stack([np.real(shift), np.imag(shift)], axis=-1)
 
 

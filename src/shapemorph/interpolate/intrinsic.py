@@ -31,7 +31,8 @@ _CLOSINGS = ("paper", "similarity")
 _DEGENERATE_REL = 1e-9  # frame edge shorter than this times the feature's arc length
 _LOOP_REL = 1e-6  # reconstructed end closer to the start than this times the arc length
 _CHUNK_ELEMENTS = 1 << 17  # (frames x edges) per evaluation chunk: bounded memory
-_MIN_CHUNK_ROWS = 4  # frames per chunk however long the contour: per-chunk costs amortised
+_MIN_CHUNK_ROWS = 4  # frames per chunk however long the contour: per-chunk costs amortised ...
+_MAX_SCRATCH_ELEMENTS = 1 << 20  # ... unless that makes a chunk's scratch larger than this
 
 
 _BLEND_CHORD_REL = (0.1, 0.3)  # chord / arc below which the similarity closing fades out
@@ -363,10 +364,13 @@ class FeatureInterpolator:
         n_edges = self._seg.shape[0]
         out = np.empty((n_t, n), dtype=np.complex128)
         ends = np.empty((n_t, self._starts.shape[0]), dtype=np.complex128)
-        step = min(n_t, max(_MIN_CHUNK_ROWS, _CHUNK_ELEMENTS // n_edges))
+        # Several frames per chunk amortise per-chunk costs, but not for huge contours,
+        # where one frame's scratch is already large.
+        floor = _MIN_CHUNK_ROWS if _MIN_CHUNK_ROWS * n_edges <= _MAX_SCRATCH_ELEMENTS else 1
+        step = min(n_t, max(floor, _CHUNK_ELEMENTS // n_edges))
         # Scratch well below the output's size: glibc hands larger freed scratch back to the
         # system, and page-faulting it in again on every call cost half the run time.
-        step = min(step, max(_MIN_CHUNK_ROWS, n_t // 4, _CHUNK_ELEMENTS // (8 * n_edges)))
+        step = min(step, max(floor, n_t // 4, _CHUNK_ELEMENTS // (8 * n_edges)))
         # Evenly spaced times (the usual linspace): edge directions by complex products
         # instead of a cos and a sin per (t, edge).
         factors = _rotation_factors(self._dbeta, t, step)

@@ -22,6 +22,13 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
    (:func:`~shapemorph.correspond.skip_dp.cyclic_skip_dp`) may leave a
    feature point unmatched at ``skip_cost``, so one-to-one pairs come out
    of the optimisation itself rather than from pruning.
+
+It also normalises each shape by its outline's centroid and largest radius
+(:func:`~shapemorph.geometry.normalise.normalise_invariant`) instead of the
+paper's bounding box (ALGORITHM A4), which turns with the shape: the
+correspondence then does not change when both shapes are turned by any
+angle (same figures on both benchmarks to the precision below).
+
 Optional, off by default because they did not pay: a persistence filter on
 detections (``persistence_scale``: keep a candidate only if it is still one
 with arms twice as long) and a rotation penalty in the prior

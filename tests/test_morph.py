@@ -220,3 +220,25 @@ def test_filling_triangles_ignore_rounding_on_straight_runs():
     for seed in range(20):
         noisy = frame * (1 + 1e-16 * np.random.default_rng(seed).standard_normal(frame.shape))
         assert key(mm._filling_triangles(noisy, noisy)) == key(ref)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_no_times_give_no_frames(method):
+    m = shapemorph.morph(hand(), hand() * [2.0, 0.7], method=method)
+    assert m.frames([]).shape == (0, m.n_vertices, 2)
+    sm = shapemorph.morph_shapes(hand(), [hand() * 2, hand() * 0.3 + [0.2, 0.1]], method=method)
+    assert sm.frames([]) == []
+
+
+def test_two_anchors_get_a_third_frame_vertex_whatever_max_feature_rel():
+    from dataclasses import replace
+
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    lens = np.c_[np.cos(t), 0.4 * np.sin(t)]
+    c = shapemorph.morph(lens, lens * [1.0, 2.0]).correspondence
+    two = replace(c, alignment=replace(c.alignment, anchors=c.alignment.anchors[:2]), pairs=c.pairs[:2])
+    for rel in (None, 0.5, 1.0):
+        m = shapemorph.Morph(two, max_feature_rel=rel)
+        assert m.frame_anchors.size >= 3
+        F = m.frames(np.linspace(0, 1, 5))
+        assert np.isfinite(F).all() and np.array_equal(F[0], m.source)

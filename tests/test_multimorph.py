@@ -384,3 +384,21 @@ def test_sparse_joint_solve_equals_the_dense_one(pair, monkeypatch):
     for fd, fs in zip(dense, sparse):
         for a, b in zip(fd, fs):
             np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * max(1.0, np.abs(a).max()))
+
+
+@pytest.mark.parametrize("scale", [1e-100, 1e-30, 1e100, 1e300])
+def test_several_contours_far_from_unit_size(scale):
+    # Computed at a power-of-two unit size: the same morph, and the ends bit for bit.
+    src, tgt = PAIRS["ring_disc"]()
+    ts = np.linspace(0, 1, 5)
+    ref = morph_shapes(src, tgt).frames(ts)
+    sm = morph_shapes([c * scale for c in src], [c * scale for c in tgt])
+    got = sm.frames(ts)
+    for fr, fg in zip(ref[1:-1], got[1:-1]):
+        for a, b in zip(fr, fg):
+            np.testing.assert_allclose(b / scale, a, rtol=0, atol=1e-9)
+    # Frame 0 holds every input vertex exactly (aligning only inserts vertices).
+    frame0 = {tuple(p) for c in got[0] for p in c.tolist()}
+    assert {tuple(p) for c in src for p in (c * scale).tolist()} <= frame0
+    outer = max(got[0], key=lambda c: np.ptp(c))
+    assert np.isclose(np.ptp(outer[:, 0]), 2 * scale, rtol=1e-6)

@@ -127,7 +127,8 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--open", dest="open_curve", action="store_true",
                    help="treat point-list inputs as open curves (JSON inputs may say \"closed\": false)")
     g.add_argument("--max-vertices", type=_positive_int, default=DEFAULT_MAX_VERTICES, metavar="N",
-                   help=f"refuse inputs with more vertices than this (default: {DEFAULT_MAX_VERTICES})")
+                   help=f"refuse inputs with more vertices than this, and SVG files with a path of more points, "
+                        f"before they are parsed (default: {DEFAULT_MAX_VERTICES})")
 
 
 def _detection_options(p: argparse.ArgumentParser) -> None:
@@ -303,8 +304,8 @@ def _read_data(spec: str, args, reporter: _Reporter):
             max_vertices=limit,
         )
     except VertexLimitError as exc:
-        n = f"at least {exc.count}" if exc.at_least else exc.count
-        raise _Failure(f"{spec}: has {n} vertices, more than --max-vertices {limit}; raise the limit to try") from None
+        what = f"a path in it has at least {exc.count} points" if exc.in_path_data else f"has {exc.count} vertices"
+        raise _Failure(f"{spec}: {what}, more than --max-vertices {limit}; raise the limit to try") from None
     for w in shape.warnings:
         reporter.warn(w)
     return shape

@@ -48,19 +48,19 @@ class VertexLimitError(InputFileError):
     source : str
         The file as named by the user.
     count : int
-        The vertices found (a lower bound if ``at_least``).
+        The vertices found; if ``in_path_data``, a lower bound on the points
+        of one path in the file, counted before it is parsed (whichever
+        shape is then read).
     limit : int
         The largest number allowed.
-    at_least : bool
-        Whether ``count`` was estimated before reading the whole file.
+    in_path_data : bool
+        Whether ``count`` was read from the raw path data of an SVG file.
     """
 
-    def __init__(self, source: str, count: int, limit: int, *, at_least: bool = False) -> None:
-        super().__init__(
-            f"{source}: has {'at least ' if at_least else ''}{count} vertices, more than the "
-            f"max_vertices limit of {limit}"
-        )
+    def __init__(self, source: str, count: int, limit: int, *, in_path_data: bool = False) -> None:
+        what = f"a path in it has at least {count} points" if in_path_data else f"has {count} vertices"
+        super().__init__(f"{source}: {what}, more than the max_vertices limit of {limit}")
         self.source = source
         self.count = count
         self.limit = limit
-        self.at_least = at_least
+        self.in_path_data = in_path_data

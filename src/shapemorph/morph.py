@@ -194,6 +194,8 @@ class Morph:
             raise ValueError("ts must be a one-dimensional sequence of times")
         if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
             raise ValueError("times must lie in [0, 1]")
+        if ts.size == 0:
+            return np.empty((0, self.n_vertices, 2))
         if self.method == "linear":
             out = linear_frames(*self._unit, ts)
         elif self.method == "intrinsic":
@@ -278,6 +280,7 @@ def _frame_anchors(
     if closed:
         # Keep the first matched anchor first so features start where the matching put them.
         out = np.roll(out, -int(np.searchsorted(out, anchors[0])))
+        out = _at_least_three(source, target, out)  # two anchors and no split (max_rel >= 0.5)
     return out
 
 

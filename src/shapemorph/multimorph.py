@@ -104,6 +104,7 @@ __all__ = ["ShapeMorph", "morph_shapes"]
 _EDGE_SELECT = np.array([[1.0, 0.0], [-1.0, -1.0], [0.0, 1.0]])
 _ROT90 = np.array([[0.0, -1.0], [1.0, 0.0]])
 _COLLINEAR_REL = 1e-4  # a source triangle flatter than this (sine of its angle) is weighted out
+_UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are computed at unit size
 _DENSE_JOINT = 400  # joint frames up to this many points are solved with dense matrices
 _ANCHOR_REL = 1e-6  # weight of the pull toward the linear path, relative to the mean stiffness
 
@@ -352,6 +353,7 @@ class ShapeMorph:
             raise ValueError(f"size_correction must be None or a non-negative number; got {size_correction!r}")
         self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
         self._end_areas: tuple[float, float] | None = None
+        self._exponent = 0  # frames are scaled by 2**_exponent on the way out (see morph_shapes)
         self.source, self.target, self.contours, self.method = source, target, contours, method
         pairs = contours.pairs
         out_of_source = {p.source: k for k, p in enumerate(pairs) if p.source >= 0}
@@ -501,9 +503,14 @@ class ShapeMorph:
             raise ValueError("ts must be a one-dimensional sequence of times")
         if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
             raise ValueError("times must lie in [0, 1]")
+        if ts.size == 0:
+            return []
         per_contour = self._contour_frames(ts)
         if self.size_correction is not None and ts.size:
             self._correct_size(per_contour, ts)
+        if self._exponent:
+            for f in per_contour.values():
+                np.ldexp(f, self._exponent, out=f)
         return [[np.ascontiguousarray(per_contour[k][i]) for k in range(self.n_contours)] for i in range(ts.size)]
 
     def _contour_frames(self, ts: np.ndarray) -> dict[int, np.ndarray]:
@@ -630,6 +637,10 @@ def morph_shapes(
     Returns
     -------
     ShapeMorph
+        Shapes larger than 2**64 or smaller than 2**-64 are computed scaled
+        by a power of two (exactly; ``sm.source``, ``sm.target`` and
+        ``sm.contours`` hold the scaled shapes); frames come back in the
+        inputs' units.
 
     Raises
     ------
@@ -655,6 +666,33 @@ def morph_shapes(
         from shapemorph.correspond.match import _resolve_params
 
         params = _resolve_params(params, dict(match_options))
+    exponent = _unit_exponent(src, tgt)
+    if exponent:
+        src, tgt = _scaled(src, -exponent), _scaled(tgt, -exponent)
     cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
-    return ShapeMorph(src, tgt, cc, method=method, closing=closing, params=params, link_weight=link_weight,
-                      frame_spacing_rel=frame_spacing_rel, size_correction=size_correction)
+    sm = ShapeMorph(src, tgt, cc, method=method, closing=closing, params=params, link_weight=link_weight,
+                    frame_spacing_rel=frame_spacing_rel, size_correction=size_correction)
+    sm._exponent = exponent
+    return sm
+
+
+def _unit_exponent(*shapes: Shape) -> int:
+    """``e`` such that the coordinates over ``2**e`` are near unit size; 0 if they already are.
+
+    Squared lengths, areas and correlation energies of shapes near 1e100 or
+    1e-100 would overflow or underflow; scaling by a power of two is exact,
+    so frames scaled back keep the inputs' coordinates bit for bit.
+    """
+    largest = max(float(np.abs(c).max()) for shape in shapes for c in shape.contours)
+    e = int(np.frexp(largest)[1]) if np.isfinite(largest) and largest > 0.0 else 0
+    return e if abs(e) > _UNIT_EXPONENT else 0
+
+
+def _scaled(shape: Shape, exponent: int) -> Shape:
+    """The shape with every coordinate multiplied by ``2**exponent`` (exact)."""
+    contours = []
+    for c in shape.contours:
+        c = np.ldexp(c, exponent)
+        c.setflags(write=False)
+        contours.append(c)
+    return Shape(tuple(contours), shape.holes, shape.parents)

@@ -210,6 +210,6 @@ def test_max_vertices_refuses_any_format_with_the_count(tmp_path):
     assert len(read_shape(p, max_vertices=5).contours[0]) == 5
     with pytest.raises(VertexLimitError, match="has 5 vertices, more than the max_vertices limit of 4") as info:
         read_shape(p, max_vertices=4)
-    assert (info.value.count, info.value.limit, info.value.at_least) == (5, 4, False)
+    assert (info.value.count, info.value.limit, info.value.in_path_data) == (5, 4, False)
     with pytest.raises(ValueError, match="max_vertices"):
         read_shape(p, max_vertices=0)

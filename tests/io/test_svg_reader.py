@@ -367,10 +367,10 @@ def test_huge_path_data_is_refused_before_parsing(tmp_path, monkeypatch, kind):
     body = f'<path d="M{coords}Z"/>' if kind == "path" else f'<polygon points="{coords}"/>'
     p = write(tmp_path, body)
     started = time.perf_counter()
-    with pytest.raises(VertexLimitError, match="at least 199999 vertices") as info:
+    with pytest.raises(VertexLimitError, match="a path in it has at least 199999 points") as info:
         read_svg(p, max_vertices=100_000)
     assert time.perf_counter() - started < 2.0
-    assert info.value.count == 199_999 and info.value.limit == 100_000 and info.value.at_least
+    assert info.value.count == 199_999 and info.value.limit == 100_000 and info.value.in_path_data
     assert isinstance(info.value, InputFileError) and str(p) in str(info.value)
 
 
@@ -388,4 +388,19 @@ def test_curves_under_the_limit_are_read_even_if_they_flatten_to_more(tmp_path):
     assert n > 50
     with pytest.raises(VertexLimitError, match=f"has {n} vertices") as info:
         read_shape(p, max_vertices=50)
-    assert not info.value.at_least
+    assert not info.value.in_path_data
+
+
+def test_a_long_path_is_refused_before_parsing_whichever_shape_is_read(tmp_path):
+    # The check bounds the cost of parsing: it counts every path of the file, also one
+    # that would not be the shape read (unfilled here); the message says so.
+    from shapemorph.errors import VertexLimitError
+
+    line = " ".join(f"{k},{k % 7}" for k in range(5000))
+    doc = (f'<svg xmlns="http://www.w3.org/2000/svg"><polyline fill="none" points="{line}"/>'
+           '<rect id="sq" x="0" y="0" width="10" height="10"/></svg>')
+    p = tmp_path / "two.svg"
+    p.write_text(doc)
+    with pytest.raises(VertexLimitError, match="a path in it has at least 4999 points"):
+        read_svg(p, max_vertices=1000)
+    assert len(read_svg(p, max_vertices=10_000).contours[0]) == 4  # under the limit: the square

@@ -490,7 +490,7 @@ def svg_path_data_over_the_vertex_limit(env):
     env.monkeypatch.setattr("svgelements.SVG.parse", parse)  # refused from the raw text
     points = " ".join(f"{x:.3f},{y:.3f}" for x, y in _circle(3000) * 40 + 50)
     p = env.file("dense.svg", SVG.format(f'<polygon points="{points}"/>'))
-    return _morph(p, env, "--max-vertices", "1000"), f"{p}: has at least 2999 vertices, more than --max-vertices 1000"
+    return _morph(p, env, "--max-vertices", "1000"), f"{p}: a path in it has at least 2999 points, more than --max-vertices 1000"
 
 
 @case(1, slow_s=5.0)

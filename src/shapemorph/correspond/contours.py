@@ -226,8 +226,14 @@ def _features(shape: Shape, with_shape: bool) -> _ContourFeatures:
         return _ContourFeatures(cents, sizes, None, None)
     spectra = np.empty((shape.n_contours, _N_SAMPLES), dtype=np.complex128)
     energy = np.empty(shape.n_contours)
+    # At the shape's unit size, by a power of two (exact, so the residuals are the same
+    # to the bit): squared norms of contours near 1e100 or 1e-100 would overflow or underflow.
+    lo, hi = shape.bounds
+    size = float(np.max(hi - lo))
+    exponent = -int(np.frexp(size)[1]) if np.isfinite(size) and size > 0.0 else 0
     for k, c in enumerate(shape.contours):  # one resampling per contour, not per pair
         z = resample_uniform(_ccw(c), True, _N_SAMPLES) @ np.array([1.0, 1.0j])
+        z = np.ldexp(z.real, exponent) + 1j * np.ldexp(z.imag, exponent)
         z = z - z.mean()
         energy[k] = float(np.vdot(z, z).real)
         spectra[k] = np.fft.fft(z)

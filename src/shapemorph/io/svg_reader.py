@@ -653,7 +653,9 @@ def read_svg(
     Raises
     ------
     VertexLimitError
-        If ``max_vertices`` is given and the raw path data exceeds it.
+        If ``max_vertices`` is given and one ``d`` or ``points`` attribute of
+        the file holds more points (checked before parsing, whichever shape
+        would then be read: parsing alone costs time and memory in proportion).
     InputFileError
         If the file declares entities, is not well-formed XML, has malformed
         path or points data, has no drawable shape, or has no shape with the
@@ -672,7 +674,7 @@ def read_svg(
     if max_vertices is not None:
         found = min_path_vertices(text)
         if found > max_vertices:
-            raise VertexLimitError(str(path), found, int(max_vertices), at_least=True)
+            raise VertexLimitError(str(path), found, int(max_vertices), in_path_data=True)
     try:
         svg = se.SVG.parse(io.BytesIO(data), reify=False)
     except ParseError as exc:

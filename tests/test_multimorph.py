@@ -386,7 +386,7 @@ def test_sparse_joint_solve_equals_the_dense_one(pair, monkeypatch):
             np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * max(1.0, np.abs(a).max()))
 
 
-@pytest.mark.parametrize("scale", [1e-100, 1e-30, 1e100, 1e300])
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e-100, 1e-30, 1e100, 1e300])
 def test_several_contours_far_from_unit_size(scale):
     # Computed at a power-of-two unit size: the same morph, and the ends bit for bit.
     src, tgt = PAIRS["ring_disc"]()

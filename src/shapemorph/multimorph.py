@@ -575,9 +575,11 @@ class ShapeMorph:
         R = np.stack([np.stack([c, -sn], -1), np.stack([sn, c], -1)], -2)  # (T, 2, 2)
         out = {}
         side = "source" if g.vanishes else "target"
+        at_full_size = ts == (0.0 if g.vanishes else 1.0)
         for k in g.members:
-            rel = self._contour_points(k, side) - g.centre
-            out[k] = path[:, None, :] + factor * np.einsum("tij,nj->tni", R, rel)
+            own = self._contour_points(k, side)
+            out[k] = path[:, None, :] + factor * np.einsum("tij,nj->tni", R, own - g.centre)
+            out[k][at_full_size] = own  # exactly the input contour at its end, whatever the rounding
         return out
 
     def __call__(self, t: float) -> list[np.ndarray]:

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
-from shapemorph.geometry.contour import Contour, as_contour, signed_area
+from shapemorph.geometry.contour import Contour, as_contour, orientation, signed_area
 
 __all__ = ["FILL_RULES", "Shape", "as_shape"]
 
@@ -87,7 +87,7 @@ class Shape:
 
 def _oriented(contour: Contour, hole: bool) -> np.ndarray:
     pts = contour.points
-    if (signed_area(pts) > 0) == hole:
+    if (orientation(pts) > 0) == hole:
         pts = pts[::-1]
     out = np.ascontiguousarray(pts, dtype=np.float64).copy()
     out.setflags(write=False)

@@ -109,3 +109,17 @@ def test_gaussian_smoothing_of_open_curve_keeps_length():
     assert sm.shape == P.shape
     assert np.abs(sm[5:-5, 1]).mean() < 0.5 * np.abs(P[5:-5, 1]).mean()
     np.testing.assert_allclose(sm[:, 0], P[:, 0], atol=0.1)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-200, 1.0, 1e200, 1e300])
+def test_orientation_holds_at_any_scale(scale):
+    from shapemorph.geometry.contour import orientation
+
+    t = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    ccw = np.c_[np.cos(t), 0.5 * np.sin(t)] * scale
+    assert orientation(ccw) == 1.0 and orientation(ccw[::-1]) == -1.0
+    assert orientation(np.c_[np.linspace(0, 1, 5), np.linspace(0, 2, 5)] * scale) == 0.0
+    # as_contour orients by it: a tiny clockwise contour comes back counter-clockwise
+    turned = as_contour(ccw[::-1]).points
+    assert orientation(turned) == 1.0
+    assert {tuple(p) for p in turned.tolist()} == {tuple(p) for p in ccw.tolist()}

@@ -42,7 +42,7 @@ from shapemorph.correspond.prior import global_alignment
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.geometry.arclength import resample_uniform
-from shapemorph.geometry.contour import signed_area
+from shapemorph.geometry.contour import orientation
 from shapemorph.shape import Shape
 
 __all__ = [
@@ -191,7 +191,7 @@ def _centroid(points: np.ndarray) -> np.ndarray:
 
 
 def _ccw(points: np.ndarray) -> np.ndarray:
-    return points if signed_area(points) >= 0 else points[::-1]
+    return points if orientation(points) >= 0 else points[::-1]
 
 
 def _descriptors(shape: Shape) -> tuple[np.ndarray, np.ndarray]:

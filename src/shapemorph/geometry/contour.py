@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "as_contour", "bounding_box", "signed_area"]
+__all__ = ["Contour", "as_contour", "bounding_box", "orientation", "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -34,6 +34,17 @@ def bounding_box(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+def _unit_area(points: np.ndarray) -> tuple[float, float]:
+    """Signed area of the polygon scaled to unit extent, and that extent."""
+    lo, hi = bounding_box(points)
+    centre = 0.5 * lo + 0.5 * hi  # a mean could overflow
+    extent = float(np.max(np.abs(points - centre))) or 1.0
+    # Scaled first so coordinates near 1e300 do not overflow the products.
+    x = (points[:, 0] - centre[0]) / extent
+    y = (points[:, 1] - centre[1]) / extent
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)), extent
+
+
 def signed_area(points: np.ndarray) -> float:
     """Signed area of the closed polygon through ``points`` (positive if CCW).
 
@@ -41,16 +52,23 @@ def signed_area(points: np.ndarray) -> float:
     ----------
     points : (N, 2) ndarray
         Vertices, first point not repeated.
+
+    Notes
+    -----
+    The area of a shape near 1e-200 in size underflows to 0 (and one near
+    1e200 overflows): test the orientation with :func:`orientation`.
     """
-    lo, hi = bounding_box(points)
-    centre = 0.5 * lo + 0.5 * hi  # a mean could overflow
-    extent = float(np.max(np.abs(points - centre))) or 1.0
-    # Scaled first so coordinates near 1e300 do not overflow the products.
-    x = (points[:, 0] - centre[0]) / extent
-    y = (points[:, 1] - centre[1]) / extent
-    area = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
-    with np.errstate(over="ignore"):
+    area, extent = _unit_area(points)
+    with np.errstate(over="ignore", under="ignore"):
         return area * extent * extent
+
+
+def orientation(points: np.ndarray) -> float:
+    """+1 if the closed polygon through ``points`` runs counter-clockwise, -1 if clockwise, 0 if flat.
+
+    From the area at unit size, so it holds at any scale.
+    """
+    return float(np.sign(_unit_area(points)[0]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,7 +210,7 @@ def as_contour(
         sv = np.linalg.svd(centred, compute_uv=False)
         if sv[1] <= 1e-10 * sv[0]:
             raise InvalidShapeError(f"{name}: all points are collinear (the shape has no area)")
-        if orient and signed_area(arr) < 0:
+        if orient and orientation(arr) < 0:
             arr, index = arr[::-1], index[::-1]
     arr = np.ascontiguousarray(arr)
     index = np.ascontiguousarray(index)

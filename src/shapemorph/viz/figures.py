@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from shapemorph.errors import InvalidShapeError, MissingDependencyError
-from shapemorph.geometry.contour import signed_area
+from shapemorph.geometry.contour import orientation
 from shapemorph.io.atomic import atomic_path
 
 if TYPE_CHECKING:
@@ -226,7 +226,7 @@ def _label_directions(points: np.ndarray, idx: np.ndarray, closed: bool) -> np.n
     # Right-hand normals point outwards on a counter-clockwise contour.
     normal = np.column_stack([e1[:, 1] + e2[:, 1], -(e1[:, 0] + e2[:, 0])])
     away = here - points.mean(axis=0)
-    if closed and signed_area(points) < 0:
+    if closed and orientation(points) < 0:
         normal = -normal
     elif not closed:
         normal *= np.where(np.sum(normal * away, axis=1) < 0, -1.0, 1.0)[:, None]
@@ -685,7 +685,7 @@ def filmstrip_figure(
                 )
         if closed:
             shapes = [
-                [c[::-1].copy() if (signed_area(c) > 0) == h else c for c, h in zip(cs, is_hole)]
+                [c[::-1].copy() if (orientation(c) > 0) == h else c for c, h in zip(cs, is_hole)]
                 for cs in shapes
             ]
     if columns is None:

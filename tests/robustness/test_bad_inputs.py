@@ -414,6 +414,14 @@ def source_and_target_1e300_apart_in_scale(env):
     return _morph(src, env, dst=dst), src
 
 
+@case(0)
+def several_contours_near_1e_200(env):
+    ring = [(np.asarray(STAR) * 1e-200).tolist(), (np.asarray(STAR) * 3e-201).tolist()]
+    src = env.file("tiny_ring.json", {"contours": ring})
+    dst = env.file("tiny_disc.json", {"contours": [(np.asarray(example_shape("heart")) * 1e-200).tolist()]})
+    return _morph(src, env, dst=dst), src
+
+
 @case(1)
 def coordinates_beyond_float_range(env):
     p = env.file("beyond.json", (np.asarray(STAR) * 1e306).tolist())

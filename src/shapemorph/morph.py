@@ -189,11 +189,7 @@ class Morph:
         -------
         (T, M, 2) ndarray
         """
-        ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
-        if ts.ndim != 1:
-            raise ValueError("ts must be a one-dimensional sequence of times")
-        if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
-            raise ValueError("times must lie in [0, 1]")
+        ts = checked_times(ts)
         if ts.size == 0:
             return np.empty((0, self.n_vertices, 2))
         if self.method == "linear":
@@ -221,6 +217,16 @@ class Morph:
     def __repr__(self) -> str:
         k = self.anchors.size
         return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
+
+
+def checked_times(ts: ArrayLike) -> np.ndarray:
+    """Times as a ``(T,)`` float64 array; ValueError unless one-dimensional and within [0, 1]."""
+    ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
+    if ts.ndim != 1:
+        raise ValueError("ts must be a one-dimensional sequence of times")
+    if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
+        raise ValueError("times must lie in [0, 1]")
+    return ts
 
 
 def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex | np.ndarray) -> None:

@@ -95,7 +95,7 @@ from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
-from shapemorph.morph import METHODS, Morph
+from shapemorph.morph import METHODS, Morph, checked_times
 from shapemorph.params import MatchParams
 from shapemorph.shape import Shape, as_shape
 
@@ -498,11 +498,7 @@ class ShapeMorph:
         -------
         list of T lists of (N_c, 2) ndarray
         """
-        ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
-        if ts.ndim != 1:
-            raise ValueError("ts must be a one-dimensional sequence of times")
-        if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
-            raise ValueError("times must lie in [0, 1]")
+        ts = checked_times(ts)
         if ts.size == 0:
             return []
         per_contour = self._contour_frames(ts)

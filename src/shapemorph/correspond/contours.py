@@ -548,32 +548,30 @@ def match_contours(
             finders[side, outer] = _body_point_finder(_body_rings(shape, outer, holes.get(outer, ())))
         return finders[side, outer](near)
 
+    def vanishing_point(shape: Shape, k: int, matched_outer: dict[int, int], other: Shape,
+                        other_side: str, other_holes: dict[int, list[int]], to_other) -> np.ndarray:
+        """Where contour k of ``shape``, with no partner, shrinks to (on the other side)."""
+        parent = shape.parents[k]
+        if shape.holes[k] and parent in matched_outer:
+            # Shrinks into the matched body, clear of the other side's holes.
+            near = to_other(_centroid(shape.contours[k]))
+            return inside_body(other_side, other, matched_outer[parent], other_holes, near)
+        # An outer contour, or a hole going with its unmatched outer contour.
+        owner = parent if shape.holes[k] else k
+        return to_other(_centroid(shape.contours[owner]))
+
     pairs = []
     for i in range(source.n_contours):
         j, c = pair_of.get(i, (-1, params.unmatched_cost))
         if j >= 0:
             pairs.append(ContourPair(i, j, None, c))
             continue
-        parent = source.parents[i]
-        if source.holes[i] and parent in outer_match:
-            # Shrinks into the matched body, clear of the target's holes.
-            near = sim.apply(_centroid(source.contours[i]))
-            pt = inside_body("target", target, outer_match[parent], holes_t, near)
-        else:
-            # An outer contour, or a hole going with its unmatched outer contour.
-            owner = parent if source.holes[i] else i
-            pt = sim.apply(_centroid(source.contours[owner]))
+        pt = vanishing_point(source, i, outer_match, target, "target", holes_t, sim.apply)
         pairs.append(ContourPair(i, -1, (float(pt[0]), float(pt[1])), params.unmatched_cost))
     for j in range(target.n_contours):
         if j in matched_t:
             continue
-        parent = target.parents[j]
-        if target.holes[j] and parent in outer_back:
-            near = sim.inverse(_centroid(target.contours[j]))
-            pt = inside_body("source", source, outer_back[parent], holes_s, near)
-        else:
-            owner = parent if target.holes[j] else j
-            pt = sim.inverse(_centroid(target.contours[owner]))
+        pt = vanishing_point(target, j, outer_back, source, "source", holes_s, sim.inverse)
         pairs.append(ContourPair(-1, j, (float(pt[0]), float(pt[1])), params.unmatched_cost))
     return ContourCorrespondence(source, target, tuple(pairs), sim)
 

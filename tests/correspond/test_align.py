@@ -53,3 +53,41 @@ def test_open_alignment_keeps_endpoints():
     np.testing.assert_array_equal(a.source[[0, -1]], P[[0, -1]])
     np.testing.assert_array_equal(a.target[[0, -1]], Q[[0, -1]])
     np.testing.assert_allclose(a.source[:, 0], a.target[:, 0] / 3)
+
+
+def _feature_param(points, start, end, closed=True):
+    """Chord-length parameter in [0, 1] of each point of a closed polygon's vertex run start..end."""
+    n = len(points)
+    run = points[np.arange(start, end + (n if end <= start else 0) + 1) % n]
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(run, axis=0).T))])
+    return s / s[-1]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_feature_proportional_including_the_one_that_wraps(seed):
+    # Aligned vertex k has the same chord-length parameter in its feature on both
+    # contours; the last feature runs from the last anchor back to the first.
+    rng = np.random.default_rng(seed)
+    n1, n2 = rng.integers(8, 40, size=2)
+    P = circle(n1, phase=rng.uniform(0, 6)) * (1 + 0.2 * rng.random((n1, 1)))
+    Q = circle(n2, 2.0, phase=rng.uniform(0, 6)) * (1 + 0.2 * rng.random((n2, 1)))
+    k = int(rng.integers(1, 5))
+    i = np.sort(rng.choice(n1, k, replace=False))
+    j = np.roll(np.sort(rng.choice(n2, k, replace=False)), rng.integers(k))
+    a = align_vertices(P, Q, np.c_[i, j])
+    m = a.source.shape[0]
+    ends = np.append(a.anchors[1:], m)
+    for f in range(k):
+        u_s = _feature_param(a.source, a.anchors[f], ends[f] % m)
+        u_t = _feature_param(a.target, a.anchors[f], ends[f] % m)
+        np.testing.assert_allclose(u_s, u_t, atol=1e-9)
+
+
+def test_last_feature_of_two_squares():
+    # One square sampled at its corners, one every 0.1: the inserted source vertices
+    # of the feature that wraps sit where the target's are.
+    S = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    u = np.arange(40) / 10.0
+    T = np.array([[x, 0] if x < 1 else [1, x - 1] if x < 2 else [3 - x, 1] if x < 3 else [0, 4 - x] for x in u])
+    a = align_vertices(S, T, np.array([[0, 0], [2, 20]]))
+    np.testing.assert_allclose(a.source, a.target, atol=1e-12)

@@ -102,8 +102,10 @@ def align_vertices(
     is_src = tag_sorted == 0
     src_vertex[group[is_src]] = vert_sorted[is_src]
     tgt_vertex[group[~is_src]] = vert_sorted[~is_src]
-    g1_knots = np.append(g1, g1[-1] + 1.0) if closed else g1
-    g2_knots = np.append(g2, g2[-1] + 1.0) if closed else g2
+    # Closed: the closing copy of the first anchor ends the last feature, at g = K.
+    n_pairs = float(pairs.shape[0])
+    g1_knots = np.append(g1, n_pairs) if closed else g1
+    g2_knots = np.append(g2, n_pairs) if closed else g2
     p1 = pts1[: g1_knots.size]
     p2 = pts2[: g2_knots.size]
     out1 = np.column_stack([np.interp(g_out, g1_knots, p1[:, 0]), np.interp(g_out, g1_knots, p1[:, 1])])

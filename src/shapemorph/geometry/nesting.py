@@ -15,10 +15,12 @@ well-formed icons); for crossing contours the result is a reasonable guess.
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Sequence
 
 import numpy as np
 
+from shapemorph import native
 from shapemorph.geometry.contour import signed_area
 
 __all__ = ["FILL_RULES", "assign_parents", "classify_contours", "orient_contours", "points_in_polygon", "signed_areas"]
@@ -30,6 +32,7 @@ _N_SAMPLES = 7
 # Upper bound on the (points x edges) matrix built by one point-in-polygon call.
 _PIP_CHUNK = 4_000_000
 _PIP_DIRECT = 1 << 17  # point-edge pairs up to which all edges are tested (strips win above, measured)
+_PIP_DIRECT_NATIVE = 1 << 21  # the same with the compiled test (about 1 ns a pair)
 
 
 def signed_areas(contours: Sequence[np.ndarray]) -> np.ndarray:
@@ -88,7 +91,8 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     x0, y0 = polygon[:, 0], polygon[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
     m, n = len(points), len(polygon)
-    if m * n <= _PIP_DIRECT or n < 64:
+    direct = _PIP_DIRECT if native.library() is None else _PIP_DIRECT_NATIVE
+    if m * n <= direct or n < 64:
         return _crossings_odd(points, x0, y0, x1, y1)
     y_lo = min(float(points[:, 1].min()), float(polygon[:, 1].min()))
     y_hi = max(float(points[:, 1].max()), float(polygon[:, 1].max()))
@@ -121,6 +125,9 @@ def _crossings_odd(
     points: np.ndarray, x0: np.ndarray, y0: np.ndarray, x1: np.ndarray, y1: np.ndarray
 ) -> np.ndarray:
     """Whether a rightward ray from each point crosses the edges an odd number of times."""
+    lib = native.library()
+    if lib is not None:
+        return _crossings_odd_native(lib, points, x0, y0, x1, y1)
     inside = np.zeros(len(points), dtype=bool)
     step = max(1, _PIP_CHUNK // max(1, len(x0)))
     with np.errstate(all="ignore"):  # only degenerate (non-finite) input gets here with NaN
@@ -134,6 +141,24 @@ def _crossings_odd(
             crossings = np.count_nonzero(straddles & (px < x_cross), axis=1)
             inside[start : start + step] = crossings % 2 == 1
     return inside
+
+
+_U8 = np.ctypeslib.ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS")
+
+
+def _crossings_odd_native(lib, points, x0, y0, x1, y1) -> np.ndarray:
+    """:func:`_crossings_odd` in C: the same arithmetic, no (points x edges) temporaries."""
+    fn = lib.sm_crossings_odd
+    if fn.argtypes is None:
+        i64, f64 = ctypes.c_int64, native.F64
+        fn.argtypes = [f64, f64, i64, f64, f64, f64, f64, i64, _U8]
+        fn.restype = None
+    pts = np.asarray(points, dtype=np.float64)
+    px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
+    edges = [np.ascontiguousarray(a, dtype=np.float64) for a in (x0, y0, x1, y1)]
+    out = np.zeros(px.size, dtype=np.uint8)
+    fn(px, py, px.size, *edges, edges[0].size, out)
+    return out.view(bool)
 
 
 def _containment(

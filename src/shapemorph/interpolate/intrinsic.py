@@ -72,7 +72,15 @@ def _segment_cumsum(values: np.ndarray, starts: np.ndarray, seg: np.ndarray, inc
 def _edge_directions(edges: np.ndarray, starts: np.ndarray, seg: np.ndarray, tol: np.ndarray) -> np.ndarray:
     """Unit edge directions; a zero edge borrows its predecessor's (or successor's) in the segment."""
     n = edges.shape[0]
-    nz = np.abs(edges) > tol
+    mag = np.abs(edges)
+    nz = mag > tol
+    if nz.all():
+        # The usual case, as numpy divides by a real-valued complex: times the reciprocal.
+        inv = 1.0 / mag
+        u = np.empty_like(edges)
+        np.multiply(edges.real, inv, out=u.real)
+        np.multiply(edges.imag, inv, out=u.imag)
+        return u
     pos = np.arange(n)
     prev = np.maximum.accumulate(np.where(nz, pos, -1))
     nxt = np.minimum.accumulate(np.where(nz, pos, n)[::-1])[::-1]
@@ -232,24 +240,26 @@ class FeatureInterpolator:
         self._a0 = int(anchors[0])
 
         if closed:
-            order = (anchors[0] + np.arange(n)) % n  # contour vertex at the start of each flat edge
-            nxt = (order + 1) % n
+            n_edges = n  # edge e runs from vertex anchors[0] + e to the next, mod n
             starts = anchors - anchors[0]
             ia, ib = np.arange(k), (np.arange(k) + 1) % k
         else:
-            order = np.arange(n - 1)
-            nxt = order + 1
+            n_edges = n - 1
             starts = anchors[:-1].copy()
             ia, ib = np.arange(k - 1), np.arange(1, k)
-        n_edges = order.shape[0]
         counts = np.diff(np.append(starts, n_edges))
         seg = np.repeat(np.arange(starts.shape[0]), counts)
         self._starts, self._counts, self._seg = starts, counts, seg
         self._ia, self._ib = ia, ib
 
-        zP = P[:, 0] + 1j * P[:, 1]
-        zQ = Q[:, 0] + 1j * Q[:, 1]
-        eP, eQ = zP[nxt] - zP[order], zQ[nxt] - zQ[order]
+        zP = P.view(np.complex128)[:, 0]  # P and Q are C-contiguous copies
+        zQ = Q.view(np.complex128)[:, 0]
+        if closed:
+            # order and nxt are rotations: contiguous copies, not gathers.
+            rP, rQ = np.roll(zP, -self._a0), np.roll(zQ, -self._a0)
+            eP, eQ = np.roll(rP, -1) - rP, np.roll(rQ, -1) - rQ
+        else:
+            eP, eQ = zP[1:] - zP[:-1], zQ[1:] - zQ[:-1]
         L1, L2 = np.abs(eP), np.abs(eQ)
         arc1, arc2 = np.add.reduceat(L1, starts), np.add.reduceat(L2, starts)
         fP, fQ = zP[anchors], zQ[anchors]

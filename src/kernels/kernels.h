@@ -1,0 +1,23 @@
+/* Shared declarations of shapemorph's compiled kernels.
+ *
+ * The kernels are plain C functions on contiguous float64 / int64 arrays,
+ * loaded with ctypes by shapemorph.native; each has a numpy twin that gives
+ * the same results and is used when the extension is not built.
+ */
+#ifndef SHAPEMORPH_KERNELS_H
+#define SHAPEMORPH_KERNELS_H
+
+#include <stdint.h>
+
+#if defined(_WIN32)
+#define SM_EXPORT __declspec(dllexport)
+#else
+#define SM_EXPORT __attribute__((visibility("default")))
+#endif
+
+/* Bumped whenever a kernel's signature changes; checked by shapemorph.native. */
+#define SM_KERNELS_ABI 1
+
+SM_EXPORT int64_t sm_abi_version(void);
+
+#endif

@@ -1,0 +1,55 @@
+"""Compiled kernels for the hot paths, when the installed build has them.
+
+``shapemorph._kernels`` is a C extension built from ``src/kernels`` at install
+time if a compiler is present; it is optional, and every caller keeps a numpy
+path with the same results.  The kernels are plain C functions called through
+:mod:`ctypes`.  Set ``SHAPEMORPH_NATIVE=0`` to use the numpy paths.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import os
+
+import numpy as np
+
+__all__ = ["available", "library"]
+
+# Must equal SM_KERNELS_ABI in src/kernels/kernels.h.
+_ABI = 1
+
+F64 = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+I64 = np.ctypeslib.ndpointer(dtype=np.int64, flags="C_CONTIGUOUS")
+
+
+def _load() -> ctypes.CDLL | None:
+    if os.environ.get("SHAPEMORPH_NATIVE", "1").strip() == "0":
+        return None
+    try:
+        spec = importlib.util.find_spec("shapemorph._kernels")
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.origin:
+        return None
+    try:
+        lib = ctypes.CDLL(spec.origin)
+        lib.sm_abi_version.restype = ctypes.c_int64
+        if lib.sm_abi_version() != _ABI:
+            return None
+    except (OSError, AttributeError):
+        return None
+    return lib
+
+
+_LIB = _load()
+
+
+def library() -> ctypes.CDLL | None:
+    """The loaded kernels, or None (not built, or ``SHAPEMORPH_NATIVE=0``)."""
+    return _LIB
+
+
+def available() -> bool:
+    """Whether the compiled kernels are in use."""
+    return _LIB is not None

@@ -1,3 +1,5 @@
+import os
+
 import numpy as np
 import pytest
 
@@ -91,3 +93,39 @@ def test_last_feature_of_two_squares():
     T = np.array([[x, 0] if x < 1 else [1, x - 1] if x < 2 else [3 - x, 1] if x < 3 else [0, 4 - x] for x in u])
     a = align_vertices(S, T, np.array([[0, 0], [2, 20]]))
     np.testing.assert_allclose(a.source, a.target, atol=1e-12)
+
+
+def _random_pairs(rng, n1, n2, closed):
+    k = int(rng.integers(1 if closed else 2, min(n1, n2) + 1))
+    i = np.sort(rng.choice(n1, k, replace=False))
+    j = np.sort(rng.choice(n2, k, replace=False))
+    if closed:
+        return np.c_[i, np.roll(j, rng.integers(k))]
+    i[[0, -1]], j[[0, -1]] = [0, n1 - 1], [0, n2 - 1]
+    return np.c_[np.unique(i), np.unique(j)] if len(set(i)) == len(set(j)) == k else None
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_compiled_alignment_equals_numpy(closed, monkeypatch):
+    from shapemorph import native
+
+    if native.library() is None:
+        if os.environ.get("CI"):
+            pytest.fail("compiled kernels not built")
+        pytest.skip("compiled kernels not built")
+    rng = np.random.default_rng(3)
+    cases = []
+    for _ in range(150):
+        n1, n2 = rng.integers(3, 50, size=2)
+        P, Q = rng.normal(size=(n1, 2)), rng.normal(size=(n2, 2))
+        if rng.random() < 0.4:  # repeated parameters: merges within the tolerance, ties
+            P, Q = np.round(P, 1), np.round(Q, 1)
+        pairs = _random_pairs(rng, n1, n2, closed)
+        if pairs is not None:
+            cases.append((P, Q, pairs))
+    compiled = [align_vertices(P, Q, pairs, closed=closed) for P, Q, pairs in cases]
+    monkeypatch.setattr(native, "_LIB", None)
+    for (P, Q, pairs), a in zip(cases, compiled):
+        b = align_vertices(P, Q, pairs, closed=closed)
+        for field in ("source", "target", "anchors", "source_vertex", "target_vertex"):
+            np.testing.assert_array_equal(getattr(a, field), getattr(b, field))

@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import ctypes
+
 import numpy as np
+
+from shapemorph import native
 
 __all__ = ["Alignment", "align_vertices"]
 
@@ -60,6 +64,32 @@ def _feature_params(points: np.ndarray, anchor_idx: np.ndarray, closed: bool):
     return order, g, pts
 
 
+def _align_native(lib, source, target, pairs, closed) -> Alignment | None:
+    """:func:`align_vertices` in one compiled pass; None where it declines (pairs out of order)."""
+    fn = lib.sm_align_vertices
+    if fn.argtypes is None:
+        i64, f64, idx = ctypes.c_int64, native.F64, native.I64
+        fn.argtypes = [f64, i64, f64, i64, idx, i64, ctypes.c_int32, f64, f64, idx, idx, f64]
+        fn.restype = ctypes.c_int64
+    src = np.ascontiguousarray(source, dtype=np.float64)
+    tgt = np.ascontiguousarray(target, dtype=np.float64)
+    cap = src.shape[0] + tgt.shape[0]
+    out1, out2 = np.empty((cap, 2)), np.empty((cap, 2))
+    src_vertex, tgt_vertex = np.empty(cap, np.int64), np.empty(cap, np.int64)
+    g_out = np.empty(cap)
+    m = fn(src, src.shape[0], tgt, tgt.shape[0], pairs, pairs.shape[0], int(closed), out1, out2,
+           src_vertex, tgt_vertex, g_out)
+    if m == -2:
+        raise MemoryError("align_vertices: out of memory")
+    if m < 0:
+        return None
+    anchors = np.searchsorted(g_out[:m], np.arange(pairs.shape[0]) - 0.5 * _MERGE_TOL)
+    out = (out1[:m].copy(), out2[:m].copy(), anchors, src_vertex[:m].copy(), tgt_vertex[:m].copy())
+    for a in out:
+        a.setflags(write=False)
+    return Alignment(*out)
+
+
 def align_vertices(
     source: np.ndarray, target: np.ndarray, pairs: np.ndarray, *, closed: bool = True
 ) -> Alignment:
@@ -80,7 +110,11 @@ def align_vertices(
     -------
     Alignment
     """
-    pairs = np.asarray(pairs, dtype=np.int64)
+    pairs = np.ascontiguousarray(pairs, dtype=np.int64)
+    lib = native.library()
+    aligned = _align_native(lib, source, target, pairs, closed) if lib is not None else None
+    if aligned is not None:
+        return aligned
     order1, g1, pts1 = _feature_params(source, pairs[:, 0], closed)
     order2, g2, pts2 = _feature_params(target, pairs[:, 1], closed)
     if closed:

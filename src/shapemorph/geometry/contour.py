@@ -197,7 +197,8 @@ def as_contour(
     index = np.arange(arr.shape[0])
     step = np.maximum(np.abs(np.diff(arr[:, 0])), np.abs(np.diff(arr[:, 1])))
     keep = np.concatenate([[True], step > tol])
-    arr, index = arr[keep], index[keep]
+    if not keep.all():
+        arr, index = arr[keep], index[keep]
     if closed and arr.shape[0] > 1 and np.abs(arr[-1] - arr[0]).max() <= tol:
         arr, index = arr[:-1], index[:-1]
     if arr.shape[0] < n_min:

@@ -33,6 +33,7 @@ def _peer_versions() -> dict[str, str]:
 def machine_info() -> dict:
     """Cores, Python, NumPy, Node and the peers' pinned versions, plus a one-line summary."""
     import shapemorph
+    from shapemorph import native
 
     info = {
         "cores": os.cpu_count(),
@@ -41,12 +42,14 @@ def machine_info() -> dict:
         "python": platform.python_version(),
         "numpy": np.__version__,
         "shapemorph": getattr(shapemorph, "__version__", None),
+        "compiled_kernels": native.available(),
         "node": _node_version(),
         "peers": _peer_versions(),
     }
     peers = ", ".join(f"{k} {v}" for k, v in info["peers"].items())
     info["summary"] = (
         f"{info['cores']} cores, {info['platform']}, Python {info['python']}, NumPy {info['numpy']}"
+        + (", compiled kernels" if info["compiled_kernels"] else ", numpy paths only (no compiled kernels)")
         + (f", Node {info['node']}" if info["node"] else "")
         + (f"; {peers}" if peers else "")
     )

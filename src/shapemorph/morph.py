@@ -269,19 +269,23 @@ def _frame_anchors(
     u_mean = 0.5 * (u[0] + u[1])  # (n + 1,) if closed, else (n,)
     ends = np.append(anchors[1:], anchors[0] + n) if closed else anchors[1:]
     starts = anchors if closed else anchors[:-1]
+    # Every feature's unwrapped parameters are a slice of one array (two laps if closed).
+    par_all = np.concatenate([u_mean[:n], u_mean[:n] + 1.0]) if closed else u_mean
+    # Compared on a 1e-9 grid: evenly spaced vertices often sit exactly where a split
+    # falls, and rounding at 1e-16 must not move the split to the next vertex.
+    grid_all = None
     extra = []
     for a, b in zip(starts, ends):
         span = max(_span(u[0], a, b, n), _span(u[1], a, b, n))
         pieces = int(np.ceil(span / max_rel - 1e-9))
         if pieces <= 1 or b - a < 2:
             continue
-        idx = np.arange(a, b + 1)
-        par = _unwrapped(u_mean, idx, n)
-        want = par[0] + (par[-1] - par[0]) * np.arange(1, pieces) / pieces
-        # Compared on a 1e-9 grid: evenly spaced vertices often sit exactly where a split
-        # falls, and rounding at 1e-16 must not move the split to the next vertex.
-        pick = idx[np.clip(np.searchsorted(np.round(par, 9), np.round(want, 9)), 1, idx.size - 2)]
-        extra.extend(int(i) % n for i in pick)
+        if grid_all is None:
+            grid_all = np.round(par_all, 9)
+        lo, hi = par_all[a], par_all[b]
+        want = lo + (hi - lo) * np.arange(1, pieces) / pieces
+        at = np.searchsorted(grid_all[a : b + 1], np.round(want, 9))
+        extra.extend(int(a + i) % n for i in np.clip(at, 1, b - a - 1))
     out = np.unique(np.concatenate([anchors, np.asarray(extra, dtype=np.int64)]))
     if closed:
         # Keep the first matched anchor first so features start where the matching put them.

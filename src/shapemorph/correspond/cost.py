@@ -33,6 +33,21 @@ def _as_indices(feature_idx: ArrayLike, name: str) -> np.ndarray:
     return idx.astype(np.intp)
 
 
+def _neighbours(s: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Previous and next feature point of each, clamped at the ends of an open contour."""
+    if closed:
+        return np.concatenate((s[-1:], s[:-1])), np.concatenate((s[1:], s[:1]))
+    return np.concatenate((s[:1], s[:-1])), np.concatenate((s[1:], s[-1:]))
+
+
+def _columns(start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """(N, 2) array of ``[start, end]`` rows."""
+    out = np.empty((start.size, 2), dtype=np.intp)
+    out[:, 0] = start
+    out[:, 1] = end
+    return out
+
+
 def feature_bounds(feature_idx: np.ndarray, closed: bool) -> dict[str, np.ndarray]:
     """Vertex bounds of the neighbouring features of each feature point.
 
@@ -63,27 +78,30 @@ def feature_bounds(feature_idx: np.ndarray, closed: bool) -> dict[str, np.ndarra
         If the indices are not a non-empty, strictly increasing integer array.
     """
     s = _as_indices(feature_idx, "feature_idx")
-    if closed:
-        prev, nxt = np.roll(s, 1), np.roll(s, -1)
-    else:
-        prev = np.concatenate([s[:1], s[:-1]])
-        nxt = np.concatenate([s[1:], s[-1:]])
-    return {
-        "lt": np.column_stack([prev, s]),
-        "rt": np.column_stack([s, nxt]),
-        "lrt": np.column_stack([prev, nxt]),
-    }
+    prev, nxt = _neighbours(s, closed)
+    return {"lt": _columns(prev, s), "rt": _columns(s, nxt), "lrt": _columns(prev, nxt)}
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:
     return np.mod(a + np.pi, 2.0 * np.pi) - np.pi
 
 
-def _terms(table: dict[str, np.ndarray], degenerate: np.ndarray, theta_ref_rad: float) -> dict[str, np.ndarray]:
-    """D_v, D_r, D_s of Eq. 7 with the orientation measured from ``theta_ref_rad``."""
+def _term(table: dict[str, np.ndarray], degenerate: np.ndarray, p: str, theta_ref_rad: float) -> np.ndarray:
+    """D_p of Eq. 7, the orientation measured from ``theta_ref_rad``."""
+    if p != "r":
+        return table[p]
     r = np.abs(_wrap(table["theta_rad"] - theta_ref_rad)) / np.pi
-    r = np.where(degenerate, 1.0, r)
-    return {"v": table["v"], "r": r, "s": table["s"]}
+    return np.where(degenerate, 1.0, r)
+
+
+def _previous_pair(a: np.ndarray) -> np.ndarray:
+    """``a[i - 1, j - 1]`` with cyclic indices (``np.roll`` by one on both axes)."""
+    out = np.empty_like(a)
+    out[1:, 1:] = a[:-1, :-1]
+    out[0, 1:] = a[-1, :-1]
+    out[1:, 0] = a[:-1, -1]
+    out[0, 0] = a[-1, -1]
+    return out
 
 
 def correspondence_cost(
@@ -142,32 +160,35 @@ def correspondence_cost(
         if s[-1] >= np.shape(pts)[0]:
             raise InvalidShapeError(f"{name}: index {s[-1]} out of range for {np.shape(pts)[0]} vertices")
     n1, n2 = s1.size, s2.size
-    b1, b2 = feature_bounds(s1, closed), feature_bounds(s2, closed)
+    prev1, next1 = _neighbours(s1, closed)
+    prev2, next2 = _neighbours(s2, closed)
 
     # Arcs between consecutive feature points: rt of point i, lt of point i + 1.
     m1, m2 = (n1, n2) if closed else (n1 - 1, n2 - 1)
-    arcs, arc_degenerate = _similarity_table(points1, b1["rt"][:m1], points2, b2["rt"][:m2], closed)
-    arc_terms = _terms(arcs, arc_degenerate, theta_ref_rad)
-    whole, whole_degenerate = _similarity_table(points1, b1["lrt"], points2, b2["lrt"], closed)
-    whole_terms = _terms(whole, whole_degenerate, theta_ref_rad)
+    arcs, arc_degenerate = _similarity_table(
+        points1, _columns(s1[:m1], next1[:m1]), points2, _columns(s2[:m2], next2[:m2]), closed
+    )
+    whole, whole_degenerate = _similarity_table(
+        points1, _columns(prev1, next1), points2, _columns(prev2, next2), closed
+    )
     if not closed:
         # A one-point open curve has no lrt feature either.
-        present = (b1["lrt"][:, 0] < b1["lrt"][:, 1])[:, None] & (b2["lrt"][:, 0] < b2["lrt"][:, 1])[None, :]
+        present = (prev1 < next1)[:, None] & (prev2 < next2)[None, :]
 
     cost = np.zeros((n1, n2))
     for p, wp in zip(("v", "r", "s"), w):
         if wp == 0.0:
             continue
-        arc = arc_terms[p]
+        arc = _term(arcs, arc_degenerate, p, theta_ref_rad)
+        lrt = _term(whole, whole_degenerate, p, theta_ref_rad)
         if closed:
             rt = arc
-            lt = np.roll(arc, (1, 1), axis=(0, 1))  # lt[i, j] = arc[i - 1, j - 1]
-            lrt = whole_terms[p]
+            lt = _previous_pair(arc)  # lt[i, j] = arc[i - 1, j - 1]
         else:
             rt = np.zeros((n1, n2))
             lt = np.zeros((n1, n2))
             rt[:-1, :-1] = arc
             lt[1:, 1:] = arc
-            lrt = np.where(present, whole_terms[p], 0.0)
+            lrt = np.where(present, lrt, 0.0)
         cost += wp * (lt + rt + lrt)
     return cost

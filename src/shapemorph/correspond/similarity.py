@@ -11,9 +11,12 @@ Appendix A).  From it come the appearance term ``v``, the orientation term
 :func:`feature_similarity` fits one pair on the merged parameters, as the
 paper does.  :func:`similarity_table` fits every pair between two sets of arcs
 of two contours at once, exactly but without merging: only ``S_zw`` couples a
-pair, and integrating it by parts twice turns it into a double sum over the
-kinks (slope jumps) of both features of a truncated cubic, which a sweep over
-all kinks in parameter order evaluates for all pairs together.
+pair, and integrating it by parts twice turns it into a sum over the kinks
+(slope jumps) of one feature of the other's twice-integrated coordinates.
+The compiled kernel (``src/kernels/similarity.c``, see
+:mod:`shapemorph.native`) evaluates that pair by pair, one cubic per kink;
+without it a numpy sweep over all kinks of both contours in parameter order
+evaluates it for all pairs together.  Both give the same results to rounding.
 
 References
 ----------
@@ -26,11 +29,13 @@ least squares. ACM SIGGRAPH 2006.
 
 from __future__ import annotations
 
+import ctypes
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph import native
 from shapemorph.errors import InvalidShapeError
 
 __all__ = ["Similarity", "feature_similarity", "similarity_table"]
@@ -118,8 +123,11 @@ def _seg_inner(d: np.ndarray, p: np.ndarray, q: np.ndarray) -> complex:
 def _terms(theta: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """r and s of Eq. 3 from the angle and scale of the fit."""
     r = np.abs(theta) / np.pi
-    safe = np.where(scale > 0.0, scale, 1.0)
-    s = np.where(scale > 0.0, 1.0 - np.minimum(scale, 1.0 / safe), 1.0)  # a = 0: s = 1
+    positive = scale > 0.0
+    if positive.all():
+        return r, 1.0 - np.minimum(scale, 1.0 / scale)
+    safe = np.where(positive, scale, 1.0)
+    s = np.where(positive, 1.0 - np.minimum(scale, 1.0 / safe), 1.0)  # a = 0: s = 1
     return r, s
 
 
@@ -215,7 +223,8 @@ class _Features(NamedTuple):
     length: np.ndarray  # (F,) chord length
 
 
-def _features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -> _Features:
+def _checked(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """``points`` as (N, 2) float64 and ``bounds`` as (F, 2) int64, validated."""
     pts = np.asarray(points, dtype=np.float64)
     b = np.asarray(bounds)
     if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
@@ -225,6 +234,15 @@ def _features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -
     n = pts.shape[0]
     if b.size and (b.min() < 0 or b.max() >= n):
         raise InvalidShapeError(f"bounds of {name}: vertex indices must lie in [0, {n})")
+    b = b.astype(np.int64, copy=False)
+    if not closed and np.any(b[:, 1] < b[:, 0]):
+        raise InvalidShapeError(f"bounds of {name}: on an open contour a feature needs end >= start")
+    return pts, b
+
+
+def _features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -> _Features:
+    pts, b = _checked(points, bounds, closed, name)
+    n = pts.shape[0]
     start = b[:, 0].astype(np.intp)
     end = b[:, 1].astype(np.intp)
     z = pts[:, 0] + 1j * pts[:, 1]
@@ -232,8 +250,6 @@ def _features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -
     if closed:
         end = np.where(end <= start, end + n, end)
         z = np.concatenate([z, z, z[:1]])
-    elif np.any(end < start):
-        raise InvalidShapeError(f"bounds of {name}: on an open contour a feature needs end >= start")
     n_f = start.size
     if n_f == 0:
         e, ec, ei = np.zeros(0), np.zeros(0, dtype=np.complex128), np.zeros(0, dtype=np.intp)
@@ -451,36 +467,92 @@ def _residual_energy(fa: _Features, fb: _Features, pf: np.ndarray, pg: np.ndarra
     return np.bincount(pid[:-1], seg_e, n_pairs)
 
 
+class _Moments(NamedTuple):
+    """What the table needs from each feature and from each pair."""
+
+    s_zz: np.ndarray  # (F1,) second central moment of each source feature
+    s_ww: np.ndarray  # (F2,) the same for each target feature
+    length1: np.ndarray  # (F1,) chord lengths
+    length2: np.ndarray  # (F2,)
+    s_zw: np.ndarray  # (F1, F2) complex cross moment
+    e_res: np.ndarray | None  # (F1, F2) E_min of the near-exact fits, NaN elsewhere (kernel only)
+
+
+def _native_moments(
+    lib: ctypes.CDLL, p1: np.ndarray, b1: np.ndarray, p2: np.ndarray, b2: np.ndarray, closed: bool
+) -> _Moments | None:
+    """:class:`_Moments` from the compiled kernel; None where it declines.
+
+    It declines when out of memory or on non-finite coordinates or lengths,
+    which the numpy path then handles as it always has.
+    """
+    fn = lib.sm_similarity_moments
+    if fn.restype is not ctypes.c_int64:
+        i64, f64 = ctypes.c_int64, ctypes.c_double
+        fn.argtypes = [native.F64, i64, native.I64, i64, native.F64, i64, native.I64, i64, i64, f64, f64, native.F64]
+        fn.restype = ctypes.c_int64
+    f1, f2 = b1.shape[0], b2.shape[0]
+    pairs = f1 * f2
+    out = np.empty(3 * pairs + 2 * (f1 + f2))
+    status = fn(
+        np.ascontiguousarray(p1), p1.shape[0], np.ascontiguousarray(b1), f1,
+        np.ascontiguousarray(p2), p2.shape[0], np.ascontiguousarray(b2), f2,
+        closed, _REFINE_REL, _DEGENERATE_REL, out,
+    )  # fmt: skip
+    if status != 0:
+        return None
+    s_zw = out[: 2 * pairs].view(np.complex128).reshape(f1, f2)
+    e_res = out[2 * pairs : 3 * pairs].reshape(f1, f2)
+    k = 3 * pairs
+    s_zz, length1 = out[k : k + f1], out[k + f1 : k + 2 * f1]
+    s_ww, length2 = out[k + 2 * f1 : k + 2 * f1 + f2], out[k + 2 * f1 + f2 :]
+    return _Moments(s_zz, s_ww, length1, length2, s_zw, e_res)
+
+
 def _similarity_table(
     points1: np.ndarray, bounds1: np.ndarray, points2: np.ndarray, bounds2: np.ndarray, closed: bool
 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
     """:func:`similarity_table` plus the (F1, F2) mask of pairs hit by the degeneracy guard."""
-    r1 = _features(points1, bounds1, closed, "points1")
-    r2 = _features(points2, bounds2, closed, "points2")
-    f1, f2 = r1.first.size, r2.first.size
+    p1, b1 = _checked(points1, bounds1, closed, "points1")
+    p2, b2 = _checked(points2, bounds2, closed, "points2")
+    f1, f2 = b1.shape[0], b2.shape[0]
     if f1 == 0 or f2 == 0:
         empty = {k: np.zeros((f1, f2)) for k in ("v", "r", "s", "theta_rad", "scale")}
         return empty, np.zeros((f1, f2), dtype=bool)
-    s_ww = r2.s_zz
-    s_zw = _cross_moments(r1, r2)
-    s_zz = r1.s_zz[:, None]
-    eps = (_DEGENERATE_REL * np.maximum(r1.length[:, None], r2.length[None, :])) ** 2
+    lib = native.library()
+    m = None if lib is None else _native_moments(lib, p1, b1, p2, b2, closed)
+    if m is None:
+        r1 = _features(p1, b1, closed, "points1")
+        r2 = _features(p2, b2, closed, "points2")
+        m = _Moments(r1.s_zz, r2.s_zz, r1.length, r2.length, _cross_moments(r1, r2), None)
+    s_ww, s_zw = m.s_ww, m.s_zw
+    s_zz = m.s_zz[:, None]
+    eps = (_DEGENERATE_REL * np.maximum(m.length1[:, None], m.length2[None, :])) ** 2
     degenerate = s_zz <= eps
-    safe = np.where(degenerate, 1.0, s_zz)
+    any_degenerate = bool(degenerate.any())
+    safe = np.where(degenerate, 1.0, s_zz) if any_degenerate else s_zz
     a = s_zw / safe
     e_min = s_ww[None, :] - np.abs(s_zw) ** 2 / safe
     theta = _angle(a)
     scale = np.abs(a)
     r, s = _terms(theta, scale)
     v = np.sqrt(np.maximum(e_min, 0.0))
-    v = np.where(degenerate, np.sqrt(np.maximum(s_ww, 0.0))[None, :], v)
-    theta = np.where(degenerate, 0.0, theta)
-    scale = np.where(degenerate, 1.0, scale)
-    r = np.where(degenerate, 1.0, r)
-    s = np.where(degenerate, 1.0, s)
-    pf, pg = np.nonzero(~degenerate & (e_min <= _REFINE_REL * s_ww[None, :]))
-    if pf.size:
-        v[pf, pg] = np.sqrt(np.maximum(_residual_energy(r1, r2, pf, pg, a[pf, pg]), 0.0))
+    if any_degenerate:
+        v = np.where(degenerate, np.sqrt(np.maximum(s_ww, 0.0))[None, :], v)
+        theta = np.where(degenerate, 0.0, theta)
+        scale = np.where(degenerate, 1.0, scale)
+        r = np.where(degenerate, 1.0, r)
+        s = np.where(degenerate, 1.0, s)
+    if m.e_res is not None:
+        # The kernel picked the near-exact fits by the same rule.
+        refined = ~np.isnan(m.e_res)
+        if refined.any():
+            refined &= ~degenerate
+            v[refined] = np.sqrt(np.maximum(m.e_res[refined], 0.0))
+    else:
+        pf, pg = np.nonzero(~degenerate & (e_min <= _REFINE_REL * s_ww[None, :]))
+        if pf.size:
+            v[pf, pg] = np.sqrt(np.maximum(_residual_energy(r1, r2, pf, pg, a[pf, pg]), 0.0))
     return {"v": v, "r": r, "s": s, "theta_rad": theta, "scale": scale}, degenerate
 
 
@@ -527,14 +599,19 @@ def similarity_table(
     -----
     The moments ``mu`` and ``S_zz`` are per feature (refining knots does not
     change integrals of piecewise-linear functions), so only ``S_zw`` couples
-    a pair.  Integrated by parts twice it becomes a double sum over the kinks
-    of both features of ``(tau - t)_+^3`` (see ``_cross_moments``), evaluated
-    for all pairs at once by one sweep over all kinks in parameter order:
-    about ``O(K * 32 + F1 * F2 * K / 8)`` work for ``K`` kinks in all, instead
-    of ``O(F1 * F2 * knots)`` for merging every pair.  ``E_min`` from the
+    a pair.  Integrated by parts twice it becomes a sum over the kinks of one
+    feature of the other's twice-integrated coordinates, a cubic on each of
+    its segments.  The compiled kernel evaluates it pair by pair, one cubic
+    per kink found through a bucket table: ``O(F2 * K1)`` work (or
+    ``O(F1 * K2)``, whichever is less) for ``K1`` knots in all the features
+    of contour 1.  The numpy path writes it as a double sum over the kinks of
+    both features of ``(tau - t)_+^3`` (see ``_cross_moments``), evaluated for
+    all pairs at once by one sweep over all kinks in parameter order: about
+    ``O(K * 32 + F1 * F2 * K / 8)`` work for ``K`` kinks in all.  Both avoid
+    the ``O(F1 * F2 * knots)`` of merging every pair.  ``E_min`` from the
     moments, ``S_ww - |S_zw|^2 / S_zz``, cancels to ``~eps * S_ww``; pairs
     that fit almost exactly (``E_min <= 1e-6 S_ww``) get it instead from the
     integral of their residual on the merged knots, as in
-    :func:`feature_similarity`, vectorised over those pairs.
+    :func:`feature_similarity`.
     """
     return _similarity_table(points1, bounds1, points2, bounds2, closed)[0]

@@ -20,3 +20,22 @@ SM_EXPORT void sm_crossings_odd(const double *px, const double *py, int64_t m, c
         inside[k] = (uint8_t)(count & 1);
     }
 }
+
+/* The same test against the closed ring ``ring`` (n x 2, edge e from vertex e to
+ * e + 1 mod n), reading the vertices in place. */
+SM_EXPORT void sm_points_in_ring(const double *pts, int64_t m, const double *ring, int64_t n,
+                                 uint8_t *inside) {
+    for (int64_t k = 0; k < m; ++k) {
+        const double x = pts[2 * k], y = pts[2 * k + 1];
+        int64_t count = 0;
+        for (int64_t e = 0; e < n; ++e) {
+            const double *a = ring + 2 * e, *b = ring + 2 * (e + 1 == n ? 0 : e + 1);
+            if ((a[1] > y) != (b[1] > y)) {
+                const double dy = (b[1] == a[1]) ? 1.0 : (b[1] - a[1]);
+                const double slope = (b[0] - a[0]) / dy;
+                if (x < a[0] + (y - a[1]) * slope) ++count;
+            }
+        }
+        inside[k] = (uint8_t)(count & 1);
+    }
+}

@@ -88,11 +88,13 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     tested against the edges that reach its strip: about ``M sqrt(N)`` work
     instead of ``M N``.
     """
+    m, n = len(points), len(polygon)
+    lib = native.library()
+    if lib is not None and (m * n <= _PIP_DIRECT_NATIVE or n < 64):
+        return _in_ring_native(lib, points, polygon)
     x0, y0 = polygon[:, 0], polygon[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
-    m, n = len(points), len(polygon)
-    direct = _PIP_DIRECT if native.library() is None else _PIP_DIRECT_NATIVE
-    if m * n <= direct or n < 64:
+    if m * n <= _PIP_DIRECT or n < 64:
         return _crossings_odd(points, x0, y0, x1, y1)
     y_lo = min(float(points[:, 1].min()), float(polygon[:, 1].min()))
     y_hi = max(float(points[:, 1].max()), float(polygon[:, 1].max()))
@@ -158,6 +160,19 @@ def _crossings_odd_native(lib, points, x0, y0, x1, y1) -> np.ndarray:
     edges = [np.ascontiguousarray(a, dtype=np.float64) for a in (x0, y0, x1, y1)]
     out = np.zeros(px.size, dtype=np.uint8)
     fn(px, py, px.size, *edges, edges[0].size, out)
+    return out.view(bool)
+
+
+def _in_ring_native(lib, points, polygon) -> np.ndarray:
+    """All edges of the ring tested in C, its vertices read in place."""
+    fn = lib.sm_points_in_ring
+    if fn.argtypes is None:
+        fn.argtypes = [native.F64, ctypes.c_int64, native.F64, ctypes.c_int64, _U8]
+        fn.restype = None
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+    ring = np.ascontiguousarray(polygon, dtype=np.float64)
+    out = np.zeros(pts.shape[0], dtype=np.uint8)
+    fn(pts, pts.shape[0], ring, ring.shape[0], out)
     return out.view(bool)
 
 

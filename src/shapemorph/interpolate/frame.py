@@ -324,7 +324,8 @@ class FrameInterpolator:
         # A_T(t) = (1-t)cos(t th) I + (1-t)sin(t th) J + t cos(t th) S + t sin(t th) J S, so
         # B(t) = sum_T w_T S_T^T G_T A_T(t)^T is a fixed linear map of those four coefficients.
         basis = np.stack([np.broadcast_to(np.eye(2), S.shape), np.broadcast_to(_ROT90, S.shape), S, _ROT90 @ S], 1)
-        contrib = np.einsum("nvj,nmkj->nmvk", w[:, None, None] * G_T, basis)  # (n_tri, 4, 3, 2)
+        # contrib[n, m, v, k] = sum_j (w G_T)[n, v, j] basis[n, m, k, j]: (n_tri, 4, 3, 2).
+        contrib = np.matmul((w[:, None, None] * G_T)[:, None], np.swapaxes(basis, -1, -2))
         rhs_basis = np.zeros((tri.shape[0], 4, n, 2))
         for v in range(3):  # scatter the 3 corners (for K = 3 all triangles share vertices)
             np.add.at(rhs_basis, (np.arange(tri.shape[0]), slice(None), tri[:, v]), contrib[:, :, v])
@@ -332,7 +333,7 @@ class FrameInterpolator:
         if self._h_inv is not None:
             # The explicit inverse folded into the map: one small product per evaluation
             # gives the vertices, with no back-substitution or transposes.
-            sol = np.einsum("wv,ivd->iwd", self._h_inv, rhs_basis[:, :, 1:, :].reshape(-1, n - 1, 2))
+            sol = np.matmul(self._h_inv, rhs_basis[:, :, 1:, :].reshape(-1, n - 1, 2))
             self._sol_basis = sol.reshape(tri.shape[0] * 4, (n - 1) * 2)
 
     def _init_edge(self) -> None:

@@ -276,9 +276,11 @@ def _complete_pairs(
     falls inside the target feature, else the feature's own midpoint.  With
     no pair at all, the prior's offset places the first pair.
     """
+    n_min = 3 if closed else 2
+    if np.shape(pairs)[0] >= n_min:
+        return _cyclic_sorted(pairs, closed) if closed else np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     u1 = vertex_params(P, closed)
     u2 = vertex_params(Q, closed)
-    n_min = 3 if closed else 2
     pairs = [tuple(p) for p in np.asarray(pairs, dtype=np.int64).reshape(-1, 2)]
     if not pairs:
         if not closed:

@@ -348,7 +348,10 @@ def _union_of_triangles(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarra
     if a is None or b is None or b.size == 0:
         return a if a is not None else b
     both = np.vstack([a, b])
-    _, first = np.unique(np.sort(both, axis=1), axis=0, return_index=True)
+    corners = np.sort(both, axis=1).astype(np.int64)
+    n = int(corners.max()) + 1
+    # One integer per vertex set: 1-D unique is far faster than unique rows.
+    _, first = np.unique((corners[:, 0] * n + corners[:, 1]) * n + corners[:, 2], return_index=True)
     return both[np.sort(first)]
 
 

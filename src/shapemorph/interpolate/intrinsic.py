@@ -15,13 +15,19 @@ processed in chunks to bound memory.  Once every edge carries its feature's
 closing, one running sum along that axis places all vertices; for evenly
 spaced t the edge directions come from complex products (angle addition)
 rather than a cos and a sin per (t, edge).
+
+The per-edge set-up runs in compiled passes (``src/kernels/intrinsic.c``)
+where the kernels are built, with the same results bit for bit.
 """
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph import native
 from shapemorph.errors import InvalidShapeError
 from shapemorph.interpolate.frame import _as_points, _as_times, _rotation_factors, _rotations, _wrap
 
@@ -69,40 +75,64 @@ def _segment_cumsum(values: np.ndarray, starts: np.ndarray, seg: np.ndarray, inc
     return out if inclusive else out - values
 
 
-def _edge_directions(edges: np.ndarray, starts: np.ndarray, seg: np.ndarray, tol: np.ndarray) -> np.ndarray:
-    """Unit edge directions; a zero edge borrows its predecessor's (or successor's) in the segment."""
-    n = edges.shape[0]
-    mag = np.abs(edges)
-    nz = mag > tol
-    if nz.all():
-        # The usual case, as numpy divides by a real-valued complex: times the reciprocal.
-        inv = 1.0 / mag
-        u = np.empty_like(edges)
-        np.multiply(edges.real, inv, out=u.real)
-        np.multiply(edges.imag, inv, out=u.imag)
-        return u
-    pos = np.arange(n)
-    prev = np.maximum.accumulate(np.where(nz, pos, -1))
-    nxt = np.minimum.accumulate(np.where(nz, pos, n)[::-1])[::-1]
-    ok_prev = prev >= starts[seg]
-    seg_end = np.append(starts[1:], n)[seg]
-    src = np.where(ok_prev, prev, np.where(nxt < seg_end, nxt, -1))
-    d = np.where(src >= 0, edges[np.maximum(src, 0)], 1.0)
-    return d / np.abs(d)
+def _edge_scale(lengths: np.ndarray) -> float:
+    """The power of two that brings the longest edge into [0.5, 1).
+
+    Scaling by it is exact, and keeps the products of two edges (the turning
+    vectors) clear of overflow and underflow whatever the shape's scale.
+    """
+    return float(np.ldexp(1.0, -np.frexp(lengths.max())[1]))
 
 
-def _edge_angles(edges: np.ndarray, starts: np.ndarray, seg: np.ndarray, tol: np.ndarray) -> np.ndarray:
+def _edge_angles(
+    edges: np.ndarray,
+    starts: np.ndarray,
+    seg: np.ndarray,
+    tol: np.ndarray,
+    lengths: np.ndarray | None = None,
+    axes: np.ndarray | None = None,
+) -> np.ndarray:
     """Absolute edge angles, unwrapped along each segment.
 
     ``beta_0 = atan2(e_0)`` and ``beta_i = beta_{i-1} + tau_i`` with the
     turning angle ``tau_i = atan2(e_{i-1} x e_i, e_{i-1} . e_i)`` in (-pi, pi]
     (Sederberg et al. 1993).  Blending these betas linearly is blending the
     turning angles linearly without wrapping.
+
+    A zero edge (length <= ``tol``) repeats the previous non-zero edge of its
+    segment, or else the next one, or else the segment's axis: it turns by
+    zero.  ``lengths`` defaults to ``np.abs(edges)``; ``axes`` (S,) complex
+    are unit x axes, one per segment, that ``beta_0`` is measured from
+    (default 1).  Everything is real arithmetic, elementwise, in an order the
+    compiled kernel repeats exactly (numpy's complex multiply uses a fused
+    multiply-add on some CPUs only).
     """
-    u = _edge_directions(edges, starts, seg, tol)
-    turn = np.angle(u * np.conj(np.roll(u, 1)))
-    turn[starts] = np.angle(u[starts])
-    return _segment_cumsum(turn, starts, seg, inclusive=True)
+    if lengths is None:
+        lengths = np.abs(edges)
+    scale = _edge_scale(lengths)
+    x, y = edges.real * scale, edges.imag * scale
+    nz = lengths > tol
+    if not nz.all():
+        n = edges.shape[0]
+        pos = np.arange(n)
+        prev = np.maximum.accumulate(np.where(nz, pos, -1))
+        nxt = np.minimum.accumulate(np.where(nz, pos, n)[::-1])[::-1]
+        ok_prev = prev >= starts[seg]
+        seg_end = np.append(starts[1:], n)[seg]
+        src = np.where(ok_prev, prev, np.where(nxt < seg_end, nxt, -1))
+        fx, fy = (1.0, 0.0) if axes is None else (axes.real[seg], axes.imag[seg])
+        x = np.where(src >= 0, x[np.maximum(src, 0)], fx)
+        y = np.where(src >= 0, y[np.maximum(src, 0)], fy)
+    px, py = np.roll(x, 1), np.roll(y, 1)
+    turn_x = x * px + y * py
+    turn_y = y * px - x * py
+    x0, y0 = x[starts], y[starts]
+    if axes is None:
+        turn_x[starts], turn_y[starts] = x0, y0
+    else:
+        turn_x[starts] = x0 * axes.real + y0 * axes.imag
+        turn_y[starts] = y0 * axes.real - x0 * axes.imag
+    return _segment_cumsum(np.arctan2(turn_y, turn_x), starts, seg, inclusive=True)
 
 
 def _tweak_weights(L1: np.ndarray, L2: np.ndarray, starts: np.ndarray, counts: np.ndarray, seg: np.ndarray) -> np.ndarray:
@@ -247,47 +277,106 @@ class FeatureInterpolator:
             n_edges = n - 1
             starts = anchors[:-1].copy()
             ia, ib = np.arange(k - 1), np.arange(1, k)
-        counts = np.diff(np.append(starts, n_edges))
-        seg = np.repeat(np.arange(starts.shape[0]), counts)
-        self._starts, self._counts, self._seg = starts, counts, seg
+        self._starts = starts
+        self._counts = np.diff(np.append(starts, n_edges))
         self._ia, self._ib = ia, ib
 
+        lib = native.library()
+        arrays = self._edge_arrays_native(lib, P, Q, anchors) if lib is not None else None
+        if arrays is None:
+            arrays = self._edge_arrays(P, Q, anchors)
+        (self._seg, self._L1, self._dL, self._arc1, self._darc, self._w_tweak, self._inc1, self._dinc,
+         self._beta1, self._dbeta) = arrays
+        for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._arc1, self._darc, self._w_tweak,
+                    self._inc1, self._dinc):
+            arr.setflags(write=False)
+
+    def _edge_arrays(self, P: np.ndarray, Q: np.ndarray, anchors: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Per-edge (and per-feature arc) arrays of ``__init__``; sets the frame axes.
+
+        Returns ``seg, L1, dL, arc1, darc, w_tweak, inc1, dinc, beta1, dbeta``.
+        """
+        starts, counts = self._starts, self._counts
+        seg = np.repeat(np.arange(starts.shape[0]), counts)
         zP = P.view(np.complex128)[:, 0]  # P and Q are C-contiguous copies
         zQ = Q.view(np.complex128)[:, 0]
-        if closed:
+        if self.closed:
             # order and nxt are rotations: contiguous copies, not gathers.
             rP, rQ = np.roll(zP, -self._a0), np.roll(zQ, -self._a0)
             eP, eQ = np.roll(rP, -1) - rP, np.roll(rQ, -1) - rQ
         else:
             eP, eQ = zP[1:] - zP[:-1], zQ[1:] - zQ[:-1]
         L1, L2 = np.abs(eP), np.abs(eQ)
-        arc1, arc2 = np.add.reduceat(L1, starts), np.add.reduceat(L2, starts)
-        fP, fQ = zP[anchors], zQ[anchors]
-        chord1, chord2 = np.abs(fP[ib] - fP[ia]), np.abs(fQ[ib] - fQ[ia])
-        self._degenerate = (chord1 <= _DEGENERATE_REL * arc1) | (chord2 <= _DEGENERATE_REL * arc2)
-        self._axis_i, self._axis_j, self._axis_fixed = self._choose_axes(fP, fQ, ia, ib, arc1, arc2)
-
-        uP = self._unit_axis(fP[None, :])[0]
-        uQ = self._unit_axis(fQ[None, :])[0]
+        arcs = np.stack([np.add.reduceat(L1, starts), np.add.reduceat(L2, starts)])
+        uP, uQ = self._set_axes(np.stack([zP[anchors], zQ[anchors]]), arcs)
+        arc1, arc2 = arcs
         tol1 = 1e-12 * (arc1 / counts)[seg]
         tol2 = 1e-12 * (arc2 / counts)[seg]
-        beta1 = _edge_angles(eP * np.conj(uP[seg]), starts, seg, tol1)
-        beta2 = _edge_angles(eQ * np.conj(uQ[seg]), starts, seg, tol2)
+        beta1 = _edge_angles(eP, starts, seg, tol1, L1, uP)
+        beta2 = _edge_angles(eQ, starts, seg, tol2, L2, uQ)
         alpha1, alpha2 = beta1[starts], beta2[starts]
         # beta(t) = alpha0(t) + cumsum tau(t), with tau blended unwrapped and alpha0 by shortest difference.
-        self._beta1 = beta1
-        self._dbeta = (_wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
-        self._L1, self._dL = L1, L2 - L1
-        self._arc1, self._darc = arc1, arc2 - arc1
-        self._w_tweak = _tweak_weights(L1, L2, starts, counts, seg)
+        dbeta = (_wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
+        w_tweak = _tweak_weights(L1, L2, starts, counts, seg)
         # Each edge's share of its feature's arc length (by index if the arc is zero): the
         # additive closing spreads the end-point error along the arc by these increments.
         inc1 = np.where((arc1 > 0)[seg], L1 / np.where(arc1 > 0, arc1, 1.0)[seg], 1.0 / counts[seg])
         inc2 = np.where((arc2 > 0)[seg], L2 / np.where(arc2 > 0, arc2, 1.0)[seg], 1.0 / counts[seg])
-        self._inc1, self._dinc = inc1, inc2 - inc1
-        for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._arc1, self._darc, self._w_tweak,
-                    self._inc1, self._dinc):
-            arr.setflags(write=False)
+        return seg, L1, L2 - L1, arc1, arc2 - arc1, w_tweak, inc1, inc2 - inc1, beta1, dbeta
+
+    def _edge_arrays_native(
+        self, lib: ctypes.CDLL, P: np.ndarray, Q: np.ndarray, anchors: np.ndarray
+    ) -> tuple[np.ndarray, ...] | None:
+        """:meth:`_edge_arrays` in three compiled passes; None where the kernel declines.
+
+        numpy computes the lengths and the turning angles between the passes:
+        its complex abs and arctan2 are CPU-specific SIMD code (a fused
+        multiply-add, SVML on AVX-512) that libm does not reproduce bit for bit.
+        """
+        if getattr(lib, "sm_intrinsic_edges", None) is None:
+            return None  # a build that predates these kernels
+        if lib.sm_intrinsic_edges.argtypes is None:
+            i64, i32, f64, idx = ctypes.c_int64, ctypes.c_int32, native.F64, native.I64
+            lib.sm_intrinsic_edges.argtypes = [f64, f64, i64, i64, i32, f64]
+            lib.sm_intrinsic_turns.argtypes = [f64, f64, i64, i64, i32, f64, f64, f64, idx, i64, i64]
+            lib.sm_intrinsic_blend.argtypes = [f64, f64, idx, i64, i64]
+            for fn in (lib.sm_intrinsic_edges, lib.sm_intrinsic_turns, lib.sm_intrinsic_blend):
+                fn.restype = ctypes.c_int64
+        starts, n, a0, closed = self._starts, self._n, self._a0, int(self.closed)
+        n_edges, n_feat = n if closed else n - 1, starts.shape[0]
+        # One block, no scratch (large temporaries cost page faults): rows L1, L2 -> dL,
+        # then the edge vectors -> the turning vectors' y and x rows (contiguous: a twice
+        # as fast arctan2 as on complex) -> w_tweak, inc1, dinc, beta1, and the turning
+        # angles -> dbeta, seg (as int64).
+        block = np.empty((8, n_edges))
+        edges = block[2:6]
+        if lib.sm_intrinsic_edges(P, Q, n, a0, closed, edges):
+            return None
+        lengths = np.abs(edges.reshape(2, -1).view(np.complex128), out=block[:2])
+        arcs = np.add.reduceat(lengths, starts, axis=1)
+        zP, zQ = P.view(np.complex128)[:, 0], Q.view(np.complex128)[:, 0]
+        axes = np.ascontiguousarray(self._set_axes(np.stack([zP[anchors], zQ[anchors]]), arcs))
+        if lib.sm_intrinsic_turns(P, Q, n, a0, closed, block, axes.view(np.float64), arcs, starts, n_edges, n_feat):
+            return None
+        np.arctan2(block[2:4], block[4:6], out=block[6:])
+        if lib.sm_intrinsic_blend(block, arcs, starts, n_edges, n_feat):
+            return None
+        L1, dL, w_tweak, inc1, dinc, beta1, dbeta = block[:7]
+        return block[7].view(np.int64), L1, dL, arcs[0], arcs[1] - arcs[0], w_tweak, inc1, dinc, beta1, dbeta
+
+    def _set_axes(self, frame: np.ndarray, arcs: np.ndarray) -> np.ndarray:
+        """Set the features' degenerate flags and frame axes; return their (2, F) unit x axes.
+
+        ``frame`` (2, K) complex holds the frame vertices and ``arcs`` (2, F)
+        the features' arc lengths, P's row then Q's.
+        """
+        ia, ib = self._ia, self._ib
+        chords = np.abs(frame[:, ib] - frame[:, ia])
+        self._degenerate = np.any(chords <= _DEGENERATE_REL * arcs, axis=0)
+        self._axis_i, self._axis_j, self._axis_fixed = self._choose_axes(
+            frame[0], frame[1], ia, ib, arcs[0], arcs[1]
+        )
+        return self._unit_axis(frame)
 
     def _check_anchors(self, anchors: ArrayLike, n: int) -> np.ndarray:
         a = np.asarray(anchors)

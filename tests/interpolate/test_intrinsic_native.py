@@ -1,0 +1,262 @@
+"""The compiled set-up of the intrinsic interpolation (``src/kernels/intrinsic.c``) against the numpy path.
+
+Every array the set-up stores must be bit-identical (dtype, shape, read-only
+flag and every bit, signs of zero included), and so must the contours
+``__call__`` reconstructs from them.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph import native
+from shapemorph.interpolate import FeatureInterpolator, FrameInterpolator, linear_frames
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+CLOSINGS = ("similarity", "paper")
+KERNELS = ("sm_intrinsic_edges", "sm_intrinsic_turns", "sm_intrinsic_blend")
+
+
+@pytest.fixture
+def kernels():
+    """Require the compiled kernels: a failure under CI (which builds them), else a skip."""
+    if native.library() is None:
+        if os.environ.get("SHAPEMORPH_NATIVE", "1").strip() == "0":
+            pytest.skip("compiled kernels switched off by SHAPEMORPH_NATIVE=0")
+        if os.environ.get("CI"):
+            pytest.fail("CI is set but the compiled kernels (shapemorph._kernels) are not built or do not load")
+        pytest.skip("compiled kernels are not built (the test is required when CI is set)")
+    return native.library()
+
+
+@pytest.fixture
+def build(kernels, monkeypatch):
+    """``build(P, Q, anchors, closed, closing)`` -> (compiled, numpy) interpolators."""
+
+    def no_fallback(self, *args):
+        raise AssertionError("the compiled set-up declined")
+
+    def run(P, Q, anchors, closed=True, closing="similarity"):
+        with monkeypatch.context() as m:
+            m.setattr(FeatureInterpolator, "_edge_arrays", no_fallback)
+            got = FeatureInterpolator(P, Q, anchors, closed, closing=closing)
+        with monkeypatch.context() as m:
+            m.setattr(shapemorph.native, "_LIB", None)
+            want = FeatureInterpolator(P, Q, anchors, closed, closing=closing)
+        return got, want
+
+    return run
+
+
+def _assert_bits_equal(got: np.ndarray, want: np.ndarray, name: str) -> None:
+    assert got.dtype == want.dtype and got.shape == want.shape, name
+    assert got.flags.writeable == want.flags.writeable, name
+    # Bit patterns, so that -0.0 and 0.0 (and NaN payloads) count as different.
+    np.testing.assert_array_equal(
+        np.ascontiguousarray(got).view(np.uint8), np.ascontiguousarray(want).view(np.uint8), err_msg=name
+    )
+
+
+def _assert_same(got: FeatureInterpolator, want: FeatureInterpolator) -> None:
+    assert sorted(vars(got)) == sorted(vars(want))
+    for name, value in vars(want).items():
+        if isinstance(value, np.ndarray):
+            _assert_bits_equal(getattr(got, name), value, name)
+        else:
+            assert getattr(got, name) == value, name
+
+
+def _frame_sets(P: np.ndarray, Q: np.ndarray, anchors: np.ndarray, closed: bool, rng: np.random.Generator):
+    """A few (ts, frames) to evaluate on: linear and ARAP frames, and jittered ones."""
+    ts = np.linspace(0.0, 1.0, 7)
+    linear = linear_frames(P[anchors], Q[anchors], ts)
+    size = float(np.ptp(np.vstack([P, Q]), axis=0).max()) or 1.0
+    sets = [(ts, linear), (0.37, linear[2] + 0.05 * size * rng.standard_normal(linear[2].shape))]
+    if anchors.shape[0] >= 3:
+        try:
+            sets.append((ts, FrameInterpolator(P[anchors], Q[anchors], closed)(ts)))
+        except shapemorph.ShapemorphError:
+            pass  # degenerate frame polygons: the linear ones suffice
+    return sets
+
+
+def _check(build, P, Q, anchors, closed, closing, rng=None) -> None:
+    anchors = np.asarray(anchors, dtype=np.int64)
+    got, want = build(P, Q, anchors, closed, closing)
+    _assert_same(got, want)
+    rng = np.random.default_rng(0) if rng is None else rng
+    for ts, frames in _frame_sets(np.asarray(P, float), np.asarray(Q, float), anchors, closed, rng):
+        _assert_bits_equal(got(ts, frames), want(ts, frames), "contours")
+
+
+# Inputs.
+
+
+def _benchmark_pair(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The speed benchmark's pair at ``n`` vertices, aligned as morph() aligns it, and its frame anchors."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        from compare_speed import synthetic_pair
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    m = shapemorph.morph(*synthetic_pair(n))
+    src, tgt = m._unit
+    return src, tgt, np.asarray(m.frame_anchors)
+
+
+def _contour(rng: np.random.Generator, n: int) -> np.ndarray:
+    """A wobbly star-shaped polygon at uneven spacing."""
+    t = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+    r = 1.0 + 0.3 * np.sin(rng.integers(2, 7) * t + rng.uniform(0, 6)) + 0.05 * rng.standard_normal(n)
+    return np.column_stack([r * np.cos(t), r * np.sin(t)]) * rng.uniform(0.1, 10.0) + rng.uniform(-5, 5, 2)
+
+
+def _anchors(rng: np.random.Generator, n: int, k: int, closed: bool) -> np.ndarray:
+    if closed:
+        return np.sort(rng.choice(n, size=min(k, n), replace=False))
+    inner = rng.choice(np.arange(1, n - 1), size=min(k, n - 2), replace=False) if n > 2 else np.array([], int)
+    return np.concatenate([[0], np.sort(inner), [n - 1]]).astype(np.int64)
+
+
+def _with_duplicates(rng: np.random.Generator, P: np.ndarray, Q: np.ndarray, count: int):
+    """Repeat ``count`` random vertices (zero-length edges), in P, in Q or in both."""
+    idx = np.sort(rng.choice(P.shape[0], size=count))
+    P2, Q2 = np.insert(P, idx, P[idx], axis=0), np.insert(Q, idx, Q[idx], axis=0)
+    # Only in one of the two shapes for some of them: the other one moves on.
+    lonely = rng.random(count) < 0.5
+    pos = idx + np.arange(count)
+    Q2[pos[lonely]] = 0.5 * (Q2[pos[lonely]] + Q2[np.minimum(pos[lonely] + 2, Q2.shape[0] - 1)])
+    return P2, Q2
+
+
+# Tests.
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+@pytest.mark.parametrize("n", [50, 200, 1000, 5000, 20000])
+def test_benchmark_pairs(build, n, closing):
+    src, tgt, fa = _benchmark_pair(n)
+    _check(build, src, tgt, fa, True, closing)
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+def test_benchmark_pair_open(build, closing):
+    src, tgt, fa = _benchmark_pair(1000)
+    cut = int(fa[3])  # open it at an anchor, keep the others
+    P, Q = np.roll(src, -cut, axis=0), np.roll(tgt, -cut, axis=0)
+    anchors = np.unique(np.concatenate([[0], (fa - cut) % src.shape[0], [src.shape[0] - 1]]))
+    _check(build, P, Q, anchors, False, closing)
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(24))
+def test_random_contours(build, seed, closed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3 if closed else 2, 400))
+    P, Q = _contour(rng, n), _contour(rng, n)
+    anchors = _anchors(rng, n, int(rng.integers(1, 20)), closed)
+    _check(build, P, Q, anchors, closed, CLOSINGS[seed % 2], rng)
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(12))
+def test_zero_length_edges(build, seed, closed):
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(8, 300))
+    P, Q = _with_duplicates(rng, _contour(rng, n), _contour(rng, n), int(rng.integers(1, n // 2)))
+    anchors = _anchors(rng, P.shape[0], int(rng.integers(2, 12)), closed)
+    _check(build, P, Q, anchors, closed, CLOSINGS[seed % 2], rng)
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+@pytest.mark.parametrize("closed", [True, False])
+def test_runs_of_zero_edges_at_feature_ends(build, closed, closing):
+    rng = np.random.default_rng(7)
+    P, Q = _contour(rng, 60), _contour(rng, 60)
+    anchors = np.array([0, 10, 25, 40, 59])
+    # Zero edges opening and closing features, a feature of zero edges only, and the closing edge.
+    for i in (0, 1, 2, 9, 24, 41, 42, 57, 58):
+        P[i + 1] = P[i]
+    Q[11:26] = Q[11]
+    Q[26:40] = Q[25]
+    P[-1] = P[0]
+    _check(build, P, Q, anchors, closed, closing, rng)
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+def test_all_points_equal_in_one_shape(build, closing):
+    rng = np.random.default_rng(8)
+    P = _contour(rng, 30)
+    Q = np.repeat(P[:1], 30, axis=0)
+    _check(build, P, Q, np.array([0, 7, 19]), True, closing, rng)
+    _check(build, P, Q, np.array([0, 7, 19, 29]), False, closing, rng)
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+@pytest.mark.parametrize("closed", [True, False])
+def test_loops(build, closed, closing):
+    """Features whose ends coincide (degenerate frame edges: the slow axis search)."""
+    t = np.linspace(0.0, 2.0 * np.pi, 121)[:-1]
+    # A figure of eight whose crossing is hit twice, and a petal that returns to its start.
+    P = np.column_stack([np.sin(2 * t), np.sin(t)])
+    Q = np.column_stack([np.cos(t), np.sin(t)]) * [2.0, 1.0] + [0.3, 0.0]
+    anchors = np.array([0, 30, 60, 90, 119])
+    Q[90] = Q[60]
+    P[30] = P[0]
+    _check(build, P, Q, anchors, closed, closing)
+    # Every frame vertex on one point: no pair to take an axis from.
+    R = P.copy()
+    R[anchors] = R[0]
+    _check(build, R, Q, anchors, closed, closing)
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+def test_identical_and_transformed_shapes(build, closing):
+    rng = np.random.default_rng(9)
+    P = _contour(rng, 150)
+    anchors = np.array([3, 40, 41, 90, 149])
+    _check(build, P, P, anchors, True, closing, rng)
+    c, s = np.cos(2.9), np.sin(2.9)
+    _check(build, P, 1e-6 * P @ np.array([[c, -s], [s, c]]).T, anchors, True, closing, rng)
+    _check(build, 1e6 * P, P[::-1].copy(), anchors, True, closing, rng)
+
+
+def test_fewest_anchors(build):
+    rng = np.random.default_rng(10)
+    P, Q = _contour(rng, 40), _contour(rng, 40)
+    _check(build, P, Q, np.array([17]), True, "similarity", rng)  # one feature, all the way round
+    _check(build, P[:3], Q[:3], np.array([0, 2]), True, "paper", rng)
+    _check(build, P, Q, np.array([0, 39]), False, "similarity", rng)
+    _check(build, P[:2], Q[:2], np.array([0, 1]), False, "paper", rng)  # a single edge
+
+
+@pytest.mark.parametrize("declining", KERNELS)
+def test_declining_kernel_falls_back_to_numpy(build, kernels, monkeypatch, declining):
+    """A kernel that declines after writing part of its output leaves no trace."""
+    rng = np.random.default_rng(11)
+    P, Q = _contour(rng, 80), _contour(rng, 80)
+    anchors = np.array([5, 30, 61])
+    got, want = build(P, Q, anchors)  # also sets the kernels' prototypes
+
+    class Declining:
+        def __getattr__(self, name):
+            fn = getattr(kernels, name)
+            if name != declining:
+                return fn
+
+            def run(*args):
+                fn(*args)
+                return 1
+
+            run.argtypes = fn.argtypes
+            return run
+
+    monkeypatch.setattr(shapemorph.native, "_LIB", Declining())
+    _assert_same(FeatureInterpolator(P, Q, anchors), want)
+    _assert_same(got, want)

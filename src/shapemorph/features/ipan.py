@@ -31,6 +31,12 @@ three ways:
 - The rest (hair-pins, arms curling past the cut) sort the directions of all
   their samples: the closest pair of two sets is adjacent in circular order.
 
+When the compiled kernels are built (:mod:`shapemorph.native`), both passes
+run in ``src/kernels/ipan.c``: it finds the same samples with the same
+floating-point tests and takes the same three routes, so the results agree
+to rounding (bit for bit on most inputs).  The numpy code below is the
+fallback and the reference the kernel is tested against.
+
 References
 ----------
 .. [1] D. Chetverikov and Zs. Szabo, "A simple and efficient algorithm for
@@ -40,9 +46,12 @@ References
 
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass
 
 import numpy as np
+
+from shapemorph import native
 
 __all__ = ["ipan_sharpness", "suppress_non_maxima"]
 
@@ -61,6 +70,8 @@ _PAD = 256
 _FIRST_STEPS = 8
 # Arc-length jumps a search makes over vertices provably inside its disc.
 _SKIPS = 4
+# Fewer vertices take the numpy path, which handles them (and warns) its own way.
+_NATIVE_MIN_VERTICES = 2
 
 
 @dataclass(frozen=True)
@@ -688,6 +699,11 @@ def ipan_sharpness(
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
+    lib = _kernels()
+    if lib is not None and _native_shape(pts):
+        got = _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad)
+        if got is not None:
+            return got[0]
     return _sharpness(_make_walk(pts, closed), d_min, d_max, alpha_max_rad)[0]
 
 
@@ -821,6 +837,64 @@ def _ipan_features(
     pts = np.ascontiguousarray(points, dtype=np.float64)
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
+    lib = _kernels()
+    if lib is not None and _native_shape(pts):
+        got = _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad)
+        if got is not None:
+            n = pts.shape[0]
+            kept = np.empty(n, dtype=np.int64)
+            count = np.zeros(1, dtype=np.int64)
+            if lib.sm_ipan_suppress(n, int(bool(closed)), got[0], got[1], kept, count) == 0:
+                return kept[: int(count[0])].copy()
     walk = _make_walk(pts, closed)
     sharp, vstar = _sharpness(walk, d_min, d_max, alpha_max_rad)
     return _suppress(walk, sharp, d_max, vstar)
+
+
+def _kernels() -> ctypes.CDLL | None:
+    """The compiled kernels with the IPAN prototypes set, or None to use numpy.
+
+    None also for a library built before ``ipan.c`` existed.
+    """
+    lib = native.library()
+    if lib is None:
+        return None
+    try:
+        cos_fn, suppress_fn = lib.sm_ipan_cos, lib.sm_ipan_suppress
+    except AttributeError:
+        return None
+    if suppress_fn.argtypes is None:
+        # argtypes last: another thread seeing them set finds restype set too.
+        cos_fn.restype = suppress_fn.restype = ctypes.c_int64
+        cos_fn.argtypes = [
+            native.F64, ctypes.c_int64, ctypes.c_int64, ctypes.c_double, ctypes.c_double,
+            native.F64, native.I64,
+        ]
+        suppress_fn.argtypes = [
+            ctypes.c_int64, ctypes.c_int64, native.F64, native.I64, native.I64, native.I64,
+        ]
+    return lib
+
+
+def _native_shape(pts: np.ndarray) -> bool:
+    """Whether the kernel reads ``pts`` as the numpy path does: (N, 2), N large enough."""
+    return pts.ndim == 2 and pts.shape[1] == 2 and pts.shape[0] >= _NATIVE_MIN_VERTICES
+
+
+def _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad):
+    """Pass 1 in C: ``(sharpness, runs)``, or None if the kernel ran out of memory.
+
+    ``runs[i]`` and ``runs[n + i]`` count the vertices after and before
+    vertex ``i`` up to the first one beyond ``d_max`` (pass 2's neighbours).
+    The kernel returns cosines; taking numpy's arccos here rounds the angle
+    as the numpy path does.
+    """
+    n = pts.shape[0]
+    cos = np.empty(n)
+    runs = np.empty(2 * n, dtype=np.int64)
+    if lib.sm_ipan_cos(pts, n, int(bool(closed)), float(d_min), float(d_max), cos, runs) != 0:
+        return None
+    alpha = np.arccos(cos)
+    sharp = np.pi - alpha
+    sharp[~(alpha <= alpha_max_rad)] = np.nan
+    return sharp, runs

@@ -1,5 +1,3 @@
-import os
-
 import numpy as np
 import pytest
 
@@ -106,13 +104,7 @@ def _random_pairs(rng, n1, n2, closed):
 
 
 @pytest.mark.parametrize("closed", [True, False])
-def test_compiled_alignment_equals_numpy(closed, monkeypatch):
-    from shapemorph import native
-
-    if native.library() is None:
-        if os.environ.get("CI"):
-            pytest.fail("compiled kernels not built")
-        pytest.skip("compiled kernels not built")
+def test_compiled_alignment_equals_numpy(closed, numpy_path):
     rng = np.random.default_rng(3)
     cases = []
     for _ in range(150):
@@ -123,9 +115,8 @@ def test_compiled_alignment_equals_numpy(closed, monkeypatch):
         pairs = _random_pairs(rng, n1, n2, closed)
         if pairs is not None:
             cases.append((P, Q, pairs))
-    compiled = [align_vertices(P, Q, pairs, closed=closed) for P, Q, pairs in cases]
-    monkeypatch.setattr(native, "_LIB", None)
-    for (P, Q, pairs), a in zip(cases, compiled):
-        b = align_vertices(P, Q, pairs, closed=closed)
+    for P, Q, pairs in cases:
+        a = align_vertices(P, Q, pairs, closed=closed)
+        b = numpy_path(align_vertices, P, Q, pairs, closed=closed)
         for field in ("source", "target", "anchors", "source_vertex", "target_vertex"):
             np.testing.assert_array_equal(getattr(a, field), getattr(b, field))

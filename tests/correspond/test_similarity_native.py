@@ -8,13 +8,10 @@ a value cancels to near zero), and the matcher must pick the same pairs.
 from __future__ import annotations
 
 import itertools
-import os
 
 import numpy as np
 import pytest
 
-import shapemorph
-from shapemorph import native
 from shapemorph.correspond import similarity
 from shapemorph.correspond.cost import correspondence_cost, feature_bounds
 from shapemorph.correspond.dp import cyclic_dp
@@ -25,30 +22,6 @@ from shapemorph.geometry import normalise_for_matching
 
 KEYS = ("v", "r", "s", "theta_rad", "scale")
 RTOL = 1e-10
-
-
-@pytest.fixture
-def kernels():
-    """Require the compiled kernels: a failure under CI (which builds them), else a skip."""
-    if native.library() is None:
-        if os.environ.get("SHAPEMORPH_NATIVE", "1").strip() == "0":
-            pytest.skip("compiled kernels switched off by SHAPEMORPH_NATIVE=0")
-        if os.environ.get("CI"):
-            pytest.fail("CI is set but the compiled kernels (shapemorph._kernels) are not built or do not load")
-        pytest.skip("compiled kernels are not built (the test is required when CI is set)")
-    return native.library()
-
-
-@pytest.fixture
-def numpy_path(kernels, monkeypatch):
-    """Run a callable with the compiled kernels switched off."""
-
-    def run(fn, *args, **kwargs):
-        with monkeypatch.context() as m:
-            m.setattr(shapemorph.native, "_LIB", None)
-            return fn(*args, **kwargs)
-
-    return run
 
 
 def _size(points: np.ndarray) -> float:

@@ -10,7 +10,6 @@ agree to four units in the last place instead.
 from __future__ import annotations
 
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -18,7 +17,6 @@ import numpy as np
 import pytest
 
 import shapemorph
-from shapemorph import native
 from shapemorph.features import detect_features, feature_sharpness, ipan
 from shapemorph.geometry.contour import as_contour
 from shapemorph.params import DetectionParams
@@ -32,27 +30,11 @@ COS_ATOL = 4 * np.finfo(float).eps / 2
 
 
 @pytest.fixture
-def kernels():
-    """Require the compiled IPAN kernel: a failure under CI (which builds it), else a skip."""
-    if native.library() is None or ipan._kernels() is None:
-        if os.environ.get("SHAPEMORPH_NATIVE", "1").strip() == "0":
-            pytest.skip("compiled kernels switched off by SHAPEMORPH_NATIVE=0")
-        if os.environ.get("CI"):
-            pytest.fail("CI is set but the compiled IPAN kernel (shapemorph._kernels) is not built or does not load")
-        pytest.skip("compiled kernels are not built (the test is required when CI is set)")
+def kernels(kernels):
+    """The shared requirement, plus the IPAN entry points in the loaded library."""
+    if ipan._kernels() is None:
+        pytest.fail("the compiled kernels load but lack the IPAN entry points (a stale build?)")
     return ipan._kernels()
-
-
-@pytest.fixture
-def numpy_path(kernels, monkeypatch):
-    """Run a callable with the compiled kernels switched off."""
-
-    def run(fn, *args, **kwargs):
-        with monkeypatch.context() as m:
-            m.setattr(shapemorph.native, "_LIB", None)
-            return fn(*args, **kwargs)
-
-    return run
 
 
 @pytest.fixture

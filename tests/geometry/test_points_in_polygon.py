@@ -31,18 +31,14 @@ def test_matches_shapely_on_both_paths(m, n, compiled, monkeypatch):
         np.testing.assert_array_equal(points_in_polygon(pts, poly), truth)
 
 
-def test_compiled_and_numpy_tests_agree_on_boundaries(monkeypatch):
+def test_compiled_and_numpy_tests_agree_on_boundaries(numpy_path):
     """Points on vertices, on edges and level with horizontal edges: the same answer both ways."""
-    if native.library() is None:
-        pytest.skip("compiled kernels not built")
     rng = np.random.default_rng(7)
     grid = np.array([[x, y] for x in range(5) for y in range(5)], float)
     polys = [grid[rng.choice(25, 8, replace=False)] for _ in range(40)]  # self-crossing rings too
     pts = np.vstack([grid, (grid[:-1] + grid[1:]) / 2, rng.uniform(-1, 5, (100, 2)), [[np.nan, 1.0]]])
-    compiled = [points_in_polygon(pts, p) for p in polys]
-    monkeypatch.setattr(native, "_LIB", None)
-    for p, got in zip(polys, compiled):
-        np.testing.assert_array_equal(got, points_in_polygon(pts, p))
+    for p in polys:
+        np.testing.assert_array_equal(points_in_polygon(pts, p), numpy_path(points_in_polygon, pts, p))
 
 
 def test_points_level_with_vertices_and_horizontal_edges():

@@ -7,7 +7,6 @@ flag and every bit, signs of zero included), and so must the contours
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
@@ -15,24 +14,11 @@ import numpy as np
 import pytest
 
 import shapemorph
-from shapemorph import native
 from shapemorph.interpolate import FeatureInterpolator, FrameInterpolator, linear_frames
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 CLOSINGS = ("similarity", "paper")
 KERNELS = ("sm_intrinsic_edges", "sm_intrinsic_turns", "sm_intrinsic_blend")
-
-
-@pytest.fixture
-def kernels():
-    """Require the compiled kernels: a failure under CI (which builds them), else a skip."""
-    if native.library() is None:
-        if os.environ.get("SHAPEMORPH_NATIVE", "1").strip() == "0":
-            pytest.skip("compiled kernels switched off by SHAPEMORPH_NATIVE=0")
-        if os.environ.get("CI"):
-            pytest.fail("CI is set but the compiled kernels (shapemorph._kernels) are not built or do not load")
-        pytest.skip("compiled kernels are not built (the test is required when CI is set)")
-    return native.library()
 
 
 @pytest.fixture

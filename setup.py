@@ -10,7 +10,8 @@ from pathlib import Path
 from setuptools import Extension, setup
 
 # Same floating-point results as the numpy paths: no fused multiply-add contraction.
-_ARGS = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off", "-std=c99"]
+# (-fno-fast-math: a CFLAGS=-ffast-math in the environment would change them too.)
+_ARGS = ["/fp:precise"] if sys.platform == "win32" else ["-O2", "-ffp-contract=off", "-fno-fast-math", "-std=c99"]
 
 setup(
     ext_modules=[

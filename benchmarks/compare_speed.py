@@ -106,7 +106,8 @@ def time_shapemorph(P: np.ndarray, Q: np.ndarray, repeat: int) -> dict:
 def _repeat_for(n: int, repeat: int | None) -> int:
     if repeat:
         return repeat
-    return 15 if n <= 200 else 7 if n <= 1000 else 3
+    # The machine is shared: enough runs that one slow run does not move the median.
+    return 15 if n <= 200 else 9
 
 
 def compare(sizes, use_peers: bool, repeat: int | None) -> dict:
@@ -353,7 +354,7 @@ def main(argv=None) -> int:
     repeat = 1 if args.quick and not args.repeat else args.repeat
     t0 = time.perf_counter()
     rows = compare(sizes, use_peers, repeat)
-    big = large(large_sizes, repeat=1 if args.quick else 3)
+    big = large(large_sizes, repeat=1 if args.quick else 5)
     grow = growth(rows, big)
     tg = targets(rows, big, grow, sizes, large_sizes)
     t_small, t_large, t_tg = tables(rows, sizes), large_table(big, rows), targets_text(tg)

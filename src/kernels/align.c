@@ -73,6 +73,11 @@ SM_EXPORT int64_t sm_align_vertices(const double *src, int64_t n1, const double 
     int64_t *ibuf = malloc(sizeof(int64_t) * (size_t)(c1 + c2 + 4 * (n_pairs + 1)));
     int64_t m = -2;
     if (!buf || !ibuf) goto done;
+    m = -1;
+    if (n_pairs < (closed ? 1 : 2) || n1 < 1 || n2 < 1) goto done;
+    for (int64_t k = 0; k < n_pairs; ++k)
+        if (pairs[2 * k] < 0 || pairs[2 * k] >= n1 || pairs[2 * k + 1] < 0 || pairs[2 * k + 1] >= n2)
+            goto done;
     double *g1 = buf, *x1 = g1 + c1, *y1 = x1 + c1, *s1 = y1 + c1;
     double *g2 = s1 + c1, *x2 = g2 + c2, *y2 = x2 + c2, *s2 = y2 + c2;
     int64_t *v1 = ibuf, *v2 = v1 + c1, *pos1 = v2 + c2, *pos2 = pos1 + n_pairs + 1;

@@ -15,6 +15,10 @@
 #define SM_EXPORT __attribute__((visibility("default")))
 #endif
 
+#if defined(_MSC_VER) && !defined(__cplusplus) && (!defined(__STDC_VERSION__) || __STDC_VERSION__ < 199901L)
+#define restrict __restrict
+#endif
+
 /* Bumped whenever a kernel's signature changes; checked by shapemorph.native. */
 #define SM_KERNELS_ABI 1
 

@@ -348,6 +348,9 @@ static double residual_energy(const span *s1, const double *t1, const double *z1
                 wx = z2[2 * j + 2];
                 wy = z2[2 * j + 3];
                 ++j;
+            } else if (j >= n2) { /* w has ended (knots repeated at t = 1): its last knot */
+                wx = z2[2 * n2];
+                wy = z2[2 * n2 + 1];
             } else {
                 interp(t2, z2, j, tn, &wx, &wy);
             }
@@ -355,7 +358,12 @@ static double residual_energy(const span *s1, const double *t1, const double *z1
             tn = tb;
             wx = z2[2 * j + 2];
             wy = z2[2 * j + 3];
-            interp(t1, z1, i, tn, &zx, &zy);
+            if (i >= n1) { /* z has ended: its last knot */
+                zx = z1[2 * n1];
+                zy = z1[2 * n1 + 1];
+            } else {
+                interp(t1, z1, i, tn, &zx, &zy);
+            }
             ++j;
         }
         x = zx - s1->mux;

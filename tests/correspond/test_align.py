@@ -120,3 +120,24 @@ def test_compiled_alignment_equals_numpy(closed, numpy_path):
         b = numpy_path(align_vertices, P, Q, pairs, closed=closed)
         for field in ("source", "target", "anchors", "source_vertex", "target_vertex"):
             np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+@pytest.mark.parametrize(
+    "pairs",
+    [[[-1, 0], [1, 2]], [[0, 0], [1, 9]], [0, 1]],
+    ids=["negative index", "index past the end", "flat pairs"],
+)
+def test_inputs_the_kernel_declines_take_the_numpy_path(pairs, numpy_path):
+    # The kernel reads pairs as (K, 2) indices inside both contours; anything else is
+    # left to the numpy path, whose answer (or error) stays what it was.
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    pairs = np.array(pairs)
+    try:
+        expected = numpy_path(align_vertices, square, square, pairs)
+    except Exception as exc:  # noqa: BLE001 - whatever numpy raises, the kernel path must too
+        with pytest.raises(type(exc)):
+            align_vertices(square, square, pairs)
+        return
+    got = align_vertices(square, square, pairs)
+    np.testing.assert_array_equal(got.source, expected.source)
+    np.testing.assert_array_equal(got.target, expected.target)

@@ -324,3 +324,20 @@ def test_match_pairs_on_synthetic_pairs(numpy_path, n):
     _assert_same_pairs(numpy_path, p, q)
     m1, m2 = int(0.8 * len(p)), int(0.8 * len(q))
     _assert_same_pairs(numpy_path, p[:m1], q[:m2], closed=False)
+
+
+def test_feature_whose_last_edge_is_one_ulp_long(kernels, numpy_path):
+    # The chord parameter reaches 1 one knot early; the merged residual must read the
+    # feature's last knot there, not the slot after it.
+    rng = np.random.default_rng(1)
+    w = np.cumsum(rng.normal(size=(300, 2)), axis=0)
+    w = (w - w.mean(0)) / np.abs(w - w.mean(0)).max()
+    z = (w[:, 0] + 1j * w[:, 1]) * np.exp(0.3j) * 1.7
+    p1 = np.c_[z.real, z.imag]
+    q = p1[199].copy()
+    q[0] = np.nextafter(q[0], np.inf)
+    p1 = np.vstack([p1[:200], q, p1[200:]])
+    b1, b2 = np.array([[0, 200]]), np.array([[0, 199]])
+    got = _similarity_table(p1, b1, w, b2, True)[0]
+    want = numpy_path(_similarity_table, p1, b1, w, b2, True)[0]
+    np.testing.assert_allclose(got["v"], want["v"], rtol=1e-6, atol=1e-12)

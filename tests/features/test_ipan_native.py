@@ -272,3 +272,12 @@ def test_invalid_window_raises_before_the_kernel(kernels):
         ipan.ipan_sharpness(points, True, 0.0, 0.1, 2.8)
     with pytest.raises(ValueError):
         ipan._ipan_features(points, True, 0.2, 0.1, 2.8)
+
+
+def test_windows_with_astronomically_many_steps_are_not_given_to_the_kernel():
+    # d_max a hair above d_min makes h tiny: the kernel's buffers are sized from the
+    # number of regular steps, so such windows stay on the numpy path.
+    pts = np.c_[np.cos(np.linspace(0, 6, 200)), np.sin(np.linspace(0, 6, 200))]
+    assert ipan._native_ok(pts, False, 0.1, 0.2)
+    assert not ipan._native_ok(pts, False, 1.0, float(np.nextafter(1.0, 2.0)))
+    assert not ipan._native_ok(np.vstack([pts, [[np.nan, 0.0]]]), False, 0.1, 0.2)

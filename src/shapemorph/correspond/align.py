@@ -64,13 +64,27 @@ def _feature_params(points: np.ndarray, anchor_idx: np.ndarray, closed: bool):
     return order, g, pts
 
 
+def _native_ok(source, target, pairs, closed) -> bool:
+    """Whether the kernel reads the inputs as the numpy path does: (N, 2) finite points,
+    (K, 2) pairs indexing them (K >= 1 closed, >= 2 open)."""
+    src, tgt = np.asarray(source), np.asarray(target)
+    if src.ndim != 2 or tgt.ndim != 2 or src.shape[1] != 2 or tgt.shape[1] != 2 or pairs.ndim != 2:
+        return False
+    if pairs.shape[1] != 2 or pairs.shape[0] < (1 if closed else 2):
+        return False
+    if pairs.min() < 0 or pairs[:, 0].max() >= src.shape[0] or pairs[:, 1].max() >= tgt.shape[0]:
+        return False
+    return bool(np.isfinite(src).all() and np.isfinite(tgt).all())
+
+
 def _align_native(lib, source, target, pairs, closed) -> Alignment | None:
     """:func:`align_vertices` in one compiled pass; None where it declines (pairs out of order)."""
     fn = lib.sm_align_vertices
     if fn.argtypes is None:
+        # argtypes last: another thread seeing them set finds restype set too.
         i64, f64, idx = ctypes.c_int64, native.F64, native.I64
-        fn.argtypes = [f64, i64, f64, i64, idx, i64, ctypes.c_int32, f64, f64, idx, idx, f64]
         fn.restype = ctypes.c_int64
+        fn.argtypes = [f64, i64, f64, i64, idx, i64, ctypes.c_int32, f64, f64, idx, idx, f64]
     src = np.ascontiguousarray(source, dtype=np.float64)
     tgt = np.ascontiguousarray(target, dtype=np.float64)
     cap = src.shape[0] + tgt.shape[0]
@@ -112,7 +126,11 @@ def align_vertices(
     """
     pairs = np.ascontiguousarray(pairs, dtype=np.int64)
     lib = native.library()
-    aligned = _align_native(lib, source, target, pairs, closed) if lib is not None else None
+    aligned = (
+        _align_native(lib, source, target, pairs, closed)
+        if lib is not None and _native_ok(source, target, pairs, closed)
+        else None
+    )
     if aligned is not None:
         return aligned
     order1, g1, pts1 = _feature_params(source, pairs[:, 0], closed)

@@ -700,7 +700,7 @@ def ipan_sharpness(
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
     lib = _kernels()
-    if lib is not None and _native_shape(pts):
+    if lib is not None and _native_ok(pts, closed, d_min, d_max):
         got = _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad)
         if got is not None:
             return got[0]
@@ -838,7 +838,7 @@ def _ipan_features(
     if not 0.0 < d_min <= d_max:
         raise ValueError(f"need 0 < d_min <= d_max, got d_min={d_min}, d_max={d_max}")
     lib = _kernels()
-    if lib is not None and _native_shape(pts):
+    if lib is not None and _native_ok(pts, closed, d_min, d_max):
         got = _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad)
         if got is not None:
             n = pts.shape[0]
@@ -879,6 +879,24 @@ def _kernels() -> ctypes.CDLL | None:
 def _native_shape(pts: np.ndarray) -> bool:
     """Whether the kernel reads ``pts`` as the numpy path does: (N, 2), N large enough."""
     return pts.ndim == 2 and pts.shape[1] == 2 and pts.shape[0] >= _NATIVE_MIN_VERTICES
+
+
+# Regular arm samples per curve length beyond which the kernel is not asked: its sample
+# buffers are sized from the step count (a window with d_max a hair above d_min has
+# astronomically many), and the numpy path then fails cleanly with MemoryError.
+_NATIVE_MAX_STEPS = 1 << 24
+
+
+def _native_ok(pts: np.ndarray, closed: bool, d_min: float, d_max: float) -> bool:
+    """Whether the kernel may run: (N, 2) finite points and a window of bounded step count."""
+    if not _native_shape(pts) or not np.isfinite(pts).all():
+        return False
+    h = (d_max - d_min) / 6.0
+    if h <= 0.0:
+        return True
+    e = np.diff(pts, axis=0)
+    length = float(np.hypot(e[:, 0], e[:, 1]).sum()) + (float(np.hypot(*(pts[0] - pts[-1]))) if closed else 0.0)
+    return length / h <= _NATIVE_MAX_STEPS
 
 
 def _native_sharpness(lib, pts, closed, d_min, d_max, alpha_max_rad):

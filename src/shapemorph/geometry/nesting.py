@@ -90,7 +90,8 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     """
     m, n = len(points), len(polygon)
     lib = native.library()
-    if lib is not None and (m * n <= _PIP_DIRECT_NATIVE or n < 64):
+    flat = np.ndim(points) == 2 and np.shape(points)[1] == 2 and np.ndim(polygon) == 2 and np.shape(polygon)[1] == 2
+    if lib is not None and flat and (m * n <= _PIP_DIRECT_NATIVE or n < 64):
         return _in_ring_native(lib, points, polygon)
     x0, y0 = polygon[:, 0], polygon[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
@@ -153,8 +154,8 @@ def _crossings_odd_native(lib, points, x0, y0, x1, y1) -> np.ndarray:
     fn = lib.sm_crossings_odd
     if fn.argtypes is None:
         i64, f64 = ctypes.c_int64, native.F64
-        fn.argtypes = [f64, f64, i64, f64, f64, f64, f64, i64, _U8]
         fn.restype = None
+        fn.argtypes = [f64, f64, i64, f64, f64, f64, f64, i64, _U8]  # last: the attribute tested
     pts = np.asarray(points, dtype=np.float64)
     px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
     edges = [np.ascontiguousarray(a, dtype=np.float64) for a in (x0, y0, x1, y1)]
@@ -167,8 +168,8 @@ def _in_ring_native(lib, points, polygon) -> np.ndarray:
     """All edges of the ring tested in C, its vertices read in place."""
     fn = lib.sm_points_in_ring
     if fn.argtypes is None:
-        fn.argtypes = [native.F64, ctypes.c_int64, native.F64, ctypes.c_int64, _U8]
         fn.restype = None
+        fn.argtypes = [native.F64, ctypes.c_int64, native.F64, ctypes.c_int64, _U8]  # last: the attribute tested
     pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
     ring = np.ascontiguousarray(polygon, dtype=np.float64)
     out = np.zeros(pts.shape[0], dtype=np.uint8)

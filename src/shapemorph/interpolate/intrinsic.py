@@ -337,11 +337,12 @@ class FeatureInterpolator:
             return None  # a build that predates these kernels
         if lib.sm_intrinsic_edges.argtypes is None:
             i64, i32, f64, idx = ctypes.c_int64, ctypes.c_int32, native.F64, native.I64
-            lib.sm_intrinsic_edges.argtypes = [f64, f64, i64, i64, i32, f64]
-            lib.sm_intrinsic_turns.argtypes = [f64, f64, i64, i64, i32, f64, f64, f64, idx, i64, i64]
-            lib.sm_intrinsic_blend.argtypes = [f64, f64, idx, i64, i64]
             for fn in (lib.sm_intrinsic_edges, lib.sm_intrinsic_turns, lib.sm_intrinsic_blend):
                 fn.restype = ctypes.c_int64
+            lib.sm_intrinsic_turns.argtypes = [f64, f64, i64, i64, i32, f64, f64, f64, idx, i64, i64]
+            lib.sm_intrinsic_blend.argtypes = [f64, f64, idx, i64, i64]
+            # Last: the attribute tested above, so another thread finds the rest set.
+            lib.sm_intrinsic_edges.argtypes = [f64, f64, i64, i64, i32, f64]
         starts, n, a0, closed = self._starts, self._n, self._a0, int(self.closed)
         n_edges, n_feat = n if closed else n - 1, starts.shape[0]
         # One block, no scratch (large temporaries cost page faults): rows L1, L2 -> dL,

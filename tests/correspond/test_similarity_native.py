@@ -327,8 +327,9 @@ def test_match_pairs_on_synthetic_pairs(numpy_path, n):
 
 
 def test_feature_whose_last_edge_is_one_ulp_long(kernels, numpy_path):
-    # The chord parameter reaches 1 one knot early; the merged residual must read the
-    # feature's last knot there, not the slot after it.
+    # The chord parameter reaches 1 one knot early, where the merged residual once read
+    # the slot after the feature's last knot (harmless unless that memory held NaN or
+    # inf: only a sanitizer build with a poisoned heap shows the old read reliably).
     rng = np.random.default_rng(1)
     w = np.cumsum(rng.normal(size=(300, 2)), axis=0)
     w = (w - w.mean(0)) / np.abs(w - w.mean(0)).max()

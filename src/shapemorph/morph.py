@@ -192,15 +192,17 @@ class Morph:
         ts = checked_times(ts)
         if ts.size == 0:
             return np.empty((0, self.n_vertices, 2))
+        correct = self._frame is not None and self.size_correction is not None and self._end_areas is not None
+        moments = None
         if self.method == "linear":
             out = linear_frames(*self._unit, ts)
         elif self.method == "intrinsic":
             out = self._intrinsic(ts)
         else:
-            out = self._features(ts, self._frame(ts))
-        if self._frame is not None and self.size_correction is not None and self._end_areas is not None and ts.size:
+            out, _, moments = self._features.evaluate_with_areas(ts, self._frame(ts), areas=correct)
+        if correct:
             # Scale about the centroid c by k, folded into the unit -> input mapping.
-            k, c = _size_factors(out, ts, *self._end_areas, self.size_correction)
+            k, c = _size_factors(out, ts, *self._end_areas, self.size_correction, moments=moments)
             shift = self._centre + c * ((1.0 - k) * self._scale)[:, None]
             _affine_in_place(out, (k * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
         else:

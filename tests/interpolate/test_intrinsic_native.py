@@ -1,20 +1,24 @@
-"""The compiled set-up of the intrinsic interpolation (``src/kernels/intrinsic.c``) against the numpy path.
+"""The compiled intrinsic interpolation against the numpy path.
 
-Every array the set-up stores must be bit-identical (dtype, shape, read-only
-flag and every bit, signs of zero included), and so must the contours
-``__call__`` reconstructs from them.
+Set-up (``src/kernels/intrinsic.c``): every array it stores must be
+bit-identical (dtype, shape, read-only flag and every bit, signs of zero
+included), and so must the contours ``__call__`` reconstructs from them.
+Evaluation (``src/kernels/frames.c``): the same contours, feature ends and
+area moments to rounding, and the frame vertices exactly.
 """
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 import pytest
 
 import shapemorph
 from shapemorph.interpolate import FeatureInterpolator, FrameInterpolator, linear_frames
+from shapemorph.interpolate.size import area_moments
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 CLOSINGS = ("similarity", "paper")
@@ -79,6 +83,34 @@ def _check(build, P, Q, anchors, closed, closing, rng=None) -> None:
     rng = np.random.default_rng(0) if rng is None else rng
     for ts, frames in _frame_sets(np.asarray(P, float), np.asarray(Q, float), anchors, closed, rng):
         _assert_bits_equal(got(ts, frames), want(ts, frames), "contours")
+        _check_frames_kernel(got, ts, frames, anchors)
+
+
+def _check_frames_kernel(fe: FeatureInterpolator, ts, frames: np.ndarray, anchors: np.ndarray) -> None:
+    """The compiled evaluation (``src/kernels/frames.c``) against the numpy one, on the same set-up.
+
+    Same contours, ends and area moments to rounding; the contours pass
+    through the frame vertices exactly.  The paper's closing stays in numpy.
+    """
+    got, got_ends, got_moments = fe.evaluate_with_areas(ts, frames)
+    with mock.patch.object(shapemorph.native, "_LIB", None):
+        want, want_ends, want_moments = fe.evaluate_with_areas(ts, frames)
+    assert want_moments is None
+    if fe.closing == "paper":
+        assert got_moments is None
+        _assert_bits_equal(got, want, "contours (paper closing)")
+        return
+    size = max(float(np.max(np.abs(want))), float(np.max(np.abs(frames))), 1e-300)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * size)
+    np.testing.assert_allclose(got_ends, want_ends, rtol=0, atol=1e-11 * size)
+    fr = np.asarray(frames)
+    np.testing.assert_array_equal(got[..., anchors, :], fr if fr.ndim == got.ndim else fr.reshape(got[..., anchors, :].shape))
+    if fe.closed:
+        twice, moments = area_moments(want if want.ndim == 3 else want[None])
+        np.testing.assert_allclose(got_moments[0], twice, rtol=0, atol=1e-11 * size**2)
+        np.testing.assert_allclose(got_moments[1], moments, rtol=0, atol=1e-11 * size**3)
+    else:
+        assert got_moments is None
 
 
 # Inputs.
@@ -246,3 +278,63 @@ def test_declining_kernel_falls_back_to_numpy(build, kernels, monkeypatch, decli
     monkeypatch.setattr(shapemorph.native, "_LIB", Declining())
     _assert_same(FeatureInterpolator(P, Q, anchors), want)
     _assert_same(got, want)
+
+
+@pytest.mark.parametrize("times", ["grid", "uneven"])
+def test_frames_kernel_over_many_frames(build, times):
+    """Past the rows where directions are evaluated directly (every 32nd), and without a time grid."""
+    src, tgt, fa = _benchmark_pair(1000)
+    got, _ = build(src, tgt, fa, True, "similarity")
+    if times == "grid":
+        ts = np.linspace(0.0, 1.0, 100)
+    else:
+        ts = np.sort(np.random.default_rng(12).uniform(0.0, 1.0, 70))
+    _check_frames_kernel(got, ts, FrameInterpolator(src[fa], tgt[fa], True)(ts), fa)
+
+
+def test_morph_frames_with_and_without_kernels(numpy_path):
+    """The whole morph, size correction included, on either path."""
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        from compare_speed import synthetic_pair
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    m = shapemorph.morph(*synthetic_pair(200))
+    ts = np.linspace(0.0, 1.0, 41)
+    got = m.frames(ts)
+    want = numpy_path(m.frames, ts)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 * np.max(np.abs(want)))
+    np.testing.assert_array_equal(got[0], m.source)
+    np.testing.assert_array_equal(got[-1], m.target)
+
+
+def test_declining_frames_kernel_falls_back_to_numpy(build, kernels, monkeypatch):
+    rng = np.random.default_rng(13)
+    P, Q = _contour(rng, 80), _contour(rng, 80)
+    anchors = np.array([5, 30, 61])
+    fe, _ = build(P, Q, anchors)
+    ts = np.linspace(0.0, 1.0, 9)
+    frames = linear_frames(P[anchors], Q[anchors], ts)
+    assert fe.evaluate_with_areas(ts, frames)[2] is not None  # the kernel runs (and has its prototype)
+    with monkeypatch.context() as m:
+        m.setattr(shapemorph.native, "_LIB", None)
+        want = fe.evaluate_with_areas(ts, frames)
+
+    class Declining:
+        def __getattr__(self, name):
+            fn = getattr(kernels, name)
+            if name != "sm_feature_frames":
+                return fn
+
+            def run(*args):
+                fn(*args)
+                return 1
+
+            run.argtypes = fn.argtypes
+            return run
+
+    monkeypatch.setattr(shapemorph.native, "_LIB", Declining())
+    got = fe.evaluate_with_areas(ts, frames)
+    assert got[2] is None
+    _assert_bits_equal(got[0], want[0], "contours")
+    _assert_bits_equal(got[1], want[1], "ends")

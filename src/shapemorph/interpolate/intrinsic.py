@@ -17,7 +17,10 @@ spaced t the edge directions come from complex products (angle addition)
 rather than a cos and a sin per (t, edge).
 
 The per-edge set-up runs in compiled passes (``src/kernels/intrinsic.c``)
-where the kernels are built, with the same results bit for bit.
+where the kernels are built, with the same results bit for bit.  So does the
+evaluation with the default closing (``src/kernels/frames.c``): one pass per
+frame instead of a dozen over (T, E) arrays, the same results to rounding,
+and each feature starting exactly on its frame vertex.
 """
 
 from __future__ import annotations
@@ -29,7 +32,15 @@ from numpy.typing import ArrayLike
 
 from shapemorph import native
 from shapemorph.errors import InvalidShapeError
-from shapemorph.interpolate.frame import _as_points, _as_times, _rotation_factors, _rotations, _wrap
+from shapemorph.interpolate.frame import (
+    _GRID_MIN_TIMES,
+    _as_points,
+    _as_times,
+    _grid_step,
+    _rotation_factors,
+    _rotations,
+    _wrap,
+)
 
 __all__ = ["FeatureInterpolator"]
 
@@ -290,6 +301,7 @@ class FeatureInterpolator:
         for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._arc1, self._darc, self._w_tweak,
                     self._inc1, self._dinc):
             arr.setflags(write=False)
+        self._packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # for the frames kernel
 
     def _edge_arrays(self, P: np.ndarray, Q: np.ndarray, anchors: np.ndarray) -> tuple[np.ndarray, ...]:
         """Per-edge (and per-feature arc) arrays of ``__init__``; sets the frame axes.
@@ -451,6 +463,18 @@ class FeatureInterpolator:
 
     def _evaluate(self, ts: ArrayLike, frames: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Contours and, for checking gap-freeness, each feature's reconstructed end point."""
+        return self.evaluate_with_areas(ts, frames, areas=False)[:2]
+
+    def evaluate_with_areas(
+        self, ts: ArrayLike, frames: ArrayLike, areas: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
+        """Contours, each feature's reconstructed end point and, if asked, the contours' area moments.
+
+        The moments are :func:`shapemorph.interpolate.size.area_moments` of
+        the closed contours, summed by the compiled kernel while each frame
+        is in cache; None where that kernel does not run (the caller then
+        computes them).
+        """
         t, scalar = _as_times(ts)
         fr = np.asarray(frames, dtype=np.float64)
         if scalar and fr.ndim == 2:
@@ -459,6 +483,11 @@ class FeatureInterpolator:
             raise InvalidShapeError(f"frames must have shape {(t.shape[0], self._k, 2)}, got {fr.shape}")
         if not np.all(np.isfinite(fr)):
             raise InvalidShapeError("frames contains NaN or infinite coordinates")
+        lib = native.library()
+        got = self._evaluate_native(lib, t, fr, areas and self.closed) if lib is not None else None
+        if got is not None:
+            res, ends_xy, moments = got
+            return (res[0], ends_xy[0], moments) if scalar else (res, ends_xy, moments)
         fz = fr[..., 0] + 1j * fr[..., 1]
         n, n_t = self._n, t.shape[0]
         n_edges = self._seg.shape[0]
@@ -487,7 +516,60 @@ class FeatureInterpolator:
             ends[lo:hi] = self._reconstruct(t[lo:hi], fz[lo:hi], buf[:m], out[lo:hi], lengths, work[:m])
         res = out.view(np.float64).reshape(n_t, n, 2)
         ends_xy = ends.view(np.float64).reshape(n_t, -1, 2)
-        return (res[0], ends_xy[0]) if scalar else (res, ends_xy)
+        return (res[0], ends_xy[0], None) if scalar else (res, ends_xy, None)
+
+    def _evaluate_native(
+        self, lib: ctypes.CDLL, t: np.ndarray, fr: np.ndarray, areas: bool
+    ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None] | None:
+        """Contours ``(T, N, 2)``, ends ``(T, F, 2)`` and area moments from the compiled kernel.
+
+        None where it does not apply: the paper's closing (its length tweak
+        stays in numpy), or a build without the kernel.
+        """
+        fn = getattr(lib, "sm_feature_frames", None)
+        if fn is None or self.closing != "similarity":
+            return None
+        if fn.argtypes is None:
+            fn.restype = ctypes.c_int64
+            fn.argtypes = [ctypes.c_void_p] * 11  # addresses of arrays checked here
+        packed = self._packed
+        if packed is None:
+            packed = self._packed = self._pack_for_kernel()
+        feat, feat_f, edge = packed
+        n, n_t, n_feat, n_edges = self._n, t.shape[0], self._starts.shape[0], self._seg.shape[0]
+        t = np.ascontiguousarray(t)
+        fr = np.ascontiguousarray(fr)
+        h = _grid_step(t) if n_t >= _GRID_MIN_TIMES else None
+        if h is not None:
+            a = h * self._dbeta
+            step_rot = np.empty((n_edges, 2))
+            np.cos(a, out=step_rot[:, 0])
+            np.sin(a, out=step_rot[:, 1])
+        else:
+            step_rot = np.empty((1, 2))
+        dims = np.array(
+            [n, self._k, n_feat, n_edges, self._a0, int(self.closed), n_t, int(h is not None), int(areas)],
+            dtype=np.int64,
+        )
+        out = np.empty((n_t, n, 2))
+        ends = np.empty((n_t, n_feat, 2))
+        moments = np.empty((n_t, 3)) if areas else np.empty((1, 3))
+        scratch = np.empty(4 * n_edges)
+        arrays = (dims, feat, feat_f, edge, step_rot, t, fr, out, ends, moments, scratch)
+        if fn(*(a.ctypes.data for a in arrays)):
+            return None
+        return out, ends, ((moments[:, 0], moments[:, 1:]) if areas else None)
+
+    def _pack_for_kernel(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The per-feature and per-edge arrays in the blocks ``sm_feature_frames`` reads."""
+        flags = self._axis_fixed.astype(np.int64) | (self._degenerate.astype(np.int64) << 1)
+        feat = np.stack([self._starts, self._counts, self._ia, self._ib, self._axis_i, self._axis_j, flags])
+        feat = np.ascontiguousarray(feat, dtype=np.int64)
+        feat_f = np.ascontiguousarray(np.stack([self._arc1, self._darc]), dtype=np.float64)
+        edge = np.ascontiguousarray(
+            np.stack([self._L1, self._dL, self._beta1, self._dbeta, self._inc1, self._dinc]), dtype=np.float64
+        )
+        return feat, feat_f, edge
 
     def _reconstruct(
         self, t: np.ndarray, fz: np.ndarray, buf: np.ndarray, out: np.ndarray, lengths: np.ndarray, gathered: np.ndarray

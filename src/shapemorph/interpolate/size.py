@@ -109,13 +109,19 @@ def size_factors(
 
 
 def size_correction(
-    frames: np.ndarray, ts: np.ndarray, start_area: float, end_area: float, max_rel: float
+    frames: np.ndarray,
+    ts: np.ndarray,
+    start_area: float,
+    end_area: float,
+    max_rel: float,
+    moments: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`size_factors` of the closed frames ``(T, M, 2)`` of one contour.
 
-    Frames of zero area are scaled about their vertex mean.
+    Frames of zero area are scaled about their vertex mean.  ``moments``,
+    if given, is :func:`area_moments` of ``frames``, already computed.
     """
-    twice_area, moments = area_moments(frames)
+    twice_area, moments = area_moments(frames) if moments is None else moments
     flat = ~(np.abs(twice_area) > 0.0)
     fallback = frames[flat].mean(axis=1) if flat.any() else None
     centres_flat = None

@@ -22,6 +22,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "kernels.h"
 
@@ -420,10 +421,29 @@ enum { N_ARRAYS = 11 };
  * The caller validates the bounds.  Returns 0; 1 if out of memory, 2 if a
  * feature is too long, 3 if a coordinate, a length or its reciprocal is not
  * finite (the numpy path then decides). */
+SM_EXPORT int64_t sm_similarity_moments_masked(const double *pts1, int64_t n1,
+                                               const int64_t *bounds1, int64_t f1,
+                                               const double *pts2, int64_t n2,
+                                               const int64_t *bounds2, int64_t f2, int64_t closed,
+                                               double refine_rel, double degenerate_rel,
+                                               const int8_t *need, double *out);
+
 SM_EXPORT int64_t sm_similarity_moments(const double *pts1, int64_t n1, const int64_t *bounds1,
                                         int64_t f1, const double *pts2, int64_t n2,
                                         const int64_t *bounds2, int64_t f2, int64_t closed,
                                         double refine_rel, double degenerate_rel, double *out) {
+    return sm_similarity_moments_masked(pts1, n1, bounds1, f1, pts2, n2, bounds2, f2, closed,
+                                        refine_rel, degenerate_rel, NULL, out);
+}
+
+/* sm_similarity_moments for the pairs with need[f * F2 + g] != 0 only (need NULL: all);
+ * S_zw and E_res of the other pairs are NaN. */
+SM_EXPORT int64_t sm_similarity_moments_masked(const double *pts1, int64_t n1,
+                                               const int64_t *bounds1, int64_t f1,
+                                               const double *pts2, int64_t n2,
+                                               const int64_t *bounds2, int64_t f2, int64_t closed,
+                                               double refine_rel, double degenerate_rel,
+                                               const int8_t *need, double *out) {
     contour c1 = {pts1, n1, 0.0, 0.0, NULL, NULL}, c2 = {pts2, n2, 0.0, 0.0, NULL, NULL};
     const int cl = closed != 0;
     const size_t d8 = sizeof(double);
@@ -462,6 +482,7 @@ SM_EXPORT int64_t sm_similarity_moments(const double *pts1, int64_t n1, const in
     }
     cur = block;
     table tab;
+    memset(&tab, 0, sizeof tab); /* built before any pair reads it; zeroed for the compiler */
     c1.edge = (double *)carve(&cur, sizes[0]);
     c2.edge = (double *)carve(&cur, sizes[1]);
     cs->turn = (double *)carve(&cur, sizes[2]);
@@ -486,10 +507,17 @@ SM_EXPORT int64_t sm_similarity_moments(const double *pts1, int64_t n1, const in
         status = span_knots(ct, s, tab.t, tab.z);
         if (status != 0) break;
         span_moments(s, tab.t, tab.z);
-        build_table(s, &tab);
+        int wanted = need == NULL;
+        for (int64_t e = 0; e < fs && !wanted; ++e) wanted = need[sweep1 ? e * f2 + l : l * f2 + e] != 0;
+        if (wanted) build_table(s, &tab);
         for (int64_t e = 0; e < fs; ++e) {
             const span *a = sweep1 ? &ss[e] : s, *b = sweep1 ? s : &ss[e];
             double re, im;
+            if (need != NULL && !need[sweep1 ? e * f2 + l : l * f2 + e]) {
+                const int64_t p = sweep1 ? e * f2 + l : l * f2 + e;
+                out[2 * p] = out[2 * p + 1] = out[2 * f1 * f2 + p] = NAN;
+                continue;
+            }
             cross_sum(cs, &ss[e], q + q_first[e], s, &tab, seg, &re, &im);
             if (!sweep1) im = -im; /* int conj(z) w = conj(int conj(w) z) */
             /* The moment about the means. */

@@ -133,3 +133,31 @@ def test_parameters_are_validated():
     P, _ = arrow()
     with pytest.raises(InvalidShapeError):
         match_features(P, P, alpha_max_deg=200)
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(8))
+def test_uncomputed_far_pairs_change_no_match(monkeypatch, seed, closed):
+    """The default matcher skips the similarity of pairs its prior rules out: the same pairs result."""
+    import shapemorph.correspond.match as match_module
+
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.uniform(0, 2 * np.pi, int(rng.integers(80, 400))))
+    r = 1 + 0.3 * np.cos(int(rng.integers(3, 8)) * t) + 0.05 * rng.standard_normal(t.size)
+    P = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    Q = densify(star(int(rng.integers(4, 9))), 3) @ rot(rng.uniform(0, 360)).T * rng.uniform(0.5, 2)
+    params = MatchParams(skip_cost=float(rng.uniform(0.05, 0.5)))
+    seen = []
+    real = match_module._worth_computing
+
+    def spy(*args):
+        seen.append(real(*args))
+        return seen[-1]
+
+    monkeypatch.setattr(match_module, "_worth_computing", spy)
+    got = match_features(P, Q, closed=closed, params=params)
+    monkeypatch.setattr(match_module, "_worth_computing", lambda penalty, *a: np.ones(penalty.shape, bool))
+    want = match_features(P, Q, closed=closed, params=params)
+    np.testing.assert_array_equal(got.pairs, want.pairs)
+    np.testing.assert_array_equal(got.alignment.source, want.alignment.source)
+    assert len(seen) == 1 and seen[0].shape == (got.source_features.size, got.target_features.size)

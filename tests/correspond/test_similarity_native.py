@@ -342,3 +342,54 @@ def test_feature_whose_last_edge_is_one_ulp_long(kernels, numpy_path):
     got = _similarity_table(p1, b1, w, b2, True)[0]
     want = numpy_path(_similarity_table, p1, b1, w, b2, True)[0]
     np.testing.assert_allclose(got["v"], want["v"], rtol=1e-6, atol=1e-12)
+
+
+# The mask: pairs the matcher will not read are left uncomputed.
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(6))
+def test_masked_pairs_are_the_full_tables_entries(kernels, seed, closed):
+    """Computed pairs bit for bit as without the mask; the others not computed (NaN fits)."""
+    rng = np.random.default_rng(300 + seed)
+    n1, n2 = int(rng.integers(30, 400)), int(rng.integers(30, 400))
+    p1, p2 = _noisy_contour(rng, n1, 0.02), _noisy_contour(rng, n2, 0.02)
+    b1 = _random_bounds(rng, n1, int(rng.integers(2, 14)), closed)
+    b2 = _random_bounds(rng, n2, int(rng.integers(2, 14)), closed)
+    need = rng.random((b1.shape[0], b2.shape[0])) < 0.3
+    need[:, 0] = False  # a target feature no pair needs
+    need[-1, :] = False  # and a source one
+    full, deg_full = _similarity_table(p1, b1, p2, b2, closed)
+    part, deg_part = _similarity_table(p1, b1, p2, b2, closed, need)
+    np.testing.assert_array_equal(deg_part, deg_full)
+    for key in KEYS:
+        np.testing.assert_array_equal(part[key][need], full[key][need], err_msg=key)
+    for key in ("v", "theta_rad", "scale"):  # r and s map a NaN fit to their worst value
+        assert np.isnan(part[key][~need & ~deg_full]).all(), key
+
+
+def test_mask_of_the_wrong_shape_is_refused(kernels):
+    rng = np.random.default_rng(310)
+    p = _noisy_contour(rng, 50, 0.01)
+    b = feature_bounds(np.array([0, 10, 30]), True)["rt"]
+    with pytest.raises(ValueError, match="need must have shape"):
+        _similarity_table(p, b, p, b, True, np.ones((2, 3), bool))
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(4))
+def test_masked_cost_keeps_the_needed_entries(numpy_path, seed, closed):
+    """Needed entries as the full cost (either path), the others inf."""
+    rng = np.random.default_rng(320 + seed)
+    n1, n2 = int(rng.integers(40, 300)), int(rng.integers(40, 300))
+    p1, p2 = _noisy_contour(rng, n1, 0.02), _noisy_contour(rng, n2, 0.02)
+    i1 = np.sort(rng.choice(n1, int(rng.integers(3, 12)), replace=False))
+    i2 = np.sort(rng.choice(n2, int(rng.integers(3, 12)), replace=False))
+    need = rng.random((i1.size, i2.size)) < 0.4
+    for weights in ((1.0, 0.0, 0.0), (1.0, 0.5, 0.25)):
+        full = correspondence_cost(p1, i1, p2, i2, weights, closed, theta_ref_rad=0.3)
+        part = correspondence_cost(p1, i1, p2, i2, weights, closed, theta_ref_rad=0.3, need=need)
+        slow = numpy_path(correspondence_cost, p1, i1, p2, i2, weights, closed, theta_ref_rad=0.3, need=need)
+        np.testing.assert_array_equal(part[need], full[need])
+        assert np.isposinf(part[~need]).all() and np.isposinf(slow[~need]).all()
+        np.testing.assert_allclose(slow[need], full[need], rtol=RTOL, atol=1e-10)

@@ -90,3 +90,28 @@ def test_infinite_costs_forbid_pairs():
     cost[0, 0] = np.inf
     _, pairs = cyclic_skip_dp(cost, 1.0, 1.0)
     assert [0, 0] not in pairs.tolist() and len(pairs) == 3
+
+
+@pytest.mark.parametrize("closed", [True, False])
+@pytest.mark.parametrize("seed", range(40))
+def test_pairs_priced_above_two_skips_can_be_left_out(seed, closed):
+    """The matcher leaves uncomputed (inf) every pair whose prior penalty exceeds two skips.
+
+    With non-negative similarity costs such a pair is on no optimal path and
+    sets no table entry, so the matching and its total are the same.
+    """
+    from shapemorph.correspond.match import _worth_computing
+
+    rng = np.random.default_rng(seed)
+    n1, n2 = int(rng.integers(2, 9)), int(rng.integers(2, 9))
+    skip = float(rng.uniform(0.05, 0.5))
+    similarity = rng.uniform(0.0, 3.0 * skip, (n1, n2))
+    penalty = rng.uniform(0.0, 6.0 * skip, (n1, n2))
+    penalty[rng.random((n1, n2)) < 0.2] = 2.0 * skip  # on the bound: computed
+    need = _worth_computing(penalty, skip, closed)
+    masked = np.where(need, similarity + penalty, np.inf)
+    dp = cyclic_skip_dp if closed else open_skip_dp
+    total_full, pairs_full = dp(similarity + penalty, skip, skip)
+    total_masked, pairs_masked = dp(masked, skip, skip)
+    np.testing.assert_array_equal(pairs_masked, pairs_full)
+    assert total_masked == total_full

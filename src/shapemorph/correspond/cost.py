@@ -104,6 +104,11 @@ def _previous_pair(a: np.ndarray) -> np.ndarray:
     return out
 
 
+def _next_pair(a: np.ndarray) -> np.ndarray:
+    """``a[i + 1, j + 1]`` with cyclic indices (the inverse of :func:`_previous_pair`)."""
+    return np.roll(np.roll(a, -1, axis=0), -1, axis=1)
+
+
 def correspondence_cost(
     points1: np.ndarray,
     idx1: np.ndarray,
@@ -113,6 +118,7 @@ def correspondence_cost(
     closed: bool = True,
     *,
     theta_ref_rad: float = 0.0,
+    need: np.ndarray | None = None,
 ) -> np.ndarray:
     """Cost of pairing each source feature point with each target one (Eq. 6).
 
@@ -132,6 +138,9 @@ def correspondence_cost(
     theta_ref_rad : float, optional
         Global rotation from which the orientation term is measured:
         ``r = |wrap(theta - theta_ref_rad)| / pi``.  ``0`` is the paper's ``r``.
+    need : (N1, N2) bool ndarray, optional
+        The entries the caller will read; the others may be left uncomputed
+        and are ``inf``.  Default: all.
 
     Returns
     -------
@@ -165,11 +174,18 @@ def correspondence_cost(
 
     # Arcs between consecutive feature points: rt of point i, lt of point i + 1.
     m1, m2 = (n1, n2) if closed else (n1 - 1, n2 - 1)
+    arc_need = None
+    if need is not None:
+        need = np.asarray(need, dtype=bool)
+        if need.shape != (n1, n2):
+            raise InvalidShapeError(f"need must have shape {(n1, n2)}, got {need.shape}")
+        # Arc (a, b) is the rt feature of pair (a, b) and the lt feature of pair (a + 1, b + 1).
+        arc_need = need[:m1, :m2] | (_next_pair(need) if closed else need[1:, 1:])
     arcs, arc_degenerate = _similarity_table(
-        points1, _columns(s1[:m1], next1[:m1]), points2, _columns(s2[:m2], next2[:m2]), closed
+        points1, _columns(s1[:m1], next1[:m1]), points2, _columns(s2[:m2], next2[:m2]), closed, arc_need
     )
     whole, whole_degenerate = _similarity_table(
-        points1, _columns(prev1, next1), points2, _columns(prev2, next2), closed
+        points1, _columns(prev1, next1), points2, _columns(prev2, next2), closed, need
     )
     if not closed:
         # A one-point open curve has no lrt feature either.
@@ -191,4 +207,6 @@ def correspondence_cost(
             lt[1:, 1:] = arc
             lrt = np.where(present, lrt, 0.0)
         cost += wp * (lt + rt + lrt)
+    if need is not None:
+        cost[~need] = np.inf
     return cost

@@ -233,6 +233,27 @@ def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.
     return (d + 0.5) % 1.0 - 0.5 if closed else d
 
 
+# Margin by which a pair's prior penalty must exceed the price of skipping both points
+# before its feature similarity is left uncomputed: far above the DP's 1e-12 tie tolerance.
+_SKIP_MARGIN = 1e-6
+
+
+def _worth_computing(penalty: np.ndarray, skip_cost: float, closed: bool) -> np.ndarray:
+    """The pairs whose feature similarity can matter to the skip DP.
+
+    Similarity costs are non-negative, so a pair whose prior penalty alone
+    exceeds ``2 * skip_cost`` costs more than leaving both of its points
+    unmatched.  Replacing it in any matching by those two skips is cheaper,
+    so it is on no optimal path, nor does it set any entry of the DP's
+    tables: leaving its cost at ``inf`` changes neither the tables nor the
+    matching.  On an open curve the forced end pairs are always computed.
+    """
+    need = penalty <= 2.0 * skip_cost + _SKIP_MARGIN
+    if not closed:
+        need[0, 0] = need[-1, -1] = True
+    return need
+
+
 def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     closed = src.closed
     idx1 = _persistent(src, idx1, params)
@@ -242,9 +263,13 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
         return np.zeros((0, 2), np.int64), prior, idx1, idx2
     u1 = vertex_params(P, closed)[idx1]
     u2 = vertex_params(Q, closed)[idx2]
-    cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=prior.rotation_rad)
     dev = _param_deviation(u2, prior.target_param(u1) if closed else u1, closed)
-    cost = cost + params.prior_weight * (dev / params.prior_sigma) ** 2
+    penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
+    need = _worth_computing(penalty, params.skip_cost, closed)
+    cost = correspondence_cost(
+        P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=prior.rotation_rad, need=need
+    )
+    cost = cost + penalty
     if closed:
         _, kept = cyclic_skip_dp(cost, params.skip_cost, params.skip_cost)
     else:

@@ -478,27 +478,56 @@ class _Moments(NamedTuple):
     e_res: np.ndarray | None  # (F1, F2) E_min of the near-exact fits, NaN elsewhere (kernel only)
 
 
+_I8 = np.ctypeslib.ndpointer(dtype=np.int8, flags="C_CONTIGUOUS")
+
+
 def _native_moments(
-    lib: ctypes.CDLL, p1: np.ndarray, b1: np.ndarray, p2: np.ndarray, b2: np.ndarray, closed: bool
+    lib: ctypes.CDLL,
+    p1: np.ndarray,
+    b1: np.ndarray,
+    p2: np.ndarray,
+    b2: np.ndarray,
+    closed: bool,
+    need: np.ndarray | None = None,
 ) -> _Moments | None:
     """:class:`_Moments` from the compiled kernel; None where it declines.
 
     It declines when out of memory or on non-finite coordinates or lengths,
-    which the numpy path then handles as it always has.
+    which the numpy path then handles as it always has.  With ``need`` (an
+    (F1, F2) bool mask) only those pairs are computed; the cross moments of
+    the others are NaN.
     """
-    fn = lib.sm_similarity_moments
-    if fn.restype is not ctypes.c_int64:
+    fn = getattr(lib, "sm_similarity_moments_masked", None)
+    masked = fn is not None
+    if not masked:  # a build that predates the mask: every pair
+        fn = lib.sm_similarity_moments
+        if fn.restype is not ctypes.c_int64:
+            i64, f64 = ctypes.c_int64, ctypes.c_double
+            fn.argtypes = [native.F64, i64, native.I64, i64, native.F64, i64, native.I64, i64, i64, f64, f64, native.F64]
+            fn.restype = ctypes.c_int64
+    elif fn.restype is not ctypes.c_int64:
         i64, f64 = ctypes.c_int64, ctypes.c_double
-        fn.argtypes = [native.F64, i64, native.I64, i64, native.F64, i64, native.I64, i64, i64, f64, f64, native.F64]
-        fn.restype = ctypes.c_int64
+        fn.argtypes = [
+            native.F64, i64, native.I64, i64, native.F64, i64, native.I64, i64, i64, f64, f64, ctypes.c_void_p,
+            native.F64,
+        ]  # fmt: skip
+        fn.restype = ctypes.c_int64  # last: the attribute tested above
     f1, f2 = b1.shape[0], b2.shape[0]
     pairs = f1 * f2
     out = np.empty(3 * pairs + 2 * (f1 + f2))
-    status = fn(
+    args = [
         np.ascontiguousarray(p1), p1.shape[0], np.ascontiguousarray(b1), f1,
         np.ascontiguousarray(p2), p2.shape[0], np.ascontiguousarray(b2), f2,
-        closed, _REFINE_REL, _DEGENERATE_REL, out,
-    )  # fmt: skip
+        closed, _REFINE_REL, _DEGENERATE_REL,
+    ]  # fmt: skip
+    if masked:
+        mask = None
+        if need is not None:
+            mask = np.ascontiguousarray(need, dtype=np.int8)
+            if mask.shape != (f1, f2):
+                raise ValueError(f"need must have shape {(f1, f2)}, got {mask.shape}")
+        args.append(None if mask is None else mask.ctypes.data)
+    status = fn(*args, out)
     if status != 0:
         return None
     s_zw = out[: 2 * pairs].view(np.complex128).reshape(f1, f2)
@@ -510,9 +539,19 @@ def _native_moments(
 
 
 def _similarity_table(
-    points1: np.ndarray, bounds1: np.ndarray, points2: np.ndarray, bounds2: np.ndarray, closed: bool
+    points1: np.ndarray,
+    bounds1: np.ndarray,
+    points2: np.ndarray,
+    bounds2: np.ndarray,
+    closed: bool,
+    need: np.ndarray | None = None,
 ) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """:func:`similarity_table` plus the (F1, F2) mask of pairs hit by the degeneracy guard."""
+    """:func:`similarity_table` plus the (F1, F2) mask of pairs hit by the degeneracy guard.
+
+    ``need``, an (F1, F2) bool mask, marks the pairs the caller reads; the
+    compiled kernel skips the others, whose entries are then NaN (the numpy
+    path computes them all).
+    """
     p1, b1 = _checked(points1, bounds1, closed, "points1")
     p2, b2 = _checked(points2, bounds2, closed, "points2")
     f1, f2 = b1.shape[0], b2.shape[0]
@@ -520,7 +559,7 @@ def _similarity_table(
         empty = {k: np.zeros((f1, f2)) for k in ("v", "r", "s", "theta_rad", "scale")}
         return empty, np.zeros((f1, f2), dtype=bool)
     lib = native.library()
-    m = None if lib is None else _native_moments(lib, p1, b1, p2, b2, closed)
+    m = None if lib is None else _native_moments(lib, p1, b1, p2, b2, closed, need)
     if m is None:
         r1 = _features(p1, b1, closed, "points1")
         r2 = _features(p2, b2, closed, "points2")

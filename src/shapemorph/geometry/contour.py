@@ -38,10 +38,13 @@ def _unit_area(points: np.ndarray) -> tuple[float, float]:
     """Signed area of the polygon scaled to unit extent, and that extent."""
     lo, hi = bounding_box(points)
     centre = 0.5 * lo + 0.5 * hi  # a mean could overflow
-    extent = float(np.max(np.abs(points - centre))) or 1.0
-    # Scaled first so coordinates near 1e300 do not overflow the products.
-    x = (points[:, 0] - centre[0]) / extent
-    y = (points[:, 1] - centre[1]) / extent
+    # Column by column (see bounding_box); scaled before the products so that
+    # coordinates near 1e300 do not overflow them.
+    x = points[:, 0] - centre[0]
+    y = points[:, 1] - centre[1]
+    extent = max(float(np.abs(x).max()), float(np.abs(y).max())) or 1.0
+    x /= extent
+    y /= extent
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y)), extent
 
 
@@ -206,7 +209,8 @@ def as_contour(
             f"{name}: needs at least {n_min} distinct points, got {arr.shape[0]}"
         )
     if closed:
-        centred = (arr - arr.mean(0)) / extent
+        # Column means: numpy's mean(axis=0) of an (N, 2) array runs two-element loops.
+        centred = (arr - np.array([arr[:, 0].mean(), arr[:, 1].mean()])) / extent
         # Collinear iff the second singular value vanishes.
         sv = np.linalg.svd(centred, compute_uv=False)
         if sv[1] <= 1e-10 * sv[0]:

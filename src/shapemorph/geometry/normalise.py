@@ -42,11 +42,19 @@ def normalise_invariant(points: np.ndarray, closed: bool = True) -> np.ndarray:
     # At unit size first (any similarity: it cancels below), so that coordinates near
     # 1e300 or 1e-300 neither overflow nor underflow the lengths and moments.
     pts = normalise_for_matching(np.asarray(points, dtype=np.float64))
-    nxt = np.roll(pts, -1, axis=0) if closed else pts[1:]
-    prev = pts if closed else pts[:-1]
-    length = np.hypot(*(nxt - prev).T)
+    # Column by column: numpy's reductions along the first axis of an (N, 2) array run
+    # two-element inner loops and are several times slower.
+    x, y = pts[:, 0], pts[:, 1]
+    if closed:
+        x_next, y_next, x_prev, y_prev = np.roll(x, -1), np.roll(y, -1), x, y
+    else:
+        x_next, y_next, x_prev, y_prev = x[1:], y[1:], x[:-1], y[:-1]
+    length = np.hypot(x_next - x_prev, y_next - y_prev)
     total = float(length.sum())
-    centre = (0.5 * (prev + nxt) * length[:, None]).sum(axis=0) / total if total > 0 else pts.mean(axis=0)
+    if total > 0:
+        centre = np.array([np.dot(x_prev + x_next, length), np.dot(y_prev + y_next, length)]) * (0.5 / total)
+    else:
+        centre = np.array([x.mean(), y.mean()])
     shifted = pts - centre
     radius = float(np.sqrt(np.max(np.einsum("ij,ij->i", shifted, shifted))))
     return shifted / (2.0 * radius)

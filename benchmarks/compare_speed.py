@@ -3,8 +3,8 @@
 For synthetic ring pairs of n and 0.95 n vertices (n = 50, 200, 1,000, 5,000):
 blobby stars with 5 and 7 lobes, sampled unevenly, on a 500-unit canvas (the
 size SVG libraries are tuned for), generated deterministically.  For each
-pair, shapemorph (in this process) and then every peer (one Node process,
-``peers/run_peer.mjs``) are timed:
+pair, shapemorph (in this process) and every peer (in one Node process,
+``peers/run_peer.mjs --serve``) are timed:
 
 - **set-up**: shapemorph's ``morph()`` call (feature detection, matching,
   alignment, factorisation); a peer's interpolator construction (parsing,
@@ -14,10 +14,13 @@ pair, shapemorph (in this process) and then every peer (one Node process,
   output: point arrays for flubber, the raw path for GSAP, strings for
   polymorph and d3-interpolate-path).
 
-Medians over ``--repeat`` runs after one warm-up run.  shapemorph is then
-timed alone at 20,000 and 100,000 vertices, each size in a fresh subprocess
-that also reports its peak memory (``ru_maxrss``, and the tracemalloc peak of
-the ``morph()`` call in a second, untimed run).
+Medians over ``--repeat`` runs, split into three rounds; each round warms
+up and times shapemorph, then every peer (the Node process stays up between
+rounds; each job warms up first), so that a slow spell of the shared machine
+falls on both sides of a ratio rather than on one.  shapemorph is then timed alone at 20,000 and 100,000
+vertices, each size in a fresh subprocess that also reports its peak memory
+(``ru_maxrss``, and the tracemalloc peak of the ``morph()`` call in a second,
+untimed run).
 
 Writes ``OUT/compare_speed.md`` and ``OUT/compare_speed.json`` with the tables
 and the issue's targets.  ``--profile N`` prints a cProfile summary of
@@ -51,7 +54,7 @@ import numpy as np
 
 import shapemorph
 from machine import machine_info
-from peer_runner import PEER_CONFIGS, peers_available, run_jobs
+from peer_runner import PEER_CONFIGS, PeerServer, peers_available
 
 HERE = Path(__file__).resolve().parent
 SIZES = (50, 200, 1000, 5000)
@@ -61,6 +64,9 @@ QUICK_LARGE_SIZES = (1000, 2000)
 N_FRAMES = 100
 TS = np.linspace(0.0, 1.0, N_FRAMES)
 SHAPEMORPH = "shapemorph (hierarchical)"
+METHODS = ("hierarchical", "intrinsic", "linear")
+ROUNDS = 3  # rounds per size: shapemorph, then every peer, in each
+WARMUP_S = 0.2  # untimed shapemorph runs at the start of a round
 
 
 def blobby_star(n: int, lobes: int, seed: int) -> np.ndarray:
@@ -83,26 +89,6 @@ def synthetic_pair(n: int) -> tuple[np.ndarray, np.ndarray]:
     return P, Q
 
 
-def _median_time(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
-
-
-def time_shapemorph(P: np.ndarray, Q: np.ndarray, repeat: int) -> dict:
-    setup = _median_time(lambda: shapemorph.morph(P, Q), repeat)
-    m = shapemorph.morph(P, Q)
-    out = {"setup_ms": 1e3 * setup, "vertices": m.n_vertices, "pairs": int(m.anchors.size), "frames_per_s": {}}
-    for method in ("hierarchical", "intrinsic", "linear"):
-        mm = shapemorph.morph(P, Q, method=method)
-        out["frames_per_s"][method] = N_FRAMES / _median_time(lambda: mm.frames(TS), repeat)
-    return out
-
-
 def _repeat_for(n: int, repeat: int | None) -> int:
     if repeat:
         return repeat
@@ -110,49 +96,108 @@ def _repeat_for(n: int, repeat: int | None) -> int:
     return 15 if n <= 200 else 9
 
 
-def compare(sizes, use_peers: bool, repeat: int | None) -> dict:
-    rows: dict[str, dict[str, dict]] = {}
-    for n in sizes:
-        P, Q = synthetic_pair(n)
-        r = _repeat_for(n, repeat)
-        sm = time_shapemorph(P, Q, r)
-        rows.setdefault(SHAPEMORPH, {})[str(n)] = {
-            "setup_ms": sm["setup_ms"],
-            "frames_per_s": sm["frames_per_s"]["hierarchical"],
-            "vertices": sm["vertices"],
-            "pairs": sm["pairs"],
-        }
-        for method in ("intrinsic", "linear"):
-            rows.setdefault(f"shapemorph ({method})", {})[str(n)] = {
-                "setup_ms": sm["setup_ms"],
-                "frames_per_s": sm["frames_per_s"][method],
-                "vertices": sm["vertices"],
-            }
-        print(f"n = {n}: shapemorph set-up {sm['setup_ms']:.1f} ms", file=sys.stderr, flush=True)
-        if not use_peers:
-            continue
-        jobs = [
-            {
-                "label": c.name,
-                "peer": c.peer,
-                "options": c.options(P, Q),
-                "source": P.tolist(),
-                "target": Q.tolist(),
-                "ts": TS.tolist(),
-                "repeat": r,
-            }
-            for c in PEER_CONFIGS
-        ]
-        for out in run_jobs(jobs):
-            if "error" in out:
-                rows.setdefault(out["label"], {})[str(n)] = {"error": out["error"]}
+def _seconds(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _busy(fn, seconds: float) -> None:
+    """Run ``fn`` untimed for ``seconds`` (at least once).
+
+    After the process has waited for Node, this machine runs the next few
+    milliseconds of work up to 1.5 times slower (measured: 14.2 ms against
+    9.7 ms for the same set-up after a 50 ms pause); a warm-up of this
+    length brings it back.
+    """
+    end = time.perf_counter() + seconds
+    fn()
+    while time.perf_counter() < end:
+        fn()
+
+
+def _rounds(repeat: int) -> list[int]:
+    """Timed runs per round: ``repeat`` split into up to ``ROUNDS`` rounds of at least 3."""
+    k = max(1, min(ROUNDS, repeat // 3))
+    return [repeat // k + (1 if i < repeat % k else 0) for i in range(k)]
+
+
+def compare_size(n: int, server: PeerServer | None, repeat: int) -> dict[str, dict]:
+    """Set-up and frames/s at one size, shapemorph and the peers in turns.
+
+    The ``repeat`` runs are split into rounds; each round warms up and times
+    shapemorph (set-up, then 100 frames of each method), then every peer (in
+    a Node process that stays up; each job warms up first).  Medians are over
+    all rounds, so a slow spell of the shared machine falls on both sides of
+    a ratio rather than on one.
+    """
+    P, Q = synthetic_pair(n)
+    morphs = {method: shapemorph.morph(P, Q, method=method) for method in METHODS}
+    jobs = [
+        {"label": c.name, "peer": c.peer, "options": c.options(P, Q), "source": P.tolist(), "target": Q.tolist(), "ts": TS.tolist()}
+        for c in PEER_CONFIGS
+    ] if server is not None else []
+    setups: list[float] = []
+    frames: dict[str, list[float]] = {method: [] for method in METHODS}
+    peers: dict[str, dict] = {job["label"]: {"setup": [], "frames": []} for job in jobs}
+    for k, runs in enumerate(_rounds(repeat)):
+        _busy(lambda: shapemorph.morph(P, Q), WARMUP_S)
+        setups += [_seconds(lambda: shapemorph.morph(P, Q)) for _ in range(runs)]
+        for method, mm in morphs.items():
+            _busy(lambda: mm.frames(TS), WARMUP_S / 4)
+            frames[method] += [_seconds(lambda: mm.frames(TS)) for _ in range(runs)]
+        for job in jobs:
+            got = peers[job["label"]]
+            if "error" in got:
                 continue
-            rows.setdefault(out["label"], {})[str(n)] = {
-                "setup_ms": out["setup_ms"],
-                "frames_per_s": N_FRAMES / (out["frames_ms"] / 1e3),
-                "vertices": out["vertices"],
-            }
-        print(f"n = {n}: peers done", file=sys.stderr, flush=True)
+            # Warm-up by the job itself (repeat > 1); the frames as points only once, for their count.
+            out = server.run({**job, "repeat": max(2, runs), "collect": k == 0})
+            if "error" in out:
+                peers[job["label"]] = {"error": out["error"]}
+                continue
+            got["setup"] += out["setup_runs_ms"][:runs]
+            got["frames"] += out["frames_runs_ms"][:runs]
+            got.setdefault("vertices", out.get("vertices"))
+    rows: dict[str, dict] = {}
+    m = morphs["hierarchical"]
+    for method in METHODS:
+        name = SHAPEMORPH if method == "hierarchical" else f"shapemorph ({method})"
+        rows[name] = {
+            "setup_ms": 1e3 * float(np.median(setups)),
+            "frames_per_s": N_FRAMES / float(np.median(frames[method])),
+            "vertices": m.n_vertices,
+            "runs": len(setups),
+        }
+    rows[SHAPEMORPH]["pairs"] = int(m.anchors.size)
+    rows[SHAPEMORPH]["setup_runs_ms"] = [1e3 * s for s in setups]
+    for label, got in peers.items():
+        if "error" in got:
+            rows[label] = {"error": got["error"]}
+            continue
+        rows[label] = {
+            "setup_ms": float(np.median(got["setup"])),
+            "frames_per_s": N_FRAMES / (float(np.median(got["frames"])) / 1e3),
+            "vertices": got["vertices"],
+            "runs": len(got["setup"]),
+            "setup_runs_ms": got["setup"],
+        }
+    return rows
+
+
+def compare(sizes, use_peers: bool, repeat: int | None) -> dict[str, dict[str, dict]]:
+    """:func:`compare_size` for every size: ``rows[method][str(n)]``."""
+    rows: dict[str, dict[str, dict]] = {}
+    server = PeerServer() if use_peers else None
+    try:
+        for n in sizes:
+            for name, row in compare_size(n, server, _repeat_for(n, repeat)).items():
+                rows.setdefault(name, {})[str(n)] = row
+            done = "shapemorph and peers" if use_peers else "shapemorph"
+            sm = rows[SHAPEMORPH][str(n)]["setup_ms"]
+            print(f"n = {n}: {done} done (shapemorph set-up {sm:.1f} ms)", file=sys.stderr, flush=True)
+    finally:
+        if server is not None:
+            server.close()
     return rows
 
 

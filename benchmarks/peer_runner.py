@@ -3,7 +3,9 @@
 The peers are installed with ``npm ci`` in ``benchmarks/peers/`` (pinned by its
 ``package-lock.json``).  :func:`run_jobs` writes one batch of jobs to a
 temporary JSON file, runs Node once on it and returns one result per job,
-with ``"error"`` set where the library failed.
+with ``"error"`` set where the library failed.  :class:`PeerServer` keeps one
+Node process running and answers one job at a time, so that a benchmark can
+alternate shapemorph and the peers run by run.
 
 :data:`PEER_CONFIGS` lists each library at its defaults plus the settings that
 make the comparison fair where the defaults are not:
@@ -32,7 +34,7 @@ import numpy as np
 
 PEERS_DIR = Path(__file__).resolve().parent / "peers"
 
-__all__ = ["PEERS_DIR", "PEER_CONFIGS", "PeerConfig", "peers_available", "run_jobs"]
+__all__ = ["PEERS_DIR", "PEER_CONFIGS", "PeerConfig", "PeerServer", "peers_available", "run_jobs"]
 
 
 def _no_options(P: np.ndarray, Q: np.ndarray) -> dict:
@@ -116,3 +118,56 @@ def run_jobs(jobs: list[dict], peers_dir: Path = PEERS_DIR, timeout_s: float = 3
     if len(results) != len(jobs):
         raise RuntimeError(f"run_peer.mjs returned {len(results)} results for {len(jobs)} jobs: {proc.stderr[-2000:]}")
     return results
+
+
+class PeerServer:
+    """One Node process (``run_peer.mjs --serve``) answering jobs one at a time.
+
+    Use as a context manager; :meth:`run` sends a job (as for
+    :func:`run_jobs`) and returns its result.  The process stays warm
+    between jobs, so a job may ask for ``"warmup": 0``.
+    """
+
+    def __init__(self, peers_dir: Path = PEERS_DIR) -> None:
+        self._stderr = tempfile.TemporaryFile(mode="w+")  # a pipe nobody reads could fill up
+        self._proc = subprocess.Popen(
+            ["node", str(peers_dir / "run_peer.mjs"), "--serve"],
+            cwd=peers_dir,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self._stderr,
+            text=True,
+            bufsize=1,
+        )
+
+    def run(self, job: dict) -> dict:
+        """The result of one job; RuntimeError if the process has gone."""
+        proc = self._proc
+        try:
+            proc.stdin.write(json.dumps(job) + "\n")
+            proc.stdin.flush()
+            line = proc.stdout.readline()
+        except (BrokenPipeError, OSError) as exc:
+            raise RuntimeError(f"run_peer.mjs --serve stopped: {exc}") from None
+        if not line:
+            self._stderr.seek(0)
+            raise RuntimeError(f"run_peer.mjs --serve stopped: {self._stderr.read()[-2000:]}")
+        return json.loads(line)
+
+    def close(self) -> None:
+        """Close stdin and wait for the process to end."""
+        if self._proc.poll() is None:
+            self._proc.stdin.close()
+            try:
+                self._proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+        self._proc.stdout.close()
+        self._stderr.close()
+
+    def __enter__(self) -> "PeerServer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,10 +1,12 @@
 // Run the JavaScript morphing libraries that shapemorph's benchmarks compare against.
 //
 //   node run_peer.mjs JOBS.json            one JSON line per job on stdout
+//   node run_peer.mjs --serve              one job per line on stdin, one result line each
 //   node run_peer.mjs --peer flubber --source A.json --target B.json --out FRAMES.json
 //                     [--options '{"maxSegmentLength": 2}'] [--frames 101] [--repeat 1]
 //
 // JOBS.json is {"jobs": [{"label", "peer", "options", "source", "target", "ts", "repeat", "out"}]}
+// (optional: "warmup", untimed runs first; "collect": false, timings only)
 // with "source"/"target" either a point list [[x, y], ...] or a path to a JSON file
 // ({"contours": [[[x, y], ...], ...]} or a bare point list; the first contour is used).
 // "out" (optional) receives the frames in the contract of `shapemorph morph`:
@@ -18,10 +20,11 @@
 // every t, in the library's cheapest output form (point arrays for flubber, the raw path for
 // GSAP, path strings for polymorph and d3-interpolate-path, which return nothing else).
 // Converting that output to points for the JSON is not timed.  With repeat > 1 untimed
-// warm-up runs go first and the medians are reported.
+// warm-up runs go first and the medians are reported (each run's times too: setup_runs_ms, frames_runs_ms).
 
 import { readFileSync, writeFileSync } from "node:fs";
 import { performance } from "node:perf_hooks";
+import { createInterface } from "node:readline";
 
 import flubber from "flubber";
 import { interpolatePath } from "d3-interpolate-path";
@@ -187,9 +190,17 @@ function runJob(job) {
   // first library in a process must not pay for that alone (measured: flubber's first job
   // at 5,000 vertices took 3x its steady set-up after two warm-up runs).  At least three
   // untimed runs, more while they take under WARMUP_MS in all (at most twenty).
+  // "warmup": a number of untimed runs instead (e.g. 0 for a process already warm).
   const WARMUP_MS = 1500;
+  const fixedWarmup = Number.isInteger(job.warmup) ? Math.max(0, job.warmup) : null;
   let warm = 0;
-  if (repeat > 1) {
+  if (fixedWarmup !== null) {
+    for (; warm < fixedWarmup; warm++) {
+      const state = peer.setup(a, b, opts);
+      for (const t of ts) peer.frame(state, t);
+      peer.dispose && peer.dispose(state);
+    }
+  } else if (repeat > 1) {
     const start = performance.now();
     while (warm < 20 && (warm < 3 || performance.now() - start < WARMUP_MS)) {
       const state = peer.setup(a, b, opts);
@@ -211,6 +222,21 @@ function runJob(job) {
     peer.dispose && peer.dispose(state);
   }
 
+  const timing = {
+    label: job.label ?? null,
+    peer: job.peer,
+    options: opts,
+    setup_ms: median(setupMs),
+    frames_ms: median(framesMs),
+    setup_runs_ms: setupMs,
+    frames_runs_ms: framesMs,
+    n_frames: ts.length,
+    repeat,
+    warmup_runs: warm,
+  };
+  // "collect": false skips the frames (and their vertex counts): timings only.
+  if (job.collect === false) return timing;
+
   // One more, untimed, to collect the frames as points.
   const state = peer.setup(a, b, opts);
   peer.capture && peer.capture(state);
@@ -221,14 +247,7 @@ function runJob(job) {
 
   const counts = frames.map((f) => f.length);
   const result = {
-    label: job.label ?? null,
-    peer: job.peer,
-    options: opts,
-    setup_ms: median(setupMs),
-    frames_ms: median(framesMs),
-    n_frames: ts.length,
-    repeat,
-    warmup_runs: warm,
+    ...timing,
     input_vertices: [src.length, dst.length],
     vertices: median(counts),
     vertices_min: Math.min(...counts),
@@ -262,13 +281,36 @@ function parseArgs(argv) {
   ];
 }
 
-let failed = 0;
-for (const job of parseArgs(process.argv.slice(2))) {
+function answer(job) {
   try {
-    console.log(JSON.stringify(runJob(job)));
+    return [JSON.stringify(runJob(job)), true];
   } catch (err) {
-    failed += 1;
-    console.log(JSON.stringify({ label: job.label ?? null, peer: job.peer, options: job.options || {}, error: String(err && err.stack || err).slice(0, 500) }));
+    const error = String((err && err.stack) || err).slice(0, 500);
+    return [JSON.stringify({ label: job.label ?? null, peer: job.peer, options: job.options || {}, error }), false];
   }
 }
-process.exitCode = failed ? 1 : 0;
+
+if (process.argv[2] === "--serve") {
+  // One job per line on stdin, one result line on stdout each, until stdin closes: the
+  // benchmarks alternate with shapemorph run by run in a process that stays warm.
+  const lines = createInterface({ input: process.stdin, crlfDelay: Infinity });
+  for await (const line of lines) {
+    if (!line.trim()) continue;
+    let job;
+    try {
+      job = JSON.parse(line);
+    } catch (err) {
+      console.log(JSON.stringify({ label: null, error: `not a JSON job: ${String(err).slice(0, 200)}` }));
+      continue;
+    }
+    console.log(answer(job)[0]);
+  }
+} else {
+  let failed = 0;
+  for (const job of parseArgs(process.argv.slice(2))) {
+    const [line, ok] = answer(job);
+    if (!ok) failed += 1;
+    console.log(line);
+  }
+  process.exitCode = failed ? 1 : 0;
+}

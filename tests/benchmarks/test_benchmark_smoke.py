@@ -56,3 +56,23 @@ def test_compare_speed_quick(tmp_path):
     assert all("error" not in r and r["peak_rss_mb"] > 0 for r in doc["large"].values())
     if PEERS_INSTALLED:
         assert all("error" not in r for r in doc["rows"]["flubber"].values())
+        # Taking turns run by run: as many runs of each peer as of shapemorph.
+        assert all(r["runs"] == sm[n]["runs"] for n, r in doc["rows"]["flubber"].items())
+
+
+@pytest.mark.skipif(not PEERS_INSTALLED, reason="the JavaScript peers are not installed")
+def test_peer_server_answers_jobs_in_turn():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        from peer_runner import PeerServer
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    square, triangle = [[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 0], [2, 0], [1, 1]]
+    job = {"peer": "flubber", "source": square, "target": triangle, "ts": [0, 0.5, 1]}
+    with PeerServer() as server:
+        first = server.run({**job, "repeat": 2, "warmup": 0, "collect": False})
+        bad = server.run({"peer": "no such peer", "source": square, "target": triangle})
+        again = server.run({**job, "repeat": 1})
+    assert len(first["setup_runs_ms"]) == 2 and first["warmup_runs"] == 0 and "vertices" not in first
+    assert "no such peer" in bad["error"]
+    assert again["setup_ms"] > 0 and again["vertices"] >= 4  # the process survives an error

@@ -2,7 +2,8 @@
 
 ``shapemorph._kernels`` is a C extension built from ``src/kernels`` at install
 time if a compiler is present; it is optional, and every caller keeps a numpy
-path with the same results.  The kernels are plain C functions called through
+path with the same results (bit for bit, except the similarity table and the
+frames, which agree to rounding).  The kernels are plain C functions called through
 :mod:`ctypes`.  Set ``SHAPEMORPH_NATIVE=0`` to use the numpy paths.
 """
 

@@ -115,3 +115,30 @@ def test_pairs_priced_above_two_skips_can_be_left_out(seed, closed):
     total_masked, pairs_masked = dp(masked, skip, skip)
     np.testing.assert_array_equal(pairs_masked, pairs_full)
     assert total_masked == total_full
+
+
+@pytest.mark.parametrize("skip", [1e-3, 0.25, 1e4, 1e7])
+@pytest.mark.parametrize("seed", range(10))
+def test_left_out_pairs_near_the_bound_at_any_cost_scale(seed, skip):
+    """Penalties just past the bound, where the DP's relative tie tolerance bites at large scales."""
+    from shapemorph.correspond.match import _SKIP_MARGIN, _worth_computing
+
+    rng = np.random.default_rng(1000 + seed)
+    n1, n2 = int(rng.integers(3, 12)), int(rng.integers(3, 12))
+    largest = max(1.0, (n1 + n2) * skip)
+    # Similarity 0; penalties within the DP's tie tolerance of two skips (it prefers such
+    # a pair to the two skips), just past the margin, and some cheap pairs.
+    kind = rng.integers(0, 3, (n1, n2))
+    cost = np.select(
+        [kind == 0, kind == 1],
+        [2.0 * skip + rng.uniform(0.0, 1e-12, (n1, n2)) * largest,
+         2.0 * skip + _SKIP_MARGIN * largest * rng.uniform(1.0, 1.5, (n1, n2))],
+        rng.uniform(0.0, skip, (n1, n2)),
+    )  # fmt: skip
+    for closed, dp in ((True, cyclic_skip_dp), (False, open_skip_dp)):
+        need = _worth_computing(cost, skip, closed)
+        assert not need.all()
+        total_full, pairs_full = dp(cost, skip, skip)
+        total_masked, pairs_masked = dp(np.where(need, cost, np.inf), skip, skip)
+        np.testing.assert_array_equal(pairs_masked, pairs_full)
+        assert total_masked == total_full

@@ -338,3 +338,16 @@ def test_declining_frames_kernel_falls_back_to_numpy(build, kernels, monkeypatch
     assert got[2] is None
     _assert_bits_equal(got[0], want[0], "contours")
     _assert_bits_equal(got[1], want[1], "ends")
+
+
+@pytest.mark.parametrize("closing", CLOSINGS)
+def test_no_times_give_no_frames_on_either_path(kernels, closing):
+    rng = np.random.default_rng(14)
+    P, Q = _contour(rng, 40), _contour(rng, 40)
+    anchors = np.array([3, 17, 30])
+    fe = FeatureInterpolator(P, Q, anchors, True, closing=closing)
+    for lib in (kernels, None):
+        with mock.patch.object(shapemorph.native, "_LIB", lib):
+            out, ends, moments = fe.evaluate_with_areas(np.zeros(0), np.zeros((0, 3, 2)))
+            assert out.shape == (0, 40, 2) and ends.shape == (0, 3, 2)
+            assert moments[0].shape == (0,) and moments[1].shape == (0, 2)

@@ -233,22 +233,26 @@ def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.
     return (d + 0.5) % 1.0 - 0.5 if closed else d
 
 
-# Margin by which a pair's prior penalty must exceed the price of skipping both points
-# before its feature similarity is left uncomputed: far above the DP's 1e-12 tie tolerance.
+# Margin, relative to the largest DP table entry, by which a pair's prior penalty must exceed
+# the price of skipping both points before its feature similarity is left uncomputed: far
+# above the DP's relative tie tolerance (1e-12) and the rounding of its tables.
 _SKIP_MARGIN = 1e-6
 
 
 def _worth_computing(penalty: np.ndarray, skip_cost: float, closed: bool) -> np.ndarray:
-    """The pairs whose feature similarity can matter to the skip DP.
+    """The pairs whose feature similarity can matter to the skip DP (one skip price for all points).
 
     Similarity costs are non-negative, so a pair whose prior penalty alone
     exceeds ``2 * skip_cost`` costs more than leaving both of its points
     unmatched.  Replacing it in any matching by those two skips is cheaper,
     so it is on no optimal path, nor does it set any entry of the DP's
     tables: leaving its cost at ``inf`` changes neither the tables nor the
-    matching.  On an open curve the forced end pairs are always computed.
+    matching.  The margin is relative to the all-skips cost, which bounds
+    every table entry, so the DP's tie tolerance cannot reach across it.
+    On an open curve the forced end pairs are always computed.
     """
-    need = penalty <= 2.0 * skip_cost + _SKIP_MARGIN
+    largest = max(1.0, float(sum(penalty.shape)) * skip_cost)
+    need = penalty <= 2.0 * skip_cost + _SKIP_MARGIN * largest
     if not closed:
         need[0, 0] = need[-1, -1] = True
     return need

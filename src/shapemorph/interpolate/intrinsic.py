@@ -483,6 +483,9 @@ class FeatureInterpolator:
             raise InvalidShapeError(f"frames must have shape {(t.shape[0], self._k, 2)}, got {fr.shape}")
         if not np.all(np.isfinite(fr)):
             raise InvalidShapeError("frames contains NaN or infinite coordinates")
+        if t.shape[0] == 0:
+            empty = (np.zeros(0), np.zeros((0, 2))) if areas and self.closed else None
+            return np.empty((0, self._n, 2)), np.empty((0, self._starts.shape[0], 2)), empty
         lib = native.library()
         got = self._evaluate_native(lib, t, fr, areas and self.closed) if lib is not None else None
         if got is not None:

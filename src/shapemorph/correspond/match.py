@@ -64,6 +64,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph import concurrency
 from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
@@ -160,16 +161,17 @@ def match_features(
     tgt = as_contour(target, closed=closed, name="target")
     if src.closed != tgt.closed:
         raise ValueError("source and target must both be closed or both be open")
-    idx1 = detect_features(src, params.detection)
-    idx2 = detect_features(tgt, params.detection)
-    if params.matcher == "paper":
-        P = normalise_for_matching(src.points)
-        Q = normalise_for_matching(tgt.points)
-    else:
-        # Rotation-invariant, unlike the paper's bounding box (whose side, and with it
-        # the appearance term, changes as a shape turns).
-        P = normalise_invariant(src.points, src.closed)
-        Q = normalise_invariant(tgt.points, tgt.closed)
+    def prepare(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
+        idx = detect_features(contour, params.detection)
+        if params.matcher == "paper":
+            return idx, normalise_for_matching(contour.points)
+        # Rotation-invariant, unlike the paper's bounding box (whose side, and with it the
+        # appearance term, changes as a shape turns).
+        return idx, normalise_invariant(contour.points, contour.closed)
+
+    # The two shapes at once where that pays for the hand-over to the other thread.
+    parallel = min(src.n_vertices, tgt.n_vertices) >= _PARALLEL_MIN_VERTICES
+    (idx1, P), (idx2, Q) = concurrency.both(prepare, src, tgt, parallel)
     if params.matcher == "paper":
         pairs = _match_paper(P, idx1, Q, idx2, params, src.closed)
         prior = None
@@ -181,6 +183,9 @@ def match_features(
         a.setflags(write=False)
     return Correspondence(src, tgt, idx1, idx2, pairs, alignment, params.matcher, prior)
 
+
+# Vertices (of the smaller shape) from which the two shapes are prepared at once.
+_PARALLEL_MIN_VERTICES = 1000
 
 _DETECTION_FIELDS = {"alpha_max_deg", "d_min_rel", "d_max_ratio", "smooth", "smooth_iterations"}
 

@@ -17,8 +17,8 @@ pair, shapemorph (in this process) and every peer (in one Node process,
 Medians over ``--repeat`` runs, split into three rounds; each round warms
 up and times shapemorph, then every peer (the Node process stays up between
 rounds; each job warms up first), so that a slow spell of the shared machine
-falls on both sides of a ratio rather than on one.  shapemorph is then timed alone at 20,000 and 100,000
-vertices, each size in a fresh subprocess that also reports its peak memory
+falls on both sides of a ratio rather than on one.  shapemorph is then timed
+alone at 20,000 and 100,000 vertices, each size in a fresh subprocess that also reports its peak memory
 (``ru_maxrss``, and the tracemalloc peak of the ``morph()`` call in a second,
 untimed run).
 
@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import gc
 import io
 import json
 import math
@@ -133,14 +134,15 @@ def compare_size(n: int, server: PeerServer | None, repeat: int) -> dict[str, di
     """
     P, Q = synthetic_pair(n)
     morphs = {method: shapemorph.morph(P, Q, method=method) for method in METHODS}
-    jobs = [
-        {"label": c.name, "peer": c.peer, "options": c.options(P, Q), "source": P.tolist(), "target": Q.tolist(), "ts": TS.tolist()}
-        for c in PEER_CONFIGS
-    ] if server is not None else []
+    jobs = [{"label": c.name, "peer": c.peer, "options": c.options(P, Q)} for c in PEER_CONFIGS] if server else []
+    # Serialised once: as Python lists the points would be tens of thousands of objects for
+    # the garbage collector to walk, inside shapemorph's timed runs.
+    inputs = json.dumps({"source": P.tolist(), "target": Q.tolist(), "ts": TS.tolist()})[1:-1]
     setups: list[float] = []
     frames: dict[str, list[float]] = {method: [] for method in METHODS}
     peers: dict[str, dict] = {job["label"]: {"setup": [], "frames": []} for job in jobs}
     for k, runs in enumerate(_rounds(repeat)):
+        gc.collect()  # what the peers' round left behind, not inside a timed run
         _busy(lambda: shapemorph.morph(P, Q), WARMUP_S)
         setups += [_seconds(lambda: shapemorph.morph(P, Q)) for _ in range(runs)]
         for method, mm in morphs.items():
@@ -151,7 +153,7 @@ def compare_size(n: int, server: PeerServer | None, repeat: int) -> dict[str, di
             if "error" in got:
                 continue
             # Warm-up by the job itself (repeat > 1); the frames as points only once, for their count.
-            out = server.run({**job, "repeat": max(2, runs), "collect": k == 0})
+            out = server.run({**job, "repeat": max(2, runs), "collect": k == 0}, inputs)
             if "error" in out:
                 peers[job["label"]] = {"error": out["error"]}
                 continue

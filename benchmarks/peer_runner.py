@@ -140,11 +140,18 @@ class PeerServer:
             bufsize=1,
         )
 
-    def run(self, job: dict) -> dict:
-        """The result of one job; RuntimeError if the process has gone."""
+    def run(self, job: dict, fields: str | None = None) -> dict:
+        """The result of one job; RuntimeError if the process has gone.
+
+        ``fields``: more members of the job, already as JSON text (``'"source": [...]'``),
+        so that large inputs are serialised once rather than held as Python lists.
+        """
         proc = self._proc
+        line = json.dumps(job)
+        if fields:
+            line = f"{line[:-1]}, {fields}}}" if job else f"{{{fields}}}"
         try:
-            proc.stdin.write(json.dumps(job) + "\n")
+            proc.stdin.write(line + "\n")
             proc.stdin.flush()
             line = proc.stdout.readline()
         except (BrokenPipeError, OSError) as exc:

@@ -14,7 +14,7 @@ pair, shapemorph (in this process) and every peer (in one Node process,
   output: point arrays for flubber, the raw path for GSAP, strings for
   polymorph and d3-interpolate-path).
 
-Medians over ``--repeat`` runs, split into three rounds; each round warms
+Medians over ``--repeat`` runs (15), split into five rounds; each round warms
 up and times shapemorph, then every peer (the Node process stays up between
 rounds; each job warms up first), so that a slow spell of the shared machine
 falls on both sides of a ratio rather than on one.  shapemorph is then timed
@@ -66,7 +66,7 @@ N_FRAMES = 100
 TS = np.linspace(0.0, 1.0, N_FRAMES)
 SHAPEMORPH = "shapemorph (hierarchical)"
 METHODS = ("hierarchical", "intrinsic", "linear")
-ROUNDS = 3  # rounds per size: shapemorph, then every peer, in each
+ROUNDS = 5  # rounds per size: shapemorph, then every peer, in each
 WARMUP_S = 0.2  # untimed shapemorph runs at the start of a round
 
 
@@ -93,8 +93,9 @@ def synthetic_pair(n: int) -> tuple[np.ndarray, np.ndarray]:
 def _repeat_for(n: int, repeat: int | None) -> int:
     if repeat:
         return repeat
-    # The machine is shared: enough runs that one slow run does not move the median.
-    return 15 if n <= 200 else 9
+    # The machine is shared: enough runs, in enough rounds, that one slow spell does not
+    # move the median.
+    return 15
 
 
 def _seconds(fn) -> float:

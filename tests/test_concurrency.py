@@ -99,7 +99,7 @@ def _blob(n, lobes, seed):
     return np.column_stack([r * np.cos(t), r * np.sin(t)])
 
 
-def test_matching_is_the_same_with_and_without_threads(monkeypatch):
+def test_matching_is_the_same_with_and_without_threads(kernels, monkeypatch):
     """Above the size where the two shapes are prepared at once, bit for bit the same result."""
     from shapemorph.correspond import match
 
@@ -116,3 +116,16 @@ def test_matching_is_the_same_with_and_without_threads(monkeypatch):
         np.testing.assert_array_equal(getattr(got, name), getattr(want, name))
     np.testing.assert_array_equal(got.alignment.source, want.alignment.source)
     np.testing.assert_array_equal(got.alignment.target, want.alignment.target)
+
+
+def test_no_second_thread_for_the_numpy_path(numpy_path, monkeypatch):
+    """Without the kernels detection holds the GIL: the two shapes are prepared in turn."""
+    from shapemorph.correspond import match
+
+    monkeypatch.delenv("SHAPEMORPH_THREADS", raising=False)
+    calls = []
+    real = concurrency.both
+    monkeypatch.setattr(concurrency, "both", lambda *a, **k: calls.append(a[-1]) or real(*a, **k))
+    n = match._PARALLEL_MIN_VERTICES + 10
+    numpy_path(shapemorph.match_features, _blob(n, 5, 3), _blob(n, 4, 4))
+    assert calls == [False]

@@ -64,7 +64,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph import concurrency
+from shapemorph import concurrency, native
 from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
@@ -169,8 +169,10 @@ def match_features(
         # appearance term, changes as a shape turns).
         return idx, normalise_invariant(contour.points, contour.closed)
 
-    # The two shapes at once where that pays for the hand-over to the other thread.
-    parallel = min(src.n_vertices, tgt.n_vertices) >= _PARALLEL_MIN_VERTICES
+    # The two shapes at once where that pays for the hand-over to the other thread: large
+    # shapes, detected by the compiled kernel (which releases the GIL; the numpy path
+    # mostly holds it, and ran slower in two threads).
+    parallel = native.available() and min(src.n_vertices, tgt.n_vertices) >= _PARALLEL_MIN_VERTICES
     (idx1, P), (idx2, Q) = concurrency.both(prepare, src, tgt, parallel)
     if params.matcher == "paper":
         pairs = _match_paper(P, idx1, Q, idx2, params, src.closed)

@@ -254,6 +254,25 @@ def test_fewest_anchors(build):
     _check(build, P[:2], Q[:2], np.array([0, 1]), False, "paper", rng)  # a single edge
 
 
+class _Declining:
+    """The kernels, but ``name`` declines (returns 1) after writing its output."""
+
+    def __init__(self, lib, name: str) -> None:
+        self._lib, self._name = lib, name
+
+    def __getattr__(self, name):
+        fn = getattr(self._lib, name)
+        if name != self._name:
+            return fn
+
+        def run(*args):
+            fn(*args)
+            return 1
+
+        run.argtypes = fn.argtypes
+        return run
+
+
 @pytest.mark.parametrize("declining", KERNELS)
 def test_declining_kernel_falls_back_to_numpy(build, kernels, monkeypatch, declining):
     """A kernel that declines after writing part of its output leaves no trace."""
@@ -261,21 +280,7 @@ def test_declining_kernel_falls_back_to_numpy(build, kernels, monkeypatch, decli
     P, Q = _contour(rng, 80), _contour(rng, 80)
     anchors = np.array([5, 30, 61])
     got, want = build(P, Q, anchors)  # also sets the kernels' prototypes
-
-    class Declining:
-        def __getattr__(self, name):
-            fn = getattr(kernels, name)
-            if name != declining:
-                return fn
-
-            def run(*args):
-                fn(*args)
-                return 1
-
-            run.argtypes = fn.argtypes
-            return run
-
-    monkeypatch.setattr(shapemorph.native, "_LIB", Declining())
+    monkeypatch.setattr(shapemorph.native, "_LIB", _Declining(kernels, declining))
     _assert_same(FeatureInterpolator(P, Q, anchors), want)
     _assert_same(got, want)
 
@@ -319,21 +324,7 @@ def test_declining_frames_kernel_falls_back_to_numpy(build, kernels, monkeypatch
     with monkeypatch.context() as m:
         m.setattr(shapemorph.native, "_LIB", None)
         want = fe.evaluate_with_areas(ts, frames)
-
-    class Declining:
-        def __getattr__(self, name):
-            fn = getattr(kernels, name)
-            if name != "sm_feature_frames":
-                return fn
-
-            def run(*args):
-                fn(*args)
-                return 1
-
-            run.argtypes = fn.argtypes
-            return run
-
-    monkeypatch.setattr(shapemorph.native, "_LIB", Declining())
+    monkeypatch.setattr(shapemorph.native, "_LIB", _Declining(kernels, "sm_feature_frames"))
     got = fe.evaluate_with_areas(ts, frames)
     assert got[2] is None
     _assert_bits_equal(got[0], want[0], "contours")

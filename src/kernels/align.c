@@ -100,7 +100,7 @@ SM_EXPORT int64_t sm_align_vertices(const double *src, int64_t n1, const double 
     }
     /* Merge by (g, side), source first on ties; a parameter within MERGE_TOL of the
      * one before joins its group, whose parameter is its first member's. */
-    int64_t i = 0, j = 0, jx1 = 0, jy1 = 0, jx2 = 0, jy2 = 0;
+    int64_t i = 0, j = 0;
     double last = 0.0;
     m = 0;
     while (i < n1 || j < n2) {
@@ -110,10 +110,6 @@ SM_EXPORT int64_t sm_align_vertices(const double *src, int64_t n1, const double 
             src_vertex[m] = -1;
             tgt_vertex[m] = -1;
             g_out[m] = g;
-            out1[2 * m] = interp_at(g, g1, x1, c1, &jx1);
-            out1[2 * m + 1] = interp_at(g, g1, y1, c1, &jy1);
-            out2[2 * m] = interp_at(g, g2, x2, c2, &jx2);
-            out2[2 * m + 1] = interp_at(g, g2, y2, c2, &jy2);
             ++m;
         }
         last = g;
@@ -122,15 +118,23 @@ SM_EXPORT int64_t sm_align_vertices(const double *src, int64_t n1, const double 
         else
             tgt_vertex[m - 1] = v2[j++];
     }
-    /* Original vertices exactly, not up to the merge tolerance. */
+    /* Original vertices exactly, not up to the merge tolerance; the others on the
+     * contour at their parameter (g_out does not decrease: the cursors only advance). */
+    int64_t jx1 = 0, jy1 = 0, jx2 = 0, jy2 = 0;
     for (int64_t r = 0; r < m; ++r) {
         if (src_vertex[r] >= 0) {
             out1[2 * r] = src[2 * src_vertex[r]];
             out1[2 * r + 1] = src[2 * src_vertex[r] + 1];
+        } else {
+            out1[2 * r] = interp_at(g_out[r], g1, x1, c1, &jx1);
+            out1[2 * r + 1] = interp_at(g_out[r], g1, y1, c1, &jy1);
         }
         if (tgt_vertex[r] >= 0) {
             out2[2 * r] = tgt[2 * tgt_vertex[r]];
             out2[2 * r + 1] = tgt[2 * tgt_vertex[r] + 1];
+        } else {
+            out2[2 * r] = interp_at(g_out[r], g2, x2, c2, &jx2);
+            out2[2 * r + 1] = interp_at(g_out[r], g2, y2, c2, &jy2);
         }
     }
 done:

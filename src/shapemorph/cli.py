@@ -366,7 +366,6 @@ def _match_params(args):
 
 def _cmd_features(args, reporter: _Reporter) -> int:
     from shapemorph.features.detect import detect_features
-    from shapemorph.io.json_writer import write_json
 
     contour = _read(args.src, args, reporter)
     idx = detect_features(contour, _detection_params(args))

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from shapemorph.correspond.match import match_features
-from shapemorph.geometry import resample_uniform
 from shapemorph.params import MatchParams
 
 

@@ -368,12 +368,14 @@ def test_masked_pairs_are_the_full_tables_entries(kernels, seed, closed):
         assert np.isnan(part[key][~need & ~deg_full]).all(), key
 
 
-def test_mask_of_the_wrong_shape_is_refused(kernels):
+def test_mask_of_the_wrong_shape_is_refused(numpy_path):
     rng = np.random.default_rng(310)
     p = _noisy_contour(rng, 50, 0.01)
     b = feature_bounds(np.array([0, 10, 30]), True)["rt"]
     with pytest.raises(ValueError, match="need must have shape"):
         _similarity_table(p, b, p, b, True, np.ones((2, 3), bool))
+    with pytest.raises(ValueError, match="need must have shape"):
+        numpy_path(_similarity_table, p, b, p, b, True, np.ones((3, 2), bool))
 
 
 @pytest.mark.parametrize("closed", [True, False])

@@ -74,7 +74,7 @@ from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.geometry.normalise import normalise_for_matching, normalise_invariant
-from shapemorph.params import DetectionParams, MatchParams
+from shapemorph.params import MatchParams
 
 __all__ = ["Correspondence", "match_features"]
 
@@ -161,6 +161,7 @@ def match_features(
     tgt = as_contour(target, closed=closed, name="target")
     if src.closed != tgt.closed:
         raise ValueError("source and target must both be closed or both be open")
+
     def prepare(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
         idx = detect_features(contour, params.detection)
         if params.matcher == "paper":

@@ -478,9 +478,6 @@ class _Moments(NamedTuple):
     e_res: np.ndarray | None  # (F1, F2) E_min of the near-exact fits, NaN elsewhere (kernel only)
 
 
-_I8 = np.ctypeslib.ndpointer(dtype=np.int8, flags="C_CONTIGUOUS")
-
-
 def _native_moments(
     lib: ctypes.CDLL,
     p1: np.ndarray,
@@ -521,11 +518,7 @@ def _native_moments(
         closed, _REFINE_REL, _DEGENERATE_REL,
     ]  # fmt: skip
     if masked:
-        mask = None
-        if need is not None:
-            mask = np.ascontiguousarray(need, dtype=np.int8)
-            if mask.shape != (f1, f2):
-                raise ValueError(f"need must have shape {(f1, f2)}, got {mask.shape}")
+        mask = None if need is None else np.ascontiguousarray(need, dtype=np.int8)  # alive until the call ends
         args.append(None if mask is None else mask.ctypes.data)
     status = fn(*args, out)
     if status != 0:
@@ -555,6 +548,8 @@ def _similarity_table(
     p1, b1 = _checked(points1, bounds1, closed, "points1")
     p2, b2 = _checked(points2, bounds2, closed, "points2")
     f1, f2 = b1.shape[0], b2.shape[0]
+    if need is not None and np.shape(need) != (f1, f2):
+        raise ValueError(f"need must have shape {(f1, f2)}, got {np.shape(need)}")
     if f1 == 0 or f2 == 0:
         empty = {k: np.zeros((f1, f2)) for k in ("v", "r", "s", "theta_rad", "scale")}
         return empty, np.zeros((f1, f2), dtype=bool)

@@ -470,10 +470,26 @@ class FeatureInterpolator:
     ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
         """Contours, each feature's reconstructed end point and, if asked, the contours' area moments.
 
-        The moments are :func:`shapemorph.interpolate.size.area_moments` of
-        the closed contours, summed by the compiled kernel while each frame
-        is in cache; None where that kernel does not run (the caller then
-        computes them).
+        Parameters
+        ----------
+        ts : float or (T,) array_like
+        frames : (K, 2) or (T, K, 2) array_like
+            Intermediate frame vertices, as for ``__call__``.
+        areas : bool, optional
+            Also return the area moments (closed contours only).
+
+        Returns
+        -------
+        contours : (N, 2) or (T, N, 2) ndarray
+            As ``__call__`` returns them.
+        ends : (F, 2) or (T, F, 2) ndarray
+            Each feature's reconstructed end point (the next frame vertex,
+            up to rounding, where the closing succeeded).
+        moments : tuple of (T,) and (T, 2) ndarray, or None
+            :func:`shapemorph.interpolate.size.area_moments` of the contours,
+            summed by the compiled kernel while each frame is in cache; None
+            where that kernel does not run (then the caller computes them),
+            for open contours, or if ``areas`` is False.
         """
         t, scalar = _as_times(ts)
         fr = np.asarray(frames, dtype=np.float64)

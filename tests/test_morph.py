@@ -185,33 +185,30 @@ def test_two_matched_points_still_make_a_frame_polygon():
 
 
 def test_frame_interior_is_triangulated_from_both_ends():
-    import sys
+    from shapemorph.interpolate import frame as fm
 
-    mm = sys.modules["shapemorph.morph"]
-    a = np.array([[0, 1, 2], [2, 3, 0]])
-    b = np.array([[1, 2, 0], [1, 3, 2]])  # the first is a's first in another order
-    np.testing.assert_array_equal(mm._union_of_triangles(a, b), [[0, 1, 2], [2, 3, 0], [1, 3, 2]])
-    assert mm._union_of_triangles(None, b) is b and mm._union_of_triangles(a, None) is a
     P, Q = hand(), hand() @ rot(40).T * [2.0, 0.7]
     m = shapemorph.morph(P, Q, size_correction=None)
-    src, tgt = m._unit
-    fa = m.frame_anchors
-    s_tri, t_tri = mm._filling_triangles(src[fa], src), mm._filling_triangles(tgt[fa], tgt)
-    union = mm._union_of_triangles(s_tri, t_tri)
-    assert union.shape[0] > s_tri.shape[0]  # the target adds triangles of its own
-    assert m._frame.theta_rad.size == fa.size + union.shape[0]
+    src, tgt, fa = m._unit[0]
+    one = np.zeros(fa.size, dtype=int)
+    s_tri, _ = fm._mesh_triangles(src[fa], one, [src])
+    t_tri, _ = fm._mesh_triangles(tgt[fa], one, [tgt])
+    key = lambda tri: set(map(tuple, np.sort(tri, axis=1).tolist()))  # noqa: E731
+    mesh = key(m._mesh.triangles)
+    assert key(s_tri) | key(t_tri) == mesh and len(mesh) > len(key(s_tri))  # the target adds triangles
+    assert m._frame.theta_rad.size == fa.size + len(mesh)  # the frame's own triangles, then the filling ones
 
 
 def test_filling_triangles_ignore_rounding_on_straight_runs():
-    import sys
+    from shapemorph.interpolate import frame as fm
 
-    mm = sys.modules["shapemorph.morph"]
     # A rectangle with evenly spaced vertices on its sides: collinear runs, cocircular corners.
     side = np.linspace(0, 1, 4)[:-1]
     corners = np.array([[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]])
     frame = np.vstack([a + np.outer(side, b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
     key = lambda tri: sorted(map(tuple, np.sort(tri, axis=1).tolist()))  # noqa: E731
-    ref = mm._filling_triangles(frame, frame)
+    one = np.zeros(len(frame), dtype=int)
+    ref, _ = fm._mesh_triangles(frame, one, [frame])
     corners_of = frame[ref]
     e1, e2 = corners_of[:, 1] - corners_of[:, 0], corners_of[:, 2] - corners_of[:, 0]
     area2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
@@ -219,26 +216,28 @@ def test_filling_triangles_ignore_rounding_on_straight_runs():
     assert area2.sum() == pytest.approx(2 * 1.0 * 0.5)  # and they tile the rectangle
     for seed in range(20):
         noisy = frame * (1 + 1e-16 * np.random.default_rng(seed).standard_normal(frame.shape))
-        assert key(mm._filling_triangles(noisy, noisy)) == key(ref)
+        assert key(fm._mesh_triangles(noisy, one, [noisy])[0]) == key(ref)
 
 
 @pytest.mark.parametrize("method", METHODS)
 def test_no_times_give_no_frames(method):
     m = shapemorph.morph(hand(), hand() * [2.0, 0.7], method=method)
     assert m.frames([]).shape == (0, m.n_vertices, 2)
-    sm = shapemorph.morph_shapes(hand(), [hand() * 2, hand() * 0.3 + [0.2, 0.1]], method=method)
-    assert sm.frames([]) == []
+    sm = shapemorph.morph(hand(), [hand() * 2, hand() * 0.3 + [0.2, 0.1]], method=method)
+    assert sm.frames([]).shape == (0, sm.n_vertices, 2)
 
 
 def test_two_anchors_get_a_third_frame_vertex_whatever_max_feature_rel():
-    from dataclasses import replace
+    from shapemorph.interpolate.arap import FrameInterpolator
+    from shapemorph.interpolate.frame import frame_vertices
+    from shapemorph.interpolate.intrinsic import FeatureInterpolator
 
     t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
     lens = np.c_[np.cos(t), 0.4 * np.sin(t)]
-    c = shapemorph.morph(lens, lens * [1.0, 2.0]).correspondence
-    two = replace(c, alignment=replace(c.alignment, anchors=c.alignment.anchors[:2]), pairs=c.pairs[:2])
+    al = shapemorph.morph(lens, lens * [1.0, 2.0]).correspondence.alignment
+    ts = np.linspace(0, 1, 5)
     for rel in (None, 0.5, 1.0):
-        m = shapemorph.Morph(two, max_feature_rel=rel)
-        assert m.frame_anchors.size >= 3
-        F = m.frames(np.linspace(0, 1, 5))
-        assert np.isfinite(F).all() and np.array_equal(F[0], m.source)
+        fa = frame_vertices(al.source, al.target, al.anchors[:2], True, rel)
+        assert fa.size >= 3 and fa[0] == al.anchors[0]
+        F = FeatureInterpolator(al.source, al.target, fa)(ts, FrameInterpolator(al.source[fa], al.target[fa])(ts))
+        assert np.isfinite(F).all() and np.allclose(F[0], al.source, rtol=0, atol=1e-12)

@@ -20,15 +20,20 @@ from shapemorph.errors import (
     MatchingError,
     MissingDependencyError,
     ShapemorphError,
+    ShapemorphWarning,
     VertexLimitError,
 )
 from shapemorph.examples import example_shape
 from shapemorph.features.detect import detect_features
 from shapemorph.geometry.contour import Contour, as_contour
-from shapemorph.morph import METHODS, Morph, morph
-from shapemorph.multimorph import ShapeMorph, morph_shapes
+from shapemorph.io import read
+from shapemorph.morph import METHODS, FrameLayout, Morph, morph
 from shapemorph.params import DetectionParams, MatchParams
-from shapemorph.shape import Shape, as_shape
+from shapemorph.shape import Paint, Shape, as_shape
+
+#: Earlier names of :class:`Morph` and :func:`morph` for shapes of several contours.
+ShapeMorph = Morph
+morph_shapes = morph
 
 __all__ = [
     "Alignment",
@@ -37,6 +42,7 @@ __all__ = [
     "ContourMatchParams",
     "Correspondence",
     "DetectionParams",
+    "FrameLayout",
     "GlobalAlignment",
     "InputFileError",
     "InvalidShapeError",
@@ -45,9 +51,11 @@ __all__ = [
     "MatchingError",
     "MissingDependencyError",
     "Morph",
+    "Paint",
     "Shape",
     "ShapeMorph",
     "ShapemorphError",
+    "ShapemorphWarning",
     "Similarity",
     "VertexLimitError",
     "align_vertices",
@@ -61,4 +69,5 @@ __all__ = [
     "match_features",
     "morph",
     "morph_shapes",
+    "read",
 ]

@@ -11,9 +11,16 @@ import json
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
+
+import shapemorph
+import shapemorph.io
+from shapemorph import viz
+from shapemorph.errors import ShapemorphError, VertexLimitError
+from shapemorph.geometry import crosses_itself
 
 __all__ = ["main"]
 
@@ -24,11 +31,8 @@ DEFAULT_MAX_VERTICES = 200_000
 DEFAULT_MAX_CONTOURS = 500
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
 _CROSSING_CHECK_MAX = 20_000
-MAX_FRAMES = 10_000
-# Frames x vertices held at once (float64: 16 bytes each), and pixels of the frames a GIF
-# or APNG is assembled from in memory (about 10 bytes each).
-_MAX_FRAME_VERTICES = 50_000_000
-_MAX_BUFFERED_PIXELS = 2**28
+MAX_FRAMES = shapemorph.io.save.MAX_FRAMES
+_MAX_BUFFERED_PIXELS = 2**28  # pixels of the frames a GIF or APNG is assembled from in memory (~10 bytes each)
 
 
 class UsageError(Exception):
@@ -169,6 +173,9 @@ def _render_options(p: argparse.ArgumentParser) -> None:
                    help="output format (default: from the extension of -o)")
 
 
+_SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     parser = argparse.ArgumentParser(
@@ -178,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
+    _SUBPARSERS.clear()
 
     p = sub.add_parser("features", help="detect the feature points of one shape",
                        description="Detect high-curvature feature points (IPAN99) and print them as JSON.")
@@ -237,6 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N", help="number of frames")
     _render_options(p)
     _common(p)
+    _SUBPARSERS.update(sub.choices)
     return parser
 
 
@@ -282,345 +291,207 @@ class _Reporter:
 
 
 # --------------------------------------------------------------------------- commands
-def _read(spec: str, args, reporter: _Reporter):
-    return _main_contour(_read_data(spec, args, reporter), spec, args, reporter)
+class _Failure(Exception):
+    """A failure the CLI reports with exit code 1."""
 
 
-def _read_data(spec: str, args, reporter: _Reporter):
-    from shapemorph.errors import VertexLimitError
-    from shapemorph.io.readers import read_shape
-
+def _read(spec: str, args, reporter: _Reporter) -> shapemorph.Shape:
+    """The shape in ``spec`` (a file, ``FONT:GLYPH`` or a system font), its warnings reported."""
     limit = getattr(args, "max_vertices", DEFAULT_MAX_VERTICES)
-    try:
-        shape = read_shape(
-            spec,
-            fmt=getattr(args, "fmt", None),
-            element=getattr(args, "element", None),
-            tolerance=getattr(args, "tolerance", None),
-            threshold=getattr(args, "threshold", None),
-            invert=getattr(args, "invert", False),
-            min_area=getattr(args, "min_area", None),
-            glyph=getattr(args, "glyph", None),
-            max_vertices=limit,
-        )
-    except VertexLimitError as exc:
-        what = f"a path in it has at least {exc.count} points" if exc.in_path_data else f"has {exc.count} vertices"
-        raise _Failure(f"{spec}: {what}, more than --max-vertices {limit}; raise the limit to try") from None
-    for w in shape.warnings:
-        reporter.warn(w)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", shapemorph.ShapemorphWarning)
+        try:
+            shape = shapemorph.read(
+                spec, fmt=getattr(args, "fmt", None), element=getattr(args, "element", None),
+                tolerance=getattr(args, "tolerance", None), threshold=getattr(args, "threshold", None),
+                invert=getattr(args, "invert", False), min_area=getattr(args, "min_area", None),
+                glyph=getattr(args, "glyph", None), max_vertices=limit,
+            )
+        except VertexLimitError as exc:
+            what = f"a path in it has at least {exc.count} points" if exc.in_path_data else f"has {exc.count} vertices"
+            raise _Failure(f"{spec}: {what}, more than --max-vertices {limit}; raise the limit to try") from None
+    _report_warnings(caught, reporter)
+    if getattr(args, "open_curve", False) and shape.n_contours == 1 and shape.closed[0]:
+        shape = shapemorph.as_shape(shape.contours[0], closed=False, name=shape.name)
     return shape
 
 
-def _main_contour(shape, spec: str, args, reporter: _Reporter):
-    from shapemorph.geometry.contour import as_contour
-    from shapemorph.io.readers import main_contour
-
-    points, closed, warnings = main_contour(shape)
-    for w in warnings:
-        reporter.warn(w)
-    if getattr(args, "open_curve", False):
-        closed = False
-    contour = as_contour(points, closed=closed, name=spec)
-    if not reporter.quiet and contour.n_vertices <= _CROSSING_CHECK_MAX:
-        from shapemorph.geometry.intersect import crosses_itself
-
-        if crosses_itself(contour.points, contour.closed):
-            reporter.warn(f"{spec}: the outline crosses itself; the morph may fold")
-    return contour
+def _report_warnings(caught, reporter: _Reporter) -> None:
+    for message in dict.fromkeys(" ".join(str(w.message).split()) for w in caught):
+        reporter.warn(message)
 
 
-def _warn_crossing_contours(shape, spec: str, reporter: _Reporter) -> None:
-    """Warn about each contour of a several-contour input that crosses itself."""
-    if reporter.quiet or sum(len(c) for c in shape.contours) > _CROSSING_CHECK_MAX:
+def _one_contour(shape: shapemorph.Shape, reporter: _Reporter) -> shapemorph.Contour:
+    """The contour that stands for a shape in ``features`` and ``match`` (with a warning if others are left out)."""
+    k = shape.main_contour()
+    if shape.n_contours > 1:
+        reporter.warn(f"{shape.name}: has {shape.n_contours} contours; using the outer contour of the largest part")
+    return shape.contour(k)
+
+
+def _warn_crossing(shape: shapemorph.Shape, reporter: _Reporter) -> None:
+    """Warn about each contour that crosses itself: the morph may fold there."""
+    if reporter.quiet or shape.n_vertices > _CROSSING_CHECK_MAX:
         return
-    from shapemorph.errors import InvalidShapeError
-    from shapemorph.geometry.contour import as_contour
-    from shapemorph.geometry.intersect import crosses_itself
-
-    crossing = []
-    for k, points in enumerate(shape.contours):
-        try:
-            contour = as_contour(points, closed=True, name=f"{spec} contour {k}")
-        except InvalidShapeError:
-            continue  # refused with its own message by the morph
-        if crosses_itself(contour.points, True):
-            crossing.append(k)
+    crossing = [k for k in range(shape.n_contours) if crosses_itself(shape.contours[k], shape.closed[k])]
     if crossing:
         which = ", ".join(map(str, crossing[:5])) + (" ..." if len(crossing) > 5 else "")
-        reporter.warn(f"{spec}: contour {which} crosses itself; the morph may fold")
+        what = "the outline crosses" if shape.n_contours == 1 else f"contour {which} crosses"
+        reporter.warn(f"{shape.name}: {what} itself; the morph may fold")
 
 
-def _detection_params(args):
-    from shapemorph.params import DetectionParams
-
-    return DetectionParams(
-        alpha_max_deg=args.alpha_max, d_min_rel=args.dmin, d_max_ratio=args.dmax_ratio, smooth=args.smooth
-    )
+def _match_options(args) -> dict:
+    return {"weights": args.weights, "matcher": args.matcher, "alpha_max_deg": args.alpha_max,
+            "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth}
 
 
-def _match_params(args):
-    from shapemorph.params import MatchParams
+def _emit_json(path: str | None, doc: dict, reporter: _Reporter) -> None:
+    if path:
+        shapemorph.io.write_json(path, doc)
+        reporter.info(f"wrote {path}")
+    else:
+        json.dump(doc, sys.stdout, separators=(",", ":"))
+        sys.stdout.write("\n")
 
-    return MatchParams(weights=args.weights, matcher=args.matcher, detection=_detection_params(args))
+
+def _check_outputs_early(args) -> None:
+    """Refuse unusable output paths before any work, so that a long morph does not fail at its end."""
+    output = getattr(args, "output", None)
+    if args.command in ("morph", "demo"):
+        try:
+            kind = shapemorph.io.save_format(output, getattr(args, "to_fmt", None))
+        except ShapemorphError as exc:
+            raise _Failure(str(exc)) from None
+        if kind == "frames":
+            parent = Path(output.rstrip("/\\") or ".").parent
+            if not parent.is_dir():
+                raise _Failure(f"{output}: the folder {parent} does not exist")
+        else:
+            shapemorph.io.check_output_path(output)
+    elif output:
+        shapemorph.io.check_output_path(output)
+    for figure in (getattr(args, "figure", None), getattr(args, "filmstrip", None)):
+        _check_figure(figure)
+        if figure:
+            shapemorph.io.check_output_path(figure)
+
+
+def _check_figure(figure: str | None) -> None:
+    if figure:
+        if Path(figure).suffix.lower() not in (".pdf", ".png", ".svg"):
+            raise _Failure(f"{figure}: unsupported figure format {Path(figure).suffix or '(no extension)'!r}; "
+                           "use one of .pdf, .png, .svg")
 
 
 def _cmd_features(args, reporter: _Reporter) -> int:
-    from shapemorph.features.detect import detect_features
-
-    contour = _read(args.src, args, reporter)
-    idx = detect_features(contour, _detection_params(args))
+    _check_figure(args.figure)
+    contour = _one_contour(_read(args.src, args, reporter), reporter)
+    det = shapemorph.DetectionParams(alpha_max_deg=args.alpha_max, d_min_rel=args.dmin,
+                                     d_max_ratio=args.dmax_ratio, smooth=args.smooth)
+    idx = shapemorph.detect_features(contour, det)
     doc = {
         "features": contour.input_index[idx].tolist(),
         "points": contour.points[idx].tolist(),
         "closed": contour.closed,
         "n_vertices": contour.n_vertices,
     }
-    _emit_json(args.output, doc)
+    _emit_json(args.output, doc, reporter)
     if args.figure:
-        from shapemorph.viz.figures import features_figure
-
-        features_figure(args.figure, contour.points, idx, closed=contour.closed, title=Path(args.src).name)
+        viz.features_figure(args.figure, contour.points, idx, closed=contour.closed, title=Path(args.src).name)
+        reporter.info(f"wrote {args.figure}")
     return EXIT_OK
-
-
-def _emit_json(path: str | None, doc: dict) -> None:
-    from shapemorph.io.json_writer import write_json
-
-    if path:
-        write_json(path, doc)
-    else:
-        json.dump(doc, sys.stdout, separators=(",", ":"))
-        sys.stdout.write("\n")
 
 
 def _cmd_match(args, reporter: _Reporter) -> int:
-    from shapemorph.correspond.match import match_features
-    from shapemorph.io.json_writer import match_document
-
-    src = _read(args.src, args, reporter)
-    dst = _read(args.dst, args, reporter)
-    _check_same_kind(src, dst, args)
-    if args.output:
-        _check_output(args.output, "json")
-    corr = match_features(src, dst, params=_match_params(args))
-    _emit_json(args.output, match_document(corr))
+    _check_figure(args.figure)
+    src = _one_contour(_read(args.src, args, reporter), reporter)
+    dst = _one_contour(_read(args.dst, args, reporter), reporter)
+    if src.closed != dst.closed:
+        raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
+    corr = shapemorph.match_features(src, dst, **_match_options(args))
+    _emit_json(args.output, shapemorph.io.match_document(corr), reporter)
     if args.figure:
-        from shapemorph.viz.figures import match_figure
-
-        match_figure(args.figure, src.points, dst.points, corr.source_features, corr.target_features,
-                     corr.pairs, closed=src.closed)
+        viz.match_figure(args.figure, src.points, dst.points, corr.source_features, corr.target_features,
+                         corr.pairs, closed=src.closed)
+        reporter.info(f"wrote {args.figure}")
     return EXIT_OK
 
 
-def _check_same_kind(src, dst, args) -> None:
-    if src.closed != dst.closed:
-        raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
+def _render_settings(args) -> shapemorph.io.RenderOptions:
+    return shapemorph.io.RenderOptions(size=args.size, fps=args.fps, fill=args.fill, stroke=args.stroke,
+                                       stroke_width=args.stroke_width, background=args.background)
 
 
-class _Failure(Exception):
-    """A failure the CLI reports with exit code 1."""
-
-
-def _output_format(path: str, to_fmt: str | None) -> str:
-    if to_fmt:
-        return to_fmt
-    if path.endswith(("/", os.sep)) or os.path.isdir(path):
-        return "frames"
-    ext = Path(path).suffix.lower().lstrip(".")
-    return ext
-
-
-def _check_output(path: str, fmt: str) -> None:
-    from shapemorph.io.atomic import check_output_path
-
-    if fmt == "frames":
-        parent = Path(path.rstrip("/\\") or ".").parent
-        if not parent.is_dir():
-            raise _Failure(f"{path}: the folder {parent} does not exist")
-        return
-    check_output_path(path)
-
-
-def _frame_times(n: int, args):
-    from shapemorph.io.render import frame_times
-
-    return frame_times(n, getattr(args, "easing", "linear"), getattr(args, "loop", "forward"))
-
-
-def _checked_output_format(args) -> str:
-    fmt = _output_format(args.output, getattr(args, "to_fmt", None))
-    known = {"json", "svg", "gif", "apng", "png", "mp4", "html", "frames"}
-    if fmt not in known:
-        raise _Failure(
-            f"{args.output}: unknown output format {('.' + fmt) if fmt else '(no extension)'}; "
-            "use .json, .svg, .gif, .apng, .png, .mp4, .html or a folder ending in /"
-        )
-    _check_output(args.output, fmt)
-    return fmt
-
-
-def _check_outputs_early(args) -> None:
-    """Refuse unusable output paths before any work, so that a long morph does not fail at its end."""
-    from shapemorph.io.atomic import check_output_path
-
-    if args.command in ("morph", "demo"):
-        _checked_output_format(args)
-    elif getattr(args, "output", None):
-        _check_output(args.output, "json")
-    figure = getattr(args, "figure", None)
-    if figure:
-        if Path(figure).suffix.lower() not in (".pdf", ".png", ".svg"):
-            raise _Failure(f"{figure}: unsupported figure format {Path(figure).suffix or '(no extension)'!r}; "
-                           "use one of .pdf, .png, .svg")
-        check_output_path(figure)
-
-
-def _render_and_write(args, reporter, m, n_default_still: int = 11):
-    fmt = _checked_output_format(args)
-    still = fmt == "json" or (fmt == "svg" and not args.animate)
+def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | None = None) -> None:
     if args.duration is not None and args.frames is not None:
         raise UsageError("give either --frames or --duration, not both")
+    frames = args.frames if args.frames is not None or default_still is None else default_still
     if args.duration is not None:
-        n = max(2, int(round(args.duration * args.fps)))
-    else:
-        n = args.frames if args.frames is not None else (n_default_still if still else 50)
-    if n > MAX_FRAMES:
-        raise UsageError(f"{n} frames is more than the {MAX_FRAMES} shapemorph writes; "
+        frames = max(2, int(round(args.duration * args.fps)))
+    if frames is not None and frames > MAX_FRAMES:
+        raise UsageError(f"{frames} frames is more than the {MAX_FRAMES} shapemorph writes; "
                          "use fewer --frames, a shorter --duration or a lower --fps")
-    per_frame = m.n_vertices if hasattr(m, "n_vertices") else sum(len(c) for c in m.frames(np.zeros(1))[0])
-    if n * per_frame > _MAX_FRAME_VERTICES:
-        raise _Failure(f"{args.output}: {n} frames of {per_frame} vertices is more than "
-                       f"{_MAX_FRAME_VERTICES} vertices in all; use fewer --frames")
-    if fmt in ("gif", "apng", "png") and n * args.size[0] * args.size[1] > _MAX_BUFFERED_PIXELS:
+    kind = shapemorph.io.save_format(args.output, args.to_fmt)
+    n = frames if frames is not None else 50
+    if kind in ("gif", "apng") and n * args.size[0] * args.size[1] > _MAX_BUFFERED_PIXELS:
         raise UsageError(f"{n} frames of {args.size[0]}x{args.size[1]} pixels is more than the "
                          f"{_MAX_BUFFERED_PIXELS} pixels a GIF or APNG is built from in memory; "
                          "lower --size or --frames")
-    if fmt == "json":
-        ts = np.linspace(0.0, 1.0, n) if n > 1 else np.array([0.0])
-    elif still:
-        ts = np.linspace(0.0, 1.0, n) if n > 1 else np.array([0.0])
-    else:
-        ts = _frame_times(n, args)
-    frames = m.frames(ts)
-    multi = hasattr(m, "contour_pairs")  # a ShapeMorph: frames are lists of contours already
-    contours, holes = (frames, list(m.holes)) if multi else ([[f] for f in frames], [False])
-    if fmt == "json":
-        from shapemorph.io.json_writer import morph_document, write_json
-
-        if multi:
-            write_json(args.output, _multi_document(ts, contours, m))
-        else:
-            write_json(args.output, morph_document(ts, contours, m.source_features,
-                                                   m.target_features, m.pairs, method=m.method))
-        return
-    from shapemorph.io.render import RenderOptions
-    from shapemorph.io.writers import write_frames
-
-    options = RenderOptions(size=args.size, fps=args.fps, fill=args.fill, stroke=args.stroke,
-                            stroke_width=args.stroke_width, background=args.background)
-    import warnings
-
     with warnings.catch_warnings(record=True) as caught:  # as one-line warnings, not Python's two
         warnings.simplefilter("always")
-        write_frames(args.output, contours, holes, ts,
-                     fmt=None if fmt in ("svg", "gif", "apng", "png", "mp4", "html") and not args.to_fmt else fmt,
-                     options=options, animate=args.animate, progress=reporter.progress)
-    for message in dict.fromkeys(str(w.message) for w in caught):
-        reporter.warn(message)
-
-
-def _multi_document(ts, frames, m) -> dict:
-    """The morph JSON of a shape of several contours: every contour, the hole flags and the pairs.
-
-    ``source_features``, ``target_features`` and ``pairs`` are those of the
-    main pair of outer contours (vertex indices of its own contours).
-    """
-    from shapemorph.io.json_writer import morph_document
-
-    main = m.correspondences[m.main_pair] if m.main_pair >= 0 else None
-    f1, f2 = main.input_features() if main is not None else ([], [])
-    pairs = main.input_pairs() if main is not None else np.zeros((0, 2), int)
-    doc = morph_document(ts, frames, f1, f2, pairs, holes=m.holes, method=m.method)
-    doc["parents"] = list(m.parents)
-    doc["contour_pairs"] = [list(p) for p in m.contour_pairs]
-    return doc
-
-
-def _several_contours(src_data, dst_data, args, reporter: _Reporter) -> bool:
-    """Whether to morph every contour: either input has several, all closed, and --open is not given."""
-    several = max(len(src_data.contours), len(dst_data.contours)) > 1
-    usable = several and all(src_data.closed) and all(dst_data.closed) and not getattr(args, "open_curve", False)
-    if getattr(args, "contour_pairs", None) and not usable:
-        reporter.warn("--contour-pairs ignored: it needs inputs of closed contours, one of them with several")
-    return usable
-
-
-def _cmd_morph_shapes(args, reporter: _Reporter, src_data, dst_data) -> int:
-    from shapemorph.morph import Morph
-    from shapemorph.multimorph import morph_shapes
-
-    _warn_crossing_contours(src_data, args.src, reporter)
-    _warn_crossing_contours(dst_data, args.dst, reporter)
-
-    m = morph_shapes(src_data, dst_data, method=args.method, closing=args.closing, params=_match_params(args),
-                     contour_pairs=args.contour_pairs, size_correction=args.size_correction)
-    _render_and_write(args, reporter, m)
-    if args.figure and m.main_pair >= 0:
-        from shapemorph.viz.figures import frame_figure
-
-        main = Morph(m.correspondences[m.main_pair], method=args.method, closing=args.closing)
-        frame_figure(args.figure, main.source, main.target, main.frame_anchors,
-                     main.frame_polygons(np.linspace(0, 1, 5)), closed=True)
-    if args.filmstrip:
-        _filmstrip(args.filmstrip, m.frames(_FILMSTRIP_TS), list(m.holes))
-    reporter.info(f"wrote {args.output}")
-    return EXIT_OK
-
-
-_FILMSTRIP_TS = np.linspace(0.0, 1.0, 7)
-
-
-def _filmstrip(path: str, frames, holes, closed: bool = True) -> None:
-    from shapemorph.viz.figures import filmstrip_figure
-
-    filmstrip_figure(path, frames, _FILMSTRIP_TS, holes=holes, closed=closed)
+        m.save(args.output, frames=frames, fmt=args.to_fmt, animate=args.animate, easing=args.easing,
+               loop=args.loop, options=_render_settings(args), max_frames=MAX_FRAMES, progress=reporter.progress)
+    _report_warnings(caught, reporter)
 
 
 def _cmd_morph(args, reporter: _Reporter) -> int:
-    from shapemorph.morph import morph
-
-    src_data = _read_data(args.src, args, reporter)
-    dst_data = _read_data(args.dst, args, reporter)
-    if _several_contours(src_data, dst_data, args, reporter):
-        for spec, data in ((args.src, src_data), (args.dst, dst_data)):
-            if len(data.contours) > args.max_contours:
-                raise _Failure(f"{spec}: has {len(data.contours)} contours, more than --max-contours "
-                               f"{args.max_contours}; raise the limit to try")
-        return _cmd_morph_shapes(args, reporter, src_data, dst_data)
-    src = _main_contour(src_data, args.src, args, reporter)
-    dst = _main_contour(dst_data, args.dst, args, reporter)
-    _check_same_kind(src, dst, args)
-    m = morph(src, dst, method=args.method, closing=args.closing, params=_match_params(args),
-              size_correction=args.size_correction)
-    _render_and_write(args, reporter, m)
+    _check_figure(args.figure)
+    _check_figure(args.filmstrip)
+    src = _read(args.src, args, reporter)
+    dst = _read(args.dst, args, reporter)
+    for spec, shape in ((args.src, src), (args.dst, dst)):
+        if shape.n_contours > args.max_contours:
+            raise _Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
+                           f"{args.max_contours}; raise the limit to try")
+        _warn_crossing(shape, reporter)
+    if src.n_contours == 1 and dst.n_contours == 1 and src.closed[0] != dst.closed[0]:
+        raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
+    if args.contour_pairs and max(src.n_contours, dst.n_contours) == 1:
+        reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
+    m = shapemorph.morph(src, dst, method=args.method, closing=args.closing, size_correction=args.size_correction,
+                         contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
+                         **_match_options(args))
+    _save(m, args, reporter)
     if args.figure:
-        from shapemorph.viz.figures import frame_figure
-
-        frame_figure(args.figure, m.source, m.target, m.frame_anchors, m.frame_polygons(np.linspace(0, 1, 5)),
-                     closed=m.closed)
+        _frame_figure(m, args.figure)
+        reporter.info(f"wrote {args.figure}")
     if args.filmstrip:
-        _filmstrip(args.filmstrip, [[f] for f in m.frames(_FILMSTRIP_TS)], [False], closed=m.closed)
+        ts = np.linspace(0.0, 1.0, 7)
+        lay = m.layout
+        viz.filmstrip_figure(args.filmstrip, [lay.contours(f) for f in m.frames(ts)], ts, holes=list(lay.holes),
+                             closed=m.closed)
+        reporter.info(f"wrote {args.filmstrip}")
     reporter.info(f"wrote {args.output}")
     return EXIT_OK
 
 
-def _cmd_demo(args, reporter: _Reporter) -> int:
-    from shapemorph.examples import example_shape
-    from shapemorph.morph import morph
+def _frame_figure(m: shapemorph.Morph, path: str) -> None:
+    """The frame polygons of the morph's main contour pair (the paper's Figs. 5 and 6)."""
+    k = m.main_pair
+    lo, hi = m.layout.splits[k], m.layout.splits[k + 1]
+    rows = m.frame_anchors
+    mine = (rows >= lo) & (rows < hi)
+    polygons = m.frame_polygons(np.linspace(0.0, 1.0, 5))[:, mine]
+    order = np.argsort(rows[mine])
+    viz.frame_figure(path, m.source[lo:hi], m.target[lo:hi], rows[mine][order] - lo, polygons[:, order],
+                     closed=m.layout.closed[k])
 
-    m = morph(example_shape("person_arms_down"), example_shape("person_arms_up"))
+
+def _cmd_demo(args, reporter: _Reporter) -> int:
+    m = shapemorph.morph(shapemorph.example_shape("person_arms_down"), shapemorph.example_shape("person_arms_up"))
     args.to_fmt = getattr(args, "to_fmt", None)
-    _render_and_write(args, reporter, m, n_default_still=9)
+    _save(m, args, reporter, default_still=9 if args.frames is None and args.duration is None
+          and shapemorph.io.save_format(args.output, args.to_fmt) in ("json", "svg") and not args.animate else None)
     print(f"wrote {Path(args.output).resolve()}")
     return EXIT_OK
 
@@ -630,8 +501,6 @@ _COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    from shapemorph.errors import MissingDependencyError, ShapemorphError
-
     parser = build_parser()
     args = parser.parse_args(argv)
     reporter = _Reporter(getattr(args, "quiet", False))
@@ -639,10 +508,10 @@ def main(argv: list[str] | None = None) -> int:
         _check_outputs_early(args)
         return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
-        parser.print_usage(sys.stderr)
+        _SUBPARSERS.get(args.command, parser).print_usage(sys.stderr)
         print(f"shapemorph {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except (ShapemorphError, _Failure, MissingDependencyError) as exc:
+    except (ShapemorphError, _Failure) as exc:
         print(f"shapemorph: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
     except OSError as exc:

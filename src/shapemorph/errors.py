@@ -8,12 +8,17 @@ __all__ = [
     "MatchingError",
     "MissingDependencyError",
     "ShapemorphError",
+    "ShapemorphWarning",
     "VertexLimitError",
 ]
 
 
 class ShapemorphError(Exception):
     """Root of every error shapemorph raises on purpose."""
+
+
+class ShapemorphWarning(UserWarning):
+    """Something the user should know about a result (a contour dropped, a setting ignored...)."""
 
 
 class InvalidShapeError(ShapemorphError, ValueError):

@@ -1,224 +1,83 @@
 """The public entry point: ``morph(source, target) -> Morph``, a callable in t.
 
-The default method is Yang & Feng's two-level hierarchical interpolation:
-the frame polygon through the matched feature points moves as-rigid-as-
-possible (:class:`~shapemorph.interpolate.frame.FrameInterpolator`), each
-feature is interpolated intrinsically in its frame edge's local frame and
-fitted gap-free onto the intermediate frame
-(:class:`~shapemorph.interpolate.intrinsic.FeatureInterpolator`).  The
-baselines ``"linear"`` (vertex-wise) and ``"intrinsic"`` (Sederberg et al.
-1993 on the whole contour) use the same alignment, for comparison.
+The pipeline, for shapes of any number of contours (a single contour is the
+one-part case):
+
+1. **Contours**: which contour becomes which
+   (:func:`~shapemorph.correspond.contours.match_contours`), and the
+   whole-shape similarity.
+2. **Features**: each contour pair is matched
+   (:func:`~shapemorph.correspond.match.match_features`) against its target
+   brought back by the whole-shape similarity, and aligned by chord length.
+3. **Frame**: one mesh over the frame vertices of every pair
+   (:func:`~shapemorph.interpolate.frame.build_frame`), moved
+   as-rigid-as-possible (:class:`~shapemorph.interpolate.arap.FrameInterpolator`).
+4. **Features onto the frame**: each feature interpolated intrinsically and
+   fitted gap-free onto its moving frame edge
+   (:class:`~shapemorph.interpolate.intrinsic.FeatureInterpolator`).
+5. Contours with no partner grow from or shrink into a point
+   (:mod:`~shapemorph.interpolate.appear`); each frame is scaled toward a
+   size that changes linearly (:mod:`~shapemorph.interpolate.size`).
+
+The baselines ``"linear"`` (vertex-wise) and ``"intrinsic"`` (Sederberg et
+al. 1993 on each whole contour) use the same correspondence.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial import Delaunay
 
+from shapemorph.correspond.contours import ContourMatchParams, match_contours
+from shapemorph.correspond.align import align_vertices
 from shapemorph.correspond.match import Correspondence, match_features
-from shapemorph.geometry.arclength import cumulative_length
-from shapemorph.geometry.nesting import points_in_polygon
-from shapemorph.geometry.contour import Contour, bounding_box
+from shapemorph.geometry.contour import Contour, area_centroid
+from shapemorph.interpolate.appear import group_frames, unmatched_groups
+from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
-from shapemorph.interpolate.frame import FrameInterpolator
+from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
-from shapemorph.interpolate.size import size_correction as _size_factors
-from shapemorph.params import MatchParams
+from shapemorph.interpolate.size import area_moments, size_factors
+from shapemorph.params import MatchParams, match_params
+from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["METHODS", "Morph", "morph"]
+__all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
 
 METHODS = ("hierarchical", "intrinsic", "linear")
-_CLOSINGS = ("similarity", "paper")
-_FLAT_TRIANGLE = 1e-6  # twice the area over the longest edge squared, below which a filling triangle is dropped
+CLOSINGS = ("similarity", "paper")
+_UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
 
 
-class Morph:
-    """A morph between two aligned contours, evaluated at any t in [0, 1].
-
-    Build it with :func:`morph`.  ``m(t)`` gives one frame as an ``(M, 2)``
-    array; ``m.frames(ts)`` gives ``(T, M, 2)`` for many t at once.  Vertex k
-    corresponds across all frames; ``m(0)`` is the aligned source and
-    ``m(1)`` the aligned target.
+@dataclass(frozen=True)
+class FrameLayout:
+    """How the rows of a frame split into contours.
 
     Attributes
     ----------
-    correspondence : Correspondence
-        Feature points, pairs and the alignment.
-    method : str
-        ``"hierarchical"``, ``"intrinsic"`` or ``"linear"``.
-    closing : str
-        Gap closing of the hierarchical method: ``"similarity"`` (default) or
-        ``"paper"``.
-    frame_anchors : ndarray of int
-        Vertices of the frame polygon (indices into the aligned contours): the
-        matched feature points, plus, where a feature is longer than
-        ``max_feature_rel`` of its contour's length in either shape, aligned
-        vertices that split it evenly.  The paper's argument for the frame
-        polygon is that it approximates the overall shape; three matched
-        points on a smooth icon make a triangle that does not, and the
-        features' intrinsic blend then drifts (on the bench's real pairs the
-        median area deviation was 0.089 with the matched points alone).
-        ``None`` keeps the matched points only, as in the paper.  The frame's
-        interior is also triangulated (the Delaunay triangles of the source
-        frame inside the source contour, and those of the target frame
-        inside the target, so neither end is favoured) and those triangles
-        join the as-rigid-as-possible solve, so a finer frame stays rigid as
-        a whole: with both, the median area deviation on those pairs is
-        0.042 before the size correction and 3.8% of in-between frames
-        self-intersect (8.5% with the matched points alone; source
-        triangles only: 0.046 and 4.2%).
-    size_correction : float or None
-        Hierarchical method, closed contours: the largest relative change of
-        a frame's linear size by which it is scaled, about its area
-        centroid, so that its area follows a morph whose linear size
-        changes linearly, ``A_ref(t) = ((1 - t) sqrt(A0) + t sqrt(A1))**2``
-        (see :mod:`shapemorph.interpolate.size`).  ``None`` (or 0) leaves the
-        frames as the paper's interpolation makes them.
+    splits : tuple of int
+        Contour ``c`` is rows ``splits[c]:splits[c + 1]`` of every frame.
+    closed, holes : tuple of bool
+        Per contour.
+    parents : tuple of int
+        The outer contour (output index) of each hole; -1 otherwise.
     """
 
-    def __init__(
-        self,
-        correspondence: Correspondence,
-        method: str = "hierarchical",
-        closing: str = "similarity",
-        max_feature_rel: float | None = 0.1,
-        size_correction: float | None = 0.25,
-    ):
-        if method not in METHODS:
-            raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-        if closing not in _CLOSINGS:
-            raise ValueError(f"closing must be one of {', '.join(_CLOSINGS)}; got {closing!r}")
-        self.correspondence = correspondence
-        self.method = method
-        self.closing = closing
-        if size_correction is not None and not (np.isfinite(size_correction) and size_correction >= 0.0):
-            raise ValueError(f"size_correction must be None or a non-negative number; got {size_correction!r}")
-        self.size_correction = float(size_correction) if size_correction else None
-        al = correspondence.alignment
-        closed = correspondence.closed
-        self._frame = None
-        self._features = None
-        self._intrinsic = None
-        # The interpolators square lengths: they run at unit size (one similarity for both
-        # contours, undone in frames()) so coordinates near 1e300 or 1e-300 stay finite.
-        (lo_s, hi_s), (lo_t, hi_t) = bounding_box(al.source), bounding_box(al.target)
-        lo, hi = np.minimum(lo_s, lo_t), np.maximum(hi_s, hi_t)
-        self._centre = 0.5 * lo + 0.5 * hi
-        self._scale = float(np.max(hi - lo))
-        src, tgt = (al.source - self._centre) / self._scale, (al.target - self._centre) / self._scale
-        self._unit = (src, tgt)
-        self._end_areas = (_signed_area(src), _signed_area(tgt)) if closed else None
-        self.frame_anchors = _frame_anchors(src, tgt, al.anchors, closed, max_feature_rel)
-        self.frame_anchors.setflags(write=False)
-        if method == "hierarchical":
-            fa = self.frame_anchors
-            # Inside tests against the input outlines: the same polygons with fewer vertices
-            # (aligning only inserts vertices on their edges).
-            outline_s = (correspondence.source.points - self._centre) / self._scale
-            outline_t = (correspondence.target.points - self._centre) / self._scale
-            fill = (
-                _union_of_triangles(_filling_triangles(src[fa], outline_s), _filling_triangles(tgt[fa], outline_t))
-                if closed
-                else None
-            )
-            self._frame = FrameInterpolator(src[fa], tgt[fa], closed, fill_triangles=fill)
-            self._features = FeatureInterpolator(src, tgt, fa, closed, closing=closing)
-        elif method == "intrinsic":
-            self._intrinsic = IntrinsicContourInterpolator(src, tgt, closed)
-
-    # -- what the morph exposes -------------------------------------------------
-    @property
-    def closed(self) -> bool:
-        """Whether the contours are closed."""
-        return self.correspondence.closed
+    splits: tuple[int, ...]
+    closed: tuple[bool, ...]
+    holes: tuple[bool, ...]
+    parents: tuple[int, ...]
 
     @property
-    def source(self) -> np.ndarray:
-        """Aligned source contour, ``(M, 2)``."""
-        return self.correspondence.alignment.source
+    def n_contours(self) -> int:
+        """Contours per frame."""
+        return len(self.closed)
 
-    @property
-    def target(self) -> np.ndarray:
-        """Aligned target contour, ``(M, 2)``."""
-        return self.correspondence.alignment.target
-
-    @property
-    def anchors(self) -> np.ndarray:
-        """Indices of the matched feature points in the aligned contours."""
-        return self.correspondence.alignment.anchors
-
-    @property
-    def source_features(self) -> np.ndarray:
-        """Detected source feature points (indices into the caller's source points)."""
-        return self.correspondence.input_features()[0]
-
-    @property
-    def target_features(self) -> np.ndarray:
-        """Detected target feature points (indices into the caller's target points)."""
-        return self.correspondence.input_features()[1]
-
-    @property
-    def pairs(self) -> np.ndarray:
-        """Matched pairs ``(i, j)`` as indices into the caller's points."""
-        return self.correspondence.input_pairs()
-
-    @property
-    def n_vertices(self) -> int:
-        """Vertices per frame."""
-        return int(self.source.shape[0])
-
-    def frame_polygons(self, ts: ArrayLike) -> np.ndarray:
-        """Intermediate frame polygons ``(T, K, 2)`` (linear for the baselines)."""
-        ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
-        if self._frame is not None:
-            return self._frame(ts) * self._scale + self._centre
-        a = self.frame_anchors
-        return linear_frames(self._unit[0][a], self._unit[1][a], ts) * self._scale + self._centre
-
-    # -- evaluation -------------------------------------------------------------
-    def frames(self, ts: ArrayLike) -> np.ndarray:
-        """Frames at many times at once.
-
-        Parameters
-        ----------
-        ts : (T,) array_like
-            Times in [0, 1].
-
-        Returns
-        -------
-        (T, M, 2) ndarray
-        """
-        ts = checked_times(ts)
-        if ts.size == 0:
-            return np.empty((0, self.n_vertices, 2))
-        correct = self._frame is not None and self.size_correction is not None and self._end_areas is not None
-        moments = None
-        if self.method == "linear":
-            out = linear_frames(*self._unit, ts)
-        elif self.method == "intrinsic":
-            out = self._intrinsic(ts)
-        else:
-            out, _, moments = self._features.evaluate_with_areas(ts, self._frame(ts), areas=correct)
-        if correct:
-            # Scale about the centroid c by k, folded into the unit -> input mapping.
-            k, c = _size_factors(out, ts, *self._end_areas, self.size_correction, moments=moments)
-            shift = self._centre + c * ((1.0 - k) * self._scale)[:, None]
-            _affine_in_place(out, (k * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
-        else:
-            _affine_in_place(out, self._scale, complex(self._centre[0], self._centre[1]))
-        # Exact ends, whatever rounding the methods do.
-        out[ts == 0.0] = self.source
-        out[ts == 1.0] = self.target
-        return out
-
-    def __call__(self, t: float) -> np.ndarray:
-        """One frame, ``(M, 2)``."""
-        return self.frames(np.array([float(t)]))[0]
-
-    def __repr__(self) -> str:
-        k = self.anchors.size
-        return f"Morph(method={self.method!r}, vertices={self.n_vertices}, pairs={k})"
+    def contours(self, frame: np.ndarray) -> list[np.ndarray]:
+        """The contours of one ``(M, 2)`` frame (views)."""
+        return [frame[a:b] for a, b in zip(self.splits[:-1], self.splits[1:])]
 
 
 def checked_times(ts: ArrayLike) -> np.ndarray:
@@ -232,177 +91,531 @@ def checked_times(ts: ArrayLike) -> np.ndarray:
 
 
 def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex | np.ndarray) -> None:
-    """``out = scale * out + shift`` on ``(T, M, 2)`` frames; ``scale`` real, ``shift`` complex (x + iy).
+    """``out = scale * out + shift`` on C-contiguous ``(T, M, 2)`` frames; ``scale`` real, ``shift`` complex.
 
     ``scale`` and ``shift`` are scalars or ``(T, 1)`` arrays (one per frame).
-    Frames are large and memory-bound: in place, one pass each, over rows of
-    ``2 M`` floats and ``M`` complex numbers rather than with a ``(2,)`` shift
-    broadcast over the last axis.
+    Frames are large and memory-bound: one pass each, over rows of ``2 M``
+    floats and of ``M`` complex numbers.
     """
-    n_t = out.shape[0]
-    if out.flags.c_contiguous:
-        rows = out.reshape(n_t, -1)  # a view: the frames are contiguous
-        rows *= scale
-        z = out.view(np.complex128)[..., 0]
-        z += shift
-    else:
-        out *= np.asarray(scale)[..., None]
-        out += np.stack([np.real(shift), np.imag(shift)], axis=-1)
+    out.reshape(out.shape[0], -1)[...] *= scale
+    z = out.view(np.complex128)[..., 0]
+    z += shift
 
 
-def _signed_area(points: np.ndarray) -> float:
-    """Signed shoelace area of a closed contour ``(M, 2)``."""
-    x, y = points[:, 0], points[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+def _unit_exponent(*shapes: Shape) -> int:
+    """``e`` such that the coordinates over ``2**e`` are near unit size; 0 if they already are.
 
-
-def _frame_anchors(
-    source: np.ndarray, target: np.ndarray, anchors: np.ndarray, closed: bool, max_rel: float | None
-) -> np.ndarray:
-    """Matched anchors plus even splits of every feature longer than ``max_rel`` of the perimeter."""
-    anchors = np.asarray(anchors, dtype=np.int64)
-    if max_rel is None:
-        return _at_least_three(source, target, anchors) if closed else anchors
-    n = source.shape[0]
-    u = []
-    for P in (source, target):
-        s = cumulative_length(P, closed)
-        u.append(s / s[-1])
-    u_mean = 0.5 * (u[0] + u[1])  # (n + 1,) if closed, else (n,)
-    ends = np.append(anchors[1:], anchors[0] + n) if closed else anchors[1:]
-    starts = anchors if closed else anchors[:-1]
-    # Every feature's unwrapped parameters are a slice of one array (two laps if closed).
-    par_all = np.concatenate([u_mean[:n], u_mean[:n] + 1.0]) if closed else u_mean
-    # Compared on a 1e-9 grid: evenly spaced vertices often sit exactly where a split
-    # falls, and rounding at 1e-16 must not move the split to the next vertex.
-    grid_all = None
-    extra = []
-    for a, b in zip(starts, ends):
-        span = max(_span(u[0], a, b, n), _span(u[1], a, b, n))
-        pieces = int(np.ceil(span / max_rel - 1e-9))
-        if pieces <= 1 or b - a < 2:
-            continue
-        if grid_all is None:
-            grid_all = np.round(par_all, 9)
-        lo, hi = par_all[a], par_all[b]
-        want = lo + (hi - lo) * np.arange(1, pieces) / pieces
-        at = np.searchsorted(grid_all[a : b + 1], np.round(want, 9))
-        extra.extend(int(a + i) % n for i in np.clip(at, 1, b - a - 1))
-    out = np.unique(np.concatenate([anchors, np.asarray(extra, dtype=np.int64)]))
-    if closed:
-        # Keep the first matched anchor first so features start where the matching put them.
-        out = np.roll(out, -int(np.searchsorted(out, anchors[0])))
-        out = _at_least_three(source, target, out)  # two anchors and no split (max_rel >= 0.5)
-    return out
-
-
-def _at_least_three(source: np.ndarray, target: np.ndarray, anchors: np.ndarray) -> np.ndarray:
-    """A closed frame needs three vertices: split the longest gaps between fewer anchors.
-
-    Two matched points (two triangles can match so) make a frame of one edge
-    traversed twice; the aligned vertex nearest the middle, in arc length, of
-    the longest gap is added until there are three.
+    Squared lengths and areas of shapes near 1e200 or 1e-200 would overflow
+    or underflow; scaling by a power of two is exact, so frames scaled back
+    keep the inputs' coordinates bit for bit.
     """
-    n = source.shape[0]
-    out = [int(a) for a in anchors]
-    if len(out) >= 3 or n < 3:
-        return anchors
-    u = 0.5 * (cumulative_length(source, True) / cumulative_length(source, True)[-1]
-               + cumulative_length(target, True) / cumulative_length(target, True)[-1])
-    while len(out) < 3:
-        ring = sorted(out) if out else [0]
-        starts = np.array(ring)
-        ends = np.append(starts[1:], starts[0] + n)
-        spans = np.where(ends - starts >= 2, _unwrapped(u, ends, n) - _unwrapped(u, starts, n), -1.0)
-        g = int(np.argmax(spans))
-        idx = np.arange(starts[g] + 1, ends[g])
-        middle = 0.5 * (_unwrapped(u, starts[g : g + 1], n) + _unwrapped(u, ends[g : g + 1], n))
-        out.append(int(idx[np.argmin(np.abs(_unwrapped(u, idx, n) - middle))]) % n)
-    first = int(anchors[0]) if anchors.size else 0
-    out = np.unique(np.asarray(out, dtype=np.int64))
-    return np.roll(out, -int(np.searchsorted(out, first)))
+    largest = max(float(np.abs(c).max()) for shape in shapes for c in shape.contours)
+    e = int(np.frexp(largest)[1]) if np.isfinite(largest) and largest > 0.0 else 0
+    return e if abs(e) > _UNIT_EXPONENT else 0
 
 
-def _filling_triangles(frame: np.ndarray, contour: np.ndarray) -> np.ndarray | None:
-    """Delaunay triangles of the frame vertices that lie inside the source contour."""
-    if frame.shape[0] < 4:
-        return None
-    try:
-        # On a 1e-9 grid (the frame is at unit size): exactly collinear or cocircular frame
-        # vertices, common on straight runs, then stay exactly so, and rounding noise in the
-        # input cannot switch qhull to another triangulation.
-        tri = Delaunay(np.round(frame, 9)).simplices
-    except Exception:  # qhull refuses collinear or degenerate point sets
-        return None
-    # Flat triangles (collinear vertices on a straight run) carry no weight in the solve,
-    # and their centroid lies on the outline, where the inside test is a coin toss.
-    corners = frame[tri]
-    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
-    area2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
-    longest = np.max(np.sum((corners - np.roll(corners, 1, axis=1)) ** 2, axis=-1), axis=1)
-    tri = tri[area2 > _FLAT_TRIANGLE * longest]
-    inside = points_in_polygon(frame[tri].mean(axis=1), contour)
-    return tri[inside]
+def _scaled(shape: Shape, exponent: int) -> Shape:
+    return shape.with_contours([np.ldexp(c, exponent) for c in shape.contours]) if exponent else shape
 
 
-def _union_of_triangles(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
-    """Triangles of ``a`` and then those of ``b`` not already in ``a`` (whatever their vertex order)."""
-    if a is None or b is None or b.size == 0:
-        return a if a is not None else b
-    both = np.vstack([a, b])
-    corners = np.sort(both, axis=1).astype(np.int64)
-    n = int(corners.max()) + 1
-    # One integer per vertex set: 1-D unique is far faster than unique rows.
-    _, first = np.unique((corners[:, 0] * n + corners[:, 1]) * n + corners[:, 2], return_index=True)
-    return both[np.sort(first)]
+def _blend(a: tuple | None, b: tuple | None, t: float) -> tuple | None:
+    """Linear blend of two colours; the one given where the other is not."""
+    if a is None or b is None:
+        return a if b is None else b
+    return tuple(float((1.0 - t) * x + t * y) for x, y in zip(a, b))
 
 
-def _span(u: np.ndarray, a: int, b: int, n: int) -> float:
-    """Normalised arc length from aligned vertex a to b (b may exceed n for the wrap)."""
-    ua = u[a]
-    ub = u[b] if b <= n else u[b - n] + 1.0
-    if b == n:
-        ub = 1.0
-    return float(ub - ua)
+def _blend_width(a: float | None, b: float | None, t: float) -> float | None:
+    if a is None or b is None:
+        return a if b is None else b
+    return float((1.0 - t) * a + t * b)
 
 
-def _unwrapped(u: np.ndarray, idx: np.ndarray, n: int) -> np.ndarray:
-    wrap = idx >= n
-    return np.where(wrap, u[np.minimum(idx - n, n)] + 1.0, u[np.minimum(idx, n)])
+class Morph:
+    """A morph between two shapes, evaluated at any t in [0, 1].
+
+    Build it with :func:`morph`.  ``m.frames(ts)`` gives ``(T, M, 2)``: every
+    contour of every frame, vertex k the same point of the shape in every
+    frame; ``m.layout`` says which rows are which contour, and
+    ``m.shapes(ts)`` gives each frame as a :class:`~shapemorph.shape.Shape`.
+    ``m(0)`` is the aligned source and ``m(1)`` the aligned target; a contour
+    that appears is a point at t = 0, one that vanishes a point at t = 1.
+
+    Attributes
+    ----------
+    source_shape, target_shape : Shape
+        The validated inputs.
+    contours : ContourCorrespondence
+        The contour pairs and the whole-shape similarity.
+    correspondences : tuple of (Correspondence or None)
+        Feature correspondence of each output contour (None if it appears or vanishes).
+    layout : FrameLayout
+    method, closing : str
+    size_correction : float or None
+    frame_anchors : ndarray of int
+        Frame vertices, as rows of a frame.
+    """
+
+    def __init__(
+        self,
+        source: Shape,
+        target: Shape,
+        *,
+        method: str = "hierarchical",
+        closing: str = "similarity",
+        params: MatchParams | None = None,
+        contour_pairs: Sequence[tuple[int, int]] | None = None,
+        contour_params: ContourMatchParams | None = None,
+        max_feature_rel: float | None = 0.1,
+        frame_spacing_rel: float | None = 0.05,
+        link_weight: float = 1.0,
+        size_correction: float | None = 0.25,
+    ) -> None:
+        if method not in METHODS:
+            raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+        if closing not in CLOSINGS:
+            raise ValueError(f"closing must be one of {', '.join(CLOSINGS)}; got {closing!r}")
+        if not link_weight >= 0.0:
+            raise ValueError(f"link_weight must be >= 0, got {link_weight}")
+        if size_correction is not None and not (np.isfinite(size_correction) and size_correction >= 0.0):
+            raise ValueError(f"size_correction must be None or a non-negative number; got {size_correction!r}")
+        if max_feature_rel is not None and not max_feature_rel > 0.0:
+            raise ValueError(f"max_feature_rel must be None or positive; got {max_feature_rel!r}")
+        self.source_shape, self.target_shape = source, target
+        self.method, self.closing = method, closing
+        self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
+        params = params or MatchParams()
+        # Matched at a size where squares and areas stay finite: a power of two, exact.
+        self._exponent = _unit_exponent(source, target)
+        src, tgt = _scaled(source, -self._exponent), _scaled(target, -self._exponent)
+        self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
+        self._sides = sides = cc.index_pairs
+        holes, parents, closed = self._nesting(src, tgt)
+        self.correspondences = tuple(self._match(src, tgt, params))
+        self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
+        self._groups = unmatched_groups(
+            sides, holes, parents, [p.point for p in cc.pairs],
+            [self._own(k, src, tgt).mean(axis=0) if not closed[k] else area_centroid(self._own(k, src, tgt))
+             for k in range(len(sides))],
+        )
+        self._own_contours = {k: self._own(k, src, tgt) for g in self._groups for k in g.members}
+        counts = [self._aligned[k][0].shape[0] if k in self._aligned else len(self._own_contours[k])
+                  for k in range(len(sides))]
+        self.layout = FrameLayout(tuple(int(x) for x in np.cumsum([0] + counts)), closed, holes, parents)
+        self._paints = [
+            (src.paints[i] if i >= 0 else tgt.paints[j], tgt.paints[j] if j >= 0 else src.paints[i]) for i, j in sides
+        ]
+        self._build_interpolators(src, tgt, link_weight)
+        self._end_areas = None
+        self._ends = self._exact_ends()
+        for a in self._ends:
+            a.setflags(write=False)
+        if self.size_correction is not None:
+            self._end_areas = self._total_areas()
+
+    # -- set-up -------------------------------------------------------------------
+    def _own(self, k: int, src: Shape, tgt: Shape) -> np.ndarray:
+        i, j = self._sides[k]
+        return src.contours[i] if i >= 0 else tgt.contours[j]
+
+    def _nesting(self, src: Shape, tgt: Shape) -> tuple[tuple[bool, ...], tuple[int, ...], tuple[bool, ...]]:
+        out_of = ({i: k for k, (i, _) in enumerate(self._sides) if i >= 0},
+                  {j: k for k, (_, j) in enumerate(self._sides) if j >= 0})
+        holes, parents, closed = [], [], []
+        for i, j in self._sides:
+            shape, idx, lookup = (src, i, out_of[0]) if i >= 0 else (tgt, j, out_of[1])
+            holes.append(shape.holes[idx])
+            parents.append(lookup[shape.parents[idx]] if shape.holes[idx] else -1)
+            closed.append(shape.closed[idx])
+        return tuple(holes), tuple(parents), tuple(closed)
+
+    def _match(self, src: Shape, tgt: Shape, params: MatchParams) -> list[Correspondence | None]:
+        """Feature correspondence of each contour pair, against the target brought back by the
+        whole-shape similarity, so that the matcher's least-rotation reading of a symmetric
+        part (a dot, a round counter) is the least rotation relative to the whole shape."""
+        sim = self.contours.similarity
+        out = []
+        for i, j in self._sides:
+            if i < 0 or j < 0:
+                out.append(None)
+                continue
+            P, Q = src.contour(i), tgt.contour(j)
+            if src.holes[i]:  # matched as counter-clockwise copies, turned back afterwards
+                P = Contour(P.points[::-1], True, P.input_index[::-1])
+                Q = Contour(Q.points[::-1], True, Q.input_index[::-1])
+            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params)
+            # Aligned again on the target itself: chord-length fractions do not change under a
+            # similarity, and the aligned target then holds its input vertices bit for bit.
+            out.append(replace(corr, target=Q, alignment=align_vertices(P.points, Q.points, corr.pairs,
+                                                                         closed=P.closed)))
+        return out
+
+    def _aligned_parts(self, max_rel: float | None, spacing_rel: float | None):
+        """Aligned contours and frame vertices of each pair, as the frame uses them."""
+        several = len(self._sides) > 1
+        spacing = None
+        if several and spacing_rel is not None:
+            spacing = (spacing_rel * self.source_shape.diagonal * 2.0 ** -self._exponent,
+                       spacing_rel * self.target_shape.diagonal * 2.0 ** -self._exponent)
+        parts = {}
+        self._matched: dict[int, np.ndarray] = {}
+        for k, corr in enumerate(self.correspondences):
+            if corr is None:
+                continue
+            al = corr.alignment
+            s, t, anchors = al.source, al.target, al.anchors
+            self._matched[k] = anchors
+            if spacing is not None:
+                s, t, anchors, origin = refine_edges(s, t, anchors, corr.closed, spacing)
+                self._matched[k] = np.flatnonzero(origin >= 0)[al.anchors]
+            anchors = frame_vertices(s, t, anchors, corr.closed, max_rel)
+            for a in (s, t, anchors):
+                a.setflags(write=False)
+            parts[k] = (s, t, anchors)
+        return parts
+
+    def _exact_ends(self) -> tuple[np.ndarray, np.ndarray]:
+        """The frames at t = 0 and 1 in the inputs' units: the aligned contours, points where none."""
+        ends = (np.empty((self.n_vertices, 2)), np.empty((self.n_vertices, 2)))
+        splits = self.layout.splits
+        for k in range(self.n_contours):
+            rows = slice(splits[k], splits[k + 1])
+            if k in self._aligned:
+                s, t, _ = self._aligned[k]
+                flip = slice(None, None, -1) if self.layout.holes[k] else slice(None)
+                ends[0][rows], ends[1][rows] = s[flip], t[flip]
+        for g in self._groups:
+            full, empty = (0, 1) if g.vanishes else (1, 0)
+            for k in g.members:
+                rows = slice(splits[k], splits[k + 1])
+                ends[full][rows] = self._own_contours[k]
+                ends[empty][rows] = g.point
+        return tuple(np.ldexp(e, self._exponent) for e in ends) if self._exponent else ends
+
+    def _build_interpolators(self, src: Shape, tgt: Shape, link_weight: float) -> None:
+        # At unit size: one similarity for both shapes, undone in frames(), so that the
+        # interpolators' squared lengths stay finite.
+        pts = np.vstack([np.vstack([s, t]) for s, t, _ in self._aligned.values()]
+                        + list(self._own_contours.values()))
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        self._centre = 0.5 * lo + 0.5 * hi
+        self._scale = float(np.max(hi - lo)) or 1.0
+        unit = lambda p: (np.asarray(p) - self._centre) / self._scale  # noqa: E731
+        self._unit = {k: (unit(s), unit(t), a) for k, (s, t, a) in self._aligned.items()}
+        self._unit_own = {k: unit(c) for k, c in self._own_contours.items()}
+        self._unit_groups = [replace(g, centre=unit(g.centre), point=unit(g.point)) for g in self._groups]
+        self._unit_controls = [g.ends for g in self._unit_groups]
+        closed = self.layout.closed
+        self._frame = None
+        self._slice_of: dict[int, slice] = {}
+        self._features: dict[int, FeatureInterpolator] = {}
+        self._baseline: dict[int, IntrinsicContourInterpolator] = {}
+        if self.method == "hierarchical":
+            parts = [FramePart(s, t, a, closed[k]) for k, (s, t, a) in self._unit.items()]
+            rings = [[unit(c) for c, c_closed in zip(shape.contours, shape.closed) if c_closed] for shape in (src, tgt)]
+            self._mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
+            self._frame = FrameInterpolator(
+                self._mesh.P, self._mesh.Q, chains=self._mesh.chains, fill_triangles=self._mesh.triangles,
+                fill_weights=self._mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
+            )
+            for i, (k, (s, t, a)) in enumerate(self._unit.items()):
+                self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
+                self._slice_of[k] = self._mesh.slices[i]
+        elif self.method == "intrinsic":
+            for k, (s, t, _) in self._unit.items():
+                self._baseline[k] = IntrinsicContourInterpolator(s, t, closed[k])
+
+    # -- what the morph exposes -------------------------------------------------
+    @property
+    def holes(self) -> tuple[bool, ...]:
+        """Whether each output contour is a hole."""
+        return self.layout.holes
+
+    @property
+    def parents(self) -> tuple[int, ...]:
+        """The outer contour of each hole (-1 otherwise)."""
+        return self.layout.parents
+
+    @property
+    def contour_pairs(self) -> list[tuple[int, int]]:
+        """``(source, target)`` contour index of each output contour, ``-1`` where there is none."""
+        return list(self._sides)
+
+    @property
+    def n_contours(self) -> int:
+        """Contours per frame."""
+        return self.layout.n_contours
+
+    @property
+    def n_vertices(self) -> int:
+        """Vertices per frame (all contours)."""
+        return self.layout.splits[-1]
+
+    @property
+    def closed(self) -> bool:
+        """Whether every contour is closed."""
+        return all(self.layout.closed)
+
+    @property
+    def source(self) -> np.ndarray:
+        """The frame at t = 0, ``(M, 2)``: the source with the vertices the alignment inserted."""
+        return self._ends[0].copy()
+
+    @property
+    def target(self) -> np.ndarray:
+        """The frame at t = 1, ``(M, 2)``."""
+        return self._ends[1].copy()
+
+    @property
+    def main_pair(self) -> int:
+        """Output index of the matched pair that stands for the shape (largest source area; -1: none)."""
+        best, best_area = -1, -1.0
+        for k, corr in enumerate(self.correspondences):
+            if corr is not None and not self.holes[k]:
+                i = self._sides[k][0]
+                area = float(self.source_shape.areas[i]) if self.source_shape.closed[i] else 0.0
+                if area > best_area:
+                    best, best_area = k, area
+        return best
+
+    @property
+    def correspondence(self) -> Correspondence | None:
+        """The feature correspondence of :attr:`main_pair`."""
+        k = self.main_pair
+        return self.correspondences[k] if k >= 0 else None
+
+    @property
+    def anchors(self) -> np.ndarray:
+        """Rows of the matched feature points of :attr:`main_pair` in a frame."""
+        k = self.main_pair
+        return self._rows(k, self._matched[k]) if k >= 0 else np.zeros(0, dtype=np.int64)
+
+    def _rows(self, k: int, idx: np.ndarray) -> np.ndarray:
+        """Rows of a frame holding vertices ``idx`` of part k's aligned contours (holes run backwards)."""
+        lo, hi = self.layout.splits[k], self.layout.splits[k + 1]
+        return (hi - 1 - idx if self.layout.holes[k] else lo + idx).astype(np.int64)
+
+    @property
+    def frame_anchors(self) -> np.ndarray:
+        """Rows of all frame vertices in a frame (every contour pair's, in order)."""
+        rows = [self._rows(k, a) for k, (_, _, a) in self._aligned.items()]
+        return np.concatenate(rows).astype(np.int64) if rows else np.zeros(0, dtype=np.int64)
+
+    @property
+    def source_features(self) -> np.ndarray:
+        """Detected source feature points of :attr:`main_pair` (indices into the caller's points)."""
+        corr = self.correspondence
+        return corr.input_features()[0] if corr is not None else np.zeros(0, dtype=np.int64)
+
+    @property
+    def target_features(self) -> np.ndarray:
+        """Detected target feature points of :attr:`main_pair` (indices into the caller's points)."""
+        corr = self.correspondence
+        return corr.input_features()[1] if corr is not None else np.zeros(0, dtype=np.int64)
+
+    @property
+    def pairs(self) -> np.ndarray:
+        """Matched pairs ``(i, j)`` of :attr:`main_pair` as indices into the caller's points."""
+        corr = self.correspondence
+        return corr.input_pairs() if corr is not None else np.zeros((0, 2), dtype=np.int64)
+
+    def frame_polygons(self, ts: ArrayLike) -> np.ndarray:
+        """Frame vertices ``(T, K, 2)`` at times ``ts``, in the order of :attr:`frame_anchors`.
+
+        For the baselines, the linear blend of the same vertices.
+        """
+        ts = checked_times(ts)
+        rows = self.frame_anchors
+        if self._frame is not None:
+            V = self._frame(ts)
+            out = V[:, : len(rows)] * self._scale + self._centre
+            return np.ldexp(out, self._exponent) if self._exponent else out
+        return linear_frames(self._ends[0][rows], self._ends[1][rows], ts)
+
+    # -- evaluation ---------------------------------------------------------------
+    def frames(self, ts: ArrayLike) -> np.ndarray:
+        """Frames at many times at once.
+
+        Parameters
+        ----------
+        ts : (T,) array_like
+            Times in [0, 1].
+
+        Returns
+        -------
+        (T, M, 2) ndarray
+            Rows ``layout.splits[c]:layout.splits[c + 1]`` are contour c.
+        """
+        ts = checked_times(ts)
+        out = self._evaluate(ts)
+        out[ts == 0.0] = self._ends[0]
+        out[ts == 1.0] = self._ends[1]
+        return out
+
+    def _evaluate(self, ts: np.ndarray) -> np.ndarray:
+        """Frames in the inputs' units, before the exact ends are put in."""
+        n_t = ts.size
+        if n_t == 0:
+            return np.empty((0, self.n_vertices, 2))
+        # One contour pair and nothing else (the usual case): its interpolator's frames are the
+        # output, with no copy; otherwise the pairs fill their rows of one array.
+        single = len(self._unit) == 1 and not self._groups and not self.layout.holes[0]
+        out = None if single else np.empty((n_t, self.n_vertices, 2))
+        splits = self.layout.splits
+        correct = self._end_areas is not None
+        twice_area, moments = np.zeros(n_t), np.zeros((n_t, 2))
+        paths = {}
+        if self._frame is not None:
+            V = self._frame(ts)
+            for k, feat in self._features.items():
+                f, _, mom = feat.evaluate_with_areas(ts, V[:, self._slice_of[k]], areas=correct and self.layout.closed[k])
+                # Holes were matched counter-clockwise: turned back here.
+                if single:
+                    out = f
+                else:
+                    out[:, splits[k] : splits[k + 1]] = f[:, ::-1] if self.layout.holes[k] else f
+                if correct and self.layout.closed[k]:
+                    mom = area_moments(f) if mom is None else mom
+                    sign = -1.0 if self.layout.holes[k] else 1.0
+                    twice_area += sign * mom[0]
+                    moments += sign * mom[1]
+            offset = len(self._features)
+            for g_idx in range(len(self._groups)):
+                paths[g_idx] = V[:, self._mesh.slices[offset + g_idx].start]
+        else:
+            for k, (s, t, _) in self._unit.items():
+                f = self._baseline[k](ts) if self.method == "intrinsic" else linear_frames(s, t, ts)
+                if single:
+                    out = f
+                else:
+                    out[:, splits[k] : splits[k + 1]] = f[:, ::-1] if self.layout.holes[k] else f
+            for g_idx, (a, b) in enumerate(self._unit_controls):
+                paths[g_idx] = (1.0 - ts)[:, None] * a + ts[:, None] * b
+        sim = self.contours.similarity
+        for g_idx, g in enumerate(self._unit_groups):
+            own = {k: self._unit_own[k] for k in g.members}
+            for k, f in group_frames(g, own, paths[g_idx], ts, sim.rotation_rad, sim.scale).items():
+                out[:, splits[k] : splits[k + 1]] = f
+                if correct and self.layout.closed[k]:
+                    a, m = area_moments(f)
+                    twice_area += a
+                    moments += m
+        if correct:
+            flat = ~(np.abs(twice_area) > 0.0)
+            fallback = None
+            if flat.any():  # a frame of zero area is scaled about its vertex mean
+                fallback = np.zeros((n_t, 2))
+                fallback[flat] = out[flat].mean(axis=1)
+            k_fac, c = size_factors(twice_area, moments, ts, *self._end_areas, self.size_correction, fallback)
+            # Scale about the centroid c by k, folded into the unit -> input mapping.
+            shift = self._centre + c * ((1.0 - k_fac) * self._scale)[:, None]
+            _affine_in_place(out, (k_fac * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
+        else:
+            _affine_in_place(out, self._scale, complex(self._centre[0], self._centre[1]))
+        if self._exponent:
+            np.ldexp(out, self._exponent, out=out)
+        return out
+
+    def _total_areas(self) -> tuple[float, float]:
+        """Signed areas (holes subtracted) of the two ends at unit size."""
+        ends = np.stack(self._ends)
+        unit = ((np.ldexp(ends, -self._exponent) if self._exponent else ends) - self._centre) / self._scale
+        splits = self.layout.splits
+        total = np.zeros(2)
+        for k in range(self.n_contours):
+            if self.layout.closed[k]:
+                total += area_moments(np.ascontiguousarray(unit[:, splits[k] : splits[k + 1]]))[0]
+        return 0.5 * float(total[0]), 0.5 * float(total[1])
+
+    def __call__(self, t: float) -> np.ndarray:
+        """One frame, ``(M, 2)``."""
+        return self.frames(np.array([float(t)]))[0]
+
+    def paints(self, t: float) -> tuple[Paint, ...]:
+        """Each contour's paint at time t: the source's blended into the target's."""
+        t = float(t)
+        return tuple(
+            Paint(_blend(a.fill, b.fill, t), _blend(a.stroke, b.stroke, t), _blend_width(a.stroke_width, b.stroke_width, t))
+            for a, b in self._paints
+        )
+
+    def shapes(self, ts: ArrayLike) -> list[Shape]:
+        """Each frame as a :class:`~shapemorph.shape.Shape` (paints blended; trusted, not re-validated)."""
+        ts = checked_times(ts)
+        frames = self.frames(ts)
+        lay = self.layout
+        return [
+            Shape(tuple(lay.contours(f)), lay.holes, lay.parents, lay.closed, paints=self.paints(t), name=f"t={t:g}")
+            for f, t in zip(frames, ts)
+        ]
+
+    def save(self, path, **options):
+        """Write the morph to ``path``, in the format of its extension.
+
+        The options are those of :func:`~shapemorph.io.save.save_morph`
+        (``frames``, ``duration``, ``animate``, ``easing``, ``loop``, ``options``
+        for size and colours...); returns the path written.
+        """
+        from shapemorph.io.save import save_morph
+
+        return save_morph(self, path, **options)
+
+    def __repr__(self) -> str:
+        return (f"Morph(method={self.method!r}, contours={self.n_contours}, holes={sum(self.holes)}, "
+                f"vertices={self.n_vertices})")
 
 
 def morph(
-    source: ArrayLike | Contour,
-    target: ArrayLike | Contour,
+    source: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
+    target: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     *,
     method: str = "hierarchical",
     closing: str = "similarity",
     closed: bool = True,
+    contour_pairs: Sequence[tuple[int, int]] | None = None,
+    contour_params: ContourMatchParams | None = None,
     max_feature_rel: float | None = 0.1,
+    frame_spacing_rel: float | None = 0.05,
+    link_weight: float = 1.0,
     size_correction: float | None = 0.25,
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
-    """Morph one contour into another.
+    """Morph one shape into another.
 
     Parameters
     ----------
-    source, target : (N, 2) array_like or Contour
-        Polylines ``(x, y)``; closed ones need not share orientation or start.
+    source, target : Shape, (N, 2) array_like, or a sequence of (N, 2) array_like
+        One contour, or several (outer contours and holes, found by the
+        even-odd rule when not given as a :class:`~shapemorph.shape.Shape`);
+        closed ones need not share orientation or start.
     method : {"hierarchical", "intrinsic", "linear"}, optional
         Interpolation; the default is Yang & Feng's hierarchical method.
     closing : {"similarity", "paper"}, optional
         How the hierarchical method fits each feature onto its frame edge.
     closed : bool, optional
         Whether array inputs are closed.
+    contour_pairs : sequence of (int, int), optional
+        Contour pairs fixed by the user (``-1``: no partner); the others are
+        found by :func:`~shapemorph.correspond.contours.match_contours`.
+    contour_params : ContourMatchParams, optional
+        Weights of the contour correspondence.
     max_feature_rel : float or None, optional
-        Longest feature, as a fraction of the contour length, before the frame
-        polygon gets extra vertices to split it (see :class:`Morph`); None
-        uses the matched feature points alone, as the paper does.
+        Longest feature, as a fraction of its contour's length, before the
+        frame gets extra vertices to split it; None uses the matched feature
+        points alone, as the paper does.
+    frame_spacing_rel : float or None, optional
+        Shapes of several contours: frame vertices about this fraction of the
+        shape's diagonal apart, so the frame's triangles span the strokes
+        between contours.
+    link_weight : float, optional
+        Weight of the frame triangles joining different contours across
+        empty space, relative to the others.
     size_correction : float or None, optional
         Largest relative change of linear size by which a hierarchical frame
-        is scaled so that its area follows the straight blend of the end
-        sizes (see :class:`Morph`); None keeps the paper's frames.
+        is scaled about its area centroid so that its area follows
+        ``((1 - t) sqrt(A0) + t sqrt(A1))**2``; None keeps the frames as the
+        interpolation makes them.
     params : MatchParams, optional
         Matching settings; ``match_options`` override single fields
         (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
@@ -421,7 +634,10 @@ def morph(
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
-    corr = match_features(source, target, closed=closed, params=params, **match_options)
+    src = as_shape(source, closed=closed, name="source")
+    tgt = as_shape(target, closed=closed, name="target")
     return Morph(
-        corr, method=method, closing=closing, max_feature_rel=max_feature_rel, size_correction=size_correction
+        src, tgt, method=method, closing=closing, params=match_params(params, **match_options),
+        contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
+        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction,
     )

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["DetectionParams", "MatchParams"]
+__all__ = ["DetectionParams", "MatchParams", "match_params"]
 
 
 @dataclass(frozen=True)
@@ -123,3 +123,27 @@ class MatchParams:
             raise InvalidShapeError(f"persistence_scale must be >= 1 or None, got {self.persistence_scale}")
         if self.matcher not in ("default", "paper"):
             raise InvalidShapeError(f"matcher must be 'default' or 'paper', got {self.matcher!r}")
+
+
+def match_params(params: MatchParams | None = None, **options) -> MatchParams:
+    """``params`` (default :class:`MatchParams`) with single fields replaced.
+
+    Fields of :class:`DetectionParams` (``alpha_max_deg``, ``d_min_rel``,
+    ``smooth``...) may be given directly; they replace those of ``params.detection``.
+
+    Raises
+    ------
+    TypeError
+        On a name that is neither a matching nor a detection field.
+    """
+    params = params or MatchParams()
+    detection_names = {f.name for f in fields(DetectionParams)}
+    match_names = {f.name for f in fields(MatchParams)}
+    unknown = sorted(set(options) - detection_names - match_names)
+    if unknown:
+        known = ", ".join(sorted((detection_names | match_names) - {"detection"}))
+        raise TypeError(f"unknown option {', '.join(map(repr, unknown))}; known matching options: {known}")
+    det = {k: options.pop(k) for k in list(options) if k in detection_names}
+    if det:
+        options["detection"] = replace(options.get("detection", params.detection), **det)
+    return replace(params, **options) if options else params

@@ -29,7 +29,7 @@ def max_step(m, n):
 @pytest.mark.parametrize("name", PAIRS)
 def test_intrinsic_baseline_has_no_jump_where_the_tweak_fails(name):
     m = shapemorph.morph(outer(BENCH / name / "source.json"), outer(BENCH / name / "target.json"), method="intrinsic")
-    it = m._intrinsic
+    it = m._baseline[0]
     ts = np.linspace(0, 1, 201)
     unit = _unit_complex(it._beta1 + ts[:, None] * it._dbeta)
     lengths = it._L1 + ts[:, None] * it._dL

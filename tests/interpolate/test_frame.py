@@ -8,8 +8,12 @@ import scipy.linalg
 
 from shapemorph.errors import InvalidShapeError
 from shapemorph.interpolate import FrameInterpolator, linear_frames
-from shapemorph.interpolate import frame as frame_module
-from shapemorph.interpolate.frame import _grid_step, _rotation_factors, _rotations, _serial_matmul
+from shapemorph.interpolate import arap as frame_module
+from shapemorph.interpolate import timegrid
+from shapemorph.interpolate.timegrid import grid_step as _grid_step
+from shapemorph.interpolate.timegrid import rotation_factors as _rotation_factors
+from shapemorph.interpolate.timegrid import rotations as _rotations
+from shapemorph.interpolate.timegrid import serial_matmul as _serial_matmul
 
 
 def _rot(theta: float) -> np.ndarray:
@@ -266,7 +270,7 @@ def test_serial_matmul_matches_matmul_in_blocks(monkeypatch: pytest.MonkeyPatch)
     rng = np.random.default_rng(5)
     a, b = rng.standard_normal((53, 12)), rng.standard_normal((12, 8))
     for mnk in (1, 12 * 8 * 5, 1 << 18):
-        monkeypatch.setattr(frame_module, "_SERIAL_GEMM_MNK", mnk)
+        monkeypatch.setattr(timegrid, "_SERIAL_GEMM_MNK", mnk)
         np.testing.assert_allclose(_serial_matmul(a, b), a @ b, rtol=0, atol=1e-12)
 
 
@@ -302,10 +306,8 @@ FLAT_FILL = [[7, 5, 6], [4, 5, 7], [10, 11, 9], [8, 0, 7], [11, 8, 9], [8, 11, 0
 def test_flat_target_triangles_do_not_decide_the_rotation(flat_det, stable, monkeypatch):
     # A flat triangle's determinant is 0 +- rounding; letting its sign count moved the
     # mean rotation by 2 pi under a scaling of the inputs (the morph turned the other way).
-    import shapemorph.interpolate.frame as frame
-
     if flat_det is not None:
-        monkeypatch.setattr(frame, "_FLAT_DET", flat_det)
+        monkeypatch.setattr(frame_module, "_FLAT_DET", flat_det)
     P, Q = np.array(FLAT_P), np.array(FLAT_Q)
     s = 3 * 2.0**-40
     ts = np.linspace(0, 1, 5)

@@ -124,8 +124,8 @@ def _benchmark_pair(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     finally:
         sys.path.remove(str(BENCHMARKS))
     m = shapemorph.morph(*synthetic_pair(n))
-    src, tgt = m._unit
-    return src, tgt, np.asarray(m.frame_anchors)
+    src, tgt, anchors = m._unit[0]
+    return src, tgt, np.asarray(anchors)
 
 
 def _contour(rng: np.random.Generator, n: int) -> np.ndarray:

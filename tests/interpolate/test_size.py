@@ -74,22 +74,3 @@ def test_blocked_moments_equal_one_block(monkeypatch):
     blocked = area_moments(frames)
     for a, b in zip(whole, blocked):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=0)
-
-
-def test_affine_in_place_on_contiguous_and_strided_frames():
-    import sys
-
-    affine = sys.modules["shapemorph.morph"]._affine_in_place
-    frames = np.random.default_rng(2).random((4, 6, 2))
-    scale = np.array([1.0, 2.0, 0.5, 3.0])[:, None]
-    shift = np.array([1 + 2j, -1j, 3, 0.5 + 0.5j])[:, None]
-    expected = frames * scale[..., None] + np.stack([shift.real, shift.imag], -1)
-    a = frames.copy()
-    affine(a, scale, shift)
-    np.testing.assert_allclose(a, expected, rtol=1e-15)
-    b = np.asfortranarray(frames.copy())
-    affine(b, scale, shift)
-    np.testing.assert_allclose(b, expected, rtol=1e-15)
-    c = frames.copy()
-    affine(c, 2.0, 1 - 1j)
-    np.testing.assert_allclose(c, frames * 2 + [1, -1], rtol=1e-15)

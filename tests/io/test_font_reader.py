@@ -11,8 +11,8 @@ import shapely
 from shapemorph.errors import InputFileError
 from shapemorph.geometry.contour import signed_area
 from shapemorph.io.font_reader import read_font_glyph, resolve_font_name
-from shapemorph.io.readers import read_shape
-from shapemorph.io.svg_reader import DEFAULT_TOLERANCE_REL
+from shapemorph.io.readers import read as read_shape
+from shapemorph.geometry.curves import DEFAULT_TOLERANCE_REL
 
 pytest.importorskip("fontTools")
 from fontTools.fontBuilder import FontBuilder  # noqa: E402
@@ -231,7 +231,7 @@ def test_system_font_by_family_name():
     found = resolve_font_name("DejaVu Sans")
     assert found is not None and found[0].name.startswith("DejaVuSans")
     shape = read_shape("DejaVu Sans:B")
-    assert shape.source == "DejaVu Sans:B"
+    assert shape.name == "DejaVu Sans:B"
     assert sorted(shape.holes) == [False, True, True]
     # fontconfig falls back to some font for any name; that must not count as a match.
     assert resolve_font_name("No Such Family Anywhere") is None

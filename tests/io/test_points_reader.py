@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import InputFileError, InvalidShapeError
 from shapemorph.geometry.contour import signed_area
 from shapemorph.io.points_reader import read_csv, read_json, read_npy
 
@@ -68,9 +68,11 @@ def test_closed_flags(tmp_path):
     np.testing.assert_array_equal(shape.contours[0], SQUARE)  # open: order kept
 
 
-def test_few_points_are_left_to_as_contour(tmp_path):
-    shape = read_json(write(tmp_path, "a.json", json.dumps([[0, 0], [1, 1]])))
-    assert shape.contours[0].shape == (2, 2)
+def test_too_few_points_are_refused_naming_the_file(tmp_path):
+    path = write(tmp_path, "a.json", json.dumps([[0, 0], [1, 1]]))
+    with pytest.raises(InvalidShapeError, match="at least 3 distinct points") as err:
+        read_json(path)
+    assert str(err.value).startswith(str(path))
 
 
 # --- JSON: malformed files --------------------------------------------------

@@ -1,9 +1,11 @@
 """Tests for shapemorph.io.raster_reader on silhouettes rendered by the tests."""
 
+import warnings
+
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import ShapemorphWarning, InputFileError
 from shapemorph.geometry.contour import signed_area
 from shapemorph.io.raster_reader import read_image
 
@@ -44,7 +46,9 @@ def radial_error(contour, cx, cy_down, r):
 @pytest.mark.parametrize("antialias", [True, False])
 def test_dark_disc_on_light_background(tmp_path, antialias):
     cx, cy, r = 250.0, 120.0, 90.0
-    shape = read_image(save(tmp_path, render([(cx, cy, r, 0)], antialias=antialias)))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        shape = read_image(save(tmp_path, render([(cx, cy, r, 0)], antialias=antialias)))
     assert len(shape.contours) == 1 and shape.holes == (False,) and shape.closed == (True,)
     c = shape.contours[0]
     assert radial_error(c, cx, cy, r) < (0.5 if antialias else 1.2)
@@ -52,7 +56,7 @@ def test_dark_disc_on_light_background(tmp_path, antialias):
     # y up: the disc is drawn in the upper part of the picture.
     assert c[:, 1].mean() > H / 2
     np.testing.assert_allclose(c.mean(axis=0), [cx, H - cy], atol=0.3)
-    assert shape.warnings == ()
+    assert [str(w.message) for w in caught] == []
 
 
 def test_light_disc_on_dark_background_and_invert(tmp_path):
@@ -104,9 +108,9 @@ def test_shape_touching_the_border_is_closed(tmp_path):
 
 def test_specks_are_dropped_unless_min_area_allows(tmp_path):
     path = save(tmp_path, render([(240, 180, 100, 0), (20, 20, 3, 0), (460, 340, 2, 0)]))
-    shape = read_image(path)
+    with pytest.warns(ShapemorphWarning, match="speck"):
+        shape = read_image(path)
     assert len(shape.contours) == 1
-    assert any("speck" in w for w in shape.warnings)
     assert len(read_image(path, min_area=0).contours) == 3
     with pytest.raises(InputFileError, match="min_area"):
         read_image(path, min_area=1e6)

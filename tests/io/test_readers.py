@@ -1,4 +1,4 @@
-"""Tests for shapemorph.io.readers: the registry, ShapeData and main_contour."""
+"""Tests for shapemorph.io.readers: the registry, and the Shape a reader returns."""
 
 import dataclasses
 import json
@@ -8,16 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import InputFileError, InvalidShapeError
 from shapemorph.geometry.contour import signed_area
-from shapemorph.io.readers import (
-    FORMATS,
-    ShapeData,
-    check_input_file,
-    format_for_path,
-    main_contour,
-    read_shape,
-)
+from shapemorph.io.base import check_input_file
+from shapemorph.io.readers import FORMATS, format_for_path
+from shapemorph.io.readers import read as read_shape
+from shapemorph.shape import Shape, as_shape
 
 SQUARE = [[0, 0], [10, 0], [10, 10], [0, 10]]
 SVG = ('<svg xmlns="http://www.w3.org/2000/svg" width="20" height="20">'
@@ -40,7 +36,7 @@ def test_dispatch_by_extension(tmp_path):
     svg = read_shape(str(tmp_path / "a.svg"))
     # SVG is flipped: the square at the top of a 20 px high picture spans y 10..20.
     assert sorted(map(tuple, svg.contours[0])) == [(0, 10), (0, 20), (10, 10), (10, 20)]
-    assert read_shape(tmp_path / "a.json").source == str(tmp_path / "a.json")
+    assert read_shape(tmp_path / "a.json").name == str(tmp_path / "a.json")
 
 
 def test_dispatch_to_image_reader(tmp_path):
@@ -114,35 +110,23 @@ def test_format_for_path():
     assert format_for_path("noext") is None
 
 
-# --- ShapeData ----------------------------------------------------------------
+# --- the Shape a reader returns ---------------------------------------------------
 
-def make_shape(**kw):
-    fields = dict(contours=(np.array(SQUARE, float),), closed=(True,), holes=(False,),
-                  parents=(-1,), source="s")
-    fields.update(kw)
-    return ShapeData(**fields)
-
-
-def test_shape_data_is_immutable_and_owns_its_arrays():
-    original = np.array(SQUARE, dtype=np.int64)
-    shape = make_shape(contours=(original,))
-    original[0, 0] = 99
+def test_read_shape_is_immutable_and_owns_its_arrays(tmp_path):
+    (tmp_path / "a.json").write_text(json.dumps({"contours": [SQUARE]}))
+    shape = read_shape(tmp_path / "a.json")
     c = shape.contours[0]
-    assert c[0, 0] == 0 and c.dtype == np.float64 and c.flags.c_contiguous
+    assert c.dtype == np.float64 and c.flags.c_contiguous
     with pytest.raises(ValueError):
         c[0, 0] = 1
     with pytest.raises(dataclasses.FrozenInstanceError):
-        shape.source = "other"
+        shape.name = "other"
 
 
-def test_shape_data_checks_lengths_and_shapes():
-    with pytest.raises(ValueError, match="one closed/hole/parent entry per contour"):
-        make_shape(holes=(False, True))
-    with pytest.raises(ValueError, match=r"\(N, 2\)"):
-        make_shape(contours=(np.zeros((4, 3)),))
+def test_shape_checks_one_flag_per_contour():
+    with pytest.raises(InvalidShapeError, match="one hole flag, parent, closed flag and paint per contour"):
+        Shape((np.array(SQUARE, float),), (False, True), (-1, -1))
 
-
-# --- main_contour ---------------------------------------------------------------
 
 def square(cx, cy, half, ccw=True):
     pts = np.array([[cx - half, cy - half], [cx + half, cy - half],
@@ -152,27 +136,15 @@ def square(cx, cy, half, ccw=True):
 
 def test_main_contour_picks_the_largest_part_net_of_holes():
     # Part 0 is bigger, but its hole leaves less than part 2.
-    shape = ShapeData(
-        contours=(square(0, 0, 10), square(0, 0, 9, ccw=False), square(50, 0, 8)),
-        closed=(True, True, True), holes=(False, True, False), parents=(-1, 0, -1),
-        source="pic.svg", warnings=("earlier warning",),
-    )
-    points, closed, warnings = main_contour(shape)
-    np.testing.assert_array_equal(points, square(50, 0, 8))
-    assert closed is True
-    assert warnings == ["pic.svg: has 3 contours; using the outer contour of the largest part "
-                        "(multi-contour morphing not used)"]
+    shape = as_shape([square(0, 0, 10), square(0, 0, 9, ccw=False), square(50, 0, 8)])
+    assert shape.holes == (False, True, False)
+    assert shape.main_contour() == 2
 
 
 def test_main_contour_single_and_open():
-    points, closed, warnings = main_contour(make_shape())
-    assert warnings == [] and closed
-    np.testing.assert_array_equal(points, SQUARE)
-    shape = ShapeData(contours=(np.array([[0, 0], [1, 0]], float), np.array([[0, 0], [5, 5]], float)),
-                      closed=(False, False), holes=(False, False), parents=(-1, -1), source="o.json")
-    points, closed, warnings = main_contour(shape)
-    assert not closed and len(warnings) == 1
-    np.testing.assert_array_equal(points, [[0, 0], [5, 5]])
+    assert as_shape(np.array(SQUARE, float)).main_contour() == 0
+    shape = as_shape([np.array([[0, 0], [1, 0]], float), np.array([[0, 0], [5, 5]], float)], closed=False)
+    assert shape.main_contour() == 1
 
 
 @pytest.mark.skipif(shutil.which("fc-match") is None, reason="fontconfig is not installed")

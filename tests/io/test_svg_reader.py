@@ -5,13 +5,16 @@ import math
 import socket
 import time
 
+import warnings
+
 import numpy as np
 import pytest
 import shapely
 
 from shapemorph.errors import InputFileError
 from shapemorph.geometry.contour import signed_area
-from shapemorph.io.svg_reader import DEFAULT_TOLERANCE_REL, read_svg
+from shapemorph.geometry.curves import DEFAULT_TOLERANCE_REL
+from shapemorph.io.svg_reader import read_svg
 
 pytest.importorskip("svgelements")
 
@@ -176,10 +179,13 @@ def test_circle_and_rotated_ellipse(tmp_path):
 
 def test_default_is_the_largest_filled_element(tmp_path):
     path = scene(tmp_path)
-    shape = read_svg(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        shape = read_svg(path)
     np.testing.assert_array_equal(shape.contours[0], read_svg(path, element="abs").contours[0])
-    assert len(shape.warnings) == 1 and "'abs'" in shape.warnings[0]
-    assert shape.warnings[0].startswith(str(path))
+    messages = [str(w.message) for w in caught]
+    assert len(messages) == 1 and "'abs'" in messages[0]
+    assert messages[0].startswith(str(path))
 
 
 def test_missing_or_non_shape_element_lists_the_ids(tmp_path):
@@ -376,7 +382,7 @@ def test_huge_path_data_is_refused_before_parsing(tmp_path, monkeypatch, kind):
 
 def test_curves_under_the_limit_are_read_even_if_they_flatten_to_more(tmp_path):
     from shapemorph.errors import VertexLimitError
-    from shapemorph.io.readers import read_shape
+    from shapemorph.io.readers import read as read_shape
 
     # 40 cubic segments: 40 end points, far more vertices once flattened.
     t = np.linspace(0, 2 * np.pi, 41)

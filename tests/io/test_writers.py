@@ -10,6 +10,7 @@ import pytest
 from shapemorph.errors import InputFileError, InvalidShapeError
 from shapemorph.io.render import RenderOptions, frame_times
 from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
+from shapemorph.shape import Shape
 
 pytest.importorskip("PIL")
 
@@ -25,7 +26,7 @@ def ring_frames(n_frames: int = 4):
     for frame in frames:
         for c in frame:
             c.setflags(write=False)  # writers must not modify their input
-    return frames, [False, True], ts
+    return [Shape(tuple(f), (False, True), (-1, 0)) for f in frames], [False, True], ts
 
 
 SMALL = RenderOptions(size=(32, 24))
@@ -95,7 +96,7 @@ def test_write_frames_dispatches_by_extension(tmp_path, name):
         pytest.importorskip("imageio_ffmpeg")
     frames, holes, ts = ring_frames()
     calls = []
-    out = write_frames(str(tmp_path / name), frames, holes, ts, options=SMALL, progress=lambda d, t: calls.append((d, t)))
+    out = write_frames(str(tmp_path / name), frames, ts, options=SMALL, progress=lambda d, t: calls.append((d, t)))
     assert out == tmp_path / name
     assert MAGIC[name](out.read_bytes())
     assert calls == [(1, 4), (2, 4), (3, 4), (4, 4)]
@@ -104,20 +105,20 @@ def test_write_frames_dispatches_by_extension(tmp_path, name):
 
 def test_write_frames_animated_svg_and_explicit_format(tmp_path):
     frames, holes, ts = ring_frames()
-    out = write_frames(tmp_path / "a.svg", frames, holes, ts, options=SMALL, animate=True)
+    out = write_frames(tmp_path / "a.svg", frames, ts, options=SMALL, animate=True)
     assert b"<animate " in out.read_bytes()
-    out = write_frames(tmp_path / "anim.bin", frames, holes, ts, fmt="gif", options=SMALL)
+    out = write_frames(tmp_path / "anim.bin", frames, ts, fmt="gif", options=SMALL)
     assert out.read_bytes()[:6] == b"GIF89a"
 
 
 def test_write_frames_png_folder(tmp_path):
     frames, holes, ts = ring_frames(3)
-    out = write_frames(str(tmp_path / "frames") + "/", frames, holes, ts, options=SMALL)
+    out = write_frames(str(tmp_path / "frames") + "/", frames, ts, options=SMALL)
     assert out == tmp_path / "frames"
     assert sorted(p.name for p in out.iterdir()) == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
     existing = tmp_path / "again"
     existing.mkdir()
-    write_frames(existing, frames, holes, ts, options=SMALL)
+    write_frames(existing, frames, ts, options=SMALL)
     assert len(list(existing.iterdir())) == 3
 
 
@@ -125,14 +126,15 @@ def test_write_frames_png_folder(tmp_path):
 def test_missing_folder_is_an_input_file_error(tmp_path, name):
     frames, holes, ts = ring_frames(2)
     with pytest.raises(InputFileError, match="does not exist"):
-        write_frames(f"{tmp_path}/missing/{name}", frames, holes, ts, options=SMALL)
+        write_frames(f"{tmp_path}/missing/{name}", frames, ts, options=SMALL)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_inconsistent_input_is_rejected_before_writing(tmp_path):
     frames, holes, ts = ring_frames(3)
     with pytest.raises(InvalidShapeError):
-        write_frames(tmp_path / "a.gif", frames, [False], ts, options=SMALL)
+        write_frames(tmp_path / "a.gif", [frames[0], Shape(frames[1].contours[:1], (False,), (-1,))], ts[:2],
+                     options=SMALL)
     with pytest.raises(InvalidShapeError):
-        write_frames(tmp_path / "a.svg", frames, holes, ts[:2], options=SMALL)
+        write_frames(tmp_path / "a.svg", frames, ts[:2], options=SMALL)
     assert list(tmp_path.iterdir()) == []

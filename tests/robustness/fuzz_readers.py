@@ -119,17 +119,19 @@ def seeds(kind: str) -> list[bytes]:
 
 def read_like_the_cli(kind: str, data: bytes, folder: Path) -> None:
     """Read ``data`` as a ``kind`` file; raise only for a finding."""
+    import warnings
+
+    from shapemorph import read
     from shapemorph.errors import InputFileError, InvalidShapeError
-    from shapemorph.geometry.contour import as_contour
-    from shapemorph.geometry.intersect import crosses_itself
-    from shapemorph.io.readers import main_contour, read_shape
+    from shapemorph.geometry import crosses_itself
 
     path = folder / f"input{EXTENSIONS[kind]}"
     path.write_bytes(data if isinstance(data, bytes) else data.encode())
     try:
-        shape = read_shape(f"{path}:A" if kind == "ttf" else path)
-        points, closed, _ = main_contour(shape)
-        contour = as_contour(points, closed=closed, name=str(path))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            shape = read(f"{path}:A" if kind == "ttf" else path)
+        contour = shape.contour(shape.main_contour())
         if contour.n_vertices <= 20_000:
             crosses_itself(contour.points, contour.closed)
     except (InputFileError, InvalidShapeError) as exc:

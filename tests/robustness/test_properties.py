@@ -199,11 +199,11 @@ def _same_shape(a: np.ndarray, b: np.ndarray, tol: float) -> None:
 @given(P=polygons(), Q=polygons())
 def test_json_output_reads_back_exactly(P, Q, tmp_path_factory):
     from shapemorph.io.json_writer import morph_document, write_json
-    from shapemorph.io.readers import read_shape
+    from shapemorph.io.readers import read as read_shape
 
     tmp = tmp_path_factory.mktemp("json")
     m, ts, F = _frames(P, Q)
-    write_json(tmp / "m.json", morph_document(ts, [[f] for f in F], m.source_features, m.target_features, m.pairs))
+    write_json(tmp / "m.json", morph_document(m, ts))
     doc = json.loads((tmp / "m.json").read_text())
     assert [f["t"] for f in doc["frames"]] == ts.tolist()
     for k, frame in enumerate(doc["frames"]):
@@ -218,7 +218,7 @@ def test_json_output_reads_back_exactly(P, Q, tmp_path_factory):
 def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
     import xml.etree.ElementTree as ET
 
-    from shapemorph.io.readers import read_shape
+    from shapemorph.io.readers import read as read_shape
     from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
 
     tmp = tmp_path_factory.mktemp("svg")
@@ -239,15 +239,17 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
 @pytest.mark.parametrize("ext", ["png", "gif"])
 @given(P=polygons(max_n=200), Q=polygons(max_n=200))
 def test_raster_output_traces_back(ext, P, Q, tmp_path_factory):
-    from shapemorph.io.readers import read_shape
+    from shapemorph.io.readers import read as read_shape
     from shapemorph.io.render import RenderOptions, view_transform
     from shapemorph.io.writers import write_frames
+    from shapemorph.shape import Shape
 
     tmp = tmp_path_factory.mktemp("raster")
     _, ts, F = _frames(P, Q, n=2, side_by_side=True)
     options = RenderOptions(size=(256, 256))
     out = tmp / f"m.{ext}"
-    write_frames(out, [[F[0]], [F[0]]], [False], np.array([0.0, 1.0]), options=options)
+    frame = Shape((F[0],), (False,), (-1,))
+    write_frames(out, [frame, frame], np.array([0.0, 1.0]), options=options)
     shape = read_shape(out)
     outer = [shapely.Polygon(c) for c, h in zip(shape.contours, shape.holes) if not h]
     holes = [shapely.Polygon(c) for c, h in zip(shape.contours, shape.holes) if h]

@@ -42,7 +42,7 @@ from shapemorph.correspond.prior import global_alignment
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.geometry.arclength import resample_uniform
-from shapemorph.geometry.contour import orientation
+from shapemorph.geometry.contour import area_centroid, orientation, signed_area
 from shapemorph.shape import Shape
 
 __all__ = [
@@ -117,15 +117,13 @@ class ShapeSimilarity:
 
     def apply(self, points: np.ndarray) -> np.ndarray:
         """Map ``(..., 2)`` source points onto the target."""
-        z = np.asarray(points, dtype=np.float64) @ np.array([1.0, 1.0j])
-        w = self._a * z + complex(*self.translation)
-        return np.stack([w.real, w.imag], axis=-1)
+        z = np.ascontiguousarray(points, dtype=np.float64).view(np.complex128)
+        return (self._a * z + complex(*self.translation)).view(np.float64)
 
     def inverse(self, points: np.ndarray) -> np.ndarray:
         """Map ``(..., 2)`` target points back onto the source."""
-        w = np.asarray(points, dtype=np.float64) @ np.array([1.0, 1.0j])
-        z = (w - complex(*self.translation)) / self._a
-        return np.stack([z.real, z.imag], axis=-1)
+        w = np.ascontiguousarray(points, dtype=np.float64).view(np.complex128)
+        return ((w - complex(*self.translation)) / self._a).view(np.float64)
 
 
 @dataclass(frozen=True)
@@ -179,17 +177,6 @@ class ContourCorrespondence:
 
 
 # --------------------------------------------------------------------------- geometry
-def _centroid(points: np.ndarray) -> np.ndarray:
-    """Area centroid of a closed polygon (vertex mean if it has no area)."""
-    x, y = (points - points.mean(axis=0)).T
-    x1, y1 = np.roll(x, -1), np.roll(y, -1)
-    cross = x * y1 - x1 * y
-    a = cross.sum()
-    if abs(a) <= 1e-12 * float(np.sum(x * x + y * y)):
-        return points.mean(axis=0)
-    return points.mean(axis=0) + np.array([((x + x1) * cross).sum(), ((y + y1) * cross).sum()]) / (3.0 * a)
-
-
 def _ccw(points: np.ndarray) -> np.ndarray:
     return points if orientation(points) >= 0 else points[::-1]
 
@@ -199,8 +186,10 @@ def _descriptors(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
     lo, hi = shape.bounds
     diag = float(np.hypot(*(hi - lo)))
     centre = 0.5 * (lo + hi)
-    cents = np.array([(_centroid(c) - centre) / diag for c in shape.contours]).reshape(-1, 2)
-    sizes = np.sqrt(np.maximum(shape.areas, 1e-300)) / diag
+    # In the normalised frame first: areas of a shape near 1e-200 in size would underflow.
+    unit = [(c - centre) / diag for c in shape.contours]
+    cents = np.array([area_centroid(u) for u in unit]).reshape(-1, 2)
+    sizes = np.sqrt(np.maximum([abs(signed_area(u)) for u in unit], 1e-300))
     return cents, sizes
 
 
@@ -330,7 +319,7 @@ def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) 
     zs, ws, wts = [], [], []
     # A canonical order (by position): the sums, hence every later tie-break, do not
     # depend on the order of the contours in the files.
-    key = {i: tuple(_centroid(source.contours[i])) for i, _ in pairs}
+    key = {i: tuple(area_centroid(source.contours[i])) for i, _ in pairs}
     for i, j in sorted(pairs, key=lambda p: key[p[0]]):
         p, q = _ccw(source.contours[i]), _ccw(target.contours[j])
         g = global_alignment(p, q, n_samples=_N_SAMPLES)
@@ -477,6 +466,8 @@ def _check_pairs(source: Shape, target: Shape, contour_pairs) -> list[tuple[int,
             raise ValueError(f"contour_pairs: contour in ({i}, {j}) is paired twice")
         if i >= 0 and j >= 0 and source.holes[i] != target.holes[j]:
             raise ValueError(f"contour_pairs: ({i}, {j}) pairs a hole with an outer contour")
+        if i >= 0 and j >= 0 and source.closed[i] != target.closed[j]:
+            raise ValueError(f"contour_pairs: ({i}, {j}) pairs an open curve with a closed contour")
         seen_s.add(i)
         seen_t.add(j)
         out.append((i, j))
@@ -514,6 +505,10 @@ def match_contours(
     """
     params = params or ContourMatchParams()
     given = _check_pairs(source, target, contour_pairs or ())
+    if source.n_contours == target.n_contours == 1 and source.closed == target.closed and not given:
+        # One contour each: they pair, and their similarity is the shape's.
+        sim = _fit_similarity(source, target, [(0, 0)] if source.closed[0] else [])
+        return ContourCorrespondence(source, target, (ContourPair(0, 0),), sim)
     fixed_s = {i for i, _ in given}
     fixed_t = {j for _, j in given}
     pair_of: dict[int, tuple[int, float]] = {i: (j, 0.0) for i, j in given if i >= 0}
@@ -526,8 +521,15 @@ def match_contours(
         for a, b, c in _assign(cost, params.unmatched_cost):
             pair_of[idx_s[a]] = (idx_t[b], c)
 
-    # Outer contours.
-    assign([i for i in source.outers if i not in fixed_s], [j for j in target.outers if j not in fixed_t])
+    # Outer contours; two shapes with outer contours keep at least one pair (the cheapest), so
+    # that a shape never morphs by vanishing whole while another appears.
+    free_s = [i for i in source.outers if i not in fixed_s]
+    free_t = [j for j in target.outers if j not in fixed_t]
+    assign(free_s, free_t)
+    if free_s and free_t and not any(source.closed[i] and not source.holes[i] for i in pair_of):
+        cost = _pair_cost(feat_s, feat_t, np.asarray(free_s, np.intp), np.asarray(free_t, np.intp), params)
+        a, b = np.unravel_index(int(np.argmin(cost)), cost.shape)
+        pair_of[free_s[a]] = (free_t[b], float(cost[a, b]))
     outer_match = {i: j for i, (j, _) in pair_of.items() if j >= 0 and not source.holes[i]}
     for i, j in given:
         if i >= 0 and j >= 0 and source.holes[i] and outer_match.get(source.parents[i]) != target.parents[j]:
@@ -536,8 +538,15 @@ def match_contours(
     for i, j in outer_match.items():
         assign([h for h in holes_s.get(i, ()) if h not in fixed_s],
                [h for h in holes_t.get(j, ()) if h not in fixed_t])
+    # Open curves (strokes): among themselves, by position and length.
+    open_s = [i for i in source.open_curves if i not in fixed_s]
+    open_t = [j for j in target.open_curves if j not in fixed_t]
+    if open_s and open_t:
+        cost = _open_curve_cost(source, target, open_s, open_t, params)
+        for a, b, c in _assign(cost, params.unmatched_cost):
+            pair_of[open_s[a]] = (open_t[b], c)
     matched = [(i, j) for i, (j, _) in pair_of.items() if j >= 0]
-    sim = _fit_similarity(source, target, matched)
+    sim = _fit_similarity(source, target, [(i, j) for i, j in matched if source.closed[i]])
     matched_t = {j: i for i, j in matched}
     outer_back = {j: i for i, j in outer_match.items()}
     # One grid per body, however many holes shrink into it.
@@ -554,11 +563,11 @@ def match_contours(
         parent = shape.parents[k]
         if shape.holes[k] and parent in matched_outer:
             # Shrinks into the matched body, clear of the other side's holes.
-            near = to_other(_centroid(shape.contours[k]))
+            near = to_other(area_centroid(shape.contours[k]))
             return inside_body(other_side, other, matched_outer[parent], other_holes, near)
-        # An outer contour, or a hole going with its unmatched outer contour.
+        # An outer contour or an open curve, or a hole going with its unmatched outer contour.
         owner = parent if shape.holes[k] else k
-        return to_other(_centroid(shape.contours[owner]))
+        return to_other(_centre(shape, owner))
 
     pairs = []
     for i in range(source.n_contours):
@@ -583,3 +592,28 @@ def _holes_by_outer(shape: Shape) -> dict[int, list[int]]:
         if p >= 0:
             out.setdefault(p, []).append(k)
     return out
+
+
+def _centre(shape: Shape, k: int) -> np.ndarray:
+    """Area centroid of a closed contour, vertex mean of an open curve."""
+    c = shape.contours[k]
+    return area_centroid(c) if shape.closed[k] else c.mean(axis=0)
+
+
+def _open_curve_cost(
+    source: Shape, target: Shape, idx_s: list[int], idx_t: list[int], params: ContourMatchParams
+) -> np.ndarray:
+    """Pair costs of open curves: centroid distance and log length ratio, in each shape's normalised frame."""
+
+    def describe(shape: Shape, idx: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = shape.bounds
+        diag = float(np.hypot(*(hi - lo))) or 1.0
+        centres = np.array([(_centre(shape, k) - 0.5 * (lo + hi)) / diag for k in idx])
+        lengths = np.array([np.linalg.norm(np.diff(shape.contours[k], axis=0), axis=1).sum() / diag for k in idx])
+        return centres, np.maximum(lengths, 1e-300)
+
+    cs, ls = describe(source, idx_s)
+    ct, lt = describe(target, idx_t)
+    pos = np.linalg.norm(cs[:, None, :] - ct[None, :, :], axis=-1)
+    size = np.abs(np.log(ls[:, None] / lt[None, :]))
+    return params.position_weight * pos + params.size_weight * size

@@ -59,7 +59,7 @@ rotation wins) resolves symmetric shapes.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -74,7 +74,7 @@ from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.geometry.normalise import normalise_for_matching, normalise_invariant
-from shapemorph.params import MatchParams
+from shapemorph.params import MatchParams, match_params
 
 __all__ = ["Correspondence", "match_features"]
 
@@ -156,7 +156,7 @@ def match_features(
     Yang W., Feng J. 2D shape morphing via automatic feature matching and
     hierarchical interpolation. Computers & Graphics 33 (2009).
     """
-    params = _resolve_params(params, overrides)
+    params = match_params(params, **overrides)
     src = as_contour(source, closed=closed, name="source")
     tgt = as_contour(target, closed=closed, name="target")
     if src.closed != tgt.closed:
@@ -189,17 +189,6 @@ def match_features(
 
 # Vertices (of the smaller shape) from which the two shapes are prepared at once.
 _PARALLEL_MIN_VERTICES = 1000
-
-_DETECTION_FIELDS = {"alpha_max_deg", "d_min_rel", "d_max_ratio", "smooth", "smooth_iterations"}
-
-
-def _resolve_params(params: MatchParams | None, overrides: dict) -> MatchParams:
-    params = params or MatchParams()
-    det = {k: overrides.pop(k) for k in list(overrides) if k in _DETECTION_FIELDS}
-    if det:
-        overrides["detection"] = replace(overrides.get("detection", params.detection), **det)
-    return replace(params, **overrides) if overrides else params
-
 
 def _ensure_points(idx: np.ndarray, points: np.ndarray, closed: bool) -> np.ndarray:
     """A11: a shape with no detected point gets the vertex of largest turning angle."""

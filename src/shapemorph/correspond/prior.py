@@ -53,6 +53,11 @@ class GlobalAlignment:
         return np.mod(np.asarray(u, dtype=np.float64) + self.offset, 1.0)
 
 
+def _power_of_two(z: np.ndarray) -> float:
+    largest = float(np.abs(z).max())
+    return float(np.ldexp(1.0, int(np.frexp(largest)[1]))) if largest > 0.0 and np.isfinite(largest) else 1.0
+
+
 def global_alignment(
     source: np.ndarray,
     target: np.ndarray,
@@ -96,6 +101,10 @@ def global_alignment(
     w = resample_uniform(target, True, n) @ np.array([1.0, 1.0j])
     z = z - z.mean()
     w = w - w.mean()
+    # Each near unit size by a power of two (exact: the residuals do not change by a bit), so
+    # that the squares of a contour near 1e-200 in size do not underflow.
+    z_size, w_size = _power_of_two(z), _power_of_two(w)
+    z, w = z / z_size, w / w_size
     s_zz = float(np.vdot(z, z).real)
     s_ww = float(np.vdot(w, w).real)
     # c[k] = sum_j conj(z_j) w_{j+k}: the target sample j + k pairs with source sample j.
@@ -119,7 +128,7 @@ def global_alignment(
     denom = r_m - 2.0 * r_0 + r_p
     frac = 0.5 * (r_m - r_p) / denom if denom > 1e-15 else 0.0
     frac = float(np.clip(frac, -0.5, 0.5))
-    a = c[k] / s_zz
+    a = c[k] / s_zz * (w_size / z_size)
     residuals.setflags(write=False)
     rotations.setflags(write=False)
     return GlobalAlignment(

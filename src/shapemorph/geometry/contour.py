@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "as_contour", "bounding_box", "orientation", "signed_area"]
+__all__ = ["Contour", "area_centroid", "as_contour", "bounding_box", "orientation", "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -72,6 +72,18 @@ def orientation(points: np.ndarray) -> float:
     From the area at unit size, so it holds at any scale.
     """
     return float(np.sign(_unit_area(points)[0]))
+
+
+def area_centroid(points: np.ndarray) -> np.ndarray:
+    """Area centroid ``(2,)`` of the closed polygon through ``points`` (the vertex mean if it has no area)."""
+    x, y = (points - points.mean(axis=0)).T
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y1 - x1 * y
+    a = cross.sum()
+    if abs(a) <= 1e-12 * float(np.sum(x * x + y * y)):
+        return points.mean(axis=0)
+    return points.mean(axis=0) + np.array([((x + x1) * cross).sum(), ((y + y1) * cross).sum()]) / (3.0 * a)
+
 
 
 @dataclass(frozen=True, eq=False)

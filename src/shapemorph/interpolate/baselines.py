@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
-from shapemorph.interpolate.frame import _as_points, _as_times, _snap_ends, _wrap
+from shapemorph.interpolate.timegrid import as_points, as_times, snap_ends, wrap
 from shapemorph.interpolate.intrinsic import _edge_angles, _length_tweak, _tweak_weights, _unit_complex
 
 __all__ = ["IntrinsicContourInterpolator", "linear_frames"]
@@ -34,11 +34,11 @@ def linear_frames(P: ArrayLike, Q: ArrayLike, ts: ArrayLike) -> np.ndarray:
     (N, 2) or (T, N, 2) ndarray
         Exactly P at t = 0 and Q at t = 1.
     """
-    P = _as_points(P, "P", 1)
-    Q = _as_points(Q, "Q", 1)
+    P = as_points(P, "P", 1)
+    Q = as_points(Q, "Q", 1)
     if P.shape != Q.shape:
         raise InvalidShapeError(f"P and Q must have the same shape, got {P.shape} and {Q.shape}")
-    t, scalar = _as_times(ts)
+    t, scalar = as_times(ts)
     out = (1.0 - t)[:, None, None] * P + t[:, None, None] * Q
     return out[0] if scalar else out
 
@@ -73,8 +73,8 @@ class IntrinsicContourInterpolator:
 
     def __init__(self, P: ArrayLike, Q: ArrayLike, closed: bool = True) -> None:
         self.closed = bool(closed)
-        self._P = _as_points(P, "P", 3 if closed else 2)
-        self._Q = _as_points(Q, "Q", 3 if closed else 2)
+        self._P = as_points(P, "P", 3 if closed else 2)
+        self._Q = as_points(Q, "Q", 3 if closed else 2)
         if self._P.shape != self._Q.shape:
             raise InvalidShapeError(f"P and Q must have the same shape, got {self._P.shape} and {self._Q.shape}")
         zP = self._P[:, 0] + 1j * self._P[:, 1]
@@ -87,7 +87,7 @@ class IntrinsicContourInterpolator:
         beta1 = _edge_angles(eP, starts, seg, 1e-12 * np.full_like(L1, L1.mean()))
         beta2 = _edge_angles(eQ, starts, seg, 1e-12 * np.full_like(L2, L2.mean()))
         self._beta1 = beta1
-        self._dbeta = _wrap(beta2[0] - beta1[0]) - beta2[0] + beta1[0] + beta2 - beta1
+        self._dbeta = wrap(beta2[0] - beta1[0]) - beta2[0] + beta1[0] + beta2 - beta1
         self._L1, self._dL = L1, L2 - L1
         self._starts, self._seg = starts, seg
         self._w_tweak = _tweak_weights(L1, L2, starts, np.array([L1.shape[0]]), seg)
@@ -109,14 +109,14 @@ class IntrinsicContourInterpolator:
         -------
         (N, 2) or (T, N, 2) ndarray
         """
-        t, scalar = _as_times(ts)
+        t, scalar = as_times(ts)
         n = self._P.shape[0]
         out = np.empty((t.shape[0], n), dtype=np.complex128)
         step = max(1, _CHUNK_ELEMENTS // n)
         for lo in range(0, t.shape[0], step):  # memory-bounded chunks, each fully vectorised
             out[lo : lo + step] = self._reconstruct(t[lo : lo + step])
         res = out.view(np.float64).reshape(t.shape[0], n, 2)
-        res = _snap_ends(res, t, self._P, self._Q)
+        res = snap_ends(res, t, self._P, self._Q)
         return res[0] if scalar else res
 
     def _reconstruct(self, t: np.ndarray) -> np.ndarray:

@@ -32,14 +32,14 @@ from numpy.typing import ArrayLike
 
 from shapemorph import native
 from shapemorph.errors import InvalidShapeError
-from shapemorph.interpolate.frame import (
-    _GRID_MIN_TIMES,
-    _as_points,
-    _as_times,
-    _grid_step,
-    _rotation_factors,
-    _rotations,
-    _wrap,
+from shapemorph.interpolate.timegrid import (
+    GRID_MIN_TIMES,
+    as_points,
+    as_times,
+    grid_step,
+    rotation_factors,
+    rotations,
+    wrap,
 )
 
 __all__ = ["FeatureInterpolator"]
@@ -270,8 +270,8 @@ class FeatureInterpolator:
             raise InvalidShapeError(f"closing must be one of {_CLOSINGS}, got {closing!r}")
         self.closed = bool(closed)
         self.closing = closing
-        P = _as_points(P, "P", 3 if closed else 2)
-        Q = _as_points(Q, "Q", 3 if closed else 2)
+        P = as_points(P, "P", 3 if closed else 2)
+        Q = as_points(Q, "Q", 3 if closed else 2)
         if P.shape != Q.shape:
             raise InvalidShapeError(f"P and Q must have the same shape, got {P.shape} and {Q.shape}")
         n = P.shape[0]
@@ -328,7 +328,7 @@ class FeatureInterpolator:
         beta2 = _edge_angles(eQ, starts, seg, tol2, L2, uQ)
         alpha1, alpha2 = beta1[starts], beta2[starts]
         # beta(t) = alpha0(t) + cumsum tau(t), with tau blended unwrapped and alpha0 by shortest difference.
-        dbeta = (_wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
+        dbeta = (wrap(alpha2 - alpha1) - alpha2 + alpha1)[seg] + beta2 - beta1
         w_tweak = _tweak_weights(L1, L2, starts, counts, seg)
         # Each edge's share of its feature's arc length (by index if the arc is zero): the
         # additive closing spreads the end-point error along the arc by these increments.
@@ -491,7 +491,7 @@ class FeatureInterpolator:
             where that kernel does not run (then the caller computes them),
             for open contours, or if ``areas`` is False.
         """
-        t, scalar = _as_times(ts)
+        t, scalar = as_times(ts)
         fr = np.asarray(frames, dtype=np.float64)
         if scalar and fr.ndim == 2:
             fr = fr[None]
@@ -521,7 +521,7 @@ class FeatureInterpolator:
         step = min(step, max(floor, n_t // 4, _CHUNK_ELEMENTS // (8 * n_edges)))
         # Evenly spaced times (the usual linspace): edge directions by complex products
         # instead of a cos and a sin per (t, edge).
-        factors = _rotation_factors(self._dbeta, t, step)
+        factors = rotation_factors(self._dbeta, t, step)
         # Scratch reused by every chunk (chunk-sized temporaries allocated afresh cost page
         # faults once the allocator returns them to the system): the [start, edges...] rows
         # and a complex work array whose float view first holds the edge lengths.
@@ -530,7 +530,7 @@ class FeatureInterpolator:
         for lo in range(0, n_t, step):  # chunks bound memory; each chunk is fully vectorised
             hi = min(lo + step, n_t)
             m = hi - lo
-            _rotations(self._beta1, self._dbeta, t[lo:hi], factors, out=buf[:m, 1:])
+            rotations(self._beta1, self._dbeta, t[lo:hi], factors, out=buf[:m, 1:])
             lengths = work[:m].view(np.float64)[:, :n_edges]
             ends[lo:hi] = self._reconstruct(t[lo:hi], fz[lo:hi], buf[:m], out[lo:hi], lengths, work[:m])
         res = out.view(np.float64).reshape(n_t, n, 2)
@@ -558,7 +558,7 @@ class FeatureInterpolator:
         n, n_t, n_feat, n_edges = self._n, t.shape[0], self._starts.shape[0], self._seg.shape[0]
         t = np.ascontiguousarray(t)
         fr = np.ascontiguousarray(fr)
-        h = _grid_step(t) if n_t >= _GRID_MIN_TIMES else None
+        h = grid_step(t) if n_t >= GRID_MIN_TIMES else None
         if h is not None:
             a = h * self._dbeta
             step_rot = np.empty((n_edges, 2))

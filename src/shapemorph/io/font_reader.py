@@ -8,7 +8,7 @@ Outlines are in font units, which are already y up.  TrueType quadratics
 (with their implied on-curve points) are raised exactly to cubics and CFF
 cubics are kept; both are flattened like SVG curves, to a tolerance relative
 to the glyph's bounding-box diagonal
-(:data:`~shapemorph.io.svg_reader.DEFAULT_TOLERANCE_REL` by default).  All
+(:data:`~shapemorph.geometry.curves.DEFAULT_TOLERANCE_REL` by default).  All
 contours are closed (fonts fill them); holes come from the nonzero rule, which
 handles TrueType's clockwise and CFF's counter-clockwise outer contours alike.
 
@@ -32,8 +32,9 @@ from typing import Any
 import numpy as np
 
 from shapemorph.errors import InputFileError, MissingDependencyError
-from shapemorph.io.readers import ShapeData, assemble_shape, check_input_file
-from shapemorph.io.svg_reader import check_tolerance, flatten_subpaths, line_cubics
+from shapemorph.geometry.curves import check_tolerance, flatten_subpaths, line_cubics
+from shapemorph.shape import Shape
+from shapemorph.io.base import assemble_shape, check_input_file
 
 __all__ = ["read_font_glyph", "resolve_font_name"]
 
@@ -167,7 +168,7 @@ def read_font_glyph(
     face_index: int = 0,
     tolerance: float | None = None,
     source: str | None = None,
-) -> ShapeData:
+) -> Shape:
     """Read the outline of one glyph.
 
     Parameters
@@ -182,11 +183,11 @@ def read_font_glyph(
         Flattening tolerance as a fraction of the glyph's bounding-box
         diagonal.
     source : str, optional
-        How the user named the glyph, for :attr:`ShapeData.source`.
+        How the user named the glyph, for :attr:`Shape.name`.
 
     Returns
     -------
-    ShapeData
+    Shape
         In font units, y up; outer contours CCW, holes CW.
 
     Raises

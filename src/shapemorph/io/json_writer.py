@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Sequence
-
 import numpy as np
 
 from shapemorph.errors import InvalidShapeError
@@ -47,41 +45,30 @@ def match_document(corr) -> dict:
     }
 
 
-def morph_document(
-    ts: np.ndarray,
-    frames: Sequence[Sequence[np.ndarray]],
-    source_features: np.ndarray,
-    target_features: np.ndarray,
-    pairs: np.ndarray,
-    *,
-    holes: Sequence[bool] | None = None,
-    method: str | None = None,
-) -> dict:
-    """The ``morph`` JSON document.
+def morph_document(morph, ts: np.ndarray) -> dict:
+    """The ``morph`` JSON document of a :class:`~shapemorph.morph.Morph` at times ``ts``.
 
-    Parameters
-    ----------
-    ts : (T,) ndarray
-    frames : T sequences of contours, each ``(N_c, 2)``
-    source_features, target_features : ndarray of int
-    pairs : (K, 2) ndarray of int
-    holes : sequence of bool, optional
-        One flag per contour (written as ``"holes"``).
-    method : str, optional
+    Besides the frames: the feature points and pairs of the main contour pair
+    (vertex indices of its own input contours), and for every output contour
+    its hole flag, parent, closed flag and ``[source, target]`` contour
+    indices (-1 where it appears or vanishes).
     """
-    doc = {
+    ts = np.asarray(ts, dtype=np.float64).reshape(-1)
+    lay = morph.layout
+    frames = morph.frames(ts)
+    return {
         "frames": [
-            {"t": float(t), "contours": [_points(c) for c in frame]} for t, frame in zip(ts, frames)
+            {"t": float(t), "contours": [_points(c) for c in lay.contours(frame)]} for t, frame in zip(ts, frames)
         ],
-        "source_features": np.asarray(source_features).tolist(),
-        "target_features": np.asarray(target_features).tolist(),
-        "pairs": np.asarray(pairs).tolist(),
+        "source_features": np.asarray(morph.source_features).tolist(),
+        "target_features": np.asarray(morph.target_features).tolist(),
+        "pairs": np.asarray(morph.pairs).tolist(),
+        "holes": [bool(h) for h in lay.holes],
+        "parents": [int(p) for p in lay.parents],
+        "closed": [bool(c) for c in lay.closed],
+        "contour_pairs": [list(p) for p in morph.contour_pairs],
+        "method": morph.method,
     }
-    if holes is not None:
-        doc["holes"] = [bool(h) for h in holes]
-    if method is not None:
-        doc["method"] = method
-    return doc
 
 
 def write_json(path: str | os.PathLike[str], document: dict) -> None:

@@ -32,7 +32,8 @@ from typing import Any
 import numpy as np
 
 from shapemorph.errors import InputFileError
-from shapemorph.io.readers import ShapeData, assemble_shape, check_input_file
+from shapemorph.shape import Shape
+from shapemorph.io.base import assemble_shape, check_input_file
 
 __all__ = ["read_csv", "read_json", "read_npy"]
 
@@ -104,7 +105,7 @@ def _flags(path: Path, doc: dict, key: str, n: int, default: bool | None) -> lis
     )
 
 
-def read_json(path: str | Path) -> ShapeData:
+def read_json(path: str | Path) -> Shape:
     """Read ``{"contours": [...]}`` or a bare ``[[x, y], ...]`` JSON file.
 
     Parameters
@@ -113,7 +114,7 @@ def read_json(path: str | Path) -> ShapeData:
 
     Returns
     -------
-    ShapeData
+    Shape
 
     Raises
     ------
@@ -169,7 +170,7 @@ def _parse_field(path: Path, lineno: int, field: str) -> float | None:
     return value
 
 
-def read_csv(path: str | Path) -> ShapeData:
+def read_csv(path: str | Path) -> Shape:
     """Read one closed contour from a two-column ``x, y`` text file.
 
     Parameters
@@ -178,7 +179,7 @@ def read_csv(path: str | Path) -> ShapeData:
 
     Returns
     -------
-    ShapeData
+    Shape
 
     Raises
     ------
@@ -216,7 +217,7 @@ def read_csv(path: str | Path) -> ShapeData:
     return assemble_shape([np.array(rows, dtype=np.float64)], [True], source=str(path))
 
 
-def read_npy(path: str | Path) -> ShapeData:
+def read_npy(path: str | Path) -> Shape:
     """Read an ``(N, 2)`` or ``(K, N, 2)`` array of closed contours.
 
     Parameters
@@ -225,7 +226,7 @@ def read_npy(path: str | Path) -> ShapeData:
 
     Returns
     -------
-    ShapeData
+    Shape
 
     Raises
     ------

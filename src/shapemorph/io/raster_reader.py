@@ -41,7 +41,8 @@ import numpy as np
 
 from shapemorph.errors import InputFileError, MissingDependencyError
 from shapemorph.geometry.nesting import signed_areas
-from shapemorph.io.readers import ShapeData, assemble_shape, check_input_file
+from shapemorph.shape import Shape
+from shapemorph.io.base import assemble_shape, check_input_file
 
 __all__ = ["DEFAULT_MIN_AREA_REL", "MAX_PIXELS", "read_image"]
 
@@ -171,7 +172,7 @@ def read_image(
     threshold: float | None = None,
     invert: bool = False,
     min_area: float | None = None,
-) -> ShapeData:
+) -> Shape:
     """Trace the silhouette in an image.
 
     Parameters
@@ -188,7 +189,7 @@ def read_image(
 
     Returns
     -------
-    ShapeData
+    Shape
         In pixel units, y up; outer contours CCW, holes CW.
 
     Raises

@@ -1,7 +1,13 @@
-"""The output registry: pick a writer by explicit format or by the path's extension."""
+"""The output registry: pick a writer by explicit format or by the path's extension.
+
+Each format is one module with one writer function, registered here by one
+line of :data:`WRITERS`; writers are imported when first used, so a missing
+optional dependency only matters for its own format.
+"""
 
 from __future__ import annotations
 
+import importlib
 import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -9,13 +15,21 @@ from pathlib import Path
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import InputFileError
-from shapemorph.io.html_writer import write_html
-from shapemorph.io.raster_writer import write_apng, write_gif, write_png_frames
 from shapemorph.io.render import RenderOptions
-from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
-from shapemorph.io.video_writer import write_mp4
+from shapemorph.shape import Shape
 
-__all__ = ["SUPPORTED_OUTPUTS", "output_format", "write_frames"]
+__all__ = ["SUPPORTED_OUTPUTS", "WRITERS", "output_format", "write_frames"]
+
+#: Format -> "module:function" of its writer.
+WRITERS: dict[str, str] = {
+    "svg": "shapemorph.io.svg_writer:write_svg_filmstrip",
+    "svg-animated": "shapemorph.io.svg_writer:write_animated_svg",
+    "gif": "shapemorph.io.raster_writer:write_gif",
+    "apng": "shapemorph.io.raster_writer:write_apng",
+    "frames": "shapemorph.io.raster_writer:write_png_frames",
+    "mp4": "shapemorph.io.video_writer:write_mp4",
+    "html": "shapemorph.io.html_writer:write_html",
+}
 
 #: Everything ``-o`` accepts, for messages and help text.  ``".json"`` is
 #: written by the caller (it stores the morph, not frames); ``"folder/"``
@@ -82,8 +96,7 @@ def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
 
 def write_frames(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     fmt: str | None = None,
@@ -103,10 +116,9 @@ def write_frames(
     ----------
     path : str or path-like
         Output path.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames in display order, each the same number of contours, y up.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames in display order, each with the same contours (e.g. from
+        :meth:`~shapemorph.morph.Morph.shapes`).
     ts : (T,) array_like
         Morph time of each frame (e.g. from :func:`~shapemorph.io.render.frame_times`).
     fmt : str, optional
@@ -128,19 +140,15 @@ def write_frames(
     InputFileError
         On an unsupported format or an output path that cannot be written.
     InvalidShapeError
-        On inconsistent frames, holes or times.
+        On inconsistent frames or times.
     MissingDependencyError
         If the format needs an optional package that is missing.
     """
     kind = output_format(path, fmt)
-    if kind == "svg":
-        writer = write_animated_svg if animate else write_svg_filmstrip
-    else:
-        writer = {
-            "gif": write_gif,
-            "apng": write_apng,
-            "mp4": write_mp4,
-            "html": write_html,
-            "frames": write_png_frames,
-        }[kind]
+    if kind == "svg" and animate:
+        kind = "svg-animated"
+    module, name = WRITERS[kind].split(":")
+    writer = getattr(importlib.import_module(module), name)
+    frames = [s.contours for s in shapes]
+    holes = shapes[0].holes if len(shapes) else ()
     return writer(path, frames, holes, ts, options=options, progress=progress)

@@ -1,4 +1,4 @@
-"""Shapes of several contours: the Shape value, morph_shapes, and the CLI on such inputs."""
+"""Shapes of several contours: the Shape value, the morph of such shapes, and the CLI on them."""
 
 import json
 from pathlib import Path
@@ -11,9 +11,10 @@ from shapely.geometry import LinearRing, Point, Polygon  # noqa: E402
 
 from shapemorph.errors import InvalidShapeError  # noqa: E402
 from shapemorph.geometry.contour import signed_area  # noqa: E402
-from shapemorph.io.readers import ShapeData  # noqa: E402
-from shapemorph.multimorph import ShapeMorph, morph_shapes  # noqa: E402
-from shapemorph.shape import Shape, as_shape  # noqa: E402
+from shapemorph import Morph, morph  # noqa: E402
+from shapemorph.shape import as_shape  # noqa: E402
+
+morph_shapes = morph
 
 BENCH = Path(__file__).resolve().parents[2] / "shared" / "bench" / "real"
 FONTS = Path("/usr/share/fonts/truetype/dejavu")
@@ -55,6 +56,11 @@ PAIRS = {
     "disc_ring": lambda: ([circle()], [circle(), circle(0.5)]),
     "two_discs_disc": lambda: ([circle(), circle(0.4, (2.0, 0.0), 32)], [circle(1.2, (0.2, 0.0))]),
 }
+
+
+def contour_frames(m, ts):
+    """The frames of ``m`` at ``ts`` as lists of contours."""
+    return [m.layout.contours(f) for f in m.frames(ts)]
 
 
 # --------------------------------------------------------------------------- checks
@@ -101,10 +107,8 @@ def test_as_shape_orients_and_nests():
     assert shape.outers == (1,) and shape.holes_of(1) == (0,)
 
 
-def test_as_shape_with_given_flags_and_from_shape_data():
-    data = ShapeData(contours=(circle(), circle(0.5)[::-1]), closed=(True, True), holes=(False, True),
-                     parents=(-1, 0), source="mem")
-    shape = as_shape(data)
+def test_as_shape_with_given_flags():
+    shape = as_shape([circle(), circle(0.5)[::-1]], holes=[False, True], parents=[-1, 0])
     assert shape.holes == (False, True) and shape.parents == (-1, 0)
     # nonzero: an inner contour running the same way is filled on both sides, not a hole.
     same_way = as_shape([circle(), circle(0.5)], fill_rule="nonzero")
@@ -140,11 +144,9 @@ def test_as_shape_rejects_bad_input(kwargs):
         as_shape(contours, **kwargs)
 
 
-def test_as_shape_rejects_open_contours_of_shape_data():
-    data = ShapeData(contours=(circle(), circle(0.2, (3, 3))), closed=(True, False), holes=(False, False),
-                     parents=(-1, -1), source="mem")
-    with pytest.raises(InvalidShapeError):
-        as_shape(data)
+def test_an_open_curve_cannot_be_a_hole():
+    with pytest.raises(InvalidShapeError, match="open curve cannot be a hole"):
+        as_shape([circle(), circle(0.2)], closed=[True, False], holes=[False, True])
 
 
 # --------------------------------------------------------------------------- the morph
@@ -157,13 +159,13 @@ def pair(request):
 def test_holes_stay_inside_and_parts_stay_apart(pair):
     name, _, _, sm = pair
     ts = np.linspace(0.0, 1.0, 21)
-    bad = {float(t): p for t, f in zip(ts, sm.frames(ts)) if (p := frame_problems(f, sm.holes, sm.parents))}
+    bad = {float(t): p for t, f in zip(ts, contour_frames(sm, ts)) if (p := frame_problems(f, sm.holes, sm.parents))}
     assert not bad, f"{name}: {bad}"
 
 
 def test_ends_reproduce_the_inputs(pair):
     name, src, tgt, sm = pair
-    first, last = sm.frames([0.0, 1.0])
+    first, last = contour_frames(sm, [0.0, 1.0])
     for k, (i, j) in enumerate(sm.contour_pairs):
         for frame, shape, idx in ((first, src, i), (last, tgt, j)):
             if idx < 0:
@@ -176,13 +178,13 @@ def test_ends_reproduce_the_inputs(pair):
 def test_frames_are_stable_and_continuous(pair):
     name, _, _, sm = pair
     ts = np.linspace(0.0, 1.0, 101)
-    frames = sm.frames(ts)
+    frames = contour_frames(sm, ts)
     assert len(frames) == 101
     for k in range(sm.n_contours):
         stack = np.stack([f[k] for f in frames])
         assert np.isfinite(stack).all()
         step = np.linalg.norm(np.diff(stack, axis=0), axis=-1).max()
-        diag = max(sm.source.diagonal, sm.target.diagonal)
+        diag = max(sm.source_shape.diagonal, sm.target_shape.diagonal)
         assert step < 0.1 * diag, f"{name}: contour {k} jumps by {step / diag:.3f} of the diagonal"
     # Orientation is kept at every t (outer CCW, holes CW) while a contour has area.
     for f in frames[1:-1]:
@@ -201,7 +203,7 @@ def test_expected_pairs():
 def test_vanishing_hole_shrinks_inside_the_disc():
     sm = morph_shapes([circle(), circle(0.5)], [circle()])
     ts = np.linspace(0, 1, 11)
-    size = [np.ptp(f[1], axis=0).max() for f in sm.frames(ts)]
+    size = [np.ptp(f[1], axis=0).max() for f in contour_frames(sm, ts)]
     assert np.all(np.diff(size) < 0) and size[-1] == 0.0
 
 
@@ -212,11 +214,11 @@ def test_parts_move_together_with_the_whole():
     centre = np.array([3.0, -1.0])
     target = [(c - centre) @ R.T + centre for c in I_SHAPE]
     sm = morph_shapes(I_SHAPE, target)
-    half = sm(0.5)
+    half = sm.layout.contours(sm(0.5))
     # Each contour at t = 0.5 is its source turned by ~30 degrees, and the dot
     # sits where that rotation of the whole shape puts it relative to the stem.
     z = [c @ np.array([1.0, 1.0j]) for c in half]
-    z0 = [c @ np.array([1.0, 1.0j]) for c in sm(0.0)]  # same vertices as the frames
+    z0 = [c @ np.array([1.0, 1.0j]) for c in sm.layout.contours(sm(0.0))]  # same vertices as the frames
     for a, b in zip(z0, z):
         aa, bb = a - a.mean(), b - b.mean()
         rot = np.angle(np.vdot(aa, bb))
@@ -231,7 +233,7 @@ def test_subpath_order_does_not_change_the_frames():
     src, tgt = A_SANS + [circle(0.1, (2, 0.5), 24)], A_SERIF + [circle(0.12, (2, 0.5), 24)]
     a = morph_shapes(src, tgt)
     b = morph_shapes(src[::-1], tgt[1:] + tgt[:1])
-    fa, fb = a(0.5), b(0.5)
+    fa, fb = a.layout.contours(a(0.5)), b.layout.contours(b(0.5))
     for k, (i, j) in enumerate(a.contour_pairs):
         kb = next(q for q, (ii, jj) in enumerate(b.contour_pairs) if ii == len(src) - 1 - i)
         assert same_polygon(fa[k], fb[kb], rel=1e-3)
@@ -239,8 +241,8 @@ def test_subpath_order_does_not_change_the_frames():
 
 def test_linear_baseline_and_user_pairs():
     sm = morph_shapes(bench_or_blocks()[0], bench_or_blocks()[1], method="linear")
-    assert isinstance(sm, ShapeMorph) and sm.method == "linear"
-    frames = sm.frames([0.0, 0.5, 1.0])
+    assert isinstance(sm, Morph) and sm.method == "linear"
+    frames = contour_frames(sm, [0.0, 0.5, 1.0])
     assert len(frames) == 3 and len(frames[1]) == sm.n_contours
     swapped = morph_shapes(*bench_or_blocks(), contour_pairs=[(1, 2), (2, 1)])
     assert (1, 2) in swapped.contour_pairs and (2, 1) in swapped.contour_pairs
@@ -272,21 +274,21 @@ def test_invalid_options():
 def test_bench_glyphs_have_no_escaping_hole_or_crossing_part(pair_dir):
     sm = morph_shapes(bench(pair_dir, "source"), bench(pair_dir, "target"))
     ts = np.linspace(0, 1, 101)
-    bad = [float(t) for t, f in zip(ts, sm.frames(ts)) if frame_problems(f, sm.holes, sm.parents)]
+    bad = [float(t) for t, f in zip(ts, contour_frames(sm, ts)) if frame_problems(f, sm.holes, sm.parents)]
     assert not bad
 
 
 @pytest.mark.skipif(not (FONTS / "DejaVuSerif.ttf").exists(), reason="DejaVu fonts not installed")
 def test_system_fonts_A_sans_to_serif():
     pytest.importorskip("fontTools")
-    from shapemorph.io.readers import read_shape
+    from shapemorph import read
 
-    src = read_shape(f"{FONTS / 'DejaVuSans.ttf'}:A")
-    tgt = read_shape(f"{FONTS / 'DejaVuSerif.ttf'}:A")
+    src = read(f"{FONTS / 'DejaVuSans.ttf'}:A")
+    tgt = read(f"{FONTS / 'DejaVuSerif.ttf'}:A")
     sm = morph_shapes(src, tgt)
     assert sorted(sm.holes) == [False, True]
     ts = np.linspace(0, 1, 21)
-    assert not [t for t, f in zip(ts, sm.frames(ts)) if frame_problems(f, sm.holes, sm.parents)]
+    assert not [t for t, f in zip(ts, contour_frames(sm, ts)) if frame_problems(f, sm.holes, sm.parents)]
 
 
 # --------------------------------------------------------------------------- CLI
@@ -310,7 +312,7 @@ def test_cli_json_lists_every_contour(tmp_path):
     assert len(doc["frames"]) == 5
 
 
-def test_cli_single_contour_json_is_unchanged(tmp_path):
+def test_cli_single_contour_json_keeps_its_keys(tmp_path):
     from shapemorph.cli import main
 
     src = _write_shape(tmp_path / "a.json", [circle()])
@@ -318,7 +320,9 @@ def test_cli_single_contour_json_is_unchanged(tmp_path):
     out = tmp_path / "out.json"
     assert main(["morph", src, dst, "-o", str(out), "--frames", "3", "-q"]) == 0
     doc = json.loads(out.read_text())
-    assert set(doc) == {"frames", "source_features", "target_features", "pairs", "method"}
+    # The keys of a single contour's document (keys are only ever added), and the layout.
+    assert {"frames", "source_features", "target_features", "pairs", "method"} <= set(doc)
+    assert doc["holes"] == [False] and doc["contour_pairs"] == [[0, 0]] and doc["closed"] == [True]
     assert all(len(f["contours"]) == 1 for f in doc["frames"])
 
 
@@ -351,8 +355,8 @@ def test_size_correction_moves_the_total_area_towards_the_reference(pair):
 
     raw = morph_shapes(src, tgt, size_correction=None)
     fixed = morph_shapes(src, tgt)
-    A_raw = total_areas(raw.frames(ts), raw.holes)
-    A_fix = total_areas(fixed.frames(ts), fixed.holes)
+    A_raw = total_areas(contour_frames(raw, ts), raw.holes)
+    A_fix = total_areas(contour_frames(fixed, ts), fixed.holes)
     ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2
     dev_raw, dev_fix = np.abs(A_raw / ref - 1), np.abs(A_fix / ref - 1)
     assert dev_raw.max() > 0.02  # there is something to correct
@@ -360,30 +364,25 @@ def test_size_correction_moves_the_total_area_towards_the_reference(pair):
     np.testing.assert_allclose(A_fix[reachable], ref[reachable], rtol=1e-9)
     assert np.all(dev_fix <= dev_raw + 1e-12)
     # All contours are scaled together: each frame is the raw one scaled about one point.
-    for fr, ff in zip(raw.frames(ts), fixed.frames(ts)):
-        a, b = np.vstack(fr), np.vstack(ff)
+    for a, b in zip(raw.frames(ts), fixed.frames(ts)):
         d_a = np.linalg.norm(a[:, None] - a[None, ::5], axis=-1)
         d_b = np.linalg.norm(b[:, None] - b[None, ::5], axis=-1)
         big = d_a > 1e-6 * d_a.max()
         ratio = d_b[big] / d_a[big]
         assert np.ptp(ratio) < 1e-8 * ratio.mean()
-    for k, (a, b) in enumerate(zip(fixed.frames([0.0, 1.0]), raw.frames([0.0, 1.0]))):
-        for ca, cb in zip(a, b):
-            np.testing.assert_array_equal(ca, cb)
+    np.testing.assert_array_equal(fixed.frames([0.0, 1.0]), raw.frames([0.0, 1.0]))
 
 
 @pytest.mark.parametrize("pair", ["o_B", "A_two_fonts", "two_discs_disc"])
 def test_sparse_joint_solve_equals_the_dense_one(pair, monkeypatch):
-    import shapemorph.multimorph as mm
+    import shapemorph.interpolate.arap as arap
 
     src, tgt = PAIRS[pair]()
     ts = np.linspace(0, 1, 7)
     dense = morph_shapes(src, tgt).frames(ts)
-    monkeypatch.setattr(mm, "_DENSE_JOINT", 0)
+    monkeypatch.setattr(arap, "_DENSE_MAX", 0)
     sparse = morph_shapes(src, tgt).frames(ts)
-    for fd, fs in zip(dense, sparse):
-        for a, b in zip(fd, fs):
-            np.testing.assert_allclose(b, a, rtol=0, atol=1e-9 * max(1.0, np.abs(a).max()))
+    np.testing.assert_allclose(sparse, dense, rtol=0, atol=1e-9 * max(1.0, np.abs(dense).max()))
 
 
 @pytest.mark.parametrize("scale", [1e-300, 1e-200, 1e-100, 1e-30, 1e100, 1e300])
@@ -391,9 +390,9 @@ def test_several_contours_far_from_unit_size(scale):
     # Computed at a power-of-two unit size: the same morph, and the ends bit for bit.
     src, tgt = PAIRS["ring_disc"]()
     ts = np.linspace(0, 1, 5)
-    ref = morph_shapes(src, tgt).frames(ts)
+    ref = contour_frames(morph_shapes(src, tgt), ts)
     sm = morph_shapes([c * scale for c in src], [c * scale for c in tgt])
-    got = sm.frames(ts)
+    got = contour_frames(sm, ts)
     for fr, fg in zip(ref[1:-1], got[1:-1]):
         for a, b in zip(fr, fg):
             np.testing.assert_allclose(b / scale, a, rtol=0, atol=1e-9)

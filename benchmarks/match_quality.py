@@ -1,14 +1,17 @@
 """Correspondence error of the matchers on the ground-truth bench pairs.
 
-Runs the matchers in-process on every pair of ``BENCH/pairs`` and scores the
-aligned contours with the shared scorer (``BENCH/score.py``): the error of an
-aligned vertex pair is the distance from the target vertex to the true image
-of the source vertex, divided by the target's bounding-box diagonal.
+Runs the matchers in-process on every pair of ``BENCH/pairs`` (default
+``benchmarks/data/pairs``) and scores the aligned contours with
+:mod:`correspondence_score`: the error of an aligned vertex pair is the
+distance from the target vertex to the true image of the source vertex,
+divided by the target's bounding-box diagonal.
 
 Usage::
 
-    python benchmarks/match_quality.py [--bench ../shared/bench] [--matcher default paper uniform]
-                                       [--json OUT.json] [--quick]
+    python benchmarks/match_quality.py [--bench benchmarks/data] [--matcher default paper uniform]
+                                       [--json OUT.json] [--per-pair] [--quick]
+
+``--quick`` scores one aligned and one posed pair (a smoke run).
 
 ``uniform`` is the baseline with no features: uniform arc length with the best
 cyclic shift (the global prior alone).
@@ -17,7 +20,6 @@ cyclic shift (the global prior alone).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import sys
 import time
@@ -25,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+import correspondence_score as scorer
 from shapemorph.correspond.match import match_features
 from shapemorph.correspond.prior import global_alignment
 from shapemorph.geometry.arclength import resample_uniform
@@ -32,16 +35,7 @@ from shapemorph.geometry.contour import as_contour
 from shapemorph.geometry.normalise import normalise_for_matching
 
 
-def _load_scorer(bench: Path):
-    spec = importlib.util.spec_from_file_location("bench_score", bench / "score.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-def _first(path: Path) -> np.ndarray:
-    d = json.loads(path.read_text())
-    return np.asarray(d["contours"][0] if isinstance(d, dict) else d, float)
+HERE = Path(__file__).resolve().parent
 
 
 def uniform_baseline(P: np.ndarray, Q: np.ndarray, n: int = 1000):
@@ -51,12 +45,18 @@ def uniform_baseline(P: np.ndarray, Q: np.ndarray, n: int = 1000):
     return resample_uniform(src.points, True, n), resample_uniform(tgt.points, True, n, offset=g.offset)
 
 
-def run(bench: Path, methods: list[str], **match_options) -> dict[str, dict[str, dict]]:
-    scorer = _load_scorer(bench)
+def pair_dirs(bench: Path, quick: bool = False) -> list[Path]:
+    """The ground-truth pair folders under ``bench/pairs``; one of each family if ``quick``."""
+    dirs = sorted(p for p in (bench / "pairs").iterdir() if (p / "truth.json").exists())
+    if quick:
+        dirs = [next(p for p in dirs if p.name.startswith(f)) for f in ("aligned", "posed")]
+    return dirs
+
+
+def run(bench: Path, methods: list[str], quick: bool = False, **match_options) -> dict[str, dict[str, dict]]:
     results: dict[str, dict[str, dict]] = {m: {} for m in methods}
-    for pdir in sorted(p for p in (bench / "pairs").iterdir() if (p / "truth.json").exists()):
-        P, T = _first(pdir / "source.json"), _first(pdir / "target.json")
-        truth = np.asarray(json.loads((pdir / "truth.json").read_text()), float)
+    for pdir in pair_dirs(bench, quick):
+        P, T, truth = scorer.load_pair(pdir)
         for m in methods:
             t0 = time.perf_counter()
             if m == "uniform":
@@ -87,15 +87,16 @@ def summarise(results: dict[str, dict[str, dict]]) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--bench", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "bench")
+    ap.add_argument("--bench", type=Path, default=HERE / "data", help="benchmark sets (default: benchmarks/data)")
     ap.add_argument("--matcher", nargs="+", default=["default", "paper", "uniform"])
     ap.add_argument("--json", type=Path, help="write per-pair results here")
     ap.add_argument("--per-pair", action="store_true", help="print every pair's error")
+    ap.add_argument("--quick", action="store_true", help="one aligned and one posed pair, for a smoke run")
     args = ap.parse_args(argv)
     if not (args.bench / "pairs").is_dir():
         print(f"no bench pairs under {args.bench}", file=sys.stderr)
         return 1
-    res = run(args.bench, args.matcher)
+    res = run(args.bench, args.matcher, quick=args.quick)
     if args.per_pair:
         names = sorted(next(iter(res.values())))
         print("pair".ljust(36) + "".join(m.rjust(10) for m in res))

@@ -1,9 +1,9 @@
 """Quality of shapemorph's morphs next to the JavaScript peers'.
 
-Two parts, both on the shared bench (``BENCH``, default ``../shared/bench``):
+Two parts, both on the benchmark sets (``BENCH``, default ``benchmarks/data``):
 
 1. **Correspondence error** on the ground-truth pairs ``BENCH/pairs/`` with the
-   shared scorer (``BENCH/score.py``).  shapemorph is scored on its aligned
+   scorer of :mod:`correspondence_score`.  shapemorph is scored on its aligned
    contours (its frames at t = 0 and 1; the three interpolation methods share
    them, so only the matchers are listed).  The peers are scored on their
    frames at t = 0.001 and 0.999, because some return their raw inputs at the
@@ -24,7 +24,7 @@ self-intersecting frames drawn in red).
 Usage::
 
     (cd benchmarks/peers && npm ci)      # once: the peers, pinned by package-lock.json
-    python benchmarks/quality.py [--bench ../shared/bench] [--out benchmarks/results]
+    python benchmarks/quality.py [--bench benchmarks/data] [--out benchmarks/results]
                                  [--quick] [--no-peers] [--figure-pairs NAME ...]
 
 ``--quick`` runs two ground-truth and two real pairs (a smoke run);
@@ -35,7 +35,6 @@ with a note, when ``benchmarks/peers/node_modules`` or ``node`` is missing).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import sys
 import tempfile
@@ -44,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+import correspondence_score as scorer
 import shapemorph
 from match_quality import uniform_baseline  # noqa: E402  (same folder)
 from peer_runner import PEER_CONFIGS, peers_available, run_jobs
@@ -93,13 +93,6 @@ FIGURE_METHODS = (
 )
 
 
-def _load_scorer(bench: Path):
-    spec = importlib.util.spec_from_file_location("bench_score", bench / "score.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def outer_contour(path: Path) -> np.ndarray:
     """The outer (counter-clockwise) contour of a bench shape file; the largest if several."""
     contours = [np.asarray(c, float) for c in json.loads(path.read_text())["contours"]]
@@ -136,7 +129,6 @@ def _frames_of(job: dict) -> list[np.ndarray]:
 
 # -- 1. correspondence on the ground-truth pairs ---------------------------------------------
 def correspondence(bench: Path, names: list[str], use_peers: bool, tmp: Path) -> dict[str, dict[str, dict]]:
-    scorer = _load_scorer(bench)
     pairs, truths = {}, {}
     for n in names:
         d = bench / "pairs" / n
@@ -324,7 +316,7 @@ def filmstrip(kept: dict[str, dict[str, list[np.ndarray]]], pairs: list[str], pa
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--bench", type=Path, default=HERE.parents[1] / "shared" / "bench")
+    ap.add_argument("--bench", type=Path, default=HERE / "data", help="benchmark sets (default: benchmarks/data)")
     ap.add_argument("--out", type=Path, default=HERE / "results", help="results folder")
     ap.add_argument("--quick", action="store_true", help="two pairs of each kind, for a smoke run")
     ap.add_argument("--no-peers", action="store_true", help="leave the JavaScript peers out")
@@ -356,7 +348,7 @@ def main(argv=None) -> int:
     md = [
         "## Correspondence error on the ground-truth pairs",
         "",
-        f"Mean error of the shared scorer (`score.py`) on `{args.bench.name}/pairs/`, lower is better "
+        f"Mean error of the scorer (`benchmarks/correspondence_score.py`) on `{args.bench.name}/pairs/`, lower is better "
         "(distance to the true image over the target's bounding-box diagonal, arc-length weighted); "
         "the number of pairs in brackets. shapemorph's three interpolation methods share the "
         "correspondence, so only its matchers are listed. Peers are scored on their frames at "

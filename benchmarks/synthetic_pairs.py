@@ -1,6 +1,7 @@
 """Held-out ground-truth pairs made from other shapes than the bench's.
 
-Each outer contour of ``BENCH/real/*/{source,target}.json`` is warped by a
+Each outer contour of ``BENCH/real/*/{source,target}.json`` (default
+``benchmarks/data``) is warped by a
 smooth random displacement field (a few Gaussian bumps), moved by a random
 similarity and resampled with another vertex count and start vertex; the
 truth is known exactly at every target vertex.  Two families, like the
@@ -10,9 +11,11 @@ warp; rotationally symmetric shapes left out).
 
 Usage::
 
-    python benchmarks/synthetic_pairs.py [--bench ../shared/bench] [--matcher default paper uniform] [--seed 0]
+    python benchmarks/synthetic_pairs.py [--bench benchmarks/data] [--matcher default paper uniform] [--seed 0]
+                                         [--per-pair] [--quick]
 
 Used to check that matcher settings chosen on the bench pairs carry over.
+``--quick`` uses the shapes of the first two real pairs only (a smoke run).
 """
 
 from __future__ import annotations
@@ -23,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from match_quality import _load_scorer, uniform_baseline  # noqa: E402  (same folder)
+import correspondence_score as scorer
+from match_quality import uniform_baseline
 from shapemorph.correspond.match import match_features
 from shapemorph.geometry.arclength import points_at_params, vertex_params
 from shapemorph.geometry.contour import as_contour
@@ -64,15 +68,17 @@ def make_pair(P: np.ndarray, rng, family: str):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--bench", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "bench")
+    ap.add_argument("--bench", type=Path, default=Path(__file__).resolve().parent / "data",
+                    help="benchmark sets (default: benchmarks/data)")
     ap.add_argument("--matcher", nargs="+", default=["default", "paper", "uniform"])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--per-pair", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="the shapes of two real pairs only, for a smoke run")
     args = ap.parse_args(argv)
-    scorer = _load_scorer(args.bench)
     rng = np.random.default_rng(args.seed)
     shapes = []
-    for d in sorted((args.bench / "real").iterdir()):
+    real = sorted(d for d in (args.bench / "real").iterdir() if d.is_dir())
+    for d in real[:2] if args.quick else real:
         for side in ("source", "target"):
             f = d / f"{side}.json"
             if f.exists():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
-from shapemorph.geometry.intersect import crosses_itself
+from shapemorph.geometry.intersect import contours_cross, crosses_itself
 
 
 @pytest.mark.parametrize(
@@ -54,3 +54,47 @@ def test_large_simple_outline_is_fast():
     started = time.perf_counter()
     assert not crosses_itself(np.column_stack([r * np.cos(t), r * np.sin(t)]))
     assert time.perf_counter() - started < 5.0
+
+
+def _random_polyline(rng, trial):
+    n = int(rng.integers(3, 15))
+    p = rng.integers(0, 5, (n, 2)).astype(float) if trial % 2 else rng.random((n, 2)) * 4
+    p = p[np.r_[True, np.any(np.diff(p, axis=0) != 0, axis=1)]]
+    while len(p) > 1 and np.all(p[-1] == p[0]):
+        p = p[:-1]
+    return p
+
+
+def test_several_polylines_agree_with_shapely():
+    rng = np.random.default_rng(11)
+    seen = set()
+    for trial in range(1500):
+        lines = [_random_polyline(rng, trial) for _ in range(int(rng.integers(2, 4)))]
+        closed = [bool(rng.random() < 0.7) for _ in lines]
+        if any(len(p) < 3 for p in lines):
+            continue
+        geoms = [shapely.LinearRing(p) if c else shapely.LineString(p) for p, c in zip(lines, closed)]
+        expected = not all(g.is_simple for g in geoms) or any(
+            geoms[i].intersects(geoms[j]) for i in range(len(geoms)) for j in range(i + 1, len(geoms))
+        )
+        seen.add(expected)
+        assert contours_cross(lines, closed, chunk_pairs=7) is expected, (closed, [p.tolist() for p in lines])
+    assert seen == {True, False}
+
+
+def test_contours_that_only_touch_or_nest():
+    square = np.array([[0, 0], [4, 0], [4, 4], [0, 4]], float)
+    inner = np.array([[1, 1], [1, 3], [3, 3], [3, 1]], float)
+    assert not contours_cross([square, inner])
+    assert contours_cross([square, inner + [1, 0]])  # shares the edge x = 4
+    assert contours_cross([square, inner + [0, 2.5]])  # sticks out
+    assert not contours_cross([square, inner + [10, 0]])
+    assert contours_cross([square, square[::-1] + [4, 4]])  # one corner in common
+
+
+def test_one_polyline_as_crosses_itself():
+    bow = np.array([[0, 0], [1, 1], [1, 0], [0, 1]], float)
+    assert contours_cross([bow]) and contours_cross([bow[:3]], [False]) is False
+    assert not contours_cross([])
+    with pytest.raises(ValueError, match="flags"):
+        contours_cross([bow, bow], [True])

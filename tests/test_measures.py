@@ -98,6 +98,17 @@ def test_turning_of_open_polylines_and_several_contours():
     assert ex[0] == 0 and np.isinf(ex[1])
 
 
+def test_frames_may_change_their_vertex_count_where_no_correspondence_is_needed():
+    t = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    eight = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])
+    frames = [SQUARE, _blob(50, amp=0.0), eight, 2 * SQUARE]
+    assert crossing_frames(frames).tolist() == [False, False, True, False]
+    np.testing.assert_allclose(total_turning(frames)[[0, 1, 3]], 2 * np.pi)
+    assert turning_excess(frames, [0, 0.3, 0.6, 1])[2] > 0.4  # the eight turns about 3 pi
+    with pytest.raises(InvalidShapeError):
+        total_turning(frames, contour_layout(4))
+
+
 def test_repeated_points_do_not_add_turning():
     P = np.array([[0, 0], [1, 0], [1, 0], [1, 1], [0, 1]], float)
     assert total_turning(P[None])[0] == pytest.approx(2 * np.pi)

@@ -166,6 +166,18 @@ def _frames(frames: ArrayLike) -> np.ndarray:
     return F
 
 
+def _ragged(frames) -> np.ndarray | list[np.ndarray]:
+    """A ``(T, M, 2)`` array, or a list of ``(M_t, 2)`` arrays if the vertex count changes."""
+    if not isinstance(frames, np.ndarray) and isinstance(frames, Sequence) and len({np.shape(f) for f in frames}) > 1:
+        return [_frames(np.asarray(f, dtype=np.float64)[None])[0] for f in frames]
+    return _frames(frames)
+
+
+def _no_layout(layout: ContourLayout | None) -> None:
+    if layout is not None:
+        raise InvalidShapeError("frames whose vertex count changes must be one closed contour each (no layout)")
+
+
 def _times(ts: ArrayLike, n_frames: int) -> np.ndarray:
     t = np.asarray(ts, dtype=np.float64)
     if t.shape != (n_frames,) or not np.all(np.isfinite(t)):
@@ -253,7 +265,9 @@ def total_turning(frames: ArrayLike, layout: ContourLayout | None = None) -> np.
 
     Parameters
     ----------
-    frames : (T, M, 2) array_like
+    frames : (T, M, 2) array_like, or sequence of (M_t, 2) array_like
+        A sequence of arrays may change its vertex count from frame to frame
+        (one closed contour each, no layout).
     layout : ContourLayout, optional
         By default one closed contour.
 
@@ -262,7 +276,10 @@ def total_turning(frames: ArrayLike, layout: ContourLayout | None = None) -> np.
     (T,) ndarray
         Radians.
     """
-    F = _frames(frames)
+    F = _ragged(frames)
+    if isinstance(F, list):
+        _no_layout(layout)
+        return np.array([total_turning(f[None])[0] for f in F])
     lay = _layout(layout, F.shape[1])
     tol = _SAME_POINT_REL * _diagonals(F)[:, None]
     out = np.zeros(F.shape[0])
@@ -283,7 +300,8 @@ def turning_excess(frames: ArrayLike, ts: ArrayLike, layout: ContourLayout | Non
 
     Parameters
     ----------
-    frames : (T, M, 2) array_like
+    frames : (T, M, 2) array_like, or sequence of (M_t, 2) array_like
+        As for :func:`total_turning`.
     ts : (T,) array_like
         Increasing times.
     layout : ContourLayout, optional
@@ -292,10 +310,9 @@ def turning_excess(frames: ArrayLike, ts: ArrayLike, layout: ContourLayout | Non
     -------
     (T,) ndarray
     """
-    F = _frames(frames)
-    t = _times(ts, F.shape[0])
-    tat = total_turning(F, layout)
-    s = (t - t[0]) / (t[-1] - t[0]) if F.shape[0] > 1 else np.zeros(1)
+    tat = total_turning(frames, layout)
+    t = _times(ts, tat.shape[0])
+    s = (t - t[0]) / (t[-1] - t[0]) if t.shape[0] > 1 else np.zeros(1)
     ref = (1 - s) * tat[0] + s * tat[-1]
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(ref > 0, (tat - ref) / np.where(ref > 0, ref, 1.0), np.where(tat > 0, np.inf, 0.0))
@@ -363,7 +380,8 @@ def crossing_frames(frames: ArrayLike, layout: ContourLayout | None = None) -> n
 
     Parameters
     ----------
-    frames : (T, M, 2) array_like
+    frames : (T, M, 2) array_like, or sequence of (M_t, 2) array_like
+        As for :func:`total_turning`.
     layout : ContourLayout, optional
         By default one closed contour.
 
@@ -371,7 +389,10 @@ def crossing_frames(frames: ArrayLike, layout: ContourLayout | None = None) -> n
     -------
     (T,) ndarray of bool
     """
-    F = _frames(frames)
+    F = _ragged(frames)
+    if isinstance(F, list):
+        _no_layout(layout)
+        return np.array([crossing_frames(f[None])[0] for f in F], dtype=bool)
     lay = _layout(layout, F.shape[1])
     tol = _SAME_POINT_REL * _diagonals(F)
     return np.array([_frame_crosses(F[f], lay, float(tol[f])) for f in range(F.shape[0])], dtype=bool)

@@ -1,4 +1,4 @@
-"""Interpolation quality measures, defined as in ``../shared/bench/README.md``.
+"""Interpolation quality measures of ``benchmarks/quality.py`` (definitions in its docstring).
 
 A morph is given as frames of one contour: ``(T, M, 2)`` arrays with aligned
 vertices (vertex i corresponds across frames) and their times ``ts``.  The

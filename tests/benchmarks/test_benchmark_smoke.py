@@ -1,13 +1,15 @@
-"""Smoke runs of the benchmark scripts (tiny sizes), so that they do not rot.
+"""Smoke runs of every benchmark script's ``--quick`` mode, so that they do not rot.
 
-The JavaScript peers run only where ``benchmarks/peers/node_modules`` exists
-(``npm ci`` there) and ``node`` is on PATH; otherwise the scripts get
-``--no-peers`` and CI stays fast and offline.
+The scripts run on the sets shipped in ``benchmarks/data`` (nothing outside
+the repository), from a working directory outside it.  The JavaScript peers
+run where ``benchmarks/peers/node_modules`` exists (``npm ci`` there) and
+``node`` is on PATH; otherwise the scripts that use them get ``--no-peers``.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -17,24 +19,40 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 BENCHMARKS = ROOT / "benchmarks"
-BENCH = ROOT.parent / "shared" / "bench"
 PEERS_INSTALLED = (BENCHMARKS / "peers" / "node_modules").is_dir() and shutil.which("node") is not None
 PEER_FLAGS = [] if PEERS_INSTALLED else ["--no-peers"]
+# Every script with a command line, and the test below that runs it.
+SCRIPTS = {
+    "compare_speed.py": "test_compare_speed_quick",
+    "inbetween.py": "test_inbetween_quick",
+    "match_quality.py": "test_match_quality_quick",
+    "quality.py": "test_quality_quick",
+    "speed.py": "test_speed_quick",
+    "synthetic_pairs.py": "test_synthetic_pairs_quick",
+}
 
 
-def _run(script: str, *args: str) -> subprocess.CompletedProcess:
+def _run(script: str, *args: str, cwd: Path, peers: bool = False) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, str(BENCHMARKS / script), "--quick", *PEER_FLAGS, *args],
+        [sys.executable, str(BENCHMARKS / script), "--quick", *(PEER_FLAGS if peers else []), *args],
         capture_output=True,
         text=True,
         timeout=300,
+        cwd=cwd,
     )
 
 
-@pytest.mark.skipif(not (BENCH / "pairs").is_dir(), reason="no shared bench beside the repository")
+def test_every_script_has_a_smoke_run_and_reads_only_the_repository():
+    scripts = {p.name for p in BENCHMARKS.glob("*.py") if 'if __name__ == "__main__"' in p.read_text()}
+    assert scripts == set(SCRIPTS)
+    assert all(name in globals() for name in SCRIPTS.values())
+    for p in BENCHMARKS.glob("*.py"):
+        assert not re.search(r"shared[/\"' ,)]+[\"']?bench", p.read_text()), p.name
+
+
 def test_quality_quick(tmp_path):
     pytest.importorskip("shapely")
-    proc = _run("quality.py", "--bench", str(BENCH), "--out", str(tmp_path))
+    proc = _run("quality.py", "--out", str(tmp_path), cwd=tmp_path, peers=True)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((tmp_path / "quality.json").read_text())
     sm = doc["correspondence"]["shapemorph (default matcher)"]
@@ -47,8 +65,49 @@ def test_quality_quick(tmp_path):
         assert all("error" not in v for v in doc["interpolation"]["flubber"].values())
 
 
+def test_inbetween_quick(tmp_path):
+    pytest.importorskip("shapely")
+    frames_dir = tmp_path / "frames"
+    proc = _run("inbetween.py", "--out", str(tmp_path), "--frames-json", str(frames_dir), cwd=tmp_path, peers=True)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((tmp_path / "inbetween.json").read_text())
+    methods = {"shapemorph default", "shapemorph linear"} | ({"flubber", "GSAP MorphSVG"} if PEERS_INSTALLED else set())
+    assert set(doc["summary"]) == methods
+    for m in methods:
+        s = doc["summary"][m]
+        assert s["real_pairs"] == 2 and s["artic_pairs"] == 2 and s["real_failed"] == s["artic_failed"] == 0
+        assert s["inbetween_frames"] == 78 and 0 <= s["iou_err_mean"] < 1 and s["curve_err_mean"] >= 0
+        assert f"| {m} |" in (tmp_path / "inbetween.md").read_text()
+    assert (tmp_path / "inbetween_worst.png").stat().st_size > 0 and set(doc["worst_pairs"]) == methods
+    frames = json.loads((frames_dir / "shapemorph-default.json").read_text())
+    assert len(frames) == 2 and all(len(f) == 41 and len(f[0][0]) == 2 for f in frames.values())
+
+
+def test_match_quality_quick(tmp_path):
+    out = tmp_path / "match.json"
+    proc = _run("match_quality.py", "--json", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    res = json.loads(out.read_text())
+    assert set(res) == {"default", "paper", "uniform"}
+    assert all(len(v) == 2 and all(0 <= s["mean"] < 1 for s in v.values()) for v in res.values())
+
+
+def test_synthetic_pairs_quick(tmp_path):
+    proc = _run("synthetic_pairs.py", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("| default") or line.startswith("| uniform")]
+    assert len(rows) == 2
+
+
+def test_speed_quick(tmp_path):
+    out = tmp_path / "speed.json"
+    proc = _run("speed.py", "--json", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert out.stat().st_size > 0 and "| vertices |" in proc.stdout
+
+
 def test_compare_speed_quick(tmp_path):
-    proc = _run("compare_speed.py", "--out", str(tmp_path))
+    proc = _run("compare_speed.py", "--out", str(tmp_path), cwd=tmp_path, peers=True)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((tmp_path / "compare_speed.json").read_text())
     sm = doc["rows"]["shapemorph (hierarchical)"]

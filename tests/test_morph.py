@@ -9,7 +9,7 @@ import pytest
 import shapemorph
 from shapemorph.geometry.contour import signed_area
 
-BENCH = Path(__file__).resolve().parents[2] / "shared" / "bench"
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "data"
 METHODS = ["hierarchical", "intrinsic", "linear"]
 
 
@@ -108,7 +108,6 @@ def _outer(path):
     return max((np.asarray(a, float) for a in c), key=lambda a: abs(signed_area(a)))
 
 
-@pytest.mark.skipif(not _bench_real_pairs(), reason="../shared/bench/real not present")
 def test_no_popping_on_real_pairs():
     ts = np.linspace(0, 1, 101)
     worst = []

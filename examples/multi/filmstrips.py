@@ -2,7 +2,7 @@
 
 Run from the repository root: ``python examples/multi/filmstrips.py``; writes
 one small PNG per pair next to this script.  The glyphs ``o``, ``B`` and ``8``
-come from the benchmark shapes in ``../shared/bench/real`` (DejaVu Sans);
+come from the benchmark shapes in ``benchmarks/data/real`` (DejaVu Sans);
 pairs whose files are missing are skipped.
 """
 
@@ -15,7 +15,7 @@ from shapemorph.multimorph import morph_shapes
 from shapemorph.viz.figures import filmstrip_figure
 
 HERE = Path(__file__).resolve().parent
-BENCH = HERE.parents[2] / "shared" / "bench" / "real"
+BENCH = HERE.parents[1] / "benchmarks" / "data" / "real"
 
 
 def circle(r=1.0, c=(0.0, 0.0), n=64):

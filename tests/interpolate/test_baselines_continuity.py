@@ -9,7 +9,7 @@ import pytest
 import shapemorph
 from shapemorph.interpolate.intrinsic import _length_tweak, _unit_complex
 
-BENCH = Path(__file__).resolve().parents[3] / "shared" / "bench" / "real"
+BENCH = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real"
 # Pairs on which the tweak fails for part of [0, 1] (found by scanning the bench).
 PAIRS = ["state_maine__state_maryland", "icon_key_mdi__icon_key_tabler", "icon_cactus_mdi__icon_cactus_ph"]
 
@@ -25,7 +25,6 @@ def max_step(m, n):
     return np.linalg.norm(np.diff(F, axis=0), axis=-1).max()
 
 
-@pytest.mark.skipif(not BENCH.is_dir(), reason="../shared/bench/real not present")
 @pytest.mark.parametrize("name", PAIRS)
 def test_intrinsic_baseline_has_no_jump_where_the_tweak_fails(name):
     m = shapemorph.morph(outer(BENCH / name / "source.json"), outer(BENCH / name / "target.json"), method="intrinsic")

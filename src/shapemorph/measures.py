@@ -166,7 +166,7 @@ def _frames(frames: ArrayLike) -> np.ndarray:
     return F
 
 
-def _ragged(frames) -> np.ndarray | list[np.ndarray]:
+def _ragged(frames: ArrayLike) -> np.ndarray | list[np.ndarray]:
     """A ``(T, M, 2)`` array, or a list of ``(M_t, 2)`` arrays if the vertex count changes."""
     if not isinstance(frames, np.ndarray) and isinstance(frames, Sequence) and len({np.shape(f) for f in frames}) > 1:
         return [_frames(np.asarray(f, dtype=np.float64)[None])[0] for f in frames]
@@ -323,7 +323,7 @@ def turning_overshoot(frames: ArrayLike, ts: ArrayLike, layout: ContourLayout | 
     """Largest :func:`turning_excess` over the in-between frames (NaN if there are none).
 
     Positive: some frame wobbles, kinks or curls more than both ends; a
-    linear blend of two convex shapes scores 0.
+    morph that only moves, turns and scales the shape scores 0.
     """
     ex = turning_excess(frames, ts, layout)
     return float(ex[1:-1].max()) if ex.size > 2 else float("nan")

@@ -16,7 +16,7 @@ from shapemorph.shape import as_shape  # noqa: E402
 
 morph_shapes = morph
 
-BENCH = Path(__file__).resolve().parents[2] / "shared" / "bench" / "real"
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks" / "data" / "real"
 FONTS = Path("/usr/share/fonts/truetype/dejavu")
 
 

@@ -31,10 +31,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.correspond.contours import ContourMatchParams, match_contours
+from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
 from shapemorph.correspond.align import align_vertices
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour, area_centroid
+from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
 from shapemorph.interpolate.appear import group_frames, unmatched_groups
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
@@ -100,6 +102,16 @@ def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex 
     out.reshape(out.shape[0], -1)[...] *= scale
     z = out.view(np.complex128)[..., 0]
     z += shift
+
+
+def _aligned_similarity(corr: Correspondence) -> ShapeSimilarity:
+    """The least-squares similarity of the aligned source onto the aligned target, by arc length."""
+    al = corr.alignment
+    s = cumulative_length(al.source, corr.closed)
+    weight = np.diff(s) if corr.closed else np.append(np.diff(s), 0.0)
+    weight = 0.5 * (weight + np.roll(weight, 1))
+    fit = fit_similarity(al.source.view(np.complex128)[:, 0], al.target.view(np.complex128)[:, 0], weight)
+    return ShapeSimilarity.from_complex(*fit) if fit is not None else ShapeSimilarity(1.0, 0.0, (0.0, 0.0))
 
 
 def _unit_exponent(*shapes: Shape) -> int:
@@ -188,16 +200,23 @@ class Morph:
         # Matched at a size where squares and areas stay finite: a power of two, exact.
         self._exponent = _unit_exponent(source, target)
         src, tgt = _scaled(source, -self._exponent), _scaled(target, -self._exponent)
-        self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
-        self._sides = sides = cc.index_pairs
+        if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
+            # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
+            # contours' own correspondence.
+            corr = match_features(src.contour(0), tgt.contour(0), params=params)
+            self.correspondences = (corr,)
+            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), _aligned_similarity(corr))
+            self._sides = sides = cc.index_pairs
+        else:
+            self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
+            self._sides = sides = cc.index_pairs
+            self.correspondences = tuple(self._match(src, tgt, params))
         holes, parents, closed = self._nesting(src, tgt)
-        self.correspondences = tuple(self._match(src, tgt, params))
         self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
-        self._groups = unmatched_groups(
-            sides, holes, parents, [p.point for p in cc.pairs],
-            [self._own(k, src, tgt).mean(axis=0) if not closed[k] else area_centroid(self._own(k, src, tgt))
-             for k in range(len(sides))],
-        )
+        centres = [None if i >= 0 and j >= 0 else
+                   (area_centroid if closed[k] else lambda c: c.mean(axis=0))(self._own(k, src, tgt))
+                   for k, (i, j) in enumerate(sides)]
+        self._groups = unmatched_groups(sides, holes, parents, [p.point for p in cc.pairs], centres)
         self._own_contours = {k: self._own(k, src, tgt) for g in self._groups for k in g.members}
         counts = [self._aligned[k][0].shape[0] if k in self._aligned else len(self._own_contours[k])
                   for k in range(len(sides))]

@@ -43,6 +43,7 @@ from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.geometry.arclength import resample_uniform
 from shapemorph.geometry.contour import area_centroid, orientation, signed_area
+from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
 from shapemorph.shape import Shape
 
 __all__ = [
@@ -101,29 +102,6 @@ class ContourMatchParams:
                 raise InvalidShapeError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not self.unmatched_cost > 0.0:
             raise InvalidShapeError(f"unmatched_cost must be positive, got {self.unmatched_cost}")
-
-
-@dataclass(frozen=True)
-class ShapeSimilarity:
-    """A similarity ``x -> scale * R(rotation_rad) x + translation`` (source onto target)."""
-
-    scale: float
-    rotation_rad: float
-    translation: tuple[float, float]
-
-    @property
-    def _a(self) -> complex:
-        return self.scale * complex(np.cos(self.rotation_rad), np.sin(self.rotation_rad))
-
-    def apply(self, points: np.ndarray) -> np.ndarray:
-        """Map ``(..., 2)`` source points onto the target."""
-        z = np.ascontiguousarray(points, dtype=np.float64).view(np.complex128)
-        return (self._a * z + complex(*self.translation)).view(np.float64)
-
-    def inverse(self, points: np.ndarray) -> np.ndarray:
-        """Map ``(..., 2)`` target points back onto the source."""
-        w = np.ascontiguousarray(points, dtype=np.float64).view(np.complex128)
-        return ((w - complex(*self.translation)) / self._a).view(np.float64)
 
 
 @dataclass(frozen=True)
@@ -329,15 +307,9 @@ def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) 
         zs.append(z)
         ws.append(w)
         wts.append(np.full(_N_SAMPLES, perim / _N_SAMPLES))
-    if zs:
-        z, w, wt = np.concatenate(zs), np.concatenate(ws), np.concatenate(wts)
-        zm, wm = np.average(z, weights=wt), np.average(w, weights=wt)
-        den = float(np.sum(wt * np.abs(z - zm) ** 2))
-        if den > 0.0:
-            a = np.sum(wt * np.conj(z - zm) * (w - wm)) / den
-            if abs(a) > 0.0:
-                b = wm - a * zm
-                return ShapeSimilarity(float(abs(a)), float(np.angle(a)), (float(b.real), float(b.imag)))
+    fit = fit_similarity(np.concatenate(zs), np.concatenate(ws), np.concatenate(wts)) if zs else None
+    if fit is not None:
+        return ShapeSimilarity.from_complex(*fit)
     (lo_s, hi_s), (lo_t, hi_t) = source.bounds, target.bounds
     scale = float(np.hypot(*(hi_t - lo_t)) / np.hypot(*(hi_s - lo_s)))
     shift = 0.5 * (lo_t + hi_t) - scale * 0.5 * (lo_s + hi_s)

@@ -227,19 +227,26 @@ class FrameInterpolator:
         m, k = tri.shape[0], self._free.size
         basis = np.stack([np.broadcast_to(np.eye(2), S.shape), np.broadcast_to(_ROT90, S.shape), S, _ROT90 @ S], 1)
         contrib = np.matmul((w[:, None, None] * G)[:, None], np.swapaxes(basis, -1, -2))  # (m, 4, 3, 2)
-        r = (4 * np.arange(m)[:, None, None, None] + np.arange(4)[None, :, None, None]) + np.zeros((1, 1, 3, 2), int)
-        cidx = 2 * tri[:, None, :, None] + np.arange(2)[None, None, None, :] + np.zeros((1, 4, 1, 1), int)
-        rhs_map = scipy.sparse.coo_matrix((contrib.ravel(), (r.ravel(), cidx.ravel())), shape=(4 * m, 2 * n)).tocsc()
-        rhs_map = rhs_map[:, (2 * self._free[:, None] + np.arange(2)).ravel()]  # the free vertices' columns
+        # Rows: the four coefficients of each triangle; columns: the free vertices' x and y.
+        position = np.full(n, -1)
+        position[self._free] = np.arange(k)
+        col = position[tri]  # (m, 3)
+        r = np.broadcast_to((4 * np.arange(m)[:, None, None, None] + np.arange(4)[None, :, None, None]), contrib.shape)
+        c = np.broadcast_to(2 * col[:, None, :, None] + np.arange(2), contrib.shape)
+        keep = c >= 0
+        r, c, vals = r[keep], c[keep], contrib[keep]
         if self._cho is None:
-            self._rhs = rhs_map.T.tocsr()  # (2 k, 4 m), applied to the coefficients' transpose
-        elif self._inverse is not None:
+            # (2 k, 4 m), applied to the coefficients' transpose.
+            self._rhs = scipy.sparse.coo_matrix((vals, (c, r)), shape=(2 * k, 4 * m)).tocsr()
+            return
+        rhs = np.zeros((4 * m, 2 * k))
+        np.add.at(rhs, (r, c), vals)
+        if self._inverse is not None:
             # The inverse folded into the map: one small product per evaluation (kept on one
             # BLAS thread, see serial_matmul) gives the vertices.
-            per_vertex = rhs_map.toarray().reshape(4 * m, k, 2)
-            self._inverse = np.einsum("ij,qjd->qid", self._inverse, per_vertex).reshape(4 * m, 2 * k)
+            self._inverse = np.einsum("ij,qjd->qid", self._inverse, rhs.reshape(4 * m, k, 2)).reshape(4 * m, 2 * k)
         else:
-            self._rhs = rhs_map.toarray()
+            self._rhs = rhs
 
     def _factor(self, tri: np.ndarray, live: np.ndarray, local: np.ndarray) -> bool:
         """Factor the system with one vertex of every connected piece pinned; False if ill-conditioned.

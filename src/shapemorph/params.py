@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from shapemorph.correspond.prior import check_rotation
 from shapemorph.errors import InvalidShapeError
 
 __all__ = ["DetectionParams", "MatchParams"]
@@ -80,14 +81,15 @@ class MatchParams:
     skip_cost : float
         Default matcher: price of leaving one feature point unmatched, in the
         units of the correspondence cost.
-    rotation_penalty : float
-        Default matcher: the global alignment ranks cyclic offsets by
-        ``residual * (1 + rotation_penalty * (1 - cos rotation) / 2)``, so
-        different shapes drawn in the same orientation are read without
-        turning while a rotated copy of a shape still reads as rotated.
-        Off by default: measured on held-out ground-truth pairs and on the
-        real pairs, 0.6 with tighter ties lost on both (it misreads a posed
-        heart and raised the median area deviation from 0.046 to 0.061).
+    rotation : {"auto", "none", "free"}
+        Default matcher, closed contours: which reading of the pair the
+        global prior takes.  ``"free"`` is rotation-invariant (the best fit
+        at any rotation, the least rotation among the ties of a symmetric
+        shape); ``"none"`` never turns the shape by more than
+        :data:`~shapemorph.correspond.prior.UPRIGHT_CONE_DEG`; ``"auto"``
+        keeps the shape upright unless the turned reading both fits better
+        and agrees in detail once turned, as a rotated copy does (see
+        :mod:`shapemorph.correspond.prior`).
     persistence_scale : float or None
         Default matcher: keep only feature points that are still IPAN
         candidates with the arm lengths multiplied by this factor (points on
@@ -103,7 +105,7 @@ class MatchParams:
     prior_weight: float = 1.0
     skip_cost: float = 0.25
     persistence_scale: float | None = None
-    rotation_penalty: float = 0.0
+    rotation: str = "auto"
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)
@@ -115,8 +117,7 @@ class MatchParams:
         for name in ("prior_sigma", "skip_cost"):
             if not getattr(self, name) > 0.0:
                 raise InvalidShapeError(f"{name} must be positive, got {getattr(self, name)}")
-        if not self.rotation_penalty >= 0.0:
-            raise InvalidShapeError(f"rotation_penalty must be >= 0, got {self.rotation_penalty}")
+        check_rotation(self.rotation)
         if not self.prior_weight >= 0.0:
             raise InvalidShapeError(f"prior_weight must be >= 0, got {self.prior_weight}")
         if self.persistence_scale is not None and not self.persistence_scale >= 1.0:

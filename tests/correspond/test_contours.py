@@ -159,6 +159,8 @@ def test_params_are_validated():
         ContourMatchParams(unmatched_cost=0.0)
     with pytest.raises(InvalidShapeError):
         ContourMatchParams(position_weight=-1.0)
+    with pytest.raises(InvalidShapeError, match="rotation"):
+        ContourMatchParams(rotation="upright")
 
 
 def test_high_unmatched_cost_never_leaves_equal_counts_unmatched():
@@ -191,18 +193,46 @@ def _blob(rng, centre, radius, n):
     return np.column_stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)])
 
 
-def test_shape_term_is_global_alignment_residual_bit_for_bit():
+@pytest.mark.parametrize("rotation", ["auto", "none", "free"])
+def test_shape_term_is_global_alignment_residual_bit_for_bit(rotation):
     from shapemorph.correspond.contours import _N_SAMPLES, _ccw
     from shapemorph.correspond.prior import global_alignment
 
     rng = np.random.default_rng(3)
-    src = as_shape([_blob(rng, (3 * k, 0), 1.0, int(rng.integers(5, 90))) for k in range(6)])
-    tgt = as_shape([_blob(rng, (3 * k, 1), 1.2, int(rng.integers(5, 90))) for k in range(7)])
-    got = contour_cost(src, tgt, range(6), range(7),
-                       ContourMatchParams(position_weight=0.0, size_weight=0.0, shape_weight=1.0))
-    want = np.array([[global_alignment(_ccw(p), _ccw(q), n_samples=_N_SAMPLES).residual
+    src = [_blob(rng, (3 * k, 0), 1.0, int(rng.integers(5, 90))) for k in range(6)]
+    tgt = [_blob(rng, (3 * k, 1), 1.2, int(rng.integers(5, 90))) for k in range(7)]
+    # Turned copies too, so that every branch of the reading rule is taken.
+    turn = lambda c, deg: (c - c.mean(0)) @ np.array([[np.cos(np.deg2rad(deg)), -np.sin(np.deg2rad(deg))],
+                                                      [np.sin(np.deg2rad(deg)), np.cos(np.deg2rad(deg))]]).T
+    tgt += [turn(c, deg) + [30, 0] for c, deg in zip(src, (100, -60, 30, 170))]
+    src, tgt = as_shape(src), as_shape(tgt)
+    params = ContourMatchParams(position_weight=0.0, size_weight=0.0, shape_weight=1.0, rotation=rotation)
+    got = contour_cost(src, tgt, range(src.n_contours), range(tgt.n_contours), params)
+    want = np.array([[global_alignment(_ccw(p), _ccw(q), n_samples=_N_SAMPLES, rotation=rotation).residual
                       for q in tgt.contours] for p in src.contours])
     assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("rotation", ["auto", "free", "none"])
+def test_whole_shape_similarity_follows_the_rotation_setting(rotation):
+    from shapemorph.correspond.prior import UPRIGHT_CONE_DEG
+    from shapemorph.examples import example_shape
+
+    heart = example_shape("heart")
+    lo, hi = heart.min(0), heart.max(0)
+    size = float(np.max(hi - lo))
+    small = (heart - heart.mean(0))[::-1]  # asymmetric holes: a turn cannot hide in them
+    holes = [0.2 * small + lo + [0.32 * size, 0.55 * size], 0.12 * small + lo + [0.66 * size, 0.6 * size]]
+    ang = np.deg2rad(100.0)
+    R = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+    src = as_shape([heart] + holes)
+    tgt = as_shape([1.3 * c @ R.T + [2.0, 1.0] for c in [heart] + holes])
+    sim = match_contours(src, tgt, params=ContourMatchParams(rotation=rotation)).similarity
+    if rotation == "none":
+        assert abs(np.rad2deg(sim.rotation_rad)) <= UPRIGHT_CONE_DEG + 1e-9
+    else:  # a turned copy: the turn is kept
+        assert np.rad2deg(sim.rotation_rad) == pytest.approx(100.0, abs=2.0)
+        assert sim.scale == pytest.approx(1.3, rel=1e-2)
 
 
 def _all_edges_distance(points, rings):

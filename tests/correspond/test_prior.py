@@ -55,3 +55,170 @@ def test_open_alignment_fits_rotation():
     g = open_alignment(P, P @ rot(30).T * 2)
     assert np.rad2deg(g.rotation_rad) == pytest.approx(30, abs=1e-6)
     assert g.scale == pytest.approx(2, rel=1e-9)
+
+
+# --------------------------------------------------------------------------- the orientation rule
+import shapemorph  # noqa: E402
+from shapemorph.correspond.prior import UPRIGHT_CONE_DEG, _alignment_costs, _elastic_distance  # noqa: E402
+from shapemorph.correspond.prior import turn_evidence  # noqa: E402
+from shapemorph.errors import InvalidShapeError  # noqa: E402
+from shapemorph.geometry.normalise import normalise_invariant  # noqa: E402
+
+# Two different outlines drawn upright: an "L" and a "1" (flag and foot).  The best fit
+# of the whole outlines turns the L by about 160 degrees (its foot onto the 1's flag).
+GLYPH_L = np.array([(0, 0), (3, 0), (3, 1), (1, 1), (1, 5), (0, 5)], float)
+GLYPH_ONE = np.array([(0, 0), (3, 0), (3, 0.8), (2, 0.8), (2, 5), (1.2, 5), (0, 3.9), (0.3, 3.5),
+                      (1.1, 4.1), (1.1, 0.8), (0, 0.8)], float)
+
+
+def warp(P, seed, strength=0.05):
+    """A smooth random displacement (a few Gaussian bumps) of an outline."""
+    rng = np.random.default_rng(seed)
+    size = float(np.ptp(P, axis=0).max())
+    centres = P.min(0) + rng.random((4, 2)) * np.ptp(P, axis=0)
+    disp = rng.normal(0, strength * size, (4, 2))
+    d2 = ((P[:, None, :] - centres[None]) ** 2).sum(-1)
+    return P + np.exp(-d2 / (2 * (0.35 * size) ** 2)) @ disp
+
+
+def cyclic_distance(a, b):
+    d = abs(a - b) % 1.0
+    return min(d, 1.0 - d)
+
+
+def test_turned_copies_are_read_turned_under_auto_and_free():
+    for name, seed in (("heart", 1), ("person_arms_up", 2)):
+        P = shapemorph.example_shape(name)
+        Q = resample_uniform(warp(P, seed), True, 301, offset=0.37) @ rot(100).T * 0.8
+        for mode in ("auto", "free"):
+            g = global_alignment(normalise_invariant(P), normalise_invariant(Q), rotation=mode)
+            assert np.rad2deg(g.rotation_rad) == pytest.approx(100, abs=8), (name, mode)
+            assert cyclic_distance(g.target_param(0.37), 0.0) < 0.02
+            assert not g.upright
+        g = global_alignment(normalise_invariant(P), normalise_invariant(Q))
+        assert g.turn_evidence > 10.0  # far from the threshold (1)
+
+
+def test_different_upright_outlines_are_read_upright_under_auto_and_none():
+    P = normalise_invariant(resample_uniform(GLYPH_L, True, 300))
+    Q = normalise_invariant(resample_uniform(GLYPH_ONE, True, 260, offset=0.3))
+    free = global_alignment(P, Q, rotation="free")
+    assert abs(np.rad2deg(free.rotation_rad)) > 120  # the tempting reading
+    for mode in ("auto", "none"):
+        g = global_alignment(P, Q, rotation=mode)
+        assert g.upright and abs(np.rad2deg(g.rotation_rad)) <= UPRIGHT_CONE_DEG + 1e-9
+        # The upright reading fits worse than the turned one, but the turned one does not
+        # agree in detail: both feet at the bottom, the L's corner at the top left.
+        assert g.residual > free.residual
+        assert cyclic_distance(g.offset, free.offset) > 0.2
+    assert global_alignment(P, Q).turn_evidence < 0.1
+
+
+def test_the_matcher_follows_the_rotation_setting():
+    P = resample_uniform(GLYPH_L, True, 300)
+    Q = resample_uniform(GLYPH_ONE, True, 260, offset=0.3)
+    for mode, upright in (("auto", True), ("none", True), ("free", False)):
+        c = shapemorph.match_features(P, Q, rotation=mode)
+        assert c.prior.upright == upright, mode
+    m = shapemorph.morph(P, Q, rotation="none")
+    assert m.frames([0.5]).shape[1] > 0
+
+
+@pytest.mark.parametrize("turn", [0, 40, 100, -150])
+def test_free_is_invariant_to_turning_the_target(turn):
+    P = normalise_invariant(shapemorph.example_shape("person_arms_down"))
+    Q = normalise_invariant(resample_uniform(warp(shapemorph.example_shape("person_arms_up"), 5), True, 280))
+    ref = global_alignment(P, Q, rotation="free")
+    g = global_alignment(P, Q @ rot(turn).T, rotation="free")
+    assert cyclic_distance(g.offset, ref.offset) < 1e-3
+    assert np.angle(np.exp(1j * (g.rotation_rad - ref.rotation_rad - np.deg2rad(turn)))) == pytest.approx(0, abs=1e-3)
+    assert g.residual == pytest.approx(ref.residual, rel=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_none_never_turns_beyond_the_cone(seed):
+    rng = np.random.default_rng(seed)
+    names = shapemorph.examples.EXAMPLES
+    P = shapemorph.example_shape(names[seed % len(names)])
+    Q = shapemorph.example_shape(names[(seed + 1) % len(names)]) if seed % 2 else warp(P, seed)
+    Q = resample_uniform(Q, True, 250, offset=rng.random()) @ rot(rng.uniform(-180, 180)).T
+    g = global_alignment(normalise_invariant(P), normalise_invariant(Q), rotation="none")
+    assert abs(np.rad2deg(g.rotation_rad)) <= UPRIGHT_CONE_DEG + 1e-9
+    assert g.upright
+    # The residual reported is that of the fit held in the cone: at least the free one.
+    assert g.residual >= global_alignment(normalise_invariant(P), normalise_invariant(Q), rotation="free").residual
+
+
+@pytest.mark.parametrize("mode", ["auto", "free", "none"])
+def test_a_star_turned_by_100_degrees_reads_as_the_least_turn(mode):
+    P = star()
+    Q = resample_uniform(P, True, 97, offset=0.3) @ rot(100).T
+    g = global_alignment(P, Q, rotation=mode)
+    expected = {"auto": 28.0, "free": 28.0, "none": UPRIGHT_CONE_DEG}[mode]  # 100 - 72: a tip one step back
+    assert np.rad2deg(g.rotation_rad) == pytest.approx(expected, abs=1.0)
+
+
+def test_rotation_setting_is_validated():
+    with pytest.raises(InvalidShapeError, match="rotation"):
+        global_alignment(blob(), blob(), rotation="upright")
+    with pytest.raises(InvalidShapeError, match="rotation"):
+        shapemorph.MatchParams(rotation="sometimes")
+
+
+def _elastic_reference(tp, tq, shift, rotation, band):
+    """Plain recursion over the same steps (target advances 0, 1 or 2 per source sample)."""
+    m = tp.size
+    best = {(0, 0): 1 - np.cos(tq[shift % m] - rotation - tp[0])}
+    for i in range(1, m):
+        for d in range(-band, band + 1):
+            prev = [best[(i - 1, e)] for e in (d + 1, d, d - 1) if (i - 1, e) in best]
+            if prev:
+                best[(i, d)] = min(prev) + 1 - np.cos(tq[(shift + i + d) % m] - rotation - tp[i])
+    return best[(m - 1, 0)] / m
+
+
+def test_elastic_distance_equals_the_plain_recursion():
+    rng = np.random.default_rng(4)
+    m = 30
+    tp, tq = rng.uniform(-np.pi, np.pi, (2, 3, m))
+    shift = np.array([0, 7, 29])
+    turn = np.array([0.0, 1.0, -2.5])
+    band = max(1, int(round(0.08 * m)))
+    got = _elastic_distance(_alignment_costs(tp, tq, shift, turn))
+    want = [_elastic_reference(tp[r], tq[r], shift[r], turn[r], band) for r in range(3)]
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+
+
+def test_elastic_distance_forgives_sliding_along_the_outline():
+    # The same turning function, reparametrised smoothly: (almost) no distance.
+    m = 256
+    u = np.arange(m) / m
+    tp = np.angle(np.exp(1j * (2 * np.pi * u + 0.8 * np.sin(6 * np.pi * u))))
+    v = u + 0.02 * np.sin(2 * np.pi * u)
+    tq = np.angle(np.exp(1j * (2 * np.pi * v + 0.8 * np.sin(6 * np.pi * v) + 0.7)))
+    d = _elastic_distance(_alignment_costs(tp[None], tq[None], np.array([0]), np.array([0.7])))[0]
+    rigid = np.mean(1 - np.cos(tq - 0.7 - tp))
+    assert d < 0.1 * rigid
+
+
+def test_elastic_distance_lies_between_its_bounds():
+    # The bounds that let global_alignment skip the alignment: the straight path's mean
+    # cost from above, the mean of each source sample's least cost from below.
+    rng = np.random.default_rng(8)
+    tp, tq = rng.normal(0, 0.6, (2, 5, 256)).cumsum(axis=2) * 0.1
+    cost = _alignment_costs(tp, tq, rng.integers(0, 256, 5), rng.uniform(-1, 1, 5))
+    d = _elastic_distance(cost)
+    assert np.all(cost.min(axis=2).mean(axis=1) <= d + 1e-15)
+    assert np.all(d <= cost[:, :, cost.shape[2] // 2].mean(axis=1) + 1e-15)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_bounded_decision_equals_the_exact_one(seed):
+    rng = np.random.default_rng(seed)
+    names = shapemorph.examples.EXAMPLES
+    P = normalise_invariant(shapemorph.example_shape(names[seed % len(names)]))
+    Q = warp(shapemorph.example_shape(names[(seed // 2) % len(names)]), seed, 0.08)
+    Q = normalise_invariant(resample_uniform(Q, True, 200, offset=rng.random()) @ rot(rng.uniform(-150, 150)).T)
+    g, exact = global_alignment(P, Q), turn_evidence(P, Q)
+    assert (g.turn_evidence > 1.0) == (exact > 1.0) or (np.isnan(g.turn_evidence) and np.isnan(exact))
+    assert np.isnan(exact) == (abs(np.rad2deg(global_alignment(P, Q, rotation="free").rotation_rad)) <= UPRIGHT_CONE_DEG)

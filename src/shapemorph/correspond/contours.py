@@ -10,9 +10,9 @@ where ``c`` is a contour's area centroid and ``s`` the square root of its
 area, both in its shape's normalised frame (the *whole* shape translated and
 scaled so that its bounding box is centred and has diagonal 1), and ``r_ij``
 is the paper's shape similarity on whole contours: the relative residual of
-the best similarity fit over all cyclic offsets
-(:func:`~shapemorph.correspond.prior.global_alignment`; 0 for similar
-contours, 1 at most).  Every quantity is independent of the order of the
+the similarity fit at the reading the global alignment takes
+(:func:`~shapemorph.correspond.prior.global_alignment` under
+``ContourMatchParams.rotation``; 0 for similar contours, 1 at most).  Every quantity is independent of the order of the
 contours in the file and of their start vertices.  A contour may also stay
 unmatched at ``unmatched_cost``, and then vanishes (or appears) at a point:
 
@@ -26,7 +26,8 @@ unmatched at ``unmatched_cost``, and then vanishes (or appears) at a point:
 
 The whole-shape similarity is the least-squares similarity between all
 matched contours, sampled uniformly in arc length and put in
-correspondence by their global alignments.
+correspondence by their global alignments; with ``rotation="auto"`` it is
+held upright unless the contours that read turned hold most of the length.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 from scipy.spatial import cKDTree
 
-from shapemorph.correspond.prior import global_alignment
+from shapemorph.correspond.prior import check_rotation, choose_offsets, global_alignment, similarity_fit
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.nesting import points_in_polygon
 from shapemorph.geometry.arclength import resample_uniform
@@ -61,11 +62,6 @@ _MAX_BOUNDARY = 512  # boundary vertices used for clearance
 # Contour pairs whose shape similarity is evaluated at once: 2,048 x _N_SAMPLES complex
 # values (8 MiB) per array.
 _PAIR_CHUNK = 2048
-# The ranking of cyclic offsets in global_alignment (its defaults), evaluated here for
-# many pairs at once; a test checks the two agree.
-_TIE_TOLERANCE = 0.002
-_TIE_RELATIVE = 0.15
-_ROTATION_PENALTY = 0.6
 # Clearance: (point, edge) pairs measured all at once below this, else via a k-d tree
 # and the _NEAREST tree points nearest to each point.
 _DISTANCE_CHUNK = 1 << 20
@@ -88,12 +84,18 @@ class ContourMatchParams:
     unmatched_cost : float
         Cost of leaving one contour without a partner (it then vanishes or
         appears).  A pair costing more than twice this is never made.
+    rotation : {"auto", "none", "free"}
+        Which reading of each contour pair the global alignment takes (see
+        :func:`~shapemorph.correspond.prior.global_alignment`), for the
+        shape term and for the whole-shape similarity; the same setting as
+        :attr:`~shapemorph.params.MatchParams.rotation`.
     """
 
     position_weight: float = 1.0
     size_weight: float = 0.5
     shape_weight: float = 1.0
     unmatched_cost: float = 1.0
+    rotation: str = "auto"
 
     def __post_init__(self) -> None:
         for name in ("position_weight", "size_weight", "shape_weight"):
@@ -101,6 +103,7 @@ class ContourMatchParams:
                 raise InvalidShapeError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not self.unmatched_cost > 0.0:
             raise InvalidShapeError(f"unmatched_cost must be positive, got {self.unmatched_cost}")
+        check_rotation(self.rotation)
 
 
 @dataclass(frozen=True)
@@ -240,34 +243,19 @@ def _features(shape: Shape, with_shape: bool) -> _ContourFeatures:
     return _ContourFeatures(cents, sizes, spectra, energy)
 
 
-def _alignment_residuals(fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """``global_alignment(...).residual`` of the contour pairs ``(i[k], j[k])``, vectorised.
+def _alignment_residuals(
+    fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray, rotation: str
+) -> np.ndarray:
+    """``global_alignment(..., rotation=rotation).residual`` of the contour pairs ``(i[k], j[k])``, vectorised.
 
-    The same arithmetic as :func:`~shapemorph.correspond.prior.global_alignment`
-    on the same samples, so the values agree bit for bit.  The rotation-weighted
-    score lies between the residual and ``1 + _ROTATION_PENALTY`` times it, so
-    offsets whose residual alone exceeds the tie window of the best possible
-    score can never be chosen nor block a local minimum; their rotations are
-    not computed.
+    The same readings (:func:`~shapemorph.correspond.prior.choose_offsets`)
+    on the same samples, so the values agree bit for bit.
     """
     out = np.empty(i.size)
-    grow = 1.0 + _ROTATION_PENALTY
     for s in range(0, i.size, _PAIR_CHUNK):
         a, b = i[s : s + _PAIR_CHUNK], j[s : s + _PAIR_CHUNK]
-        c = np.fft.ifft(np.conj(fs.spectra[a]) * ft.spectra[b], axis=1)
-        residuals = np.clip(1.0 - np.abs(c) ** 2 / (fs.energy[a] * ft.energy[b])[:, None], 0.0, 1.0)
-        bound = grow * residuals.min(axis=1, keepdims=True)
-        live = residuals <= (bound + _TIE_TOLERANCE + _TIE_RELATIVE * bound) * (1.0 + 1e-12)
-        rotations = np.zeros(c.shape)
-        score = np.full(c.shape, np.inf)
-        rotations[live] = np.angle(c[live])
-        score[live] = residuals[live] * (1.0 + _ROTATION_PENALTY * 0.5 * (1.0 - np.cos(rotations[live])))
-        best = score.min(axis=1, keepdims=True)
-        near = score <= best + _TIE_TOLERANCE + _TIE_RELATIVE * best
-        local = near & (score <= np.roll(score, 1, axis=1)) & (score <= np.roll(score, -1, axis=1))
-        local = np.where(local.any(axis=1, keepdims=True), local, near)
-        key = np.where(local, np.abs(rotations) + 1e-9 * residuals, np.inf)
-        out[s : s + _PAIR_CHUNK] = residuals[np.arange(a.size), np.argmin(key, axis=1)]
+        _, _, _, residual, _ = choose_offsets(fs.spectra[a], ft.spectra[b], fs.energy[a], ft.energy[b], rotation)
+        out[s : s + _PAIR_CHUNK] = residual
     return out
 
 
@@ -278,7 +266,7 @@ def _pair_cost(
     size = np.abs(np.log(fs.sizes[i][:, None] / ft.sizes[j][None, :]))
     shape_term = np.zeros((i.size, j.size))
     if params.shape_weight > 0.0 and i.size and j.size:
-        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size))
+        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size), params.rotation)
         shape_term = pairs.reshape(i.size, j.size)
     return params.position_weight * pos + params.size_weight * size + params.shape_weight * shape_term
 
@@ -325,30 +313,37 @@ def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, flo
     return [(int(r), int(c), float(cost[r, c])) for r, c in zip(rows, cols) if r < n and c < m]
 
 
-def _fit_similarity(source: Shape, target: Shape, pairs: list[tuple[int, int]]) -> ShapeSimilarity:
-    """Least-squares similarity from the matched contours (bounding boxes if none)."""
+def _fit_similarity(
+    source: Shape, target: Shape, pairs: list[tuple[int, int]], rotation: str
+) -> ShapeSimilarity:
+    """Least-squares similarity from the matched contours (bounding boxes if none).
+
+    Each pair is put in correspondence by its global alignment under
+    ``rotation``; the similarity is held upright (its rotation within the
+    cone) unless the pairs that read turned hold most of the length.
+    """
     zs, ws, wts = [], [], []
+    turned = 0.0
     # A canonical order (by position): the sums, hence every later tie-break, do not
     # depend on the order of the contours in the files.
     key = {i: tuple(_centroid(source.contours[i])) for i, _ in pairs}
     for i, j in sorted(pairs, key=lambda p: key[p[0]]):
         p, q = _ccw(source.contours[i]), _ccw(target.contours[j])
-        g = global_alignment(p, q, n_samples=_N_SAMPLES)
+        g = global_alignment(p, q, n_samples=_N_SAMPLES, rotation=rotation)
         z = resample_uniform(p, True, _N_SAMPLES) @ np.array([1.0, 1.0j])
         w = resample_uniform(q, True, _N_SAMPLES, offset=g.offset) @ np.array([1.0, 1.0j])
         perim = float(np.abs(np.diff(np.append(z, z[0]))).sum())
         zs.append(z)
         ws.append(w)
         wts.append(np.full(_N_SAMPLES, perim / _N_SAMPLES))
+        turned += 0.0 if g.upright else perim
     if zs:
-        z, w, wt = np.concatenate(zs), np.concatenate(ws), np.concatenate(wts)
-        zm, wm = np.average(z, weights=wt), np.average(w, weights=wt)
-        den = float(np.sum(wt * np.abs(z - zm) ** 2))
-        if den > 0.0:
-            a = np.sum(wt * np.conj(z - zm) * (w - wm)) / den
-            if abs(a) > 0.0:
-                b = wm - a * zm
-                return ShapeSimilarity(float(abs(a)), float(np.angle(a)), (float(b.real), float(b.imag)))
+        wt = np.concatenate(wts)
+        upright = rotation == "none" or (rotation == "auto" and turned <= 0.5 * float(wt.sum()))
+        fit = similarity_fit(np.concatenate(zs), np.concatenate(ws), wt, upright=upright)
+        if fit is not None:
+            a, b = fit
+            return ShapeSimilarity(float(abs(a)), float(np.angle(a)), (float(b.real), float(b.imag)))
     (lo_s, hi_s), (lo_t, hi_t) = source.bounds, target.bounds
     scale = float(np.hypot(*(hi_t - lo_t)) / np.hypot(*(hi_s - lo_s)))
     shift = 0.5 * (lo_t + hi_t) - scale * 0.5 * (lo_s + hi_s)
@@ -537,7 +532,7 @@ def match_contours(
         assign([h for h in holes_s.get(i, ()) if h not in fixed_s],
                [h for h in holes_t.get(j, ()) if h not in fixed_t])
     matched = [(i, j) for i, (j, _) in pair_of.items() if j >= 0]
-    sim = _fit_similarity(source, target, matched)
+    sim = _fit_similarity(source, target, matched, params.rotation)
     matched_t = {j: i for i, j in matched}
     outer_back = {j: i for i, j in outer_match.items()}
     # One grid per body, however many holes shrink into it.

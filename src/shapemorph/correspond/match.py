@@ -11,13 +11,17 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
 
 1. A **global prior**: the closed-form similarity fit of the whole contours at
    every cyclic offset (:func:`~shapemorph.correspond.prior.global_alignment`,
-   FFT, O(n log n)) gives the overall rotation, scale and start offset, with
-   near-ties resolved to the least rotation.  The orientation term ``r`` is
-   measured relative to that rotation, and a pair far from the prior's
-   prediction pays ``prior_weight * (deviation / prior_sigma)**2``.  This
-   resolves symmetric shapes to the least-motion reading, and featureless
-   shapes (circles, ovals) are anchored on the prior instead of on
-   arbitrary vertices.
+   FFT, O(n log n)) gives the overall rotation, scale and start offset.
+   Which reading it takes follows ``rotation``: by default the upright one
+   (turning by at most 5 degrees) unless a turned reading both fits better
+   and agrees in detail once turned, as a posed copy does; two different
+   outlines drawn upright often fit better turned, by their proportions
+   alone.  Near-ties resolve to the least rotation.  The orientation term
+   ``r`` is measured relative to the prior's rotation, and a pair far from
+   its prediction pays ``prior_weight * (deviation / prior_sigma)**2``.
+   This resolves symmetric shapes to the least-motion reading, and
+   featureless shapes (circles, ovals) are anchored on the prior instead of
+   on arbitrary vertices.
 2. **Skips instead of many-to-one**: the DP
    (:func:`~shapemorph.correspond.skip_dp.cyclic_skip_dp`) may leave a
    feature point unmatched at ``skip_cost``, so one-to-one pairs come out
@@ -29,10 +33,9 @@ paper's bounding box (ALGORITHM A4), which turns with the shape: the
 correspondence then does not change when both shapes are turned by any
 angle (same figures on both benchmarks to the precision below).
 
-Optional, off by default because they did not pay: a persistence filter on
+Optional, off by default because it did not pay: a persistence filter on
 detections (``persistence_scale``: keep a candidate only if it is still one
-with arms twice as long) and a rotation penalty in the prior
-(``rotation_penalty``).
+with arms twice as long).
 
 Measured with ``benchmarks/match_quality.py`` (the 22 ground-truth bench
 pairs) and ``benchmarks/synthetic_pairs.py`` (held-out pairs made the same
@@ -46,15 +49,12 @@ paper (published, exact)                0.056 / 0.065    0.101 / 0.086
 global prior alone (uniform arc length) 0.012 / 0.020    0.016 / 0.026
 prior + skip DP (default)               0.007 / 0.017    0.014 / 0.020
 default + persistence filter (x2)       0.007 / 0.017    0.014 / 0.020
-default + rotation penalty 0.6          0.007 / 0.017    0.014 / 0.020
 ======================================  ===============  ===============
 
-The persistence filter doubles the detection time for no gain; the rotation
-penalty (with the tighter tie rule it needs) raised the median area
-deviation on the real pairs from 0.046 to 0.061 and misread a posed heart
-unless its ties were loose.  A plain tie rule on the prior (offsets whose
-residual is within 0.002 + 15% of the best count as ties; the least
-rotation wins) resolves symmetric shapes.
+The persistence filter doubles the detection time for no gain.  The
+orientation rule leaves these figures as they were (the posed pairs keep
+their turn) and stops different outlines drawn upright from turning over on
+their way (``benchmarks/ROTATION.md``).
 """
 
 from __future__ import annotations
@@ -144,7 +144,7 @@ def match_features(
         Whether array inputs are closed (ignored for Contours).
     params : MatchParams, optional
         Settings; keyword ``overrides`` replace single fields, e.g.
-        ``matcher="paper"``, ``weights=(1, 0.5, 0)``, or detection fields
+        ``matcher="paper"``, ``weights=(1, 0.5, 0)``, ``rotation="none"``, or detection fields
         ``alpha_max_deg``, ``d_min_rel``, ``d_max_ratio``, ``smooth``.
 
     Returns
@@ -270,7 +270,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     closed = src.closed
     idx1 = _persistent(src, idx1, params)
     idx2 = _persistent(tgt, idx2, params)
-    prior = global_alignment(P, Q, rotation_penalty=params.rotation_penalty) if closed else open_alignment(P, Q)
+    prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q)
     if idx1.size == 0 or idx2.size == 0:
         return np.zeros((0, 2), np.int64), prior, idx1, idx2
     u1 = vertex_params(P, closed)[idx1]

@@ -3,10 +3,30 @@
 Both contours are resampled uniformly in arc length; the closed-form
 similarity fit (the same least-squares fit as the feature metric, Eqs. 1-5,
 here on whole contours) is evaluated at every cyclic start offset at once by
-FFT cross-correlation, in O(n log n).  The result is the overall rotation,
-scale and the start offset that maps source arc length onto target arc
-length.  Near-ties (symmetric shapes: a star, an ``o``) resolve to the
-least rotation, which is the least-motion reading of the pair.
+FFT cross-correlation, in O(n log n).  An offset with its fit is a
+*reading*; near-ties (a star, an ``o``) resolve to the least rotation.
+Which reading is taken follows ``rotation``:
+
+- ``"free"``: the best fit at any rotation (rotation-invariant).
+- ``"none"``: the best fit with its rotation held within
+  ``UPRIGHT_CONE_DEG``: the free fit at an offset, turning by ``theta``,
+  projected onto the cone's nearer edge, with relative residual
+  ``1 - (1 - r) cos^2(|theta| - cone)``.
+- ``"auto"`` (default): that upright reading, unless the free one turns
+  beyond the cone and is credible, ``rho * (DETAIL_SCALE / D)**2 > 1``:
+  ``rho`` is the upright reading's residual over the free one's, ``D`` the
+  elastic distance between the two outlines' turning functions at the free
+  reading (mean ``1 - cos`` of the tangent angle difference along the best
+  monotone alignment).  Readings less than 2% of the perimeter apart are
+  one, and keep the free fit.
+
+Why the detail: the whole-outline residual is dominated by proportions, so
+two different outlines drawn upright often fit better turned (a tall state
+onto a wide one, by 10x), by factors that posed copies of a roundish outline
+also show (2x): a ratio of residuals alone cannot tell them apart.  A posed
+copy also agrees in detail once turned; its warp slides points along the
+outline, which the elastic distance forgives, but keeps corners and bends.
+``benchmarks/ROTATION.md`` has the measurements.
 """
 
 from __future__ import annotations
@@ -15,14 +35,48 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.arclength import resample_uniform
 
-__all__ = ["GlobalAlignment", "global_alignment", "open_alignment"]
+__all__ = [
+    "DETAIL_SCALE",
+    "ROTATION_MODES",
+    "UPRIGHT_CONE_DEG",
+    "GlobalAlignment",
+    "check_rotation",
+    "choose_offsets",
+    "global_alignment",
+    "open_alignment",
+    "similarity_fit",
+    "turn_evidence",
+]
+
+ROTATION_MODES = ("auto", "none", "free")
+UPRIGHT_CONE_DEG = 5.0
+# Elastic turning distance at which a turned reading is credible if it fits as well as
+# the upright one; each doubling of the distance asks for a 4x better fit.
+DETAIL_SCALE = 0.019
+
+_TIE_TOLERANCE = 0.002
+_TIE_RELATIVE = 0.15
+_DETAIL_SAMPLES = 256  # samples of the turning functions
+_DETAIL_SMOOTH_REL = 0.005  # Gaussian smoothing of the outlines, fraction of the perimeter
+_DETAIL_BAND_REL = 0.08  # how far the elastic alignment may stray, fraction of the perimeter
+_DETAIL_CHUNK = 128  # pairs whose elastic distance is computed at once
+_SAME_READING_REL = 0.02  # offsets closer than this fraction of the perimeter are one reading
+_CONE_RAD = np.deg2rad(UPRIGHT_CONE_DEG)
+
+
+def check_rotation(rotation: str) -> str:
+    """``rotation`` if it is one of :data:`ROTATION_MODES`, else an :class:`InvalidShapeError`."""
+    if rotation not in ROTATION_MODES:
+        raise InvalidShapeError(f"rotation must be one of {', '.join(map(repr, ROTATION_MODES))}, got {rotation!r}")
+    return rotation
 
 
 @dataclass(frozen=True)
 class GlobalAlignment:
-    """Best similarity between whole contours over all cyclic offsets.
+    """The chosen reading: a similarity between whole contours at one cyclic offset.
 
     Attributes
     ----------
@@ -34,11 +88,22 @@ class GlobalAlignment:
     scale : float
         Scale of the fitted similarity.
     residual : float
-        Relative residual ``E_min / S_ww`` in [0, 1] (0 is a perfect fit).
+        Relative residual ``E_min / S_ww`` of that fit, in [0, 1] (0 is a
+        perfect fit).
     residuals : (n,) ndarray
-        Relative residual at each of the ``n`` evaluated offsets ``k / n``.
+        Relative residual of the free fit at each of the ``n`` evaluated
+        offsets ``k / n``.
     rotations_rad : (n,) ndarray
-        Rotation at each offset.
+        Rotation of the free fit at each offset.
+    upright : bool
+        Whether the rotation lies within ``UPRIGHT_CONE_DEG`` (an upright
+        reading; with ``rotation="none"`` always).
+    turn_evidence : float
+        Under ``rotation="auto"``, when the best free fit turns beyond the
+        cone: ``rho * (DETAIL_SCALE / D)**2``, and the turned reading was
+        kept if this exceeds 1 (inf if it and the upright one are one; a
+        bound where one settles it: :func:`turn_evidence` computes it in
+        full).  nan otherwise.
     """
 
     offset: float
@@ -47,10 +112,226 @@ class GlobalAlignment:
     residual: float
     residuals: np.ndarray
     rotations_rad: np.ndarray
+    upright: bool = False
+    turn_evidence: float = float("nan")
 
     def target_param(self, u: np.ndarray) -> np.ndarray:
         """Predicted target parameter of source parameters ``u``."""
         return np.mod(np.asarray(u, dtype=np.float64) + self.offset, 1.0)
+
+
+def _beyond_cone(rotations: np.ndarray) -> np.ndarray:
+    """How far each rotation lies outside the upright cone (0 inside), at most pi / 2."""
+    return np.clip(np.abs(rotations) - _CONE_RAD, 0.0, 0.5 * np.pi)
+
+
+def _upright_residuals(residuals: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """Relative residuals of the fits with the rotation held within the cone."""
+    return 1.0 - (1.0 - residuals) * np.cos(_beyond_cone(rotations)) ** 2
+
+
+def _tie_break(score: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """Per row, the offset of least absolute rotation among the near-best local minima of ``score``.
+
+    Offsets within ``_TIE_TOLERANCE + _TIE_RELATIVE * best`` of a row's best
+    score count as equally good: the readings of a symmetric shape differ
+    by ~1e-4 relative, a posed asymmetric shape's wrong readings by far more.
+    Several separate minima may lie within the tolerance; local minima only.
+    """
+    best = score.min(axis=1, keepdims=True)
+    near = score <= best + _TIE_TOLERANCE + _TIE_RELATIVE * best
+    local = near & (score <= np.roll(score, 1, axis=1)) & (score <= np.roll(score, -1, axis=1))
+    local = np.where(local.any(axis=1, keepdims=True), local, near)
+    return np.argmin(np.where(local, np.abs(rotations) + 1e-9 * score, np.inf), axis=1)
+
+
+def _turning(spectra: np.ndarray) -> np.ndarray:
+    """Tangent angles ``(m, _DETAIL_SAMPLES)`` of smoothed outlines given by their sample spectra ``(m, n)``.
+
+    The outline is resampled from its spectrum (the frequencies below half
+    the new rate, Gaussian-smoothed), so sample ``j`` lies at parameter
+    ``j / _DETAIL_SAMPLES`` whatever ``n``.
+    """
+    n, m = spectra.shape[1], _DETAIL_SAMPLES
+    f = np.fft.fftfreq(m, 1.0 / m)
+    keep = np.abs(f) < min(m, n) / 2
+    f = f[keep].astype(np.intp)
+    out = np.zeros((spectra.shape[0], m), dtype=np.complex128)
+    out[:, keep] = spectra[:, f] * np.exp(-0.5 * (2.0 * np.pi * _DETAIL_SMOOTH_REL * f) ** 2)
+    z = np.fft.ifft(out, axis=1)
+    return np.angle(np.roll(z, -1, axis=1) - z)
+
+
+def _alignment_costs(tp: np.ndarray, tq: np.ndarray, shift: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """``cost[r, i, d] = 1 - cos`` of the tangent angle difference of source sample ``i`` and target sample ``i + shift + d``.
+
+    The target is turned back by ``rotation``; ``d`` runs over the band
+    ``-b .. b``, ``b`` being ``_DETAIL_BAND_REL`` of the samples.
+    """
+    m = tp.shape[1]
+    band = max(1, int(round(_DETAIL_BAND_REL * m)))
+    j = (shift[:, None] + np.arange(-band, m + band)[None, :]) % m
+    near = np.take_along_axis(tq, j, axis=1) - rotation[:, None]
+    windows = np.lib.stride_tricks.sliding_window_view(near, 2 * band + 1, axis=1)
+    return 1.0 - np.cos(windows - tp[:, :, None])
+
+
+def _elastic_distance(cost: np.ndarray) -> np.ndarray:
+    """Mean cost along the best elastic alignment, per row of :func:`_alignment_costs`.
+
+    Source sample ``i`` starts and ends paired with target sample
+    ``i + shift`` (the reading); each source step advances the target by 0,
+    1 or 2 samples, within the band (dynamic time warping).  Points that a
+    smooth warp moved along the outline are forgiven; corners and bends
+    that do not agree are not.
+    """
+    rows, m, width = cost.shape
+    band = width // 2
+    inf = np.full((rows, 1), np.inf)
+    acc = np.full((rows, width), np.inf)
+    acc[:, band] = cost[:, 0, band]
+    for i in range(1, m):
+        # From source sample i - 1 the target stays (its band index was one higher),
+        # advances by 1 or by 2.
+        stay = np.concatenate([acc[:, 1:], inf], axis=1)
+        two = np.concatenate([inf, acc[:, :-1]], axis=1)
+        acc = cost[:, i] + np.minimum(np.minimum(stay, acc), two)
+    return acc[:, band] / m
+
+
+def choose_offsets(
+    z_spectra: np.ndarray,
+    w_spectra: np.ndarray,
+    s_zz: np.ndarray,
+    s_ww: np.ndarray,
+    rotation: str = "auto",
+    *,
+    exact: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The reading of each of many contour pairs, by the rule of ``rotation``.
+
+    Parameters
+    ----------
+    z_spectra, w_spectra : (m, n) complex ndarray
+        FFTs of the centred, uniformly sampled source and target of each pair.
+    s_zz, s_ww : (m,) ndarray
+        Their squared norms.
+    rotation : {"auto", "none", "free"}
+    exact : bool, optional
+        Compute the evidence in full also where a bound settles the
+        decision (for measurements; the readings are the same).
+
+    Returns
+    -------
+    c : (m, n) complex ndarray
+        ``c[p, k] = sum_j conj(z_j) w_{j+k}``: the cross-correlations.
+    k : (m,) ndarray of int
+        The chosen offset of each pair.
+    held : (m,) bool ndarray
+        Whether its fit is the one with the rotation held within the cone.
+    residual : (m,) ndarray
+        The relative residual of the chosen fit.
+    evidence : (m,) ndarray
+        Under ``"auto"``, for the pairs whose free reading turns beyond the
+        cone: ``rho * (DETAIL_SCALE / D)**2``, the turned reading is kept
+        if it exceeds 1 (inf if it and the held one are one reading; a bound
+        where one settles it, unless ``exact``); nan for the others.
+    """
+    # c[k] = sum_j conj(z_j) w_{j+k}: the target sample j + k pairs with source sample j.
+    c = np.fft.ifft(np.conj(z_spectra) * w_spectra, axis=1)
+    residuals = np.clip(1.0 - np.abs(c) ** 2 / (s_zz * s_ww)[:, None], 0.0, 1.0)
+    rows = np.arange(c.shape[0])
+    # Rotations only where they can matter: an offset whose free residual lies beyond the
+    # tie window of the best one is neither near-best nor blocks a local minimum.  Held
+    # residuals are never below free ones, and the best is at most the held residual at
+    # the free reading: the same holds for them with that window.
+    best = residuals.min(axis=1, keepdims=True)
+    live = _window(residuals, best + _TIE_TOLERANCE + _TIE_RELATIVE * best)
+    rotations = np.zeros(c.shape)
+    rotations[live] = np.angle(c[live])
+    k = _tie_break(np.where(live, residuals, np.inf), rotations)
+    held = np.zeros(rows.size, bool)
+    evidence = np.full(rows.size, np.nan)
+    if rotation == "free":
+        return c, k, held, residuals[rows, k], evidence
+    # A free reading within the cone is an upright reading; one beyond it is held there,
+    # under "auto" unless it is credible.
+    turned = np.flatnonzero(np.abs(rotations[rows, k]) > _CONE_RAD)
+    if turned.size == 0:
+        return c, k, held, residuals[rows, k], evidence
+    # The held fits of the turned pairs, with rotations where they can matter.
+    res_t, rot_t, live_t = residuals[turned], rotations[turned], live[turned]
+    bound = _upright_residuals(res_t[np.arange(turned.size), k[turned]], rot_t[np.arange(turned.size), k[turned]])
+    wider = _window(res_t, (bound + _TIE_TOLERANCE + _TIE_RELATIVE * bound)[:, None])
+    new = wider & ~live_t
+    rot_t[new] = np.angle(c[turned][new])
+    upright_res = np.full(res_t.shape, np.inf)
+    upright_res[wider] = _upright_residuals(res_t[wider], rot_t[wider])
+    k_up = _tie_break(upright_res, rot_t)
+    if rotation == "auto":
+        evidence[turned] = _turn_evidence(
+            z_spectra[turned], w_spectra[turned], res_t, upright_res, rot_t, k[turned], k_up, exact
+        )
+        keep = ~(evidence[turned] > 1.0)
+        turned, k_up, upright_res = turned[keep], k_up[keep], upright_res[keep]
+    held[turned] = True
+    k[turned] = k_up
+    residual = residuals[rows, k]
+    residual[turned] = upright_res[np.arange(turned.size), k_up]
+    return c, k, held, residual, evidence
+
+
+def _turn_evidence(z_spectra, w_spectra, residuals, upright_res, rotations, k_f, k_u, exact) -> np.ndarray:
+    """``rho * (DETAIL_SCALE / D)**2`` of free readings ``k_f`` against held ones ``k_u``, per pair (row).
+
+    inf where the readings are closer than ``_SAME_READING_REL`` of the
+    perimeter: they are one (holding the rotation would only shift the
+    offset of a slightly turned copy).  Unless ``exact``, ``D`` is not
+    computed where a bound on it settles the decision, and the bound's
+    evidence is returned: the straight path's mean cost is at least ``D``,
+    the mean of each source sample's least cost at most.
+    """
+    rows = np.arange(k_f.size)
+    n = residuals.shape[1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled = upright_res[rows, k_u] / residuals[rows, k_f] * DETAIL_SCALE**2  # rho * DETAIL_SCALE**2
+    apart = np.abs(k_u - k_f)
+    out = np.full(rows.size, np.inf)
+    todo = np.flatnonzero(np.minimum(apart, n - apart) >= _SAME_READING_REL * n)
+    m = _DETAIL_SAMPLES
+    for s in range(0, todo.size, _DETAIL_CHUNK):
+        r = todo[s : s + _DETAIL_CHUNK]
+        shift = np.round(k_f[r] * (m / n)).astype(np.intp) % m
+        cost = _alignment_costs(_turning(z_spectra[r]), _turning(w_spectra[r]), shift, rotations[r, k_f[r]])
+        if exact:
+            detail = _elastic_distance(cost)
+        else:
+            upper, lower = cost[:, :, cost.shape[2] // 2].mean(axis=1), cost.min(axis=2).mean(axis=1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                detail = np.where(scaled[r] > upper**2, upper, np.where(scaled[r] <= lower**2, lower, np.nan))
+            open_ = np.isnan(detail)
+            if open_.any():
+                detail[open_] = _elastic_distance(cost[open_])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[r] = scaled[r] / detail**2
+    return out
+
+
+def _window(values: np.ndarray, bound: np.ndarray) -> np.ndarray:
+    """``values <= bound``, with a margin far above rounding (the bound is itself computed)."""
+    return values <= bound * (1.0 + 1e-12) + 1e-15
+
+
+def _cone_projection(a: np.ndarray | complex) -> np.ndarray:
+    """The similarity coefficient ``a`` (``w = a z``) refitted with its rotation held within the cone.
+
+    For a least-squares fit ``a = c / s_zz`` the best coefficient whose
+    argument is limited to the cone is the projection of ``a`` onto the
+    cone's nearer edge (zero if more than a quarter turn away).
+    """
+    a = np.asarray(a, dtype=np.complex128)
+    edge = np.clip(np.angle(a), -_CONE_RAD, _CONE_RAD)
+    return np.abs(a) * np.cos(_beyond_cone(np.angle(a))) * np.exp(1j * edge)
 
 
 def global_alignment(
@@ -58,11 +339,9 @@ def global_alignment(
     target: np.ndarray,
     *,
     n_samples: int = 512,
-    tie_tolerance: float = 0.002,
-    tie_relative: float = 0.15,
-    rotation_penalty: float = 0.6,
+    rotation: str = "auto",
 ) -> GlobalAlignment:
-    """Fit a similarity between two closed contours at every cyclic offset.
+    """Fit a similarity between two closed contours at every cyclic offset and choose a reading.
 
     Parameters
     ----------
@@ -72,64 +351,87 @@ def global_alignment(
         Uniform samples per contour; offsets are resolved to ``1 / n_samples``
         and refined to sub-sample precision by a parabola through the
         neighbouring residuals.
-    tie_tolerance, tie_relative : float, optional
-        Offsets whose relative residual is within
-        ``tie_tolerance + tie_relative * best`` of the best are treated as
-        equally good; among them the one with the smallest absolute rotation
-        wins.  The readings of a symmetric shape differ by ~1e-4 relative, a
-        posed asymmetric shape's wrong readings by far more (a heart rotated
-        by 92 degrees: 0.014 against 0.020 for the next reading).
-    rotation_penalty : float, optional
-        Offsets are ranked by ``residual * (1 + rotation_penalty * (1 - cos
-        rotation) / 2)``: a half turn costs 60% more residual by default.
-        Rotated copies of one shape fit so much better at the true rotation
-        that they keep it; different shapes drawn in the same orientation,
-        which fit about equally badly at every rotation, keep their
-        orientation.
+    rotation : {"auto", "none", "free"}, optional
+        Which reading is taken (see the module notes): ``"free"`` the best
+        fit at any rotation, ``"none"`` the best fit turning by at most
+        ``UPRIGHT_CONE_DEG``, ``"auto"`` the upright reading unless a turned
+        one is credible.  Near-ties resolve to the least rotation.
 
     Returns
     -------
     GlobalAlignment
     """
+    check_rotation(rotation)
     n = int(n_samples)
-    z = resample_uniform(source, True, n) @ np.array([1.0, 1.0j])
-    w = resample_uniform(target, True, n) @ np.array([1.0, 1.0j])
-    z = z - z.mean()
-    w = w - w.mean()
-    s_zz = float(np.vdot(z, z).real)
-    s_ww = float(np.vdot(w, w).real)
-    # c[k] = sum_j conj(z_j) w_{j+k}: the target sample j + k pairs with source sample j.
-    c = np.fft.ifft(np.conj(np.fft.fft(z)) * np.fft.fft(w))
+    spectra, s_zz, s_ww = _sampled(source, target, n)
+    c, k, held, residual, evidence = choose_offsets(*spectra, np.array([s_zz]), np.array([s_ww]), rotation)
+    c, k, held = c[0], int(k[0]), bool(held[0])
     residuals = np.clip(1.0 - np.abs(c) ** 2 / (s_zz * s_ww), 0.0, 1.0)
     rotations = np.angle(c)
-    # Rotation costs in proportion to how poorly the shapes fit at all: two different
-    # outlines in the same orientation (a residual of 0.3 at several rotations) read
-    # without rotation, while a rotated copy of one shape (a residual of 0.01) still
-    # reads as rotated.
-    score = residuals * (1.0 + rotation_penalty * 0.5 * (1.0 - np.cos(rotations)))
-    best = float(score.min())
-    near = np.flatnonzero(score <= best + tie_tolerance + tie_relative * best)
-    # Several separate minima may lie within the tolerance; keep local minima only.
-    local = near[(score[near] <= score[(near - 1) % n]) & (score[near] <= score[(near + 1) % n])]
-    if local.size == 0:
-        local = near
-    k = int(local[np.argmin(np.abs(rotations[local]) + 1e-9 * residuals[local])])
+    score = _upright_residuals(residuals, rotations) if held else residuals
     # Sub-sample refinement of the offset.
-    r_m, r_0, r_p = residuals[(k - 1) % n], residuals[k], residuals[(k + 1) % n]
+    r_m, r_0, r_p = score[(k - 1) % n], score[k], score[(k + 1) % n]
     denom = r_m - 2.0 * r_0 + r_p
     frac = 0.5 * (r_m - r_p) / denom if denom > 1e-15 else 0.0
     frac = float(np.clip(frac, -0.5, 0.5))
     a = c[k] / s_zz
+    if held:
+        a = complex(_cone_projection(a))
     residuals.setflags(write=False)
     rotations.setflags(write=False)
     return GlobalAlignment(
         offset=float(np.mod((k + frac) / n, 1.0)),
         rotation_rad=float(np.angle(a)),
         scale=float(np.abs(a)),
-        residual=float(residuals[k]),
+        residual=float(residual[0]),
         residuals=residuals,
         rotations_rad=rotations,
+        upright=bool(abs(np.angle(a)) <= _CONE_RAD),
+        turn_evidence=float(evidence[0]),
     )
+
+
+def _sampled(source: np.ndarray, target: np.ndarray, n: int) -> tuple[tuple[np.ndarray, np.ndarray], float, float]:
+    """Spectra ``(1, n)`` of the centred uniform samples of two closed contours, and their squared norms."""
+    z = resample_uniform(source, True, n) @ np.array([1.0, 1.0j])
+    w = resample_uniform(target, True, n) @ np.array([1.0, 1.0j])
+    z = z - z.mean()
+    w = w - w.mean()
+    return (np.fft.fft(z)[None], np.fft.fft(w)[None]), float(np.vdot(z, z).real), float(np.vdot(w, w).real)
+
+
+def turn_evidence(source: np.ndarray, target: np.ndarray, *, n_samples: int = 512) -> float:
+    """The evidence ``rho * (DETAIL_SCALE / D)**2`` that ``rotation="auto"`` weighs for a pair, in full.
+
+    nan if the best free fit turns within the cone (nothing to weigh), inf
+    if its reading and the upright one are one; otherwise computed even
+    where :func:`global_alignment` settles the decision by a bound.  For
+    measuring the rule's margin.
+    """
+    spectra, s_zz, s_ww = _sampled(source, target, int(n_samples))
+    return float(choose_offsets(*spectra, np.array([s_zz]), np.array([s_ww]), "auto", exact=True)[4][0])
+
+
+def similarity_fit(
+    z: np.ndarray, w: np.ndarray, weights: np.ndarray | None = None, *, upright: bool = False
+) -> tuple[complex, complex] | None:
+    """Weighted least-squares similarity ``w ~ a z + b`` of corresponding complex points.
+
+    With ``upright`` the rotation ``arg a`` is held within
+    ``UPRIGHT_CONE_DEG`` (the projection of the free fit onto the cone).
+    None if the source points coincide or the fit degenerates to a point.
+    """
+    wt = np.ones(z.shape) if weights is None else np.asarray(weights, dtype=np.float64)
+    zm, wm = np.average(z, weights=wt), np.average(w, weights=wt)
+    den = float(np.sum(wt * np.abs(z - zm) ** 2))
+    if not den > 0.0:
+        return None
+    a = np.sum(wt * np.conj(z - zm) * (w - wm)) / den
+    if upright:
+        a = complex(_cone_projection(a))
+    if not abs(a) > 0.0:
+        return None
+    return complex(a), complex(wm - a * zm)
 
 
 def open_alignment(source: np.ndarray, target: np.ndarray, *, n_samples: int = 512) -> GlobalAlignment:

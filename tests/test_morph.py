@@ -128,7 +128,8 @@ def _area(F):
 
 
 def test_size_correction_follows_the_reference_and_only_scales():
-    # A shape stretched 3 : 0.5: blending each triangle's stretch linearly bulges by a third.
+    # A shape stretched 3 : 0.5 (read upright: a stretch, not a turn): blending each
+    # triangle's stretch linearly bulges by a fifth.
     tall = hand()
     wide = tall * [3.0, 0.5] + [7.0, 1.0]
     ts = np.linspace(0, 1, 21)
@@ -136,7 +137,7 @@ def test_size_correction_follows_the_reference_and_only_scales():
     fixed = shapemorph.morph(tall, wide)
     A_raw, A_fix = _area(raw.frames(ts)), _area(fixed.frames(ts))
     ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2
-    assert np.max(np.abs(A_raw - ref) / ref) > 0.2  # the bulge this corrects
+    assert np.max(np.abs(A_raw - ref) / ref) > 0.15  # the bulge this corrects
     np.testing.assert_allclose(A_fix, ref, rtol=1e-9)
     # Each corrected frame is the raw frame scaled about a point: distances scale uniformly.
     F_raw, F_fix = raw.frames(ts), fixed.frames(ts)

@@ -11,7 +11,7 @@ from shapemorph.interpolate.intrinsic import _length_tweak, _unit_complex
 
 BENCH = Path(__file__).resolve().parents[3] / "shared" / "bench" / "real"
 # Pairs on which the tweak fails for part of [0, 1] (found by scanning the bench).
-PAIRS = ["state_maine__state_maryland", "icon_key_mdi__icon_key_tabler", "icon_cactus_mdi__icon_cactus_ph"]
+PAIRS = ["state_maine__state_maryland", "icon_key_mdi__icon_key_tabler", "icon_leaf_mdi__icon_leaf_tabler"]
 
 
 def outer(path):

@@ -299,21 +299,30 @@ def _turn_evidence(z_spectra, w_spectra, residuals, upright_res, rotations, k_f,
     out = np.full(rows.size, np.inf)
     todo = np.flatnonzero(np.minimum(apart, n - apart) >= _SAME_READING_REL * n)
     m = _DETAIL_SAMPLES
+    shift = np.round(k_f * (m / n)).astype(np.intp) % m
+    tp, tq = _turning(z_spectra[todo]), _turning(w_spectra[todo])
+    turn = rotations[todo, k_f[todo]]
+    detail = np.full(todo.size, np.nan)
+    if not exact:
+        straight = np.take_along_axis(tq, (shift[todo, None] + np.arange(m)) % m, axis=1) - turn[:, None]
+        upper = np.mean(1.0 - np.cos(straight - tp), axis=1)
+        with np.errstate(invalid="ignore"):
+            detail[scaled[todo] > upper**2] = upper[scaled[todo] > upper**2]
     for s in range(0, todo.size, _DETAIL_CHUNK):
-        r = todo[s : s + _DETAIL_CHUNK]
-        shift = np.round(k_f[r] * (m / n)).astype(np.intp) % m
-        cost = _alignment_costs(_turning(z_spectra[r]), _turning(w_spectra[r]), shift, rotations[r, k_f[r]])
-        if exact:
-            detail = _elastic_distance(cost)
-        else:
-            upper, lower = cost[:, :, cost.shape[2] // 2].mean(axis=1), cost.min(axis=2).mean(axis=1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                detail = np.where(scaled[r] > upper**2, upper, np.where(scaled[r] <= lower**2, lower, np.nan))
-            open_ = np.isnan(detail)
-            if open_.any():
-                detail[open_] = _elastic_distance(cost[open_])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            out[r] = scaled[r] / detail**2
+        r = np.arange(s, min(s + _DETAIL_CHUNK, todo.size))
+        r = r[np.isnan(detail[r])]
+        if r.size == 0:
+            continue
+        cost = _alignment_costs(tp[r], tq[r], shift[todo[r]], turn[r])
+        if not exact:
+            lower = cost.min(axis=2).mean(axis=1)
+            settled = ~(scaled[todo[r]] > lower**2)
+            detail[r[settled]] = lower[settled]
+            r, cost = r[~settled], cost[~settled]
+        if r.size:
+            detail[r] = _elastic_distance(cost)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out[todo] = scaled[todo] / detail**2
     return out
 
 

@@ -49,8 +49,9 @@ def _first(path: Path) -> np.ndarray:
 
 
 def _outer(path: Path) -> np.ndarray:
+    """The contour ``synthetic_pairs.py`` takes, so that a seed makes the same pairs."""
     cs = [np.asarray(c, float) for c in json.loads(path.read_text())["contours"]]
-    return max(cs, key=lambda a: abs(a[:, 0] @ np.roll(a[:, 1], -1) - a[:, 1] @ np.roll(a[:, 0], -1)))
+    return max(cs, key=lambda a: abs(a[:, 0] @ np.roll(a[:, 1], -1)))
 
 
 def _true_offset(truth: np.ndarray) -> float:

@@ -27,6 +27,7 @@ SCRIPTS = {
     "inbetween.py": "test_inbetween_quick",
     "match_quality.py": "test_match_quality_quick",
     "quality.py": "test_quality_quick",
+    "rotation_margin.py": "test_rotation_margin_quick",
     "speed.py": "test_speed_quick",
     "synthetic_pairs.py": "test_synthetic_pairs_quick",
 }
@@ -97,6 +98,18 @@ def test_synthetic_pairs_quick(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = [line for line in proc.stdout.splitlines() if line.startswith("| default") or line.startswith("| uniform")]
     assert len(rows) == 2
+
+
+def test_rotation_margin_quick(tmp_path):
+    proc = _run("rotation_margin.py", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("| posed") or line.startswith("| upright")]
+    assert len(rows) >= 3
+    # On the shipped sets the rule is on the right side of every pair it weighs: no posed
+    # pair loses its turn, no upright real pair is turned.
+    shipped = [r for r in rows if "| bench pairs |" in r or "| artic pairs |" in r or "| real upright pairs |" in r]
+    assert len(shipped) == 3
+    assert all(r.rstrip(" |").split("|")[-1].strip() == "0" for r in shipped), proc.stdout
 
 
 def test_speed_quick(tmp_path):

@@ -9,9 +9,11 @@ possible frame polygon plus intrinsic features), after Yang & Feng 2009.
 >>> frames = m.frames([0.0, 0.5, 1.0])       # (3, M, 2)
 """
 
+from shapemorph.chain import Chain, sequence
 from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, match_contours
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.pins import Pin
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment
 from shapemorph.correspond.similarity import Similarity, feature_similarity
 from shapemorph.errors import (
@@ -37,6 +39,7 @@ morph_shapes = morph
 
 __all__ = [
     "Alignment",
+    "Chain",
     "Contour",
     "ContourCorrespondence",
     "ContourMatchParams",
@@ -52,6 +55,7 @@ __all__ = [
     "MissingDependencyError",
     "Morph",
     "Paint",
+    "Pin",
     "Shape",
     "ShapeMorph",
     "ShapemorphError",
@@ -70,4 +74,5 @@ __all__ = [
     "morph",
     "morph_shapes",
     "read",
+    "sequence",
 ]

@@ -33,7 +33,9 @@ from numpy.typing import ArrayLike
 
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
 from shapemorph.correspond.align import align_vertices
+from shapemorph.errors import MatchingError
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour, area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
@@ -166,6 +168,9 @@ class Morph:
     size_correction : float or None
     frame_anchors : ndarray of int
         Frame vertices, as rows of a frame.
+    pins : tuple of Pin
+        The pins used, each with the frame row that holds it: ``m(t)[pin.row]``
+        is ``pin.source`` at t = 0, ``pin.target`` at t = 1.
     """
 
     def __init__(
@@ -182,6 +187,7 @@ class Morph:
         frame_spacing_rel: float | None = 0.05,
         link_weight: float = 1.0,
         size_correction: float | None = 0.25,
+        pins: Sequence | None = None,
     ) -> None:
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
@@ -197,20 +203,25 @@ class Morph:
         self.method, self.closing = method, closing
         self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
         params = params or MatchParams()
+        # Pin points become vertices of both shapes; pins on different contours pair them.
+        placed = place_pins(source, target, pins)
+        if max(source.n_contours, target.n_contours) > 1:
+            contour_pairs = merge_contour_pairs(contour_pairs, placed)
         # Matched at a size where squares and areas stay finite: a power of two, exact.
         self._exponent = _unit_exponent(source, target)
-        src, tgt = _scaled(source, -self._exponent), _scaled(target, -self._exponent)
+        src, tgt = _scaled(placed.source, -self._exponent), _scaled(placed.target, -self._exponent)
+        pin_points = lambda i, j: np.ldexp(placed.points_on(i, j), -self._exponent)  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
             # contours' own correspondence.
-            corr = match_features(src.contour(0), tgt.contour(0), params=params)
+            corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
             self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), _aligned_similarity(corr))
             self._sides = sides = cc.index_pairs
         else:
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
-            self.correspondences = tuple(self._match(src, tgt, params))
+            self.correspondences = tuple(self._match(src, tgt, params, pin_points))
         holes, parents, closed = self._nesting(src, tgt)
         self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
         centres = [None if i >= 0 and j >= 0 else
@@ -229,6 +240,7 @@ class Morph:
         self._ends = self._exact_ends()
         for a in self._ends:
             a.setflags(write=False)
+        self.pins = tuple(replace(p, row=self._pin_row(p)) for p in placed.pins)
         if self.size_correction is not None:
             self._end_areas = self._total_areas()
 
@@ -248,7 +260,7 @@ class Morph:
             closed.append(shape.closed[idx])
         return tuple(holes), tuple(parents), tuple(closed)
 
-    def _match(self, src: Shape, tgt: Shape, params: MatchParams) -> list[Correspondence | None]:
+    def _match(self, src: Shape, tgt: Shape, params: MatchParams, pin_points) -> list[Correspondence | None]:
         """Feature correspondence of each contour pair, against the target brought back by the
         whole-shape similarity, so that the matcher's least-rotation reading of a symmetric
         part (a dot, a round counter) is the least rotation relative to the whole shape."""
@@ -262,7 +274,9 @@ class Morph:
             if src.holes[i]:  # matched as counter-clockwise copies, turned back afterwards
                 P = Contour(P.points[::-1], True, P.input_index[::-1])
                 Q = Contour(Q.points[::-1], True, Q.input_index[::-1])
-            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params)
+            pq = pin_points(i, j)
+            pq[:, 1] = sim.inverse(pq[:, 1])
+            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params, pins=pq)
             # Aligned again on the target itself: chord-length fractions do not change under a
             # similarity, and the aligned target then holds its input vertices bit for bit.
             out.append(replace(corr, target=Q, alignment=align_vertices(P.points, Q.points, corr.pairs,
@@ -310,6 +324,13 @@ class Morph:
                 ends[full][rows] = self._own_contours[k]
                 ends[empty][rows] = g.point
         return tuple(np.ldexp(e, self._exponent) for e in ends) if self._exponent else ends
+
+    def _pin_row(self, pin: Pin) -> int:
+        """The frame row whose ends are the pin's two points (both are vertices of the aligned contours)."""
+        rows = np.flatnonzero((self._ends[0] == pin.source).all(axis=1) & (self._ends[1] == pin.target).all(axis=1))
+        if rows.size == 0:
+            raise MatchingError(f"{pin.name}: the morph lost it; please report this with the two shapes")
+        return int(rows[0])
 
     def _build_interpolators(self, src: Shape, tgt: Shape, link_weight: float) -> None:
         # At unit size: one similarity for both shapes, undone in frames(), so that the
@@ -597,6 +618,7 @@ def morph(
     frame_spacing_rel: float | None = 0.05,
     link_weight: float = 1.0,
     size_correction: float | None = 0.25,
+    pins: Sequence | None = None,
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
@@ -619,6 +641,12 @@ def morph(
         found by :func:`~shapemorph.correspond.contours.match_contours`.
     contour_params : ContourMatchParams, optional
         Weights of the contour correspondence.
+    pins : sequence of ((x0, y0), (x1, y1)) or Pin, optional
+        Source points that must become target points
+        (:mod:`~shapemorph.correspond.pins`): each snaps onto its outline,
+        and in every frame the two are one vertex, ``m.pins[k].row``.  Pins
+        on other contours pair those contours.  Named pin points of the
+        shapes (SVG ``<circle id="pin-...">``) pair by name and are added.
     max_feature_rel : float or None, optional
         Longest feature, as a fraction of its contour's length, before the
         frame gets extra vertices to split it; None uses the matched feature
@@ -658,5 +686,5 @@ def morph(
     return Morph(
         src, tgt, method=method, closing=closing, params=match_params(params, **match_options),
         contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
-        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction,
+        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction, pins=pins,
     )

@@ -9,7 +9,7 @@ from arrays, and a morph's frames come back as shapes too.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -73,6 +73,10 @@ class Shape:
         Paint of each contour, from its file.
     name : str
         What the shape is called in messages (a file name, ``"source"``...).
+    pin_points : tuple of (str, (float, float))
+        Named points read with the shape (SVG ``<circle id="pin-...">``):
+        :func:`~shapemorph.morph.morph` pins each to the point of the same
+        name of the other shape.  Not part of the outline.
     """
 
     contours: tuple[np.ndarray, ...]
@@ -82,6 +86,7 @@ class Shape:
     input_index: tuple[np.ndarray, ...] = ()
     paints: tuple[Paint, ...] = ()
     name: str = "shape"
+    pin_points: tuple[tuple[str, tuple[float, float]], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.contours)
@@ -203,6 +208,7 @@ def as_shape(
     paints: Sequence[Paint] | None = None,
     fill_rule: str = "evenodd",
     name: str = "shape",
+    pin_points: "Mapping[str, ArrayLike] | None" = None,
 ) -> Shape:
     """Validate contours into a :class:`Shape`.
 
@@ -226,6 +232,8 @@ def as_shape(
         How holes are found when ``holes`` is not given.
     name : str, optional
         Used in error messages.
+    pin_points : mapping of str to (x, y), optional
+        Named pin points (see :attr:`Shape.pin_points`).
 
     Returns
     -------
@@ -244,7 +252,7 @@ def as_shape(
     from shapemorph.geometry.nesting import assign_parents, classify_contours
 
     if isinstance(contours, Shape):
-        return contours
+        return contours if pin_points is None else replace(contours, pin_points=_pin_points(pin_points, name))
     if fill_rule not in FILL_RULES:
         raise ValueError(f"fill_rule must be one of {', '.join(FILL_RULES)}; got {fill_rule!r}")
     items = _items(contours)
@@ -298,4 +306,15 @@ def as_shape(
         input_index=tuple(i for _, i in oriented),
         paints=paint_list,
         name=name,
+        pin_points=_pin_points(pin_points or {}, name),
     )
+
+
+def _pin_points(points: "Mapping[str, ArrayLike]", name: str) -> tuple[tuple[str, tuple[float, float]], ...]:
+    out = []
+    for key, p in dict(points).items():
+        xy = np.asarray(p, dtype=np.float64)
+        if xy.shape != (2,) or not np.isfinite(xy).all():
+            raise InvalidShapeError(f"{name}: pin point {key!r} is not a finite (x, y) point")
+        out.append((str(key), (float(xy[0]), float(xy[1]))))
+    return tuple(out)

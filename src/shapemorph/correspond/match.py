@@ -59,7 +59,8 @@ their way (``benchmarks/ROTATION.md``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -68,13 +69,16 @@ from shapemorph import concurrency, native
 from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
+from shapemorph.correspond.pins import place_pins
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment, open_alignment
+from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
 from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
 from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.geometry.normalise import normalise_for_matching, normalise_invariant
 from shapemorph.params import MatchParams, match_params
+from shapemorph.shape import Shape
 
 __all__ = ["Correspondence", "match_features"]
 
@@ -96,7 +100,11 @@ class Correspondence:
     matcher : str
         ``"default"`` or ``"paper"``.
     prior : GlobalAlignment or None
-        The global alignment used by the default matcher.
+        The global alignment used by the default matcher (the unconstrained
+        reading, also when pins constrain the matching).
+    pins : (P, 2) ndarray of int
+        Pinned vertex pairs ``(i, j)`` (also rows of ``pairs``), in order
+        along the source; empty without pins.
     """
 
     source: Contour
@@ -107,6 +115,7 @@ class Correspondence:
     alignment: Alignment
     matcher: str
     prior: GlobalAlignment | None
+    pins: np.ndarray = field(default_factory=lambda: np.zeros((0, 2), dtype=np.int64))
 
     @property
     def closed(self) -> bool:
@@ -114,17 +123,21 @@ class Correspondence:
         return self.source.closed
 
     def input_features(self) -> tuple[np.ndarray, np.ndarray]:
-        """Feature points as indices into the caller's original point lists."""
-        return (
-            self.source.input_index[self.source_features],
-            self.target.input_index[self.target_features],
-        )
+        """Feature points as indices into the caller's original point lists.
+
+        A pin point between two input vertices is no input vertex, and is
+        left out here (:attr:`pins` holds it).
+        """
+        i, j = self.source.input_index[self.source_features], self.target.input_index[self.target_features]
+        return i[i >= 0], j[j >= 0]
 
     def input_pairs(self) -> np.ndarray:
-        """Pairs as indices into the caller's original point lists."""
-        return np.column_stack(
+        """Pairs as indices into the caller's original point lists (pairs with a pin point
+        between input vertices left out, as in :meth:`input_features`)."""
+        out = np.column_stack(
             [self.source.input_index[self.pairs[:, 0]], self.target.input_index[self.pairs[:, 1]]]
         )
+        return out[(out >= 0).all(axis=1)]
 
 
 def match_features(
@@ -133,6 +146,7 @@ def match_features(
     *,
     closed: bool = True,
     params: MatchParams | None = None,
+    pins: "Sequence | None" = None,
     **overrides,
 ) -> Correspondence:
     """Match feature points of two contours and align their vertices.
@@ -142,6 +156,11 @@ def match_features(
     source, target : (N, 2) array_like or Contour
     closed : bool, optional
         Whether array inputs are closed (ignored for Contours).
+    pins : sequence of ((x0, y0), (x1, y1)), optional
+        Points that must correspond (:mod:`~shapemorph.correspond.pins`):
+        each snaps onto its outline and becomes a vertex there (the returned
+        ``source`` and ``target`` hold it), and the dynamic program runs
+        between consecutive pins, so that every pin is a matched pair.
     params : MatchParams, optional
         Settings; keyword ``overrides`` replace single fields, e.g.
         ``matcher="paper"``, ``weights=(1, 0.5, 0)``, ``rotation="none"``, or detection fields
@@ -161,6 +180,9 @@ def match_features(
     tgt = as_contour(target, closed=closed, name="target")
     if src.closed != tgt.closed:
         raise ValueError("source and target must both be closed or both be open")
+    pinned = np.zeros((0, 2), dtype=np.int64)
+    if pins is not None and len(pins):
+        src, tgt, pinned = _pinned_contours(src, tgt, pins)
 
     def prepare(contour: Contour) -> tuple[np.ndarray, np.ndarray]:
         idx = detect_features(contour, params.detection)
@@ -175,16 +197,27 @@ def match_features(
     # mostly holds it, and ran slower in two threads).
     parallel = native.available() and min(src.n_vertices, tgt.n_vertices) >= _PARALLEL_MIN_VERTICES
     (idx1, P), (idx2, Q) = concurrency.both(prepare, src, tgt, parallel)
-    if params.matcher == "paper":
+    if pinned.size:
+        pairs, prior, predict, idx1, idx2 = _match_pinned(src, tgt, P, idx1, Q, idx2, params, pinned)
+    elif params.matcher == "paper":
         pairs = _match_paper(P, idx1, Q, idx2, params, src.closed)
-        prior = None
+        prior, predict = None, None
     else:
         pairs, prior, idx1, idx2 = _match_default(src, tgt, P, idx1, Q, idx2, params)
-    pairs = _complete_pairs(pairs, P, Q, src.closed, prior)
+        predict = prior.target_param if src.closed else None
+    pairs = _complete_pairs(pairs, P, Q, src.closed, prior.offset if prior is not None else 0.0, predict)
     alignment = align_vertices(src.points, tgt.points, pairs, closed=src.closed)
-    for a in (idx1, idx2, pairs):
+    for a in (idx1, idx2, pairs, pinned):
         a.setflags(write=False)
-    return Correspondence(src, tgt, idx1, idx2, pairs, alignment, params.matcher, prior)
+    return Correspondence(src, tgt, idx1, idx2, pairs, alignment, params.matcher, prior, pinned)
+
+
+def _pinned_contours(src: Contour, tgt: Contour, pins) -> tuple[Contour, Contour, np.ndarray]:
+    """The contours with a vertex at every pin point, and the pins' vertex pairs sorted along the source."""
+    one = lambda c: Shape((c.points,), (False,), (-1,), (c.closed,), (c.input_index,))  # noqa: E731
+    placed = place_pins(one(src), one(tgt), pins)
+    pinned = np.array(sorted(placed.vertices), dtype=np.int64).reshape(-1, 2)
+    return placed.source.contour(0), placed.target.contour(0), pinned
 
 
 # Vertices (of the smaller shape) from which the two shapes are prepared at once.
@@ -279,6 +312,51 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     return _cyclic_sorted(pairs, closed), prior, idx1, idx2
 
 
+def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.ndarray):
+    """Either matcher with its dynamic program run between consecutive pins (:mod:`.segments`).
+
+    The pins join the feature points (the features between them and their
+    neighbours enter the costs); the default matcher's prior predicts along
+    the pins instead of the global alignment, and its orientation term is
+    measured from the global fit's rotation at the pins' mean offset.
+    """
+    closed = src.closed
+    if not closed:  # the ends of open curves are pins too
+        pinned = np.unique(np.vstack([[[0, 0]], pinned, [[P.shape[0] - 1, Q.shape[0] - 1]]]), axis=0)
+    if params.matcher == "default":
+        idx1, idx2 = _persistent(src, idx1, params), _persistent(tgt, idx2, params)
+    idx1, idx2 = np.union1d(idx1, pinned[:, 0]), np.union1d(idx2, pinned[:, 1])
+    rows, cols = np.searchsorted(idx1, pinned[:, 0]), np.searchsorted(idx2, pinned[:, 1])
+    vp1, vp2 = vertex_params(P, closed), vertex_params(Q, closed)
+    predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed)
+    if params.matcher == "paper":
+        cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed)
+
+        def solve(sub):
+            kept = prune_one_to_one(open_dp(sub)[1], sub)
+            last = np.array(sub.shape) - 1
+            return kept[((kept > 0) & (kept < last)).all(axis=1)]
+
+        prior = None
+    else:
+        prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q)
+        dev = _param_deviation(vp2[idx2], predict(vp1[idx1]), closed)
+        penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
+        seg1, seg2 = segment_of(idx1.size, rows, closed), segment_of(idx2.size, cols, closed)
+        need = _worth_computing(penalty, params.skip_cost, closed) & (seg1[:, None] == seg2[None, :])
+        need &= (seg1 >= 0)[:, None]
+        need[rows, cols] = True
+        theta = prior.rotation_rad
+        if closed:
+            shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
+            theta = float(prior.rotations_rad[int(round(shift / (2 * np.pi) * prior.residuals.size)) % prior.residuals.size])
+        cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=theta, need=need) + penalty
+        solve = lambda sub: open_skip_dp(sub, params.skip_cost, params.skip_cost)[1]  # noqa: E731
+    kept = segment_pairs(cost, rows, cols, closed, solve)
+    pairs = np.column_stack([idx1[kept[:, 0]], idx2[kept[:, 1]]])
+    return _cyclic_sorted(pairs, closed), prior, predict, idx1, idx2
+
+
 def _cyclic_sorted(pairs: np.ndarray, closed: bool) -> np.ndarray:
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     if pairs.shape[0] == 0:
@@ -293,14 +371,15 @@ def _cyclic_sorted(pairs: np.ndarray, closed: bool) -> np.ndarray:
 
 
 def _complete_pairs(
-    pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, closed: bool, prior: GlobalAlignment | None
+    pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, closed: bool, offset: float, predict=None
 ) -> np.ndarray:
     """Ensure at least 3 pairs (closed) or 2 (open): A11.
 
     The longest corresponding feature pair is split at the middle of its
-    source chord length; the target point is the prior's prediction when it
-    falls inside the target feature, else the feature's own midpoint.  With
-    no pair at all, the prior's offset places the first pair.
+    source chord length; the target point is the prediction ``predict(u)``
+    (the prior's, or the pins') when it falls inside the target feature,
+    else the feature's own midpoint.  With no pair at all, the prior's
+    ``offset`` places the first pair.
     """
     n_min = 3 if closed else 2
     if np.shape(pairs)[0] >= n_min:
@@ -312,7 +391,6 @@ def _complete_pairs(
         if not closed:
             pairs = [(0, 0), (P.shape[0] - 1, Q.shape[0] - 1)]
         else:
-            offset = prior.offset if prior is not None else 0.0
             pairs = [(0, _nearest_vertex(u2, offset, closed))]
     guard = 0
     while len(pairs) < n_min and guard < 8:
@@ -332,8 +410,8 @@ def _complete_pairs(
                 span2 = 1.0
             mid1 = u1[a[0]] + 0.5 * span1
             frac = 0.5
-            if prior is not None and closed and span2 > 0:
-                pred = (prior.target_param(np.array([mid1]))[0] - u2[a[1]]) % 1.0
+            if predict is not None and closed and span2 > 0:
+                pred = (predict(np.array([mid1 % 1.0]))[0] - u2[a[1]]) % 1.0
                 if 0.1 * span2 < pred < 0.9 * span2:
                     frac = pred / span2
             i_new = _nearest_vertex(u1, mid1, closed)

@@ -9,7 +9,8 @@
 ``morph``::
 
     {"frames": [{"t": 0.0, "contours": [[[x, y], ...]]}, ...],
-     "source_features": [...], "target_features": [...], "pairs": [[i, j], ...]}
+     "source_features": [...], "target_features": [...], "pairs": [[i, j], ...],
+     "pins": [{"name": ..., "source": [x, y], "target": [x, y], "row": r, ...}, ...]}
 
 Indices refer to the input contours' own vertex numbering; coordinates are
 in the inputs' own units and axes.  Keys are only ever added, never renamed.
@@ -24,7 +25,7 @@ import numpy as np
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path
 
-__all__ = ["match_document", "morph_document", "write_json"]
+__all__ = ["chain_document", "match_document", "morph_document", "write_json"]
 
 
 def _points(a: np.ndarray) -> list[list[float]]:
@@ -51,7 +52,9 @@ def morph_document(morph, ts: np.ndarray) -> dict:
     Besides the frames: the feature points and pairs of the main contour pair
     (vertex indices of its own input contours), and for every output contour
     its hole flag, parent, closed flag and ``[source, target]`` contour
-    indices (-1 where it appears or vanishes).
+    indices (-1 where it appears or vanishes); and the pins used
+    (:meth:`~shapemorph.correspond.pins.Pin.as_dict`: the snapped points and
+    the frame row holding them), so that the morph can be re-run.
     """
     ts = np.asarray(ts, dtype=np.float64).reshape(-1)
     lay = morph.layout
@@ -68,6 +71,31 @@ def morph_document(morph, ts: np.ndarray) -> dict:
         "closed": [bool(c) for c in lay.closed],
         "contour_pairs": [list(p) for p in morph.contour_pairs],
         "method": morph.method,
+        "pins": [p.as_dict() for p in morph.pins],
+    }
+
+
+def chain_document(chain, ts: np.ndarray) -> dict:
+    """The ``morph`` JSON document of a keyframe :class:`~shapemorph.chain.Chain` at times ``ts``.
+
+    The frames and contour flags as for a morph, then ``key_times``,
+    ``timing``, each segment's contour pairs and the pins of every segment
+    (``segment``, and ``row`` in the chain's frames).
+    """
+    ts = np.asarray(ts, dtype=np.float64).reshape(-1)
+    lay = chain.layout
+    return {
+        "frames": [
+            {"t": float(t), "contours": [_points(c) for c in lay.contours(frame)]} for t, frame in zip(ts, chain.frames(ts))
+        ],
+        "holes": [bool(h) for h in lay.holes],
+        "parents": [int(p) for p in lay.parents],
+        "closed": [bool(c) for c in lay.closed],
+        "method": chain.method,
+        "key_times": [float(t) for t in chain.key_times],
+        "timing": chain.timing,
+        "segments": [{"contour_pairs": [list(p) for p in m.contour_pairs]} for m in chain.segments],
+        "pins": [{"segment": s, **p.as_dict()} for s, p in chain.pins],
     }
 
 

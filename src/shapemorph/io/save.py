@@ -44,6 +44,7 @@ def save_morph(
     options: RenderOptions | None = None,
     max_frames: int = MAX_FRAMES,
     progress: Callable[[int, int], None] | None = None,
+    document: Callable[[np.ndarray], dict] | None = None,
 ) -> Path:
     """Write ``morph`` to ``path`` in the format of its extension (or ``fmt``).
 
@@ -66,6 +67,10 @@ def save_morph(
         Size, fps, colours.
     max_frames : int, optional
         Refuse more frames than this.
+    document : callable, optional
+        ``document(ts) -> dict``: the JSON document at times ``ts`` (default
+        :func:`~shapemorph.io.json_writer.morph_document`; a keyframe chain
+        passes its own).
 
     Returns
     -------
@@ -102,6 +107,6 @@ def save_morph(
                          "a GIF or APNG is built from in memory; lower the size or the frame count")
     ts = np.linspace(0.0, 1.0, n) if still and n > 1 else (np.zeros(1) if still else frame_times(n, easing, loop))
     if kind == "json":
-        write_json(path, morph_document(morph, ts))
+        write_json(path, document(ts) if document is not None else morph_document(morph, ts))
         return Path(path)
     return write_frames(path, morph.shapes(ts), ts, fmt=fmt, options=options, animate=animate, progress=progress)

@@ -29,6 +29,11 @@ Which element
     those of an unfilled one only where the data says ``Z``.  Holes follow the
     element's ``fill-rule`` (default nonzero).
 
+Pins
+    ``<circle>`` elements whose id starts with ``pin-`` are not shapes: their
+    centres become the shape's named :attr:`~shapemorph.shape.Shape.pin_points`,
+    which a morph pairs by id with those of the other file.
+
 Safety
     Files that declare XML entities (``<!ENTITY``: external entities, the
     "billion laughs") are refused before parsing; nothing is fetched.
@@ -46,7 +51,7 @@ import math
 import re
 import zlib
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 from xml.etree.ElementTree import ParseError
@@ -480,6 +485,7 @@ def read_svg(
     flip = np.array([[1.0, 0.0], [0.0, -1.0]])
 
     candidates: list[_Candidate] = []
+    pin_points: dict[str, tuple[float, float]] = {}
     other_ids: dict[str, str] = {}
     n_subpaths = 0
     try:
@@ -493,6 +499,9 @@ def read_svg(
             continue
         label = _label(el, index)
         values = getattr(el, "values", {}) or {}
+        if isinstance(el, se.Circle) and str(el.id or "").startswith("pin-"):
+            pin_points[str(el.id)] = _pin_centre(path, el, flip, height)
+            continue
         if isinstance(el, se.Path):
             problem = _path_data_error(str(values.get("d", "")))
             if problem:
@@ -572,10 +581,25 @@ def read_svg(
     keep = [k for k, p in enumerate(polys) if len(p)]
     if not keep:
         raise InputFileError(f"{path}: element {pick.label} has no drawable geometry")
-    return assemble_shape(
+    shape = assemble_shape(
         [polys[k] for k in keep], [pick.closed[k] for k in keep],
         source=str(path), fill_rule=pick.fill_rule, warnings=warnings,
     )
+    return replace(shape, pin_points=tuple(pin_points.items())) if pin_points else shape
+
+
+def _pin_centre(path: Path, el: Any, flip: np.ndarray, height: float) -> tuple[float, float]:
+    """The centre of a pin circle in the shape's frame (y up), through the circle's transform."""
+    m = el.transform
+    try:
+        centre = np.array([float(el.cx), float(el.cy)])
+    except (TypeError, ValueError):
+        centre = np.array([np.nan, np.nan])
+    xy = flip @ (np.array([[m.a, m.c], [m.b, m.d]], dtype=np.float64) @ centre + np.array([m.e, m.f])) \
+        + np.array([0.0, height])
+    if not np.isfinite(xy).all():
+        raise InputFileError(f"{path}: pin {el.id!r} has no finite centre")
+    return float(xy[0]), float(xy[1])
 
 
 def _float_or(value: Any, default: float) -> float:

@@ -1,4 +1,4 @@
-"""Command-line front end: ``shapemorph features | match | morph | demo``.
+"""Command-line front end: ``shapemorph features | match | morph | studio | demo``.
 
 Uses only the public library API.  Library errors become one line on
 stderr and exit code 1; usage errors exit with 2 (argparse); success is 0.
@@ -116,6 +116,44 @@ def _contour_pairs(text: str) -> list[tuple[int, int]]:
     return pairs
 
 
+def _pin(text: str) -> tuple[int | None, tuple[tuple[float, float], tuple[float, float]]]:
+    """``[SEG@]X0,Y0:X1,Y1`` -> (segment or None, ((x0, y0), (x1, y1)))."""
+    seg, _, body = text.rpartition("@")
+    try:
+        ends = body.split(":")
+        xy = [tuple(float(v) for v in end.split(",")) for end in ends]
+        if len(ends) != 2 or any(len(p) != 2 for p in xy) or not np.isfinite(xy).all():
+            raise ValueError
+        segment = int(seg) if seg else None
+        if segment is not None and segment < 0:
+            raise ValueError
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected X0,Y0:X1,Y1 (a source point and the target point it becomes), or SEG@X0,Y0:X1,Y1 "
+            f"for segment SEG of a chain; got {text!r}") from None
+    return segment, (xy[0], xy[1])
+
+
+def _key_times(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated times such as 0,0.3,1; got {text!r}") from None
+
+
+def _pin_options(p: argparse.ArgumentParser, chain: bool) -> None:
+    g = p.add_argument_group("pins (points that must correspond)")
+    seg = " In a chain, SEG@X0,Y0:X1,Y1 pins segment SEG (0: the first two shapes; default 0)." if chain else ""
+    g.add_argument("--pin", dest="pin", type=_pin, action="append", default=[], metavar="X0,Y0:X1,Y1",
+                   help="the source outline point nearest to X0,Y0 becomes the target outline point nearest to X1,Y1, "
+                        "in the coordinates of the inputs as read (y up; those of the JSON output); repeatable. "
+                        "SVG inputs also pin <circle id=\"pin-...\"> centres to the circle of the same id in the "
+                        f"other file.{seg}")
+    g.add_argument("--pins", dest="pins_file", metavar="FILE.json",
+                   help="pins from a file: the JSON output of an earlier morph or match (its \"pins\"), or a list "
+                        "of [[x0, y0], [x1, y1]]")
+
+
 def _input_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("input")
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
@@ -204,14 +242,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figure", metavar="OUT.png", help="also draw both shapes with their matched feature points")
     _input_options(p)
     _matching_options(p)
+    _pin_options(p, chain=False)
     _common(p)
 
-    p = sub.add_parser("morph", help="morph one shape into another and write the frames",
-                       description="Morph SRC into DST. The output format follows the extension of -o: "
+    p = sub.add_parser("morph", help="morph one shape into another (or through several) and write the frames",
+                       description="Morph SRC into DST, or through a chain of keys SRC -> DST -> NEXT ... with one "
+                                   "vertex set. The output format follows the extension of -o: "
                                    ".json (frames as data), .svg (filmstrip; --animate for SMIL), .gif, .apng/.png, "
                                    ".mp4, .html (player), or a folder ending in / for PNG frames.")
     p.add_argument("src", metavar="SRC", help="source shape file")
     p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("more", metavar="NEXT", nargs="*", help="further key shapes: the morph runs SRC -> DST -> NEXT ...")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N",
                    help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50)")
@@ -232,9 +273,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
                    help=f"refuse to morph every contour of inputs with more contours than this "
                         f"(default: {DEFAULT_MAX_CONTOURS})")
+    g = p.add_argument_group("chains (three or more inputs)")
+    g.add_argument("--key-times", type=_key_times, metavar="T0,T1,...",
+                   help="when each key is reached, rising from 0 to 1, one per input (default: evenly spaced)")
+    g.add_argument("--timing", choices=["smooth", "hold"], default="smooth",
+                   help="'smooth': the motion runs through the inner keys with continuous velocity (default); "
+                        "'hold': it stops at every key")
     _input_options(p)
     _matching_options(p)
+    _pin_options(p, chain=True)
     _render_options(p)
+    _common(p)
+
+    p = sub.add_parser("studio", help="an interactive page to pin points, tune the matching and export",
+                       description="Serve a local page (on 127.0.0.1 only) that shows SRC and DST with their feature "
+                                   "points and correspondence: click a point on each shape to pin them together, "
+                                   "click a pin to remove it, change the matching, scrub and play the morph, and "
+                                   "export it in any format 'morph' writes. Stop with Ctrl-C.")
+    p.add_argument("src", metavar="SRC", help="source shape file")
+    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("--port", type=int, default=0, metavar="N", help="port to listen on (default: any free port)")
+    p.add_argument("--no-browser", action="store_true", help="print the address instead of opening a browser")
+    p.add_argument("--out-dir", default=".", metavar="DIR", help="folder exports are written to (default: here)")
+    _input_options(p)
+    _pin_options(p, chain=False)
     _common(p)
 
     p = sub.add_parser("demo", help="morph the bundled example shapes and write a filmstrip",
@@ -345,6 +407,58 @@ def _match_options(args) -> dict:
             "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth}
 
 
+def _read_pins_file(path: str) -> list[tuple[int, object]]:
+    """``(segment, pin)`` from a JSON file: a morph's or match's output (its ``"pins"``) or a list of point pairs."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except OSError as exc:
+        raise _Failure(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise _Failure(f"{path}: is not JSON ({_one_line(exc)})") from None
+    items = doc.get("pins") if isinstance(doc, dict) else doc
+    if not isinstance(items, list):
+        raise _Failure(f"{path}: holds no list of pins (expected a list, or an object with \"pins\")")
+    out = []
+    for n, item in enumerate(items, start=1):
+        try:
+            if isinstance(item, dict):
+                name = str(item.get("name", f"pin {n}"))
+                src, tgt = (tuple(float(v) for v in item[k]) for k in ("source", "target"))
+                pin = shapemorph.Pin(name, src, tgt, src, tgt, -1, -1)
+                segment = int(item.get("segment", 0))
+            else:
+                pin, segment = [[float(v) for v in p] for p in item], 0
+            out.append((segment, pin))
+        except (KeyError, TypeError, ValueError):
+            raise _Failure(f"{path}: pin {n} is not a pair of points (\"source\" and \"target\", "
+                           "or [[x0, y0], [x1, y1]])") from None
+    return out
+
+
+def _pins_by_segment(args, n_segments: int) -> dict[int, list]:
+    """The pins of ``--pin`` and ``--pins``, per segment (0 when there is one)."""
+    found = [(0 if seg is None else seg, pq) for seg, pq in args.pin]
+    if args.pins_file:
+        found += _read_pins_file(args.pins_file)
+    out: dict[int, list] = {}
+    for seg, pin in found:
+        if seg >= n_segments:
+            what = "two inputs make one segment, 0" if n_segments == 1 else f"the inputs make segments 0..{n_segments - 1}"
+            raise UsageError(f"a pin names segment {seg}, but {what}")
+        out.setdefault(seg, []).append(pin)
+    return out
+
+
+def _call_reporting(reporter: _Reporter, fn, *args, **kwargs):
+    """``fn(*args, **kwargs)`` with its warnings reported as one-line warnings."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", shapemorph.ShapemorphWarning)
+        out = fn(*args, **kwargs)
+    _report_warnings(caught, reporter)
+    return out
+
+
 def _emit_json(path: str | None, doc: dict, reporter: _Reporter) -> None:
     if path:
         shapemorph.io.write_json(path, doc)
@@ -408,7 +522,8 @@ def _cmd_match(args, reporter: _Reporter) -> int:
     dst = _one_contour(_read(args.dst, args, reporter), reporter)
     if src.closed != dst.closed:
         raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
-    corr = shapemorph.match_features(src, dst, **_match_options(args))
+    pins = _pins_by_segment(args, 1).get(0)
+    corr = _call_reporting(reporter, shapemorph.match_features, src, dst, pins=pins, **_match_options(args))
     _emit_json(args.output, shapemorph.io.match_document(corr), reporter)
     if args.figure:
         viz.match_figure(args.figure, src.points, dst.points, corr.source_features, corr.target_features,
@@ -447,20 +562,35 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
 def _cmd_morph(args, reporter: _Reporter) -> int:
     _check_figure(args.figure)
     _check_figure(args.filmstrip)
-    src = _read(args.src, args, reporter)
-    dst = _read(args.dst, args, reporter)
-    for spec, shape in ((args.src, src), (args.dst, dst)):
+    specs = [args.src, args.dst, *args.more]
+    chain = len(specs) > 2
+    if not chain and args.key_times is not None:
+        raise UsageError("--key-times needs three or more inputs (a chain)")
+    if chain and (args.figure or args.contour_pairs):
+        raise UsageError(f"{'--figure' if args.figure else '--contour-pairs'} is for two inputs, not a chain "
+                         "(pin points on the contours to pair them)")
+    pins = _pins_by_segment(args, len(specs) - 1)
+    shapes = [_read(spec, args, reporter) for spec in specs]
+    for spec, shape in zip(specs, shapes):
         if shape.n_contours > args.max_contours:
             raise _Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
                            f"{args.max_contours}; raise the limit to try")
         _warn_crossing(shape, reporter)
-    if src.n_contours == 1 and dst.n_contours == 1 and src.closed[0] != dst.closed[0]:
-        raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
+    for (a, sa), (b, sb) in zip(zip(specs, shapes), zip(specs[1:], shapes[1:])):
+        if sa.n_contours == 1 and sb.n_contours == 1 and sa.closed[0] != sb.closed[0]:
+            raise _Failure(f"{a} and {b}: one is an open curve and the other closed; both must be the same kind")
+    src, dst = shapes[0], shapes[1]
     if args.contour_pairs and max(src.n_contours, dst.n_contours) == 1:
         reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
-    m = shapemorph.morph(src, dst, method=args.method, closing=args.closing, size_correction=args.size_correction,
-                         contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
-                         **_match_options(args))
+    options = dict(method=args.method, closing=args.closing, size_correction=args.size_correction,
+                   **_match_options(args))
+    if chain:
+        m = _call_reporting(reporter, shapemorph.sequence, shapes, key_times=args.key_times, timing=args.timing,
+                            pins=pins, **options)
+    else:
+        m = _call_reporting(reporter, shapemorph.morph, src, dst, pins=pins.get(0),
+                            contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
+                            **options)
     _save(m, args, reporter)
     if args.figure:
         _frame_figure(m, args.figure)
@@ -496,7 +626,34 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     return EXIT_OK
 
 
-_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "demo": _cmd_demo}
+def _cmd_studio(args, reporter: _Reporter) -> int:
+    from shapemorph.studio import Studio
+
+    shapes = [_read(spec, args, reporter) for spec in (args.src, args.dst)]
+    pins = _pins_by_segment(args, 1).get(0) or []
+    out_dir = Path(args.out_dir)
+    if not out_dir.is_dir():
+        raise _Failure(f"{out_dir}: the folder does not exist")
+    studio = _call_reporting(reporter, Studio, shapes[0], shapes[1], pins=pins, out_dir=out_dir, port=args.port,
+                             read_options=dict(fmt=args.fmt, element=args.element, tolerance=args.tolerance,
+                                               threshold=args.threshold, invert=args.invert, min_area=args.min_area,
+                                               glyph=args.glyph, max_vertices=args.max_vertices))
+    print(f"shapemorph studio: {studio.url}  (Ctrl-C stops it)", flush=True)
+    if not args.no_browser:
+        import webbrowser
+
+        webbrowser.open(studio.url)
+    try:
+        studio.serve_forever()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        studio.close()
+    return EXIT_OK
+
+
+_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "studio": _cmd_studio,
+             "demo": _cmd_demo}
 
 
 def main(argv: list[str] | None = None) -> int:

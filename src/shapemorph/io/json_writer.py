@@ -4,7 +4,8 @@
 
     {"source_features": [i, ...], "target_features": [j, ...],
      "pairs": [[i, j], ...],
-     "aligned_source": [[x, y], ...], "aligned_target": [[x, y], ...]}
+     "aligned_source": [[x, y], ...], "aligned_target": [[x, y], ...],
+     "pins": [[[x0, y0], [x1, y1]], ...]}
 
 ``morph``::
 
@@ -43,6 +44,7 @@ def match_document(corr) -> dict:
         "aligned_target": _points(corr.alignment.target),
         "closed": bool(corr.closed),
         "matcher": corr.matcher,
+        "pins": [[_points(corr.source.points[i]), _points(corr.target.points[j])] for i, j in corr.pins],
     }
 
 

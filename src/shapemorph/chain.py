@@ -118,7 +118,7 @@ class Chain:
         self.key_times = _key_times(key_times, len(keys))
         self.key_times.setflags(write=False)
         seg_pins, seg_pairs = _per_segment(pins, n_seg, "pins"), _per_segment(contour_pairs, n_seg, "contour_pairs")
-        segments, origins, source = [], [], keys[0]
+        segments, origins, landed, source = [], [], [], keys[0]
         file_index = list(range(keys[0].n_contours))  # file contour of each contour of the segment's source
         for s in range(n_seg):
             pairs = seg_pairs[s]
@@ -129,8 +129,10 @@ class Chain:
             segments.append(m)
             origins.append(file_index)
             source, kept = _landing(m, keys[s + 1], keys[s + 1].pin_points)
+            landed.append(kept)
             file_index = [m.contour_pairs[k][1] for k in kept]
         self.segments = tuple(segments)
+        self._kept = tuple(landed)  # per segment: its contour of each contour of the next key
         self._placements, self.layout, self._paints = self._place()
         self.pins = tuple((s, replace(p, row=self._chain_row(s, p.row),
                                       source_contour=origins[s][p.source_contour]))
@@ -148,8 +150,7 @@ class Chain:
         identity = lambda r: (r, r, np.zeros(r.size))  # noqa: E731
         history = [[(k, *identity(np.arange(lay.splits[k], lay.splits[k + 1])))] for k in range(lay.n_contours)]
         for s in range(n_seg - 2, -1, -1):
-            m, nxt = self.segments[s], self.segments[s + 1]
-            _, kept = _landing(m, self.keys[s + 1], ())
+            m, nxt, kept = self.segments[s], self.segments[s + 1], self._kept[s]
             for h in history:
                 k_next, a, b, f = h[-1]
                 if k_next < 0:  # a point stays a point

@@ -251,6 +251,10 @@ def _cyclic_rank(values: Sequence[int]) -> list[int]:
     return [order.index(k) for k in range(len(values))]
 
 
+def _where(v: int, n: int) -> str:
+    return "start" if v == 0 else "end" if v == n - 1 else "middle"
+
+
 def _check_order(pins: list[Pin], vertices: list[tuple[int, int]], source: Shape, target: Shape) -> None:
     """Pins on one contour pair must run in the same order along both outlines (ends stay ends on open curves)."""
     groups: dict[tuple[int, int], list[int]] = {}
@@ -263,9 +267,8 @@ def _check_order(pins: list[Pin], vertices: list[tuple[int, int]], source: Shape
                 a, b = vertices[n]
                 ends = (a in (0, n1 - 1), b in (0, n2 - 1))
                 if any(ends) and not (a == 0 and b == 0 or a == n1 - 1 and b == n2 - 1):
-                    where = lambda v, m: "start" if v == 0 else "end" if v == m - 1 else "middle"  # noqa: E731
                     raise InvalidShapeError(
-                        f"pins: {pins[n].name} ties the {where(a, n1)} of source curve {i} to the {where(b, n2)} of "
+                        f"pins: {pins[n].name} ties the {_where(a, n1)} of source curve {i} to the {_where(b, n2)} of "
                         f"target curve {j}; the ends of open curves correspond to each other")
             for x in members:
                 for y in members:

@@ -161,12 +161,14 @@ def test_size_correction_option(tmp_path):
     frames = {}
     for value in ("0", "0.25"):
         out = tmp_path / f"m{value}.json"
-        assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "--size-correction", value, "-q"]) == 0
+        assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "--method", "hierarchical",
+                     "--size-correction", value, "-q"]) == 0
         frames[value] = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
     S, T = example_shape("person_arms_down"), example_shape("person_arms_up")
     ts = np.linspace(0, 1, 5)
-    np.testing.assert_allclose(frames["0"], shapemorph.morph(S, T, size_correction=None).frames(ts), atol=1e-9)
-    np.testing.assert_allclose(frames["0.25"], shapemorph.morph(S, T).frames(ts), atol=1e-9)
+    hier = dict(method="hierarchical")
+    np.testing.assert_allclose(frames["0"], shapemorph.morph(S, T, size_correction=None, **hier).frames(ts), atol=1e-9)
+    np.testing.assert_allclose(frames["0.25"], shapemorph.morph(S, T, **hier).frames(ts), atol=1e-9)
     assert np.abs(frames["0"] - frames["0.25"]).max() > 1e-3  # the flag reaches the morph
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--size-correction", "-1")[0] == 2
 
@@ -184,3 +186,31 @@ def test_self_crossing_contour_of_a_several_contour_input_warns(tmp_path):
     assert "Traceback" not in stderr
     code, _, stderr = run("morph", dst, dst, "-o", tmp_path / "out2.json")
     assert code == 0 and "crosses itself" not in stderr
+
+
+def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
+    import shapemorph
+
+    src, dst = example_path("star"), example_path("heart")
+    S, T = example_shape("star"), example_shape("heart")
+    ts = np.linspace(0, 1, 5)
+    cases = [
+        ([], {}),
+        (["--method", "hierarchical", "--frame", "rigid"], dict(method="hierarchical", frame="rigid")),
+        (["--method", "hierarchical"], dict(method="hierarchical")),
+        (["--rotation", "free"], dict(rotation="free")),
+    ]
+    for flags, kw in cases:
+        out = tmp_path / "m.json"
+        assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "-q", *flags]) == 0
+        got = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
+        np.testing.assert_allclose(got, shapemorph.morph(S, T, **kw).frames(ts), atol=1e-9)
+    assert run("morph", src, dst, "-o", tmp_path / "x.json", "--rotation", "sideways")[0] == 2
+    assert run("morph", src, dst, "-o", tmp_path / "x.json", "--frame", "soft")[0] == 2
+
+
+def test_report_prints_the_in_between_measures(tmp_path):
+    code, out, err = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "m.json", "--report")
+    assert code == 0
+    for measure in ("spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"):
+        assert measure in err

@@ -132,8 +132,8 @@ def test_size_correction_follows_the_reference_and_only_scales():
     tall = hand()
     wide = tall * [3.0, 0.5] + [7.0, 1.0]
     ts = np.linspace(0, 1, 21)
-    raw = shapemorph.morph(tall, wide, size_correction=None)
-    fixed = shapemorph.morph(tall, wide)
+    raw = shapemorph.morph(tall, wide, method="hierarchical", frame="rigid", size_correction=None)
+    fixed = shapemorph.morph(tall, wide, method="hierarchical", frame="rigid")
     A_raw, A_fix = _area(raw.frames(ts)), _area(fixed.frames(ts))
     ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2
     assert np.max(np.abs(A_raw - ref) / ref) > 0.15  # the bulge this corrects
@@ -184,39 +184,41 @@ def test_two_matched_points_still_make_a_frame_polygon():
     assert seen_two > 10  # the case this guards
 
 
-def test_frame_interior_is_triangulated_from_both_ends():
-    from shapemorph.interpolate import frame as fm
-
-    P, Q = hand(), hand() @ rot(40).T * [2.0, 0.7]
+def test_frame_interior_is_one_triangulation_valid_at_both_ends():
+    P, Q = hand(), hand() @ rot(40).T * [2.0, 1.0]
     m = shapemorph.morph(P, Q, size_correction=None)
     src, tgt, fa = m._unit[0]
-    one = np.zeros(fa.size, dtype=int)
-    s_tri, _ = fm._mesh_triangles(src[fa], one, [src])
-    t_tri, _ = fm._mesh_triangles(tgt[fa], one, [tgt])
-    key = lambda tri: set(map(tuple, np.sort(tri, axis=1).tolist()))  # noqa: E731
-    mesh = key(m._mesh.triangles)
-    assert key(s_tri) | key(t_tri) == mesh and len(mesh) > len(key(s_tri))  # the target adds triangles
-    assert m._frame.theta_rad.size == fa.size + len(mesh)  # the frame's own triangles, then the filling ones
+    tri = m._mesh.triangles
+    assert tri.shape == (fa.size - 2, 3)  # a triangulation of the frame polygon, no Steiner points
+    for end, ring in ((m._mesh.P, src[fa]), (m._mesh.Q, tgt[fa])):
+        a, b, c = end[tri[:, 0]], end[tri[:, 1]], end[tri[:, 2]]
+        area = 0.5 * ((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+        assert np.all(area > 0.0)  # no triangle folds at either end
+        x, y = ring.T
+        assert np.isclose(area.sum(), 0.5 * abs(x @ np.roll(y, -1) - np.roll(x, -1) @ y))  # and they tile it
+    # The frame polygon's own (k-1, k, k+1) triangles are weighted out: the interior carries it.
+    assert m._mesh.chain_weights == (0.0,)
+    assert np.all(m._frame.weights[: fa.size] == 0.0) and np.all(m._frame.weights[fa.size :] > 0.0)
 
 
 def test_filling_triangles_ignore_rounding_on_straight_runs():
-    from shapemorph.interpolate import frame as fm
+    from shapemorph.interpolate.triangulate import compatible_triangulation
 
     # A rectangle with evenly spaced vertices on its sides: collinear runs, cocircular corners.
     side = np.linspace(0, 1, 4)[:-1]
     corners = np.array([[-0.5, -0.25], [0.5, -0.25], [0.5, 0.25], [-0.5, 0.25]])
     frame = np.vstack([a + np.outer(side, b - a) for a, b in zip(corners, np.roll(corners, -1, axis=0))])
     key = lambda tri: sorted(map(tuple, np.sort(tri, axis=1).tolist()))  # noqa: E731
-    one = np.zeros(len(frame), dtype=int)
-    ref, _ = fm._mesh_triangles(frame, one, [frame])
+    ref, invalid = compatible_triangulation(frame, 1.5 * frame)
+    assert invalid == 0
     corners_of = frame[ref]
     e1, e2 = corners_of[:, 1] - corners_of[:, 0], corners_of[:, 2] - corners_of[:, 0]
-    area2 = np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    area2 = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
     assert area2.min() > 1e-3  # no flat triangle along a side
     assert area2.sum() == pytest.approx(2 * 1.0 * 0.5)  # and they tile the rectangle
     for seed in range(20):
         noisy = frame * (1 + 1e-16 * np.random.default_rng(seed).standard_normal(frame.shape))
-        assert key(fm._mesh_triangles(noisy, one, [noisy])[0]) == key(ref)
+        assert key(compatible_triangulation(noisy, 1.5 * noisy)[0]) == key(ref)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -353,8 +353,8 @@ def test_size_correction_moves_the_total_area_towards_the_reference(pair):
         return np.array([sum((-1 if h else 1) * Polygon(c).area for c, h in zip(f, holes) if not _point(c))
                          for f in frames])
 
-    raw = morph_shapes(src, tgt, size_correction=None)
-    fixed = morph_shapes(src, tgt)
+    raw = morph_shapes(src, tgt, method="hierarchical", size_correction=None)
+    fixed = morph_shapes(src, tgt, method="hierarchical")
     A_raw = total_areas(contour_frames(raw, ts), raw.holes)
     A_fix = total_areas(contour_frames(fixed, ts), fixed.holes)
     ref = ((1 - ts) * np.sqrt(A_raw[0]) + ts * np.sqrt(A_raw[-1])) ** 2

@@ -20,6 +20,7 @@ import shapemorph
 import shapemorph.io
 from shapemorph import viz
 from shapemorph.errors import ShapemorphError, VertexLimitError
+from shapemorph.measures import format_report
 from shapemorph.geometry import crosses_itself
 
 __all__ = ["main"]
@@ -192,6 +193,10 @@ def _matching_options(p: argparse.ArgumentParser) -> None:
                    help="'default' (robust: global prior, skips) or 'paper' (Yang & Feng 2009 as published)")
     g.add_argument("--weights", type=_weights, default=(1.0, 0.0, 0.0), metavar="WV,WR,WS",
                    help="weights of appearance, orientation and size in the matching cost (default: 1,0,0)")
+    g.add_argument("--rotation", choices=["auto", "none", "free"], default="auto",
+                   help="which reading of the target the matching takes: 'auto' (default: upright unless the target "
+                        "clearly is a turned copy), 'none' (never more than a small turn) or 'free' "
+                        "(rotation-invariant)")
 
 
 def _render_options(p: argparse.ArgumentParser) -> None:
@@ -256,8 +261,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N",
                    help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50)")
-    p.add_argument("--method", choices=["hierarchical", "intrinsic", "linear"], default="hierarchical",
-                   help="interpolation (default: hierarchical, Yang & Feng 2009)")
+    p.add_argument("--method", choices=["straight", "hierarchical", "intrinsic", "linear"], default="straight",
+                   help="interpolation: 'straight' (default: every vertex straight to its counterpart in a frame that "
+                        "turns and grows with the shape, untangled by the hierarchical frames where it would fold), "
+                        "'hierarchical' (Yang & Feng 2009's two levels: keeps swinging limbs rigid), "
+                        "'intrinsic' (Sederberg 1993) or 'linear'")
+    p.add_argument("--frame", choices=["intrinsic", "rigid"], default="intrinsic",
+                   help="hierarchical frame polygons: 'intrinsic' (edge lengths and angles blended, a steady turn; "
+                        "default) or 'rigid' (the paper's as-rigid-as-possible triangles)")
+    p.add_argument("--report", action="store_true",
+                   help="also print the in-between measures (spin, turning overshoot, self-crossing frames, "
+                        "folded triangles, jerk) to standard error")
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
                    help="how features are fitted onto the frame: 'similarity' (continuous in t) or the paper's length tweak")
     p.add_argument("--size-correction", type=_number(0.0, 10.0), default=0.25, metavar="REL",
@@ -404,7 +418,8 @@ def _warn_crossing(shape: shapemorph.Shape, reporter: _Reporter) -> None:
 
 def _match_options(args) -> dict:
     return {"weights": args.weights, "matcher": args.matcher, "alpha_max_deg": args.alpha_max,
-            "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth}
+            "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth,
+            "rotation": args.rotation}
 
 
 def _read_pins_file(path: str) -> list[tuple[int, object]]:
@@ -583,7 +598,7 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
     if args.contour_pairs and max(src.n_contours, dst.n_contours) == 1:
         reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
     options = dict(method=args.method, closing=args.closing, size_correction=args.size_correction,
-                   **_match_options(args))
+                   frame=args.frame, **_match_options(args))
     if chain:
         m = _call_reporting(reporter, shapemorph.sequence, shapes, key_times=args.key_times, timing=args.timing,
                             pins=pins, **options)
@@ -602,6 +617,11 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
                              closed=m.closed)
         reporter.info(f"wrote {args.filmstrip}")
     reporter.info(f"wrote {args.output}")
+    if args.report:
+        if chain:
+            reporter.warn("--report measures one morph of two shapes; not printed for a chain")
+        else:
+            print(format_report(m.report()), file=sys.stderr)
     return EXIT_OK
 
 

@@ -43,6 +43,9 @@ from shapemorph.interpolate.appear import group_frames, unmatched_groups
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
+from shapemorph.interpolate.placed_frame import PlacedFrame
+from shapemorph.interpolate.straight import StraightPaths
+from shapemorph.geometry.intersect import contours_cross
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.params import MatchParams, match_params
@@ -50,8 +53,11 @@ from shapemorph.shape import Paint, Shape, as_shape
 
 __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
 
-METHODS = ("hierarchical", "intrinsic", "linear")
+METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
+_UNTANGLE_PROBES = 15  # in-between times at which the straight paths are checked for folds
+_UNTANGLE_STEPS = 4  # blend weights tried: 0, 1/4, ... 1
+FRAMES = ("intrinsic", "rigid")
 _UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
 
 
@@ -178,7 +184,7 @@ class Morph:
         source: Shape,
         target: Shape,
         *,
-        method: str = "hierarchical",
+        method: str = "straight",
         closing: str = "similarity",
         params: MatchParams | None = None,
         contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -188,7 +194,10 @@ class Morph:
         link_weight: float = 1.0,
         size_correction: float | None = 0.25,
         pins: Sequence | None = None,
+        frame: str = "intrinsic",
     ) -> None:
+        if frame not in FRAMES:
+            raise ValueError(f"frame must be one of {', '.join(FRAMES)}; got {frame!r}")
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
         if closing not in CLOSINGS:
@@ -200,8 +209,10 @@ class Morph:
         if max_feature_rel is not None and not max_feature_rel > 0.0:
             raise ValueError(f"max_feature_rel must be None or positive; got {max_feature_rel!r}")
         self.source_shape, self.target_shape = source, target
-        self.method, self.closing = method, closing
-        self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
+        self.method, self.closing, self.frame = method, closing, frame
+        self.size_correction = (
+            float(size_correction) if size_correction and method in ("straight", "hierarchical") else None
+        )
         params = params or MatchParams()
         # Pin points become vertices of both shapes; pins on different contours pair them.
         placed = place_pins(source, target, pins)
@@ -347,17 +358,23 @@ class Morph:
         self._unit_controls = [g.ends for g in self._unit_groups]
         closed = self.layout.closed
         self._frame = None
+        self._untangle: float | None = None
+        self._straight_paths: StraightPaths | None = None
         self._slice_of: dict[int, slice] = {}
         self._features: dict[int, FeatureInterpolator] = {}
         self._baseline: dict[int, IntrinsicContourInterpolator] = {}
-        if self.method == "hierarchical":
+        if self.method in ("straight", "hierarchical"):
             parts = [FramePart(s, t, a, closed[k]) for k, (s, t, a) in self._unit.items()]
             rings = [[unit(c) for c, c_closed in zip(shape.contours, shape.closed) if c_closed] for shape in (src, tgt)]
             self._mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
             self._frame = FrameInterpolator(
                 self._mesh.P, self._mesh.Q, chains=self._mesh.chains, fill_triangles=self._mesh.triangles,
                 fill_weights=self._mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
+                chain_weights=self._mesh.chain_weights,
             )
+            if self.frame == "intrinsic":
+                self._frame = PlacedFrame(self._mesh.P, self._mesh.Q, self._frame, self._mesh.chains,
+                                          self.contours.similarity.rotation_rad)
             for i, (k, (s, t, a)) in enumerate(self._unit.items()):
                 self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
                 self._slice_of[k] = self._mesh.slices[i]
@@ -487,10 +504,80 @@ class Morph:
             Rows ``layout.splits[c]:layout.splits[c + 1]`` are contour c.
         """
         ts = checked_times(ts)
-        out = self._evaluate(ts)
+        if self.method == "straight":
+            straight = self._straight(ts)
+            w = self.untangle_weight
+            out = straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+        else:
+            out = self._evaluate(ts)
         out[ts == 0.0] = self._ends[0]
         out[ts == 1.0] = self._ends[1]
         return out
+
+    def report(self, ts: ArrayLike | None = None) -> "MorphReport":
+        """In-between measures of this morph: spin, turning overshoot, crossings, folds, jerk.
+
+        Parameters
+        ----------
+        ts : (T,) array_like, optional
+            Times to measure at, both ends included (default 41 evenly spaced).
+
+        Returns
+        -------
+        shapemorph.measures.MorphReport
+            :func:`shapemorph.measures.format_report` prints it as a table.
+        """
+        from shapemorph import measures
+
+        ts = np.linspace(0.0, 1.0, 41) if ts is None else checked_times(ts)
+        lay = self.layout
+        layout = measures.contour_layout(
+            self.n_vertices, [(lay.splits[k], lay.splits[k + 1]) for k in range(lay.n_contours)],
+            closed=list(lay.closed), parents=list(lay.parents),
+        )
+        mesh = {}
+        if self._frame is not None and self._mesh.triangles.size:
+            mesh = dict(mesh_frames=self._frame(ts), triangles=self._mesh.triangles)
+        turn = np.degrees(self.contours.similarity.rotation_rad)
+        return measures.report(self.frames(ts), ts, layout=layout, expected_turn_deg=float(turn), **mesh)
+
+    @property
+    def untangle_weight(self) -> float:
+        """How far the straight paths are blended towards the hierarchical frames (0 .. 1).
+
+        The least of 0, 1/4, ... 1 whose frames (probed at 15 times) have
+        the fewest outlines crossing themselves or each other: where the
+        straight paths fold an outline (a limb sweeping across the body, a
+        hole crossing its parent), the fold-free frame mesh untangles it, and
+        only as far as needed.  0 for the other methods.
+        """
+        if self.method != "straight":
+            return 0.0
+        if self._untangle is None:
+            probe = np.linspace(0.0, 1.0, _UNTANGLE_PROBES + 2)[1:-1]
+            straight = self._straight(probe)
+            tangled = self._evaluate(probe)
+            best, best_count = 0.0, None
+            for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1):
+                frames = straight + w * (tangled - straight)
+                count = sum(self._crosses(f) for f in frames)
+                if best_count is None or count < best_count:
+                    best, best_count = float(w), count
+                if count == 0:
+                    break
+            self._untangle = best
+        return self._untangle
+
+    def _straight(self, ts: np.ndarray) -> np.ndarray:
+        if self._straight_paths is None:
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad)
+        return self._straight_paths(ts)
+
+    def _crosses(self, frame: np.ndarray) -> bool:
+        """Whether any contour of a frame crosses itself or another one."""
+        splits = self.layout.splits
+        parts = [frame[splits[k] : splits[k + 1]] for k in range(self.n_contours)]
+        return contours_cross(parts, list(self.layout.closed))
 
     def _evaluate(self, ts: np.ndarray) -> np.ndarray:
         """Frames in the inputs' units, before the exact ends are put in."""
@@ -609,7 +696,7 @@ def morph(
     source: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     target: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     *,
-    method: str = "hierarchical",
+    method: str = "straight",
     closing: str = "similarity",
     closed: bool = True,
     contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -619,6 +706,7 @@ def morph(
     link_weight: float = 1.0,
     size_correction: float | None = 0.25,
     pins: Sequence | None = None,
+    frame: str = "intrinsic",
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
@@ -663,6 +751,12 @@ def morph(
         is scaled about its area centroid so that its area follows
         ``((1 - t) sqrt(A0) + t sqrt(A1))**2``; None keeps the frames as the
         interpolation makes them.
+    frame : {"intrinsic", "rigid"}, optional
+        How the hierarchical method moves its frame polygons: ``"intrinsic"``
+        blends each polygon's edge lengths and turning angles and turns it
+        steadily by its own rotation (corners stay, nothing tumbles);
+        ``"rigid"`` is the paper's as-rigid-as-possible frame, every triangle
+        turning by its own rotation.
     params : MatchParams, optional
         Matching settings; ``match_options`` override single fields
         (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
@@ -687,4 +781,5 @@ def morph(
         src, tgt, method=method, closing=closing, params=match_params(params, **match_options),
         contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
         frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction, pins=pins,
+        frame=frame,
     )

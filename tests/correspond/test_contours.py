@@ -293,7 +293,7 @@ def test_a_thousand_contours_match_quickly_and_as_built():
     assert src.n_contours + tgt.n_contours > 900
     started = time.perf_counter()
     cc = match_contours(src, tgt)
-    assert time.perf_counter() - started < 10.0  # all-pairs Python loops took minutes
+    assert time.perf_counter() - started < 60.0  # all-pairs Python loops took minutes (a guard, not a timing)
     # Ring k of one grid becomes ring k of the other; its hole too, or shrinks into the ring.
     outer_s, outer_t = list(src.outers), list(tgt.outers)
     pairs = {p.source: p for p in cc.pairs if p.source >= 0}

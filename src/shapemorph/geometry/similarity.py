@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ShapeSimilarity", "fit_similarity"]
+__all__ = ["rms_radius", "ShapeSimilarity", "fit_similarity"]
 
 
 def fit_similarity(z: np.ndarray, w: np.ndarray, weights: np.ndarray | None = None) -> tuple[complex, complex] | None:
@@ -33,6 +33,20 @@ def fit_similarity(z: np.ndarray, w: np.ndarray, weights: np.ndarray | None = No
     if a == 0.0:
         return None
     return a, complex(wm - a * zm)
+
+
+def rms_radius(points: np.ndarray) -> float:
+    """Root mean square distance of ``(n, 2)`` points from their mean, without underflow or overflow.
+
+    Scaled by the largest offset first, so coordinates near 1e-300 or 1e300
+    give their radius rather than 0 or inf.
+    """
+    d = np.asarray(points, dtype=np.float64)
+    d = d - d.mean(axis=0)
+    m = float(np.max(np.abs(d))) if d.size else 0.0
+    if not (m > 0.0 and np.isfinite(m)):
+        return 0.0 if m == 0.0 else m
+    return m * float(np.sqrt(np.mean(np.sum((d / m) ** 2, axis=1))))
 
 
 @dataclass(frozen=True)

@@ -113,6 +113,12 @@ class FrameInterpolator:
         keep them in place relative to each other.
     fill_weights : (m,) array_like, keyword-only
         Their weights (default 1, like the chains' triangles).
+    chain_weights : sequence of float, keyword-only
+        Weight of each chain's own triangles (default 1).  A closed chain
+        whose interior ``fill_triangles`` triangulate at both ends needs none:
+        its ``(k - 1, k, k + 1)`` triangles lie partly outside the shape and
+        flip where a corner turns from convex to concave, pulling the frame
+        into folds.
     reference_rad : float, keyword-only
         The mesh's overall turn; every chain is taken within half a turn of it
         (default: the circular mean of the triangles' rotations).
@@ -155,6 +161,7 @@ class FrameInterpolator:
         fill_weights: ArrayLike | None = None,
         reference_rad: float | None = None,
         collinear_rel: float = 1e-6,
+        chain_weights: Sequence[float] | None = None,
     ) -> None:
         self._P = as_points(P, "P", 1 if chains is not None else (3 if closed else 2))
         self._Q = as_points(Q, "Q", 1)
@@ -167,7 +174,10 @@ class FrameInterpolator:
         counts = np.cumsum([0] + [len(t) for t in own])
         self._chains = [np.arange(counts[i], counts[i + 1]) for i in range(len(own))]
         tri = np.vstack(own) if own else np.zeros((0, 3), np.intp)
-        weights = np.ones(len(tri))
+        cw = np.ones(len(own)) if chain_weights is None else np.asarray(chain_weights, dtype=np.float64).reshape(-1)
+        if cw.shape != (len(own),) or not np.all(cw >= 0.0):
+            raise InvalidShapeError("chain_weights must be one non-negative number per chain")
+        weights = np.repeat(cw, [len(t) for t in own])
         if fill_triangles is not None:
             extra = np.asarray(fill_triangles, dtype=np.intp).reshape(-1, 3)
             if extra.size and (extra.min() < 0 or extra.max() >= n):
@@ -244,7 +254,8 @@ class FrameInterpolator:
         if self._inverse is not None:
             # The inverse folded into the map: one small product per evaluation (kept on one
             # BLAS thread, see serial_matmul) gives the vertices.
-            self._inverse = np.einsum("ij,qjd->qid", self._inverse, rhs.reshape(4 * m, k, 2)).reshape(4 * m, 2 * k)
+            folded = self._inverse @ rhs.reshape(4 * m, k, 2).transpose(1, 0, 2).reshape(k, 8 * m)
+            self._inverse = folded.reshape(k, 4 * m, 2).transpose(1, 0, 2).reshape(4 * m, 2 * k)
         else:
             self._rhs = rhs
 

@@ -22,6 +22,7 @@ from scipy.spatial import Delaunay
 
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.nesting import points_in_polygon
+from shapemorph.interpolate.triangulate import compatible_triangulation
 
 __all__ = ["FramePart", "FrameMesh", "build_frame", "frame_vertices", "refine_edges"]
 
@@ -63,6 +64,9 @@ class FrameMesh:
     triangles : (m, 3) ndarray of int
         Filling and linking triangles (not the chains').
     weights : (m,) ndarray
+    chain_weights : tuple of float
+        Weight of each chain's own ``(k - 1, k, k + 1)`` triangles: 0 for a
+        closed chain triangulated compatibly at both ends, 1 otherwise.
     """
 
     P: np.ndarray
@@ -71,6 +75,7 @@ class FrameMesh:
     chains: tuple[tuple[int, int, bool], ...]
     triangles: np.ndarray
     weights: np.ndarray
+    chain_weights: tuple[float, ...] = ()
 
 
 def _unit_params(points: np.ndarray, closed: bool) -> np.ndarray:
@@ -126,7 +131,63 @@ def frame_vertices(
         if closed:
             # The first matched anchor stays first, so features start where the matching put them.
             out = np.roll(out, -int(np.searchsorted(out, anchors[0])))
-    return _at_least_three(source, target, out) if closed else out
+    out = _at_least_three(source, target, out) if closed else out
+    return _untangled(source, target, out, closed)
+
+
+def _crossing_edges(points: np.ndarray, closed: bool) -> np.ndarray:
+    """Indices ``e`` of the edges ``(e, e + 1)`` of a small polyline that cross or touch another, not adjacent, edge."""
+    a = points
+    b = np.roll(points, -1, axis=0) if closed else points[1:]
+    a = a if closed else a[:-1]
+    k = a.shape[0]
+    if k < 3:
+        return np.zeros(0, dtype=np.intp)
+    i, j = np.triu_indices(k, 2)
+    if closed:
+        keep = ~((i == 0) & (j == k - 1))
+        i, j = i[keep], j[keep]
+
+    def orient(p, q, r):
+        return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+
+    d1, d2 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
+    d3, d4 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
+    hit = (d1 * d2 <= 0) & (d3 * d4 <= 0)
+    hit &= np.all((np.minimum(a[i], b[i]) <= np.maximum(a[j], b[j]))
+                  & (np.minimum(a[j], b[j]) <= np.maximum(a[i], b[i])), axis=1)
+    return np.unique(np.concatenate([i[hit], j[hit]]))
+
+
+def _untangled(source: np.ndarray, target: np.ndarray, anchors: np.ndarray, closed: bool, rounds: int = 8) -> np.ndarray:
+    """Frame vertices added until the frame polygon crosses itself at neither end.
+
+    A coarse frame of a simple outline can cut across itself where the
+    outline folds back (a thin limb, a deep notch); ARAP then interpolates a
+    polygon that is already tangled.  Each frame edge that crosses another
+    at either end gets the aligned vertex nearest the middle of its feature,
+    until none crosses (or a feature has no vertex left to split).
+    """
+    n = source.shape[0]
+    out = np.asarray(anchors, dtype=np.int64)
+    for _ in range(rounds):
+        if out.size < 3:
+            return out
+        bad = np.union1d(_crossing_edges(source[out], closed), _crossing_edges(target[out], closed))
+        if bad.size == 0:
+            return out
+        starts = out[bad]
+        ends = out[(bad + 1) % out.size] if closed else out[bad + 1]
+        span = np.where(ends > starts, ends - starts, ends + n - starts)
+        split = span >= 2
+        if not split.any():
+            return out
+        middle = (starts[split] + span[split] // 2) % n
+        first = out[0]
+        out = np.unique(np.concatenate([out, middle]))
+        if closed:
+            out = np.roll(out, -int(np.searchsorted(out, first)))
+    return out
 
 
 def _at_least_three(source: np.ndarray, target: np.ndarray, anchors: np.ndarray) -> np.ndarray:
@@ -217,7 +278,10 @@ def _delaunay(points: np.ndarray) -> np.ndarray:
 
 
 def _mesh_triangles(points: np.ndarray, owner: np.ndarray, rings: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """Delaunay triangles that fill the shape (even-odd over ``rings``) or join different contours."""
+    """Delaunay triangles that join different contours, and whether each fills the shape (even-odd over ``rings``).
+
+    A contour's own interior is triangulated compatibly (:func:`_part_triangles`).
+    """
     tri = _delaunay(points)
     if tri.shape[0] == 0:
         return tri, np.zeros(0, dtype=bool)
@@ -227,8 +291,22 @@ def _mesh_triangles(points: np.ndarray, owner: np.ndarray, rings: Sequence[np.nd
     filled = np.zeros(len(tri), dtype=bool)
     for ring in rings:
         filled ^= points_in_polygon(centre, ring)
-    keep = mixed | filled
-    return tri[keep], filled[keep]
+    return tri[mixed], filled[mixed]
+
+
+def _part_triangles(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """A compatible triangulation of one closed frame polygon's interior at both ends (empty if they wind oppositely)."""
+    a_p, a_q = _signed_area(P), _signed_area(Q)
+    if P.shape[0] < 3 or a_p * a_q <= 0.0:
+        return np.zeros((0, 3), dtype=np.intp)
+    order = np.arange(P.shape[0]) if a_p > 0.0 else np.arange(P.shape[0])[::-1]
+    tri, _ = compatible_triangulation(P[order], Q[order])
+    return order[tri]
+
+
+def _signed_area(P: np.ndarray) -> float:
+    x, y = P[:, 0], P[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
 def build_frame(
@@ -272,8 +350,11 @@ def build_frame(
     own = np.concatenate(owner)
     tri_s, in_s = _mesh_triangles(P, own, source_rings)
     tri_t, in_t = _mesh_triangles(Q, own, target_rings)
-    both = np.vstack([tri_s, tri_t])
-    filled = np.concatenate([in_s, in_t])
+    own_tri = [_part_triangles(P[sl], Q[sl]) + sl.start if part.closed else np.zeros((0, 3), np.intp)
+               for sl, part in zip(slices, parts)]
+    chain_weights = tuple(0.0 if len(t) else 1.0 for t in own_tri)
+    both = np.vstack([tri_s, tri_t, *own_tri])
+    filled = np.concatenate([in_s, in_t, np.ones(sum(len(t) for t in own_tri), dtype=bool)])
     if both.shape[0]:
         # One integer per vertex set: both ends' triangles once each, whatever their vertex order.
         corners = np.sort(both, axis=1).astype(np.int64)
@@ -283,4 +364,4 @@ def build_frame(
     weights = np.where(filled, 1.0, float(link_weight))
     for a in (P, Q, both, weights):
         a.setflags(write=False)
-    return FrameMesh(P, Q, tuple(slices), tuple(chains), both.astype(np.intp), weights)
+    return FrameMesh(P, Q, tuple(slices), tuple(chains), both.astype(np.intp), weights, chain_weights)

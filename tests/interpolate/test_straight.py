@@ -1,0 +1,118 @@
+"""Straight paths in a turning, growing frame; the untangling blend of the default morph."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph.geometry.intersect import contours_cross
+from shapemorph.geometry.similarity import rms_radius
+from shapemorph.interpolate.straight import StraightPaths
+
+DATA = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real"
+
+
+def _blob(k, seed):
+    rng = np.random.default_rng(seed)
+    ang = np.sort(rng.uniform(0, 2 * np.pi, k))
+    r = rng.uniform(0.5, 1.0, k)
+    return np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+
+
+def _rot(deg):
+    a = np.radians(deg)
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def test_ends_exact_and_vertices_travel_straight_when_nothing_turns():
+    P = _blob(20, 1)
+    Q = _blob(20, 2)
+    Q = Q - Q.mean(0) + P.mean(0)
+    Q = (Q - Q.mean(0)) * rms_radius(P) / rms_radius(Q) + Q.mean(0)  # same size and centre
+    ts = np.linspace(0, 1, 9)
+    s = StraightPaths(P, Q, reference_rad=0.0)
+    F = s(ts)
+    np.testing.assert_array_equal(F[0], P)
+    np.testing.assert_array_equal(F[-1], Q)
+    # Same size and place: the frame turns by t * Phi; undone, each vertex is on the segment P -> Q.
+    for t, f in zip(ts, F):
+        c = f.mean(0)
+        back = (f - c) @ _rot(-np.degrees(t * s.turn_rad)).T + c
+        q_back = (Q - Q.mean(0)) @ _rot(-np.degrees(s.turn_rad)).T + Q.mean(0)
+        want = (1 - t) * P + t * q_back
+        np.testing.assert_allclose(back, want, atol=1e-9)
+
+
+@pytest.mark.parametrize("deg", [45.0, 130.0, -160.0])
+def test_a_turned_scaled_copy_turns_as_one_piece(deg):
+    P = _blob(25, 4)
+    Q = 3.0 * P @ _rot(deg).T + [5.0, -2.0]
+    s = StraightPaths(P, Q, reference_rad=np.radians(deg))
+    assert np.degrees(s.turn_rad) == pytest.approx(deg)
+    for t in np.linspace(0, 1, 7):
+        want = ((1 - t) + 3.0 * t) * (P - P.mean(0)) @ _rot(t * deg).T + (1 - t) * P.mean(0) + t * Q.mean(0)
+        np.testing.assert_allclose(s(t), want, atol=1e-9)
+
+
+def test_size_grows_linearly():
+    P, Q = _blob(16, 5), 10.0 * _blob(16, 6)
+    ts = np.linspace(0, 1, 11)
+    F = StraightPaths(P, Q)(ts)
+    sizes = [rms_radius(f) for f in F]
+    # Not exactly the blend (the two unit shapes differ), but never the larger one's size at once.
+    mid = sizes[5]
+    assert mid < 0.6 * sizes[-1] and mid > 0.3 * sizes[-1]
+
+
+def test_tiny_and_huge_coordinates_stay_finite():
+    P, Q = _blob(12, 7) * 1e-300, _blob(12, 8) * 1e300
+    F = StraightPaths(P, Q)(np.linspace(0, 1, 5))
+    assert np.isfinite(F).all()
+
+
+def _real(name):
+    d = DATA / name
+    load = lambda p: np.asarray(json.loads(p.read_text())["contours"][0], float)  # noqa: E731
+    return load(d / "source.json"), load(d / "target.json")
+
+
+def _crossing_frames(m, ts):
+    sp = m.layout.splits
+    return sum(contours_cross([f[sp[k]:sp[k + 1]] for k in range(m.n_contours)], list(m.layout.closed))
+               for f in m.frames(ts)[1:-1])
+
+
+@pytest.mark.parametrize("name", ["icon_rabbit_face_ph__icon_rabbit_mdi", "state_maine__state_maryland"])
+def test_the_default_untangles_what_the_straight_paths_fold(name):
+    P, Q = _real(name)
+    m = shapemorph.morph(P, Q)
+    ts = np.linspace(0, 1, 17)
+    straight = shapemorph.morph(P, Q)
+    straight._untangle = 0.0  # the straight paths alone
+    assert _crossing_frames(straight, ts) > 0  # they fold ...
+    assert 0.0 < m.untangle_weight <= 1.0
+    assert _crossing_frames(m, ts) < _crossing_frames(straight, ts)  # ... the default does less so
+    F = m.frames([0.0, 1.0])
+    np.testing.assert_array_equal(F[0], m.source)
+    np.testing.assert_array_equal(F[1], m.target)
+
+
+def test_no_blend_where_nothing_folds():
+    P, Q = _real("icon_heart_mdi__icon_heart_ph")
+    m = shapemorph.morph(P, Q)
+    assert m.untangle_weight == 0.0
+    ts = np.linspace(0, 1, 9)
+    np.testing.assert_allclose(m.frames(ts), StraightPaths(m.source, m.target,
+                               m.contours.similarity.rotation_rad)(ts), atol=1e-12)
+
+
+def test_report_measures_the_morph():
+    P, Q = _real("icon_star_mdi__icon_star_ph")
+    r = shapemorph.morph(P, Q).report()
+    text = shapemorph.measures.format_report(r)
+    assert "spin" in text and "crossing frames" in text
+    assert r.ts.size == 41

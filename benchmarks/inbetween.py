@@ -68,6 +68,7 @@ N_FRAMES = 41
 FILM_FRAMES = 7
 SHAPEMORPH_METHODS = (
     ("shapemorph default", {}),
+    ("shapemorph hierarchical", {"method": "hierarchical"}),
     ("shapemorph linear", {"method": "linear"}),
 )
 PEERS = tuple(c for c in PEER_CONFIGS if c.name in ("flubber", "GSAP MorphSVG"))

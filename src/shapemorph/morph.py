@@ -55,7 +55,7 @@ __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morp
 
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
-_UNTANGLE_PROBES = 15  # in-between times at which the straight paths are checked for folds
+_UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked for folds
 _UNTANGLE_STEPS = 4  # blend weights tried: 0, 1/4, ... 1
 FRAMES = ("intrinsic", "rigid")
 _UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
@@ -357,7 +357,7 @@ class Morph:
         self._unit_groups = [replace(g, centre=unit(g.centre), point=unit(g.point)) for g in self._groups]
         self._unit_controls = [g.ends for g in self._unit_groups]
         closed = self.layout.closed
-        self._frame = None
+        self._hierarchy: tuple | None = None
         self._untangle: float | None = None
         self._straight_paths: StraightPaths | None = None
         self._slice_of: dict[int, slice] = {}
@@ -366,21 +366,40 @@ class Morph:
         if self.method in ("straight", "hierarchical"):
             parts = [FramePart(s, t, a, closed[k]) for k, (s, t, a) in self._unit.items()]
             rings = [[unit(c) for c, c_closed in zip(shape.contours, shape.closed) if c_closed] for shape in (src, tgt)]
-            self._mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
-            self._frame = FrameInterpolator(
-                self._mesh.P, self._mesh.Q, chains=self._mesh.chains, fill_triangles=self._mesh.triangles,
-                fill_weights=self._mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
-                chain_weights=self._mesh.chain_weights,
-            )
-            if self.frame == "intrinsic":
-                self._frame = PlacedFrame(self._mesh.P, self._mesh.Q, self._frame, self._mesh.chains,
-                                          self.contours.similarity.rotation_rad)
-            for i, (k, (s, t, a)) in enumerate(self._unit.items()):
-                self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
-                self._slice_of[k] = self._mesh.slices[i]
+            self._hierarchy_inputs = (parts, rings, link_weight)
+            if self.method == "hierarchical":
+                self._build_hierarchy()
         elif self.method == "intrinsic":
             for k, (s, t, _) in self._unit.items():
                 self._baseline[k] = IntrinsicContourInterpolator(s, t, closed[k])
+
+    def _build_hierarchy(self) -> tuple:
+        """The frame mesh, the frame interpolator and the feature interpolators (built once, on first use
+        by the straight method, which needs them only to untangle)."""
+        if self._hierarchy is None:
+            parts, rings, link_weight = self._hierarchy_inputs
+            closed = self.layout.closed
+            mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
+            frame = FrameInterpolator(
+                mesh.P, mesh.Q, chains=mesh.chains, fill_triangles=mesh.triangles,
+                fill_weights=mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
+                chain_weights=mesh.chain_weights,
+            )
+            if self.frame == "intrinsic":
+                frame = PlacedFrame(mesh.P, mesh.Q, frame, mesh.chains, self.contours.similarity.rotation_rad)
+            for i, (k, (s, t, a)) in enumerate(self._unit.items()):
+                self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
+                self._slice_of[k] = mesh.slices[i]
+            self._hierarchy = (mesh, frame)
+        return self._hierarchy
+
+    @property
+    def _mesh(self):
+        return self._build_hierarchy()[0] if self.method in ("straight", "hierarchical") else None
+
+    @property
+    def _frame(self):
+        return self._build_hierarchy()[1] if self.method in ("straight", "hierarchical") else None
 
     # -- what the morph exposes -------------------------------------------------
     @property
@@ -545,8 +564,8 @@ class Morph:
     def untangle_weight(self) -> float:
         """How far the straight paths are blended towards the hierarchical frames (0 .. 1).
 
-        The least of 0, 1/4, ... 1 whose frames (probed at 15 times) have
-        the fewest outlines crossing themselves or each other: where the
+        The least of 0, 1/4, ... 1 whose frames have the fewest outlines
+        crossing themselves or each other (probed at 11 times): where the
         straight paths fold an outline (a limb sweeping across the body, a
         hole crossing its parent), the fold-free frame mesh untangles it, and
         only as far as needed.  0 for the other methods.
@@ -556,12 +575,16 @@ class Morph:
         if self._untangle is None:
             probe = np.linspace(0.0, 1.0, _UNTANGLE_PROBES + 2)[1:-1]
             straight = self._straight(probe)
-            tangled = self._evaluate(probe)
-            best, best_count = 0.0, None
-            for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1):
-                frames = straight + w * (tangled - straight)
-                count = sum(self._crosses(f) for f in frames)
-                if best_count is None or count < best_count:
+            best, best_count = 0.0, sum(self._crosses(f) for f in straight)
+            # The hierarchy is built only where the straight paths fold.
+            tangled = self._evaluate(probe) if best_count else None
+            for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1)[1:] if best_count else ():
+                count = 0
+                for f, g in zip(straight, tangled):  # counted only while it can still beat the best
+                    count += self._crosses(f + w * (g - f))
+                    if count >= best_count:
+                        break
+                if count < best_count:
                     best, best_count = float(w), count
                 if count == 0:
                     break

@@ -72,7 +72,7 @@ def test_inbetween_quick(tmp_path):
     proc = _run("inbetween.py", "--out", str(tmp_path), "--frames-json", str(frames_dir), cwd=tmp_path, peers=True)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((tmp_path / "inbetween.json").read_text())
-    methods = {"shapemorph default", "shapemorph linear"} | ({"flubber", "GSAP MorphSVG"} if PEERS_INSTALLED else set())
+    methods = {"shapemorph default", "shapemorph hierarchical", "shapemorph linear"} | ({"flubber", "GSAP MorphSVG"} if PEERS_INSTALLED else set())
     assert set(doc["summary"]) == methods
     for m in methods:
         s = doc["summary"][m]

@@ -23,8 +23,10 @@ def test_bundled_figure_keeps_its_arm_length_while_linear_shrinks_it():
 
     src = shapemorph.example_shape("person_arms_down")
     dst = shapemorph.example_shape("person_arms_up")
-    # A limb swinging through a large angle: the hierarchical method's frame keeps its length.
-    hier = shapemorph.morph(src, dst, method="hierarchical")
+    # Limbs swinging about joints: the default reads the pair as one figure in two poses and
+    # takes the hierarchical frames, which keep the arms' length.
+    hier = shapemorph.morph(src, dst)
+    assert hier.untangle_weight == 1.0
     lin = shapemorph.morph(src, dst, method="linear")
     # Horizontal reach at mid-way: the arms stick out sideways with the hierarchical method.
     width0 = np.ptp(hier(0.0)[:, 0])

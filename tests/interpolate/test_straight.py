@@ -116,3 +116,33 @@ def test_report_measures_the_morph():
     text = shapemorph.measures.format_report(r)
     assert "spin" in text and "crossing frames" in text
     assert r.ts.size == 41
+
+
+def test_two_different_outlines_are_not_read_as_poses():
+    for name in ("icon_cactus_mdi__icon_cactus_ph", "state_idaho__state_kentucky", "icon_heart_mdi__icon_heart_ph"):
+        assert not shapemorph.morph(*_real(name))._is_pose(), name
+
+
+def _limb(angle_deg):
+    """A body with an arm hinged at its right shoulder, the arm at ``angle_deg`` from horizontal."""
+    body = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]])
+    a = np.radians(angle_deg)
+    d, n = np.array([np.cos(a), np.sin(a)]), np.array([-np.sin(a), np.cos(a)])
+    hinge = np.array([1.0, 1.8])
+    arm = [hinge - 0.15 * n, hinge - 0.15 * n + 1.5 * d, hinge + 0.15 * n + 1.5 * d, hinge + 0.15 * n]
+    outline = np.vstack([body[:2], [[1.0, 1.65]], arm[:3], [[1.0, 1.95]], body[2:]])
+    from shapemorph.geometry.arclength import resample_uniform
+
+    return resample_uniform(outline, True, 400)
+
+
+def test_a_figure_swinging_a_limb_is_a_pose_and_a_turned_copy_is_not():
+    down, up = _limb(-60.0), _limb(60.0)
+    m = shapemorph.morph(down, up)
+    assert m._is_pose() and m.untangle_weight == 1.0
+    # The arm keeps its reach: the tip stays about 1.5 from the hinge all the way.
+    tip = int(np.argmax(np.linalg.norm(m.source - [1.0, 1.8], axis=1)))
+    for f in m.frames(np.linspace(0, 1, 9)):
+        assert np.linalg.norm(f[tip] - [1.0, 1.8]) > 0.8 * 1.5
+    turned = down @ np.array([[0.0, -1.0], [1.0, 0.0]]).T * 2.0
+    assert not shapemorph.morph(down, turned)._is_pose()  # one rotation for every triangle

@@ -63,6 +63,7 @@ SHAPEMORPH_MATCHERS = (
     ("shapemorph (paper matcher)", "paper"),
 )
 SHAPEMORPH_METHODS = (
+    ("shapemorph default", dict()),
     ("shapemorph hierarchical", dict(method="hierarchical")),
     # The interpolation alone: the default scales each frame (by at most 25%) to the
     # reference size, which by construction removes most of the area deviation.
@@ -83,8 +84,8 @@ FIGURE_PAIRS = (
     "state_maine__state_maryland",
 )
 FIGURE_METHODS = (
+    "shapemorph default",
     "shapemorph hierarchical",
-    "shapemorph intrinsic",
     "shapemorph linear",
     "flubber",
     "GSAP MorphSVG",

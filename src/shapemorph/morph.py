@@ -45,6 +45,7 @@ from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linea
 from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
 from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.straight import StraightPaths
+from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
 from shapemorph.geometry.intersect import contours_cross
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
@@ -55,10 +56,6 @@ __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morp
 
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
-_UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked for folds
-_UNTANGLE_STEPS = 4  # blend weights tried: 0, 1/4, ... 1
-_POSE_STRETCH = float(np.log(1.5))  # median stretch of the mesh's triangles below which parts keep their shape ...
-_POSE_SPREAD_DEG = 15.0  # ... and their rotations' spread above which they turn about joints
 FRAMES = ("intrinsic", "rigid")
 _UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
 
@@ -577,56 +574,14 @@ class Morph:
         if self._untangle is None and self._is_pose():
             self._untangle = 1.0
         if self._untangle is None:
-            probe = np.linspace(0.0, 1.0, _UNTANGLE_PROBES + 2)[1:-1]
-            straight = self._straight(probe)
-            best, best_count = 0.0, sum(self._crosses(f) for f in straight)
-            # The hierarchy is built only where the straight paths fold.
-            tangled = self._evaluate(probe) if best_count else None
-            for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1)[1:] if best_count else ():
-                count = 0
-                for f, g in zip(straight, tangled):  # counted only while it can still beat the best
-                    count += self._crosses(f + w * (g - f))
-                    if count >= best_count:
-                        break
-                if count < best_count:
-                    best, best_count = float(w), count
-                if count == 0:
-                    break
-            self._untangle = best
+            probe = np.linspace(0.0, 1.0, UNTANGLE_PROBES + 2)[1:-1]
+            self._untangle = least_untangling_weight(self._straight(probe), lambda: self._evaluate(probe), self._crosses)
         return self._untangle
 
     def _is_pose(self) -> bool:
-        """Whether the two ends read as one figure in two poses: parts that keep their shape and turn.
-
-        Over the frame mesh's triangles (weighted by area), the median
-        stretch of the map from source to target is below ``_POSE_STRETCH``
-        and the triangles' rotations spread by more than ``_POSE_SPREAD_DEG``:
-        limbs swung about joints.  Straight paths would shorten such limbs
-        on the way; the hierarchical frames keep them.  Two different
-        outlines stretch most triangles, and one shape at two sizes or
-        angles turns them all alike.
-        """
+        """Whether the two ends read as one figure in two poses (see :func:`reads_as_poses`)."""
         mesh = self._mesh
-        tri = mesh.triangles
-        if tri.shape[0] == 0:
-            return False
-        a, b, c = tri.T
-        M_P = np.stack([mesh.P[a] - mesh.P[b], mesh.P[c] - mesh.P[b]], axis=-1)
-        M_Q = np.stack([mesh.Q[a] - mesh.Q[b], mesh.Q[c] - mesh.Q[b]], axis=-1)
-        det = np.linalg.det(M_P)
-        ok = np.abs(det) > 1e-12 * np.max(np.abs(det), initial=0.0)
-        if not ok.any():
-            return False
-        A = M_Q[ok] @ np.linalg.inv(M_P[ok])
-        sv = np.linalg.svd(A, compute_uv=False)
-        stretch = np.log(sv[:, 0] / np.maximum(sv[:, 1], np.finfo(np.float64).tiny))
-        w = np.abs(det[ok])
-        order = np.argsort(stretch)
-        median = stretch[order][np.searchsorted(np.cumsum(w[order]), 0.5 * w.sum())]
-        turn = np.exp(1j * np.arctan2(A[:, 1, 0] - A[:, 0, 1], A[:, 0, 0] + A[:, 1, 1]))
-        mean = np.average(turn, weights=w)
-        spread = np.degrees(np.sqrt(-2.0 * np.log(max(abs(mean), 1e-300))))  # circular standard deviation
-        return bool(median < _POSE_STRETCH and spread > _POSE_SPREAD_DEG)
+        return reads_as_poses(mesh.P, mesh.Q, mesh.triangles)
 
     def _straight(self, ts: np.ndarray) -> np.ndarray:
         if self._straight_paths is None:

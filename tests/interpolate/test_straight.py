@@ -146,3 +146,23 @@ def test_a_figure_swinging_a_limb_is_a_pose_and_a_turned_copy_is_not():
         assert np.linalg.norm(f[tip] - [1.0, 1.8]) > 0.8 * 1.5
     turned = down @ np.array([[0.0, -1.0], [1.0, 0.0]]).T * 2.0
     assert not shapemorph.morph(down, turned)._is_pose()  # one rotation for every triangle
+
+
+def test_least_untangling_weight_takes_the_smallest_weight_that_removes_the_folds():
+    from shapemorph.interpolate.untangle import least_untangling_weight
+
+    straight = np.zeros((5, 3, 2))
+    other = np.ones((5, 3, 2))
+    calls = []
+
+    def tangled():
+        calls.append(1)
+        return other
+
+    # A frame "crosses" while its blend weight (its first coordinate) is below 0.6.
+    crosses = lambda f: bool(f[0, 0] < 0.6)  # noqa: E731
+    assert least_untangling_weight(straight, tangled, crosses) == 0.75
+    assert least_untangling_weight(other, tangled, crosses) == 0.0  # nothing crosses: no blend ...
+    assert len(calls) == 1  # ... and the other frames are not even computed
+    never = lambda f: True  # noqa: E731
+    assert least_untangling_weight(straight, tangled, never) == 0.0  # no weight helps: the straight paths

@@ -1,4 +1,4 @@
-"""Command-line front end: ``shapemorph features | match | morph | demo``.
+"""Command-line front end: ``shapemorph features | match | morph | batch | demo``.
 
 Uses only the public library API.  Library errors become one line on
 stderr and exit code 1; usage errors exit with 2 (argparse); success is 0.
@@ -78,6 +78,16 @@ def _weights(text: str) -> tuple[float, float, float]:
     if sum(values) == 0:
         raise argparse.ArgumentTypeError("the weights must not all be zero")
     return values  # type: ignore[return-value]
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, got {value}")
+    return value
 
 
 def _open_unit(text: str) -> float:
@@ -237,6 +247,32 @@ def build_parser() -> argparse.ArgumentParser:
     _render_options(p)
     _common(p)
 
+    p = sub.add_parser("batch", help="morph every job of a manifest, on all local cores or a Dask cluster",
+                       description="Run one morph per row of MANIFEST, each writing its output under OUTDIR. "
+                                   "A rerun skips the jobs whose output is complete and up to date; a job that fails "
+                                   "is reported in one line and the others go on. Exit code 1 if any job failed.")
+    p.add_argument("manifest", metavar="MANIFEST",
+                   help="CSV with a header row naming at least source,target,output, or JSON Lines (.jsonl) of "
+                        "objects with source and target (or inputs, a list of keyframes) and output; every further "
+                        "column or key is a morph option by its long name without dashes (frames, method, size, ...); "
+                        "relative input paths are relative to the manifest's folder")
+    p.add_argument("-o", "--output", metavar="OUTDIR", required=True,
+                   help="output folder (created if missing); each job's output is a path inside it whose "
+                        "extension picks the format as morph -o does")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_count, metavar="N",
+                       help="worker processes on this machine (default: one per core; 0: one job after another "
+                            "in this process)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the jobs on the Dask cluster of this scheduler (tcp://HOST:8786, or a scheduler "
+                            "file); needs shapemorph[dask] here and the same shapemorph on every worker, which must "
+                            "see the inputs and OUTDIR at the same paths")
+    p.add_argument("--force", action="store_true", help="redo every job, also those whose output is up to date")
+    p.add_argument("--report", metavar="FILE",
+                   help="where the report of the run goes: .csv, or .jsonl for JSON Lines "
+                        "(default: OUTDIR/batch-report.csv)")
+    _common(p)
+
     p = sub.add_parser("demo", help="morph the bundled example shapes and write a filmstrip",
                        description="Morph the bundled figure with its arms down into the same figure with its arms raised, "
                                    "and write the result (an SVG filmstrip by default).")
@@ -357,6 +393,8 @@ def _emit_json(path: str | None, doc: dict, reporter: _Reporter) -> None:
 def _check_outputs_early(args) -> None:
     """Refuse unusable output paths before any work, so that a long morph does not fail at its end."""
     output = getattr(args, "output", None)
+    if args.command == "batch":  # a folder, checked (and made) by the batch itself
+        return
     if args.command in ("morph", "demo"):
         try:
             kind = shapemorph.io.save_format(output, getattr(args, "to_fmt", None))
@@ -487,6 +525,65 @@ def _frame_figure(m: shapemorph.Morph, path: str) -> None:
                      closed=m.layout.closed[k])
 
 
+class _BatchScreen:
+    """The batch's progress line on standard error (a terminal, or ``SHAPEMORPH_PROGRESS`` set)."""
+
+    def __init__(self, reporter: _Reporter) -> None:
+        self.on = not reporter.quiet and (sys.stderr.isatty() or bool(os.environ.get("SHAPEMORPH_PROGRESS")))
+        self._line, self._shown_at = "", 0.0
+
+    def show(self, tally) -> None:
+        from shapemorph.batch import format_progress
+
+        if self.on and (time.monotonic() - self._shown_at > 0.2 or tally.finished == tally.total):
+            self._line = format_progress(tally)
+            self._shown_at = time.monotonic()
+            print(f"\r{self._line}\033[K", end="", file=sys.stderr, flush=True)
+
+    def say(self, message: str) -> None:
+        """A line above the progress line."""
+        print(f"\r\033[K{message}" if self._line else message, file=sys.stderr)
+        if self._line:
+            print(self._line, end="", file=sys.stderr, flush=True)
+
+    def end(self) -> None:
+        if self._line:
+            print(file=sys.stderr)
+            self._line = ""
+
+
+def _cmd_batch(args, reporter: _Reporter) -> int:
+    from shapemorph import batch
+
+    screen = _BatchScreen(reporter)
+    counts = {"done": 0, "failed": 0, "skipped": 0}
+    start = time.monotonic()
+    client = batch.connect(args.scheduler) if args.scheduler else None
+    try:
+        for r in batch.iter_run(args.manifest, args.output, workers=args.workers, client=client, force=args.force,
+                                report=args.report, progress=screen.show):
+            counts[r.status] += 1
+            where = f"{args.manifest} line {r.line}" + (f" ({r.output})" if r.output else "")
+            if r.status == "failed":
+                screen.say(f"shapemorph: error: {where}: {r.error}")
+            elif not reporter.quiet:
+                for message in r.warnings:
+                    screen.say(f"shapemorph: warning: {where}: {message}")
+    except KeyboardInterrupt:
+        screen.end()
+        print(f"shapemorph batch: interrupted after {counts['done']} done, {counts['failed']} failed; "
+              "a rerun does what is missing", file=sys.stderr)
+        raise
+    finally:
+        screen.end()
+        if client is not None:
+            client.close()
+    report = args.report or os.path.join(args.output, batch.REPORT_NAME)
+    print(f"shapemorph batch: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} skipped "
+          f"in {time.monotonic() - start:.1f} s; report: {report}", file=sys.stderr)
+    return EXIT_FAILURE if counts["failed"] else EXIT_OK
+
+
 def _cmd_demo(args, reporter: _Reporter) -> int:
     m = shapemorph.morph(shapemorph.example_shape("person_arms_down"), shapemorph.example_shape("person_arms_up"))
     args.to_fmt = getattr(args, "to_fmt", None)
@@ -496,7 +593,8 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     return EXIT_OK
 
 
-_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "demo": _cmd_demo}
+_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "batch": _cmd_batch,
+             "demo": _cmd_demo}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,6 +20,9 @@ REAL = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real"
 FAST = ["glyph_L_dejavusans__glyph_one_dejavusans", "icon_star_mdi__icon_star_ph",
         "state_california__state_colorado", "icon_airplane_mdi__icon_airplane_ph",
         "state_utah__state_west_virginia", "state_oklahoma__state_tennessee"]
+# Pairs of 400-600 frame vertices: 120 frames of them take about half a second to write (JSON),
+# time to kill a worker mid-job.
+SLOW = ["glyph_S_dejavusans__glyph_two_dejavusans", "icon_bone_mdi__icon_bone_ph", "state_maine__state_maryland"]
 
 
 def pair(name: str) -> tuple[Path, Path]:
@@ -71,17 +74,27 @@ class Killer(threading.Thread):
     """Kills (SIGKILL) the first process seen running a job of ``outdir``, ``delay`` seconds after it started.
 
     Each job's start marker holds the process id of the worker running it.
+    Use it as a context manager around the batch: it stops looking when the
+    batch is over.
     """
 
-    def __init__(self, outdir: Path, delay: float = 0.3, timeout: float = 120.0) -> None:
+    def __init__(self, outdir: Path, delay: float = 0.3) -> None:
         super().__init__(daemon=True)
         self.running = Path(outdir) / STATE_DIR / "running"
-        self.delay, self.timeout = delay, timeout
+        self.delay = delay
         self.killed: tuple[int, str] | None = None
+        self._over = threading.Event()
+
+    def __enter__(self) -> "Killer":
+        self.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._over.set()
+        self.join()
 
     def run(self) -> None:
-        end = time.monotonic() + self.timeout
-        while time.monotonic() < end:
+        while not self._over.is_set():
             for marker in self.running.glob("*") if self.running.is_dir() else ():
                 try:
                     pid, output = marker.read_text().split(maxsplit=1)

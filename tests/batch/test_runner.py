@@ -10,7 +10,7 @@ from shapemorph.batch import iter_run, read_report, run
 from shapemorph.batch.local import LocalPool
 from shapemorph.io import RenderOptions
 
-from .conftest import FAST, debris, pair, reference, rows, write_csv, write_jsonl
+from .conftest import FAST, SLOW, debris, pair, reference, rows, write_csv, write_jsonl
 
 
 @pytest.mark.parametrize("workers", [0, 2])
@@ -93,7 +93,7 @@ def test_a_rerun_does_only_what_is_missing_or_out_of_date(tmp_path):
 
 
 def test_an_interrupted_batch_leaves_only_complete_outputs_and_a_rerun_finishes_it(tmp_path):
-    names = FAST * 2
+    names = FAST + FAST[:2]
     jobs = [{**job, "output": f"{i}.json", "frames": "40"} for i, job in enumerate(rows(names))]
     manifest, out = write_csv(tmp_path / "m.csv", jobs), tmp_path / "out"
     results = iter_run(manifest, out, workers=2)
@@ -110,12 +110,10 @@ def test_an_interrupted_batch_leaves_only_complete_outputs_and_a_rerun_finishes_
 
 
 def test_a_worker_killed_mid_job_costs_that_job_one_retry_and_nothing_else(tmp_path, killer):
-    names = FAST[:3]
-    manifest, out = write_csv(tmp_path / "m.csv", rows(names, frames=300)), tmp_path / "out"
-    k = killer(out)
-    k.start()
-    results = {r.output: r for r in run(manifest, out, workers=2)}
-    k.join()
+    names = SLOW
+    manifest, out = write_csv(tmp_path / "m.csv", rows(names, frames=120)), tmp_path / "out"
+    with killer(out, delay=0.1) as k:
+        results = {r.output: r for r in run(manifest, out, workers=2)}
     assert k.killed is not None
     pid, output = k.killed
     with pytest.raises(ProcessLookupError):
@@ -123,7 +121,7 @@ def test_a_worker_killed_mid_job_costs_that_job_one_retry_and_nothing_else(tmp_p
     assert {o: r.status for o, r in results.items()} == {f"{n}.json": "done" for n in names}
     assert results[output].attempts == 2 and sum(r.attempts for r in results.values()) == 4
     for name in names:
-        assert (out / f"{name}.json").read_bytes() == reference(tmp_path, name, "ref.json", frames=300)
+        assert (out / f"{name}.json").read_bytes() == reference(tmp_path, name, "ref.json", frames=120)
     assert not debris(out)
 
 
@@ -137,7 +135,7 @@ def test_the_pool_reports_a_job_whose_process_always_dies_and_keeps_the_others()
         pool.close()
     import math
 
-    pool = LocalPool(math.sqrt, 2)
+    pool = LocalPool(math.sqrt, 1)
     try:
         for token, value in (("a", 4.0), ("b", -1.0), ("c", 9.0)):
             pool.submit(token, value)

@@ -21,7 +21,10 @@ import os
 import tempfile
 from pathlib import Path
 
-from shapemorph.batch.tasks import Task
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from shapemorph.batch.tasks import Task
 
 __all__ = ["input_stats", "is_up_to_date", "output_stats", "record_done"]
 

@@ -17,10 +17,10 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, replace
 
 from shapemorph.batch.jobs import REPORT_NAME, Job, JobError, JobResult, RowError, as_job
-from shapemorph.batch.ledger import input_stats, is_up_to_date, record_done
+from shapemorph.batch.ledger import input_stats, is_up_to_date
 from shapemorph.batch.manifest import count_jobs, read_manifest
 from shapemorph.batch.report import ReportWriter
-from shapemorph.batch.tasks import execute, package_version, plan, sweep
+from shapemorph.batch.tasks import Task, execute, package_version, plan, sweep
 from shapemorph.errors import InputFileError
 from shapemorph.io import check_output_path
 
@@ -215,7 +215,7 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
     except BaseException:
         engine.close()
         raise
-    pending: dict[int, tuple] = {}
+    pending: dict[int, Task] = {}
     claimed: dict[int, tuple[int, int]] = {}
     counts = {"done": 0, "failed": 0, "skipped": 0}
     start = time.monotonic()
@@ -253,8 +253,9 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
         stats = input_stats(task)
         if not force and is_up_to_date(task, stats):
             return JobResult(item.line, item.output, "skipped")
+        task = replace(task, input_stats=tuple(stats))
         token = position
-        pending[token] = (task, stats)
+        pending[token] = task
         if not first_submit:
             first_submit.append(time.monotonic())
         engine.submit(token, task)
@@ -262,13 +263,10 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
 
     def collect() -> JobResult:
         token, (kind, value), attempts = engine.next_done()
-        task, stats = pending.pop(token)
+        task = pending.pop(token)
         if kind == "value" and value.get("ok"):
-            if record_done(task, stats):
-                return JobResult(task.line, task.output, "done", value["seconds"],
-                                 warnings=tuple(value["warnings"]), attempts=attempts)
-            return JobResult(task.line, task.output, "failed", value["seconds"],
-                             error="the job ended but its output is not there", attempts=attempts)
+            return JobResult(task.line, task.output, "done", value["seconds"],
+                             warnings=tuple(value["warnings"]), attempts=attempts)
         if kind == "value":
             return JobResult(task.line, task.output, "failed", value["seconds"], error=value["error"],
                              attempts=attempts)
@@ -292,7 +290,7 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
     finally:
         engine.close(cancel=not finished)
         if engine.stops_all:
-            for task, _ in pending.values():
+            for task in pending.values():
                 sweep(task)
         report.close()
 

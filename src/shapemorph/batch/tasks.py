@@ -23,6 +23,7 @@ from pathlib import Path
 
 import shapemorph
 from shapemorph.batch.jobs import REPORT_NAME, STATE_DIR, Job
+from shapemorph.batch.ledger import record_done
 from shapemorph.batch.options import JobError, Settings, settings
 from shapemorph.errors import ShapemorphError
 
@@ -40,6 +41,7 @@ class Task:
     outputs: tuple[str, ...]
     key: str
     marker: str
+    input_stats: tuple = ()  # of each input as it was when the job was sent (shapemorph.batch.ledger)
 
 
 def package_version() -> str:
@@ -145,7 +147,8 @@ def _morph(task: Task) -> None:
 def execute(task: Task) -> dict:
     """Run ``task`` in this process; a plain dict (picklable everywhere) says how it went.
 
-    A start marker (holding this process's id) is kept in the output folder's
+    Once the output is in place, the job is recorded as done
+    (:func:`~shapemorph.batch.ledger.record_done`).  A start marker (holding this process's id) is kept in the output folder's
     records while the job runs: finding it at the start means an earlier
     attempt died (its worker was killed), and what that attempt left
     half-written is removed first.
@@ -162,6 +165,8 @@ def execute(task: Task) -> dict:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             _morph(task)
+        if not record_done(task, list(task.input_stats)):
+            raise ShapemorphError(f"{task.outputs[0]}: the job ended but its output is not there")
         said = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught))
         return {"ok": True, "seconds": time.perf_counter() - start, "warnings": said}
     except Exception as exc:

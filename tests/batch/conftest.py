@@ -20,6 +20,8 @@ REAL = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real"
 FAST = ["glyph_L_dejavusans__glyph_one_dejavusans", "icon_star_mdi__icon_star_ph",
         "state_california__state_colorado", "icon_airplane_mdi__icon_airplane_ph",
         "state_utah__state_west_virginia", "state_oklahoma__state_tennessee"]
+# A pair of two contours each (a hole), about 0.2 s.
+SEVERAL = "glyph_o_lower_dejavusans__glyph_a_lower_dejavusans"
 # Pairs of 400-600 frame vertices: 120 frames of them take about half a second to write (JSON),
 # time to kill a worker mid-job.
 SLOW = ["glyph_S_dejavusans__glyph_two_dejavusans", "icon_bone_mdi__icon_bone_ph", "state_maine__state_maryland"]

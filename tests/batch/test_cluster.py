@@ -11,7 +11,7 @@ import pytest
 
 from shapemorph.batch import STATE_DIR, iter_run, run
 
-from .conftest import FAST, SLOW, debris, pair, reference, rows, write_csv
+from .conftest import FAST, SEVERAL, SLOW, debris, pair, reference, rows, write_csv
 
 
 @pytest.fixture(scope="module")
@@ -35,12 +35,13 @@ def _outputs(folder):
 
 def test_the_cluster_writes_what_the_local_batch_writes_from_the_cli_and_the_api(tmp_path, cluster, client):
     src, tgt = pair(FAST[1])
-    jobs = rows(FAST[:4], frames=5) + [{"source": str(src), "target": str(tgt), "output": "s/star.svg",
-                                        "size": "48x48", "animate": "true"}]
+    jobs = rows(FAST[:3] + [SEVERAL], frames=5) + [{"source": str(src), "target": str(tgt), "output": "s/star.svg",
+                                                    "size": "48x48", "animate": "true"}]
     manifest = write_csv(tmp_path / "m.csv", jobs)
-    assert [r.status for r in run(manifest, tmp_path / "local", workers=0)] == ["done"] * 5
+    assert [r.status for r in run(manifest, tmp_path / "local", workers=2)] == ["done"] * 5
     results = run(manifest, tmp_path / "dask", client=client)
     assert sorted(r.status for r in results) == ["done"] * 5
+    # To the last digit, also for shapes of several contours (one BLAS thread per worker on both sides).
     assert _outputs(tmp_path / "dask") == _outputs(tmp_path / "local") and len(_outputs(tmp_path / "local")) == 5
     assert [r.status for r in run(manifest, tmp_path / "dask", client=client)] == ["skipped"] * 5
 

@@ -23,6 +23,7 @@ PEERS_INSTALLED = (BENCHMARKS / "peers" / "node_modules").is_dir() and shutil.wh
 PEER_FLAGS = [] if PEERS_INSTALLED else ["--no-peers"]
 # Every script with a command line, and the test below that runs it.
 SCRIPTS = {
+    "batch_speed.py": "test_batch_speed_quick",
     "compare_speed.py": "test_compare_speed_quick",
     "inbetween.py": "test_inbetween_quick",
     "match_quality.py": "test_match_quality_quick",
@@ -104,6 +105,18 @@ def test_speed_quick(tmp_path):
     proc = _run("speed.py", "--json", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert out.stat().st_size > 0 and "| vertices |" in proc.stdout
+
+
+def test_batch_speed_quick(tmp_path):
+    proc = _run("batch_speed.py", "--out", str(tmp_path), "--dask", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((tmp_path / "batch_speed.json").read_text())
+    assert doc["jobs"] == 16 and doc["outputs_identical"] is True
+    assert set(doc["modes"]) == {"serial loop", "batch, 1 worker", "batch, 2 workers", "Dask, 2 workers"}
+    assert all(m["jobs_per_s"] > 0 and len(m["runs_s"]) == 1 for m in doc["modes"].values())
+    one, serial = doc["modes"]["batch, 1 worker"]["seconds"], doc["modes"]["serial loop"]["seconds"]
+    assert abs(doc["overhead_1_worker"] - (one / serial - 1)) < 1e-12 and doc["speedup_2_workers"] > 0
+    assert "| batch, 2 workers |" in (tmp_path / "batch_speed.md").read_text()
 
 
 def test_compare_speed_quick(tmp_path):

@@ -1,17 +1,22 @@
-"""Records of finished jobs, so that a rerun does only what is missing or out of date.
+"""Records of jobs, so that a rerun does only what is missing or out of date.
 
-Each job that succeeds gets a small JSON record in the output folder,
+Each job gets a small JSON record in the output folder,
 ``.shapemorph-batch/done/HH/HASH.json``, named by a hash of its output path
 (one record per output, so the folder holds one file per job and no file
 grows).  The record holds the job's key (a hash of its inputs, output,
-options and the shapemorph version), the size and modification time of
-each input as it was when the job started, and those of each file the job
-wrote as they were when it finished.  A job is up to date when its record
-exists, its key is the same, every input still has the recorded size and
-time, and every output too.  The record is written after the output is
-complete (the writers rename a finished temporary file into place), so an
-interrupted job has either no record or the record of an earlier, complete
-output.
+options and the shapemorph version) and the size and modification time of
+each input as it was when the job was sent.  The worker writes it when the
+job starts (:func:`record_start`) and again, with the size and time of each
+file the job wrote, as soon as they are in place (:func:`record_done`).
+
+A job is up to date when its record exists, its key is the same and every
+input still has the recorded size and time, and either the record lists
+its outputs as they still are, or -- a job interrupted between putting its
+output in place and recording it -- the record is a start record and every
+output file was put in place after it was written.  The writers rename a
+finished temporary file into place, so an output that is there is whole;
+one from an earlier run is older than the start record.  (A folder of PNG
+frames, updated file by file, needs the full record.)
 """
 
 from __future__ import annotations
@@ -20,13 +25,12 @@ import json
 import os
 import tempfile
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from shapemorph.batch.tasks import Task
 
-__all__ = ["input_stats", "is_up_to_date", "output_stats", "record_done"]
+__all__ = ["input_stats", "is_up_to_date", "output_stats", "record_done", "record_start"]
 
 
 def _record_path(task: Task) -> Path:
@@ -63,25 +67,25 @@ def output_stats(task: Task) -> list:
 
 def is_up_to_date(task: Task, inputs: list) -> bool:
     """Whether ``task``'s outputs are complete and were made from these very inputs with these options."""
+    path = _record_path(task)
     try:
-        record = json.loads(_record_path(task).read_text(encoding="utf-8"))
+        record = json.loads(path.read_text(encoding="utf-8"))
+        written = path.stat().st_mtime_ns
     except (OSError, ValueError):
         return False
-    if not isinstance(record, dict) or record.get("key") != task.key:
+    if not isinstance(record, dict) or record.get("key") != task.key or record.get("inputs") != inputs:
         return False
     outputs = output_stats(task)
-    return (record.get("inputs") == inputs and record.get("outputs") == outputs
-            and None not in outputs and all(i is None or i[1] <= o[1] for i in inputs for o in outputs))
-
-
-def record_done(task: Task, inputs: list) -> bool:
-    """Record ``task`` as done from ``inputs`` (as they were when it started); False if an output is missing."""
-    outputs = output_stats(task)
-    if None in outputs:
+    if None in outputs or not all(i is None or i[1] <= o[1] for i in inputs for o in outputs):
         return False
+    if record.get("outputs") is None:  # a start record: were the outputs put in place after it?
+        return not any(p.endswith(("/", "\\")) for p in task.outputs) and all(o[1] >= written for o in outputs)
+    return record["outputs"] == outputs
+
+
+def _write(task: Task, doc: dict) -> None:
     path = _record_path(task)
     path.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"key": task.key, "output": task.output, "inputs": inputs, "outputs": outputs}
     fd, tmp = tempfile.mkstemp(prefix=".record.", suffix=".part", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
@@ -90,5 +94,17 @@ def record_done(task: Task, inputs: list) -> bool:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return True
 
+
+def record_start(task: Task, inputs: list) -> None:
+    """Record that ``task`` starts from ``inputs`` (replacing the record of an earlier run)."""
+    _write(task, {"key": task.key, "output": task.output, "inputs": inputs, "outputs": None})
+
+
+def record_done(task: Task, inputs: list) -> bool:
+    """Record ``task`` as done from ``inputs`` (as they were when it was sent); False if an output is missing."""
+    outputs = output_stats(task)
+    if None in outputs:
+        return False
+    _write(task, {"key": task.key, "output": task.output, "inputs": inputs, "outputs": outputs})
+    return True

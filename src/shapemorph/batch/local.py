@@ -9,7 +9,8 @@ are fresh interpreters (``python -c``) that import only the job function, not
 the calling program, so a batch runs alike from the command line, a script
 without an ``if __name__ == "__main__":`` guard, standard input or a
 notebook (on Windows, where the ``spawn`` method of :mod:`multiprocessing`
-is used instead, scripts need the guard).
+is used instead, scripts need the guard).  Each worker uses one BLAS thread
+(:data:`ONE_THREAD`) unless the environment says otherwise.
 """
 
 from __future__ import annotations
@@ -28,6 +29,10 @@ from multiprocessing.connection import Connection, wait
 
 __all__ = ["LocalPool"]
 
+# One BLAS thread per worker, as Dask gives its workers: N workers on N cores do not fight over them, and
+# a morph comes out the same, to the last digit, on this machine's workers and on a cluster's.
+# Variables the user set are kept.
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 _JOIN_SECONDS = 10.0  # after an interruption, how long workers get to clean up before they are killed
 _BOOT = ("import sys, json; sys.path[:0] = json.loads(sys.argv[1]); "
          "from shapemorph.batch.local import serve_fds; serve_fds(int(sys.argv[2]), int(sys.argv[3]), sys.argv[4])")
@@ -95,6 +100,7 @@ class _Worker:
             self._process = subprocess.Popen(
                 [sys.executable, "-c", _BOOT, json.dumps(sys.path), str(child_in), str(child_out), name],
                 pass_fds=(child_in, child_out), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                env={**ONE_THREAD, **os.environ},
             )
         except BaseException:
             os.close(to_child)

@@ -15,6 +15,7 @@ and goes to the call that takes it: :func:`shapemorph.read` (``from``,
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import json
 from collections.abc import Iterable
@@ -72,13 +73,14 @@ class Settings:
                                      sort_keys=True, default=repr))
 
 
-def _morph_keywords() -> set[str]:
+@functools.lru_cache(maxsize=1)
+def _morph_keywords() -> frozenset[str]:
     """Keywords :func:`shapemorph.morph` takes, its matching options included."""
     names = {p.name for p in inspect.signature(shapemorph.morph).parameters.values()
              if p.kind is p.KEYWORD_ONLY} - {"params", "contour_params", "closed"}
     for cls in (shapemorph.MatchParams, shapemorph.DetectionParams):
         names |= {f.name for f in dataclasses.fields(cls) if f.name != "detection"}
-    return names
+    return frozenset(names)
 
 
 def _switch(value) -> bool:
@@ -174,7 +176,7 @@ _CONVERT = {"text": _text, "number": _number, "whole": _whole, "switch": _switch
             "pins": _pins, "pairs": _pairs, "size": _size, "smooth": _smooth, "any": _any}
 
 
-def _where(name: str, morph_keywords: set[str]) -> tuple[str, str, str]:
+def _where(name: str, morph_keywords: frozenset[str]) -> tuple[str, str, str]:
     column = name.strip().lstrip("-").lower()
     dashed = column.replace("_", "-")
     if dashed in _NOT_IN_A_BATCH:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import shapemorph
 from shapemorph.batch.jobs import REPORT_NAME, STATE_DIR, Job
-from shapemorph.batch.ledger import record_done
+from shapemorph.batch.ledger import record_done, record_start
 from shapemorph.batch.options import JobError, Settings, settings
 from shapemorph.errors import ShapemorphError
 
@@ -147,8 +147,8 @@ def _morph(task: Task) -> None:
 def execute(task: Task) -> dict:
     """Run ``task`` in this process; a plain dict (picklable everywhere) says how it went.
 
-    Once the output is in place, the job is recorded as done
-    (:func:`~shapemorph.batch.ledger.record_done`).  A start marker (holding this process's id) is kept in the output folder's
+    The job is recorded as started, and as done once its output is in
+    place (:mod:`shapemorph.batch.ledger`).  A start marker (holding this process's id) is kept in the output folder's
     records while the job runs: finding it at the start means an earlier
     attempt died (its worker was killed), and what that attempt left
     half-written is removed first.
@@ -162,6 +162,7 @@ def execute(task: Task) -> dict:
         marker.write_text(f"{os.getpid()} {task.output}\n", encoding="utf-8")
         for path in task.outputs:
             Path(path.rstrip("/\\")).parent.mkdir(parents=True, exist_ok=True)
+        record_start(task, list(task.input_stats))
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             _morph(task)

@@ -67,9 +67,11 @@ def test_a_header_without_the_required_columns_is_refused_at_once(tmp_path):
         read_manifest(tmp_path / "missing.csv")
 
 
-def test_a_dict_is_a_row():
+def test_a_dict_is_a_row_and_a_csv_chain_separates_its_keyframes_with_semicolons():
     assert as_job({"source": "/a", "target": "/b", "output": "o.json", "frames": ""}, line=3) == Job(
         ("/a", "/b"), "o.json", (), 3)
+    assert as_job({"inputs": "/a;/b; /c", "output": "o.svg"}, line=2).inputs == ("/a", "/b", "/c")
+    assert as_job({"inputs": "/a", "output": "o.svg"}, line=2).message == "inputs must be a list of two or more shape files"
 
 
 def test_the_manifest_is_streamed_a_few_jobs_ahead_of_the_workers(tmp_path):

@@ -118,7 +118,8 @@ def as_job(row: Mapping, *, line: int, base: str | None = None) -> Job | RowErro
     """The job a manifest row (or a dict) describes, or the reason it describes none.
 
     Relative input paths are taken relative to ``base`` (default: the
-    current folder).  Empty values are options not given.
+    current folder).  ``inputs`` is a list, or text with the keyframes
+    separated by ``;`` (CSV).  Empty values are options not given.
     """
     base = os.path.abspath(base or os.getcwd())
     output = row.get("output")
@@ -130,6 +131,8 @@ def as_job(row: Mapping, *, line: int, base: str | None = None) -> Job | RowErro
     output = output.strip()
     if _given(row.get("inputs")):
         inputs = row["inputs"]
+        if isinstance(inputs, str):  # a CSV column: keyframes separated by ";"
+            inputs = [s for s in inputs.split(";") if s.strip()]
         if _given(row.get("source")) or _given(row.get("target")):
             return RowError(line, "give either inputs or source and target, not both", output)
         if not isinstance(inputs, (list, tuple)) or len(inputs) < 2 or not all(isinstance(s, str) and s for s in inputs):

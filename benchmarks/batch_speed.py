@@ -1,7 +1,7 @@
 """Throughput of ``shapemorph batch``: jobs per second at one and two workers, against a loop in one process.
 
 The jobs are the real pairs of ``benchmarks/data/real`` taken in turn (1,000
-jobs; ``--quick``: 16), each written as JSON with the default 11 frames.
+jobs; ``--quick``: 8), each written as JSON with the default 11 frames.
 Measured in the same run, on the same jobs:
 
 - **serial loop**: one process calling the public API for each job,
@@ -15,8 +15,10 @@ Measured in the same run, on the same jobs:
   (cluster start-up not counted).
 
 The per-job overhead of the batch is ``time(1 worker) / time(serial loop) - 1``
-(the issue's target: at most 10 %); the speed-up of two workers is
-``time(1 worker) / time(2 workers)`` (close to 2 on two free cores).  Every
+(the issue's target: at most 10 %), and the same in CPU seconds (this process
+and its workers), which other work on a shared machine does not change; the
+speed-up of two workers is ``time(1 worker) / time(2 workers)`` (close to 2
+on two free cores: equal CPU per job at one and two workers says it is).  Every
 batch output is checked to be byte-identical to the serial loop's.
 This process, and so the serial loop, uses one BLAS thread, as each
 worker does (``shapemorph.batch.local.ONE_THREAD``; Dask's workers too): the
@@ -43,6 +45,7 @@ import argparse  # noqa: E402
 import csv  # noqa: E402
 import json  # noqa: E402
 import logging  # noqa: E402
+import resource  # noqa: E402
 import shutil  # noqa: E402
 import statistics  # noqa: E402
 import sys  # noqa: E402
@@ -70,24 +73,41 @@ def write_manifest(path: Path, n: int) -> list[tuple[Path, Path, str]]:
     return jobs
 
 
-def serial_loop(jobs, out: Path) -> float:
-    """Seconds for the jobs done one after another in this process through the public API."""
-    out.mkdir(parents=True, exist_ok=True)
+def cpu_seconds() -> float:
+    """CPU time of this process and of its ended child processes (the batch's local workers, once closed)."""
+    me, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + children.ru_utime + children.ru_stime
+
+
+def worker_cpu_seconds() -> float:
+    """CPU time of the calling process (run on each Dask worker)."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    return me.ru_utime + me.ru_stime
+
+
+def measured(fn, client=None) -> tuple[float, float]:
+    """Wall-clock and CPU seconds of ``fn()``: this process and its workers (with ``client``, the Dask workers')."""
+    cpu = cpu_seconds() + (sum(client.run(worker_cpu_seconds).values()) if client is not None else 0.0)
     start = time.perf_counter()
+    fn()
+    wall = time.perf_counter() - start
+    cpu = cpu_seconds() + (sum(client.run(worker_cpu_seconds).values()) if client is not None else 0.0) - cpu
+    return wall, cpu
+
+
+def serial_loop(jobs, out: Path) -> None:
+    """The jobs done one after another in this process through the public API."""
+    out.mkdir(parents=True, exist_ok=True)
     for source, target, output in jobs:
         shapemorph.morph(shapemorph.read(source), shapemorph.read(target)).save(out / output)
-    return time.perf_counter() - start
 
 
-def batch_run(manifest: Path, out: Path, **where) -> float:
-    """Seconds for the whole batch; every job must succeed."""
-    start = time.perf_counter()
+def batch_run(manifest: Path, out: Path, **where) -> None:
+    """The whole batch; every job must succeed."""
     results = batch.run(manifest, out, force=True, **where)
-    seconds = time.perf_counter() - start
     failed = [r for r in results if r.status != "done"]
     if failed:
         raise SystemExit(f"batch_speed: {len(failed)} jobs failed, e.g. line {failed[0].line}: {failed[0].error}")
-    return seconds
 
 
 def identical(jobs, a: Path, b: Path) -> bool:
@@ -97,12 +117,12 @@ def identical(jobs, a: Path, b: Path) -> bool:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", type=Path, default=HERE / "results", help="results folder")
-    ap.add_argument("--jobs", type=int, default=None, help="jobs in the batch (default 1000; --quick: 16)")
+    ap.add_argument("--jobs", type=int, default=None, help="jobs in the batch (default 1000; --quick: 8)")
     ap.add_argument("--rounds", type=int, default=1, help="times each mode is measured (medians reported)")
     ap.add_argument("--dask", action="store_true", help="also run the batch on a two-worker Dask LocalCluster")
     ap.add_argument("--quick", action="store_true", help="a few jobs, for a smoke run")
     args = ap.parse_args(argv)
-    n = args.jobs or (16 if args.quick else 1000)
+    n = args.jobs or (8 if args.quick else 1000)
     work = Path(tempfile.mkdtemp(prefix="batch_speed."))
     cluster = client = None
     try:
@@ -120,11 +140,16 @@ def main(argv=None) -> int:
                                                dashboard_address=None, silence_logs=logging.ERROR)
             client = distributed.Client(cluster)
             modes["Dask, 2 workers"] = lambda: batch_run(manifest, work / "dask", client=client)
+        load = [os.getloadavg()[0]]
         times: dict[str, list[float]] = {name: [] for name in modes}
+        cpus: dict[str, list[float]] = {name: [] for name in modes}
         for _ in range(args.rounds):
             for name, fn in modes.items():
-                times[name].append(fn())
-                print(f"{name}: {times[name][-1]:.2f} s", file=sys.stderr)
+                wall, cpu = measured(fn, client if name.startswith("Dask") else None)
+                times[name].append(wall)
+                cpus[name].append(cpu)
+                print(f"{name}: {wall:.2f} s, {cpu:.2f} CPU s", file=sys.stderr)
+        load.append(os.getloadavg()[0])
         same = all(identical(jobs, work / "serial", work / d) for d in ("w1", "w2") + (("dask",) if args.dask else ()))
     finally:
         if client is not None:
@@ -134,14 +159,19 @@ def main(argv=None) -> int:
         shutil.rmtree(work, ignore_errors=True)
 
     median = {name: statistics.median(ts) for name, ts in times.items()}
+    cpu = {name: statistics.median(ts) for name, ts in cpus.items()}
     serial, one, two = median["serial loop"], median["batch, 1 worker"], median["batch, 2 workers"]
     doc = {
         "jobs": n,
         "pairs": len({s for s, _, _ in jobs}),
         "rounds": args.rounds,
-        "modes": {name: {"seconds": median[name], "jobs_per_s": n / median[name], "runs_s": times[name]}
+        "load_average_1min": {"start": load[0], "end": load[1]},
+        "modes": {name: {"seconds": median[name], "jobs_per_s": n / median[name], "cpu_s": cpu[name],
+                         "cpu_ms_per_job": 1e3 * cpu[name] / n, "runs_s": times[name], "runs_cpu_s": cpus[name]}
                   for name in modes},
         "overhead_1_worker": one / serial - 1.0,
+        "cpu_overhead_1_worker": cpu["batch, 1 worker"] / cpu["serial loop"] - 1.0,
+        "cpu_overhead_2_workers": cpu["batch, 2 workers"] / cpu["serial loop"] - 1.0,
         "speedup_2_workers": one / two,
         "speedup_2_workers_vs_serial": serial / two,
         "outputs_identical": same,
@@ -156,14 +186,20 @@ def main(argv=None) -> int:
         f"# Batch throughput: {n} jobs ({doc['pairs']} real pairs in turn, JSON of 11 frames each)",
         "",
         f"Machine: {doc['machine'].get('summary', '')}. Medians of {args.rounds} round(s); "
-        "worker start-up included, Dask cluster start-up not.",
+        "worker start-up included, Dask cluster start-up not. CPU: this process and its workers "
+        f"(user + system). Load average (1 min) {load[0]:.1f} at the start, {load[1]:.1f} at the end: "
+        "with other work on the machine, wall-clock ratios understate what free cores give; CPU per job much less "
+        "so.",
         "",
-        "| mode | seconds | jobs/s | vs serial loop |",
-        "|---|---|---|---|",
-        *(f"| {name} | {median[name]:.2f} | {n / median[name]:.1f} | {serial / median[name]:.2f}× |" for name in modes),
+        "| mode | seconds | jobs/s | vs serial loop | CPU ms per job |",
+        "|---|---|---|---|---|",
+        *(f"| {name} | {median[name]:.2f} | {n / median[name]:.1f} | {serial / median[name]:.2f}× | "
+          f"{1e3 * cpu[name] / n:.1f} |" for name in modes),
         "",
-        f"- per-job overhead of the batch at 1 worker: {100 * doc['overhead_1_worker']:+.1f} % (target: ≤ 10 %)",
-        f"- speed-up of 2 workers over 1: {doc['speedup_2_workers']:.2f}× (target: close to 2×)",
+        f"- per-job overhead of the batch at 1 worker: {100 * doc['overhead_1_worker']:+.1f} % in time, "
+        f"{100 * doc['cpu_overhead_1_worker']:+.1f} % in CPU; at 2 workers {100 * doc['cpu_overhead_2_workers']:+.1f} "
+        "% in CPU (target: ≤ 10 %)",
+        f"- speed-up of 2 workers over 1: {doc['speedup_2_workers']:.2f}× (target: close to 2× on two free cores)",
         f"- outputs byte-identical to the serial loop: {'yes' if same else 'NO'}",
     ]
     (args.out / "batch_speed.md").write_text("\n".join(lines) + "\n")

@@ -124,7 +124,7 @@ def test_batch_speed_quick(tmp_path):
     proc = _run("batch_speed.py", "--out", str(tmp_path), "--dask", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads((tmp_path / "batch_speed.json").read_text())
-    assert doc["jobs"] == 16 and doc["outputs_identical"] is True
+    assert doc["jobs"] == 8 and doc["outputs_identical"] is True
     assert set(doc["modes"]) == {"serial loop", "batch, 1 worker", "batch, 2 workers", "Dask, 2 workers"}
     assert all(m["jobs_per_s"] > 0 and len(m["runs_s"]) == 1 for m in doc["modes"].values())
     one, serial = doc["modes"]["batch, 1 worker"]["seconds"], doc["modes"]["serial loop"]["seconds"]

@@ -33,7 +33,9 @@ from numpy.typing import ArrayLike
 
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
 from shapemorph.correspond.align import align_vertices
+from shapemorph.errors import MatchingError
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour, area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
@@ -41,6 +43,9 @@ from shapemorph.interpolate.appear import group_frames, unmatched_groups
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
+from shapemorph.interpolate.placed_frame import PlacedFrame
+from shapemorph.interpolate.straight import StraightPaths
+from shapemorph.geometry.intersect import contours_cross
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.params import MatchParams, match_params
@@ -48,8 +53,11 @@ from shapemorph.shape import Paint, Shape, as_shape
 
 __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
 
-METHODS = ("hierarchical", "intrinsic", "linear")
+METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
+_UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked for folds
+_UNTANGLE_STEPS = 4  # blend weights tried: 0, 1/4, ... 1
+FRAMES = ("intrinsic", "rigid")
 _UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
 
 
@@ -166,6 +174,9 @@ class Morph:
     size_correction : float or None
     frame_anchors : ndarray of int
         Frame vertices, as rows of a frame.
+    pins : tuple of Pin
+        The pins used, each with the frame row that holds it: ``m(t)[pin.row]``
+        is ``pin.source`` at t = 0, ``pin.target`` at t = 1.
     """
 
     def __init__(
@@ -173,7 +184,7 @@ class Morph:
         source: Shape,
         target: Shape,
         *,
-        method: str = "hierarchical",
+        method: str = "straight",
         closing: str = "similarity",
         params: MatchParams | None = None,
         contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -182,7 +193,11 @@ class Morph:
         frame_spacing_rel: float | None = 0.05,
         link_weight: float = 1.0,
         size_correction: float | None = 0.25,
+        pins: Sequence | None = None,
+        frame: str = "intrinsic",
     ) -> None:
+        if frame not in FRAMES:
+            raise ValueError(f"frame must be one of {', '.join(FRAMES)}; got {frame!r}")
         if method not in METHODS:
             raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
         if closing not in CLOSINGS:
@@ -194,23 +209,30 @@ class Morph:
         if max_feature_rel is not None and not max_feature_rel > 0.0:
             raise ValueError(f"max_feature_rel must be None or positive; got {max_feature_rel!r}")
         self.source_shape, self.target_shape = source, target
-        self.method, self.closing = method, closing
-        self.size_correction = float(size_correction) if size_correction and method == "hierarchical" else None
+        self.method, self.closing, self.frame = method, closing, frame
+        self.size_correction = (
+            float(size_correction) if size_correction and method in ("straight", "hierarchical") else None
+        )
         params = params or MatchParams()
+        # Pin points become vertices of both shapes; pins on different contours pair them.
+        placed = place_pins(source, target, pins)
+        if max(source.n_contours, target.n_contours) > 1:
+            contour_pairs = merge_contour_pairs(contour_pairs, placed)
         # Matched at a size where squares and areas stay finite: a power of two, exact.
         self._exponent = _unit_exponent(source, target)
-        src, tgt = _scaled(source, -self._exponent), _scaled(target, -self._exponent)
+        src, tgt = _scaled(placed.source, -self._exponent), _scaled(placed.target, -self._exponent)
+        pin_points = lambda i, j: np.ldexp(placed.points_on(i, j), -self._exponent)  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
             # contours' own correspondence.
-            corr = match_features(src.contour(0), tgt.contour(0), params=params)
+            corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
             self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), _aligned_similarity(corr))
             self._sides = sides = cc.index_pairs
         else:
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
-            self.correspondences = tuple(self._match(src, tgt, params))
+            self.correspondences = tuple(self._match(src, tgt, params, pin_points))
         holes, parents, closed = self._nesting(src, tgt)
         self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
         centres = [None if i >= 0 and j >= 0 else
@@ -229,6 +251,7 @@ class Morph:
         self._ends = self._exact_ends()
         for a in self._ends:
             a.setflags(write=False)
+        self.pins = tuple(replace(p, row=self._pin_row(p)) for p in placed.pins)
         if self.size_correction is not None:
             self._end_areas = self._total_areas()
 
@@ -248,7 +271,7 @@ class Morph:
             closed.append(shape.closed[idx])
         return tuple(holes), tuple(parents), tuple(closed)
 
-    def _match(self, src: Shape, tgt: Shape, params: MatchParams) -> list[Correspondence | None]:
+    def _match(self, src: Shape, tgt: Shape, params: MatchParams, pin_points) -> list[Correspondence | None]:
         """Feature correspondence of each contour pair, against the target brought back by the
         whole-shape similarity, so that the matcher's least-rotation reading of a symmetric
         part (a dot, a round counter) is the least rotation relative to the whole shape."""
@@ -262,7 +285,9 @@ class Morph:
             if src.holes[i]:  # matched as counter-clockwise copies, turned back afterwards
                 P = Contour(P.points[::-1], True, P.input_index[::-1])
                 Q = Contour(Q.points[::-1], True, Q.input_index[::-1])
-            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params)
+            pq = pin_points(i, j)
+            pq[:, 1] = sim.inverse(pq[:, 1])
+            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params, pins=pq)
             # Aligned again on the target itself: chord-length fractions do not change under a
             # similarity, and the aligned target then holds its input vertices bit for bit.
             out.append(replace(corr, target=Q, alignment=align_vertices(P.points, Q.points, corr.pairs,
@@ -311,6 +336,13 @@ class Morph:
                 ends[empty][rows] = g.point
         return tuple(np.ldexp(e, self._exponent) for e in ends) if self._exponent else ends
 
+    def _pin_row(self, pin: Pin) -> int:
+        """The frame row whose ends are the pin's two points (both are vertices of the aligned contours)."""
+        rows = np.flatnonzero((self._ends[0] == pin.source).all(axis=1) & (self._ends[1] == pin.target).all(axis=1))
+        if rows.size == 0:
+            raise MatchingError(f"{pin.name}: the morph lost it; please report this with the two shapes")
+        return int(rows[0])
+
     def _build_interpolators(self, src: Shape, tgt: Shape, link_weight: float) -> None:
         # At unit size: one similarity for both shapes, undone in frames(), so that the
         # interpolators' squared lengths stay finite.
@@ -325,24 +357,49 @@ class Morph:
         self._unit_groups = [replace(g, centre=unit(g.centre), point=unit(g.point)) for g in self._groups]
         self._unit_controls = [g.ends for g in self._unit_groups]
         closed = self.layout.closed
-        self._frame = None
+        self._hierarchy: tuple | None = None
+        self._untangle: float | None = None
+        self._straight_paths: StraightPaths | None = None
         self._slice_of: dict[int, slice] = {}
         self._features: dict[int, FeatureInterpolator] = {}
         self._baseline: dict[int, IntrinsicContourInterpolator] = {}
-        if self.method == "hierarchical":
+        if self.method in ("straight", "hierarchical"):
             parts = [FramePart(s, t, a, closed[k]) for k, (s, t, a) in self._unit.items()]
             rings = [[unit(c) for c, c_closed in zip(shape.contours, shape.closed) if c_closed] for shape in (src, tgt)]
-            self._mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
-            self._frame = FrameInterpolator(
-                self._mesh.P, self._mesh.Q, chains=self._mesh.chains, fill_triangles=self._mesh.triangles,
-                fill_weights=self._mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
-            )
-            for i, (k, (s, t, a)) in enumerate(self._unit.items()):
-                self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
-                self._slice_of[k] = self._mesh.slices[i]
+            self._hierarchy_inputs = (parts, rings, link_weight)
+            if self.method == "hierarchical":
+                self._build_hierarchy()
         elif self.method == "intrinsic":
             for k, (s, t, _) in self._unit.items():
                 self._baseline[k] = IntrinsicContourInterpolator(s, t, closed[k])
+
+    def _build_hierarchy(self) -> tuple:
+        """The frame mesh, the frame interpolator and the feature interpolators (built once, on first use
+        by the straight method, which needs them only to untangle)."""
+        if self._hierarchy is None:
+            parts, rings, link_weight = self._hierarchy_inputs
+            closed = self.layout.closed
+            mesh = build_frame(parts, self._unit_controls, rings[0], rings[1], link_weight)
+            frame = FrameInterpolator(
+                mesh.P, mesh.Q, chains=mesh.chains, fill_triangles=mesh.triangles,
+                fill_weights=mesh.weights, reference_rad=self.contours.similarity.rotation_rad,
+                chain_weights=mesh.chain_weights,
+            )
+            if self.frame == "intrinsic":
+                frame = PlacedFrame(mesh.P, mesh.Q, frame, mesh.chains, self.contours.similarity.rotation_rad)
+            for i, (k, (s, t, a)) in enumerate(self._unit.items()):
+                self._features[k] = FeatureInterpolator(s, t, a, closed[k], closing=self.closing)
+                self._slice_of[k] = mesh.slices[i]
+            self._hierarchy = (mesh, frame)
+        return self._hierarchy
+
+    @property
+    def _mesh(self):
+        return self._build_hierarchy()[0] if self.method in ("straight", "hierarchical") else None
+
+    @property
+    def _frame(self):
+        return self._build_hierarchy()[1] if self.method in ("straight", "hierarchical") else None
 
     # -- what the morph exposes -------------------------------------------------
     @property
@@ -466,10 +523,84 @@ class Morph:
             Rows ``layout.splits[c]:layout.splits[c + 1]`` are contour c.
         """
         ts = checked_times(ts)
-        out = self._evaluate(ts)
+        if self.method == "straight":
+            straight = self._straight(ts)
+            w = self.untangle_weight
+            out = straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+        else:
+            out = self._evaluate(ts)
         out[ts == 0.0] = self._ends[0]
         out[ts == 1.0] = self._ends[1]
         return out
+
+    def report(self, ts: ArrayLike | None = None) -> "MorphReport":
+        """In-between measures of this morph: spin, turning overshoot, crossings, folds, jerk.
+
+        Parameters
+        ----------
+        ts : (T,) array_like, optional
+            Times to measure at, both ends included (default 41 evenly spaced).
+
+        Returns
+        -------
+        shapemorph.measures.MorphReport
+            :func:`shapemorph.measures.format_report` prints it as a table.
+        """
+        from shapemorph import measures
+
+        ts = np.linspace(0.0, 1.0, 41) if ts is None else checked_times(ts)
+        lay = self.layout
+        layout = measures.contour_layout(
+            self.n_vertices, [(lay.splits[k], lay.splits[k + 1]) for k in range(lay.n_contours)],
+            closed=list(lay.closed), parents=list(lay.parents),
+        )
+        mesh = {}
+        if self._frame is not None and self._mesh.triangles.size:
+            mesh = dict(mesh_frames=self._frame(ts), triangles=self._mesh.triangles)
+        turn = np.degrees(self.contours.similarity.rotation_rad)
+        return measures.report(self.frames(ts), ts, layout=layout, expected_turn_deg=float(turn), **mesh)
+
+    @property
+    def untangle_weight(self) -> float:
+        """How far the straight paths are blended towards the hierarchical frames (0 .. 1).
+
+        The least of 0, 1/4, ... 1 whose frames have the fewest outlines
+        crossing themselves or each other (probed at 11 times): where the
+        straight paths fold an outline (a limb sweeping across the body, a
+        hole crossing its parent), the fold-free frame mesh untangles it, and
+        only as far as needed.  0 for the other methods.
+        """
+        if self.method != "straight":
+            return 0.0
+        if self._untangle is None:
+            probe = np.linspace(0.0, 1.0, _UNTANGLE_PROBES + 2)[1:-1]
+            straight = self._straight(probe)
+            best, best_count = 0.0, sum(self._crosses(f) for f in straight)
+            # The hierarchy is built only where the straight paths fold.
+            tangled = self._evaluate(probe) if best_count else None
+            for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1)[1:] if best_count else ():
+                count = 0
+                for f, g in zip(straight, tangled):  # counted only while it can still beat the best
+                    count += self._crosses(f + w * (g - f))
+                    if count >= best_count:
+                        break
+                if count < best_count:
+                    best, best_count = float(w), count
+                if count == 0:
+                    break
+            self._untangle = best
+        return self._untangle
+
+    def _straight(self, ts: np.ndarray) -> np.ndarray:
+        if self._straight_paths is None:
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad)
+        return self._straight_paths(ts)
+
+    def _crosses(self, frame: np.ndarray) -> bool:
+        """Whether any contour of a frame crosses itself or another one."""
+        splits = self.layout.splits
+        parts = [frame[splits[k] : splits[k + 1]] for k in range(self.n_contours)]
+        return contours_cross(parts, list(self.layout.closed))
 
     def _evaluate(self, ts: np.ndarray) -> np.ndarray:
         """Frames in the inputs' units, before the exact ends are put in."""
@@ -588,7 +719,7 @@ def morph(
     source: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     target: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     *,
-    method: str = "hierarchical",
+    method: str = "straight",
     closing: str = "similarity",
     closed: bool = True,
     contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -597,6 +728,8 @@ def morph(
     frame_spacing_rel: float | None = 0.05,
     link_weight: float = 1.0,
     size_correction: float | None = 0.25,
+    pins: Sequence | None = None,
+    frame: str = "intrinsic",
     params: MatchParams | None = None,
     **match_options,
 ) -> Morph:
@@ -619,6 +752,12 @@ def morph(
         found by :func:`~shapemorph.correspond.contours.match_contours`.
     contour_params : ContourMatchParams, optional
         Weights of the contour correspondence.
+    pins : sequence of ((x0, y0), (x1, y1)) or Pin, optional
+        Source points that must become target points
+        (:mod:`~shapemorph.correspond.pins`): each snaps onto its outline,
+        and in every frame the two are one vertex, ``m.pins[k].row``.  Pins
+        on other contours pair those contours.  Named pin points of the
+        shapes (SVG ``<circle id="pin-...">``) pair by name and are added.
     max_feature_rel : float or None, optional
         Longest feature, as a fraction of its contour's length, before the
         frame gets extra vertices to split it; None uses the matched feature
@@ -635,6 +774,12 @@ def morph(
         is scaled about its area centroid so that its area follows
         ``((1 - t) sqrt(A0) + t sqrt(A1))**2``; None keeps the frames as the
         interpolation makes them.
+    frame : {"intrinsic", "rigid"}, optional
+        How the hierarchical method moves its frame polygons: ``"intrinsic"``
+        blends each polygon's edge lengths and turning angles and turns it
+        steadily by its own rotation (corners stay, nothing tumbles);
+        ``"rigid"`` is the paper's as-rigid-as-possible frame, every triangle
+        turning by its own rotation.
     params : MatchParams, optional
         Matching settings; ``match_options`` override single fields
         (``matcher``, ``weights``, ``alpha_max_deg``, ``d_min_rel``, ``smooth``...).
@@ -658,5 +803,6 @@ def morph(
     return Morph(
         src, tgt, method=method, closing=closing, params=match_params(params, **match_options),
         contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
-        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction,
+        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction, pins=pins,
+        frame=frame,
     )

@@ -2,7 +2,6 @@
 
 import pytest
 
-import shapemorph
 from shapemorph.batch import Job, JobError
 from shapemorph.batch.options import settings
 from shapemorph.batch.tasks import plan
@@ -59,13 +58,25 @@ def test_one_option_given_twice_is_refused():
         settings([("size-correction", "0.1"), ("size_correction", "0.2")])
 
 
-def test_pins_in_text_and_json_read_alike():
-    from shapemorph.batch.options import _pins
+def test_pins_in_text_and_json_read_alike_and_go_to_their_segment_of_a_chain():
+    text, data = settings([("pin", "0,0:1,1; 2,3:4,5")]), settings([("pin", [[[0, 0], [1, 1]], [[2, 3], [4, 5]]])])
+    assert text.morph["pins"] == data.morph["pins"] == (((0.0, 0.0), (1.0, 1.0)), ((2.0, 3.0), (4.0, 5.0)))
+    chain = settings([("pin", "1@0,0:1,1 0,0:2,2 0@3,3:4,4")], keys=3)
+    assert chain.morph["pins"] == {0: (((0.0, 0.0), (2.0, 2.0)), ((3.0, 3.0), (4.0, 4.0))), 1: (((0.0, 0.0), (1.0, 1.0)),)}
+    for options, keys, words in (([("pin", "1@0,0:1,1")], 2, "needs a chain"), ([("pin", "2@0,0:1,1")], 3, "segment 2"),
+                                 ([("pin", "0,0")], 2, "X0,Y0:X1,Y1")):
+        with pytest.raises(JobError, match=words) as info:
+            settings(options, keys=keys)
+        assert "column 'pin'" in str(info.value)
 
-    assert _pins("0,0:1,1; 2,3:4,5") == _pins([[[0, 0], [1, 1]], [[2, 3], [4, 5]]]) == (
-        ((0.0, 0.0), (1.0, 1.0)), ((2.0, 3.0), (4.0, 5.0)))
-    with pytest.raises(ValueError, match="X0,Y0:X1,Y1"):
-        _pins("0,0")
+
+def test_chain_options_go_to_sequence_and_pair_options_stay_with_pairs():
+    assert settings([("key-times", "0,0.3,1"), ("timing", "hold")], keys=3).morph == {
+        "key_times": (0.0, 0.3, 1.0), "timing": "hold"}
+    with pytest.raises(JobError, match="'key-times': needs a chain of three or more inputs"):
+        settings([("key-times", "0,1")])
+    with pytest.raises(JobError, match="'contour-pairs': is for two inputs, not a chain"):
+        settings([("contour-pairs", "0:0")], keys=3)
 
 
 def test_the_key_changes_with_what_shapes_the_output_and_only_with_that(tmp_path):
@@ -83,12 +94,3 @@ def test_the_key_changes_with_what_shapes_the_output_and_only_with_that(tmp_path
 def test_outputs_must_stay_inside_the_folder(tmp_path, output):
     with pytest.raises(JobError, match="output"):
         plan(Job(("a.json", "b.json"), output), str(tmp_path))
-
-
-def test_a_chain_of_keyframes_needs_the_sequence_api(tmp_path):
-    job = Job(("a.json", "b.json", "c.json"), "chain.svg")
-    if hasattr(shapemorph, "sequence"):
-        assert plan(job, str(tmp_path)).inputs == job.inputs
-    else:
-        with pytest.raises(JobError, match="shapemorph.sequence"):
-            plan(job, str(tmp_path))

@@ -6,6 +6,7 @@ import shutil
 
 import pytest
 
+import shapemorph
 from shapemorph.batch import iter_run, read_report, run
 from shapemorph.batch.local import LocalPool
 from shapemorph.io import RenderOptions
@@ -34,6 +35,23 @@ def test_each_output_is_what_the_api_writes(tmp_path, workers):
         assert p.read_bytes() == (tmp_path / "reference" / "frames" / p.name).read_bytes()
     report = read_report(out)
     assert [row["status"] for row in report] == ["done"] * 5 and not debris(out)
+
+
+def test_chains_and_pins_are_what_the_api_writes(tmp_path):
+    (a, b), (c, _) = pair(FAST[0]), pair(FAST[1])
+    x0, y0 = json.loads(a.read_text())["contours"][0][0]
+    x1, y1 = json.loads(b.read_text())["contours"][0][2]
+    jobs = [{"inputs": [str(a), str(b), str(c)], "output": "chain.json", "frames": 9, "key-times": "0,0.4,1",
+             "timing": "hold"},
+            {"source": str(a), "target": str(b), "output": "pinned.json", "pin": f"{x0},{y0}:{x1},{y1}"}]
+    out = tmp_path / "out"
+    assert [r.status for r in run(write_jsonl(tmp_path / "m.jsonl", jobs), out, workers=0)] == ["done"] * 2
+    keys = [shapemorph.read(p) for p in (a, b, c)]
+    shapemorph.sequence(keys, key_times=(0, 0.4, 1), timing="hold").save(tmp_path / "chain.json", frames=9)
+    assert (out / "chain.json").read_bytes() == (tmp_path / "chain.json").read_bytes()
+    m = shapemorph.morph(keys[0], keys[1], pins=[((x0, y0), (x1, y1))])
+    assert (out / "pinned.json").read_bytes() == m.save(tmp_path / "pinned.json").read_bytes()
+    assert json.loads((out / "pinned.json").read_text())["pins"]
 
 
 def test_failed_jobs_are_reported_in_one_line_and_the_others_go_on(tmp_path):

@@ -41,6 +41,7 @@ _NAMED = {
     "dmin": ("morph", "d_min_rel", "number"), "dmax-ratio": ("morph", "d_max_ratio", "number"),
     "smooth": ("morph", "smooth", "smooth"), "matcher": ("morph", "matcher", "text"),
     "weights": ("morph", "weights", "numbers"), "pin": ("morph", "pins", "pins"),
+    "key-times": ("morph", "key_times", "numbers"), "timing": ("morph", "timing", "text"),
     "frames": ("save", "frames", "whole"), "duration": ("save", "duration", "number"),
     "to": ("save", "fmt", "text"), "animate": ("save", "animate", "switch"),
     "easing": ("save", "easing", "text"), "loop": ("save", "loop", "text"),
@@ -48,7 +49,9 @@ _NAMED = {
     "stroke": ("render", "stroke", "text"), "stroke-width": ("render", "stroke_width", "number"),
     "background": ("render", "background", "text"),
 }
-_NOT_IN_A_BATCH = {"figure", "filmstrip", "output", "quiet", "help", "max-contours", "params", "contour-params"}
+_NOT_IN_A_BATCH = {"figure", "filmstrip", "report", "output", "quiet", "help", "max-contours", "params",
+                   "contour-params"}
+_CHAIN_ONLY, _PAIR_ONLY = ("key_times", "timing"), ("contour_pairs",)
 _TRUE, _FALSE = {"true", "yes", "1", "on"}, {"false", "no", "0", "off"}
 
 
@@ -76,7 +79,8 @@ class Settings:
 @functools.lru_cache(maxsize=1)
 def _morph_keywords() -> frozenset[str]:
     """Keywords :func:`shapemorph.morph` takes, its matching options included."""
-    names = {p.name for p in inspect.signature(shapemorph.morph).parameters.values()
+    calls = [shapemorph.morph] + ([shapemorph.sequence] if hasattr(shapemorph, "sequence") else [])
+    names = {p.name for call in calls for p in inspect.signature(call).parameters.values()
              if p.kind is p.KEYWORD_ONLY} - {"params", "contour_params", "closed"}
     for cls in (shapemorph.MatchParams, shapemorph.DetectionParams):
         names |= {f.name for f in dataclasses.fields(cls) if f.name != "detection"}
@@ -124,15 +128,36 @@ def _point(value) -> tuple[float, float]:
 
 
 def _pins(value) -> tuple:
-    """``X0,Y0:X1,Y1`` pins, several separated by ``;`` or spaces (text), or ``[[[x0, y0], [x1, y1]], ...]``."""
+    """Pins as ``shapemorph morph --pin`` takes them, ``[SEG@]X0,Y0:X1,Y1``, several separated by ``;`` or
+    spaces (text), or ``[[[x0, y0], [x1, y1]], ...]``; as ``(segment or None, (source point, target point))``."""
     items = value if isinstance(value, (list, tuple)) else str(value).replace(";", " ").split()
     pins = []
     for item in items:
+        segment = None
+        if isinstance(item, str) and "@" in item:
+            head, _, item = item.rpartition("@")
+            segment = _whole(head)
+            if segment < 0:
+                raise ValueError(f"expected a segment 0 or more before @, got {head!r}")
         ends = item if isinstance(item, (list, tuple)) else str(item).split(":")
         if len(ends) != 2:
-            raise ValueError(f"expected pins X0,Y0:X1,Y1, got {value!r}")
-        pins.append((_point(ends[0]), _point(ends[1])))
+            raise ValueError(f"expected pins X0,Y0:X1,Y1 or SEG@X0,Y0:X1,Y1, got {value!r}")
+        pins.append((segment, (_point(ends[0]), _point(ends[1]))))
     return tuple(pins)
+
+
+def _placed_pins(pins: tuple, keys: int):
+    """``morph``'s pins (two keys: segment 0 only), or ``sequence``'s ``{segment: pins}`` (a chain)."""
+    if keys == 2:
+        if any(seg not in (None, 0) for seg, _ in pins):
+            raise ValueError("a segment other than 0 needs a chain of three or more inputs")
+        return tuple(pair for _, pair in pins)
+    by_segment: dict[int, list] = {}
+    for seg, pair in pins:
+        if (seg or 0) >= keys - 1:
+            raise ValueError(f"segment {seg} of a chain of {keys} inputs (it has segments 0 to {keys - 2})")
+        by_segment.setdefault(seg or 0, []).append(pair)
+    return {seg: tuple(pairs) for seg, pairs in sorted(by_segment.items())}
 
 
 def _pairs(value) -> tuple[tuple[int, int], ...]:
@@ -188,8 +213,12 @@ def _where(name: str, morph_keywords: frozenset[str]) -> tuple[str, str, str]:
     raise JobError(f"column {name!r}: shapemorph morph has no option --{dashed}")
 
 
-def settings(options: Iterable[tuple[str, object]]) -> Settings:
-    """The keyword arguments of each API call a job with these ``(column, value)`` options makes.
+def settings(options: Iterable[tuple[str, object]], keys: int = 2) -> Settings:
+    """The keyword arguments of each API call a job of ``keys`` inputs with these ``(column, value)`` options makes.
+
+    Two inputs are morphed with :func:`shapemorph.morph`, three or more (a
+    chain) with ``shapemorph.sequence``, which also takes ``key-times`` and
+    ``timing`` and per-segment pins (``SEG@X0,Y0:X1,Y1``), but no ``contour-pairs``.
 
     Raises
     ------
@@ -205,10 +234,15 @@ def settings(options: Iterable[tuple[str, object]]) -> Settings:
             raise JobError(f"column {name!r}: the option is given twice")
         try:
             stages[stage][keyword] = _CONVERT[kind](value)
+            if kind == "pins":
+                stages[stage][keyword] = _placed_pins(stages[stage][keyword], keys)
         except (TypeError, ValueError) as exc:
             raise JobError(f"column {name!r}: {exc}") from None
-    if "pins" in stages["morph"] and "pins" not in morph_keywords:
-        raise JobError("column 'pin': this version of shapemorph.morph takes no pins")
+    morph = stages["morph"]
+    for keyword in _CHAIN_ONLY if keys == 2 else _PAIR_ONLY:
+        if keyword in morph:
+            what = "needs a chain of three or more inputs" if keys == 2 else "is for two inputs, not a chain"
+            raise JobError(f"column {keyword.replace('_', '-')!r}: {what}")
     try:
         render = RenderOptions(**stages["render"])
     except (TypeError, ValueError) as exc:

@@ -73,14 +73,10 @@ def plan(job: Job, outdir: str, version: str | None = None) -> Task:
     ------
     JobError
         On an option that is not one (the message names the column), a value
-        of the wrong kind, an output outside ``outdir``, or a chain of
-        keyframes when this shapemorph has no ``sequence``.
+        of the wrong kind, or an output outside ``outdir``.
     """
     output = _inside(outdir, job.output)
-    chosen = settings(job.options)
-    if len(job.inputs) > 2 and not hasattr(shapemorph, "sequence"):
-        raise JobError("inputs: chains of three or more keyframes need shapemorph.sequence, "
-                       "which this version of shapemorph does not have")
+    chosen = settings(job.options, keys=len(job.inputs))
     # What shapes the output: not the output folder's own place (it may be moved).
     identity = {"inputs": list(job.inputs), "output": job.output, "settings": chosen.identity(),
                 "version": version if version is not None else package_version()}

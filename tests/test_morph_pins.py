@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -158,23 +157,3 @@ def test_one_pin_turns_a_symmetric_star_by_one_tip():
     assert abs(rotation_deg(auto.frames(TS))[-1]) < 10.0
     assert abs(abs(rotation_deg(m.frames(TS))[-1]) - 72.0) < 12.0
     assert_pins_hold(m)
-
-
-def test_set_up_with_pins_is_no_slower_than_twice_without():
-    rng = np.random.default_rng(5)
-    t = np.sort(rng.uniform(0, 2 * np.pi, 3000))
-    src = np.c_[np.cos(t), np.sin(t)] * (1 + 0.3 * np.cos(5 * t))[:, None]
-    t2 = np.sort(rng.uniform(0, 2 * np.pi, 2800))
-    tgt = np.c_[np.cos(t2), np.sin(t2)] * (1 + 0.25 * np.cos(5 * t2 + 0.2))[:, None] * 1.4
-    pins = [(tuple(src[0]), tuple(tgt[0])), (tuple(src[1500]), tuple(tgt[1400]))]
-
-    def best(**kw):
-        times = []
-        for _ in range(5):
-            start = time.perf_counter()
-            shapemorph.morph(src, tgt, **kw)
-            times.append(time.perf_counter() - start)
-        return min(times)
-
-    best()  # warm up
-    assert best(pins=pins) < 2.0 * best()

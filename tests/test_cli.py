@@ -171,16 +171,21 @@ def test_size_correction_option(tmp_path):
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--size-correction", "-1")[0] == 2
 
 
-def test_self_crossing_contour_of_a_several_contour_input_warns(tmp_path):
+def test_self_crossing_contour_of_a_several_contour_input_is_refused_or_repaired(tmp_path):
     t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
     eight = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])  # a lemniscate
     square = np.array([[3, -1], [5, -1], [5, 1], [3, 1]], float)
     src = write(tmp_path, "two.json", {"contours": [eight.tolist(), square.tolist()]})
     dst = write(tmp_path, "plain.json", {"contours": [(square - [3, 0]).tolist(), (square + [1, 0]).tolist()]})
     code, _, stderr = run("morph", src, dst, "-o", tmp_path / "out.json")
+    assert code == 1 and stderr.count("\n") == 1, stderr
+    assert "two.json: contour 0 crosses itself at (0, 0)" in stderr and "--repair" in stderr
+    code, _, stderr = run("morph", src, dst, "-o", tmp_path / "out.json", "--repair")
     assert code == 0, stderr
-    warned = [line for line in stderr.splitlines() if "crosses itself" in line]
-    assert len(warned) == 1 and "two.json" in warned[0] and "contour 0 " in warned[0]
+    warned = [line for line in stderr.splitlines() if "crossed itself" in line]
+    assert len(warned) == 1 and "two.json: contour 0 " in warned[0] and "repaired into 2 loop(s)" in warned[0]
+    assert len(json.loads((tmp_path / "out.json").read_text())["frames"][0]["contours"]) == 3
     assert "Traceback" not in stderr
     code, _, stderr = run("morph", dst, dst, "-o", tmp_path / "out2.json")
     assert code == 0 and "crosses itself" not in stderr
+

@@ -19,7 +19,7 @@ import numpy as np
 import shapemorph
 import shapemorph.io
 from shapemorph import viz
-from shapemorph.errors import ShapemorphError, VertexLimitError
+from shapemorph.errors import InputLimitError, ShapemorphError, VertexLimitError
 from shapemorph.geometry import crosses_itself
 
 __all__ = ["main"]
@@ -32,6 +32,10 @@ DEFAULT_MAX_CONTOURS = 500
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
 _CROSSING_CHECK_MAX = 20_000
 MAX_FRAMES = shapemorph.io.save.MAX_FRAMES
+# The reader limits the command line can raise, and their options.
+_LIMIT_DEFAULTS = {"max_bytes": shapemorph.io.base.MAX_INPUT_BYTES, "max_pixels": shapemorph.io.readers.MAX_PIXELS,
+                   "max_elements": shapemorph.io.readers.MAX_ELEMENTS}
+_LIMIT_FLAGS = {"max_bytes": "--max-input-mb", "max_pixels": "--max-pixels", "max_elements": "--max-elements"}
 _MAX_BUFFERED_PIXELS = 2**28  # pixels of the frames a GIF or APNG is assembled from in memory (~10 bytes each)
 
 
@@ -120,7 +124,9 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("input")
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
                    help="input format (default: from the file extension)")
-    g.add_argument("--element", metavar="ID", help="SVG: use the element with this id (default: the largest filled shape)")
+    g.add_argument("--element", metavar="ID", action="append",
+                   help="SVG: read only this element (an id, or TAG:N for the N-th <TAG>, e.g. path:3; a group "
+                        "stands for its content); repeat it to pick several (default: everything the drawing fills)")
     g.add_argument("--tolerance", type=_number(1e-6, 0.1), metavar="REL",
                    help="SVG/font: curve flattening tolerance as a fraction of the shape's diagonal")
     g.add_argument("--threshold", type=_open_unit, metavar="LEVEL",
@@ -130,9 +136,20 @@ def _input_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--glyph", help="fonts: the glyph (a character, U+XXXX or a glyph name) when not given as FONT:GLYPH")
     g.add_argument("--open", dest="open_curve", action="store_true",
                    help="treat point-list inputs as open curves (JSON inputs may say \"closed\": false)")
+    g.add_argument("--repair", action="store_true",
+                   help="split closed outlines that cross themselves (a figure eight, a bow tie) into loops that do "
+                        "not, by the input's fill rule, instead of refusing them")
     g.add_argument("--max-vertices", type=_positive_int, default=DEFAULT_MAX_VERTICES, metavar="N",
                    help=f"refuse inputs with more vertices than this, and SVG files with a path of more points, "
                         f"before they are parsed (default: {DEFAULT_MAX_VERTICES})")
+    g.add_argument("--max-input-mb", type=_positive_int, default=_LIMIT_DEFAULTS["max_bytes"] // 2**20, metavar="MB",
+                   help="refuse input files (and .svgz after inflating, and standard input) larger than this "
+                        f"(default: {_LIMIT_DEFAULTS['max_bytes'] // 2**20})")
+    g.add_argument("--max-pixels", type=_positive_int, default=_LIMIT_DEFAULTS["max_pixels"], metavar="N",
+                   help=f"images: refuse more pixels than this, before decoding (default: {_LIMIT_DEFAULTS['max_pixels']})")
+    g.add_argument("--max-elements", type=_positive_int, default=_LIMIT_DEFAULTS["max_elements"], metavar="N",
+                   help="SVG: refuse files of more elements, drawing more elements (each <use> copy counts) or "
+                        f"subpaths than this (default: {_LIMIT_DEFAULTS['max_elements']})")
 
 
 def _detection_options(p: argparse.ArgumentParser) -> None:
@@ -298,6 +315,9 @@ class _Failure(Exception):
 def _read(spec: str, args, reporter: _Reporter) -> shapemorph.Shape:
     """The shape in ``spec`` (a file, ``FONT:GLYPH`` or a system font), its warnings reported."""
     limit = getattr(args, "max_vertices", DEFAULT_MAX_VERTICES)
+    limits = {"max_bytes": getattr(args, "max_input_mb", _LIMIT_DEFAULTS["max_bytes"] // 2**20) * 2**20,
+              "max_pixels": getattr(args, "max_pixels", _LIMIT_DEFAULTS["max_pixels"]),
+              "max_elements": getattr(args, "max_elements", _LIMIT_DEFAULTS["max_elements"])}
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", shapemorph.ShapemorphWarning)
         try:
@@ -305,11 +325,15 @@ def _read(spec: str, args, reporter: _Reporter) -> shapemorph.Shape:
                 spec, fmt=getattr(args, "fmt", None), element=getattr(args, "element", None),
                 tolerance=getattr(args, "tolerance", None), threshold=getattr(args, "threshold", None),
                 invert=getattr(args, "invert", False), min_area=getattr(args, "min_area", None),
-                glyph=getattr(args, "glyph", None), max_vertices=limit,
+                glyph=getattr(args, "glyph", None), max_vertices=limit, repair=getattr(args, "repair", False),
+                **limits,
             )
         except VertexLimitError as exc:
-            what = f"a path in it has at least {exc.count} points" if exc.in_path_data else f"has {exc.count} vertices"
-            raise _Failure(f"{spec}: {what}, more than --max-vertices {limit}; raise the limit to try") from None
+            raise _Failure(f"{exc.source}: {exc.what}, more than --max-vertices {limit}; raise the limit to try") from None
+        except InputLimitError as exc:
+            flag = _LIMIT_FLAGS.get(exc.option, exc.option)
+            value = limits[exc.option] // 2**20 if exc.option == "max_bytes" else exc.limit
+            raise _Failure(f"{exc.source}: {exc.what}, more than {flag} {value} allows; raise the limit to try") from None
     _report_warnings(caught, reporter)
     if getattr(args, "open_curve", False) and shape.n_contours == 1 and shape.closed[0]:
         shape = shapemorph.as_shape(shape.contours[0], closed=False, name=shape.name)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 __all__ = [
     "InputFileError",
+    "InputLimitError",
     "InvalidShapeError",
     "MatchingError",
     "MissingDependencyError",
@@ -45,6 +46,29 @@ class MissingDependencyError(ShapemorphError, ImportError):
         self.extra = extra
 
 
+class InputLimitError(InputFileError):
+    """An input larger than a limit the caller may raise (bytes, pixels, elements...).
+
+    Attributes
+    ----------
+    source : str
+        The input as named by the user.
+    what : str
+        What was found, as a phrase (``"is 300 MiB"``).
+    option : str
+        The keyword of :func:`shapemorph.read` that sets the limit (``"max_bytes"``).
+    limit : int
+        The limit in force.
+    """
+
+    def __init__(self, source: str, what: str, option: str, limit: int) -> None:
+        super().__init__(f"{source}: {what} (the {option} limit is {limit}; raise it to read the input)")
+        self.source = source
+        self.what = what
+        self.option = option
+        self.limit = limit
+
+
 class VertexLimitError(InputFileError):
     """A file holding more vertices than the caller allows.
 
@@ -60,11 +84,17 @@ class VertexLimitError(InputFileError):
         The largest number allowed.
     in_path_data : bool
         Whether ``count`` was read from the raw path data of an SVG file.
+    what : str
+        What was found, as a phrase (``"has 300000 vertices"``).
     """
 
-    def __init__(self, source: str, count: int, limit: int, *, in_path_data: bool = False) -> None:
-        what = f"a path in it has at least {count} points" if in_path_data else f"has {count} vertices"
+    def __init__(
+        self, source: str, count: int, limit: int, *, in_path_data: bool = False, what: str | None = None
+    ) -> None:
+        if what is None:
+            what = f"a path in it has at least {count} points" if in_path_data else f"has {count} vertices"
         super().__init__(f"{source}: {what}, more than the max_vertices limit of {limit}")
+        self.what = what
         self.source = source
         self.count = count
         self.limit = limit

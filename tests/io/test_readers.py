@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError, InvalidShapeError
+from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError
 from shapemorph.geometry.contour import signed_area
 from shapemorph.io.base import check_input_file
 from shapemorph.io.readers import FORMATS, format_for_path
@@ -86,9 +86,14 @@ def test_unusable_files(tmp_path, kind, fragment, ext):
 def test_size_limit(tmp_path):
     path = tmp_path / "big.json"
     path.write_text(json.dumps(SQUARE))
-    with pytest.raises(InputFileError, match="MiB"):
+    with pytest.raises(InputLimitError, match="is 36 bytes .the max_bytes limit is 10") as info:
         check_input_file(path, max_bytes=10)
+    assert (info.value.option, info.value.limit) == ("max_bytes", 10)
+    assert isinstance(info.value, InputFileError)
     assert check_input_file(path) == path.stat().st_size
+    with pytest.raises(InputLimitError, match="max_bytes"):
+        read_shape(path, max_bytes=35)
+    expected_square(read_shape(path, max_bytes=36))
 
 
 def test_colon_in_a_plain_path(tmp_path):
@@ -159,7 +164,7 @@ def test_font_name_spec_needs_a_real_match():
 
 
 @pytest.mark.parametrize("module,ext,extra", [
-    ("svgelements", ".svg", "svg"), ("PIL", ".png", "raster"), ("skimage", ".png", "raster"),
+    ("PIL", ".png", "raster"), ("skimage", ".png", "raster"),
     ("fontTools", ".ttf", "fonts"),
 ])
 def test_missing_optional_package_names_the_extra(tmp_path, monkeypatch, module, ext, extra):
@@ -178,7 +183,7 @@ def test_max_vertices_refuses_any_format_with_the_count(tmp_path):
     from shapemorph.errors import VertexLimitError
 
     p = tmp_path / "square.json"
-    p.write_text(json.dumps([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 1.5]]))
+    p.write_text(json.dumps([[0, 0], [1, 0], [1, 1], [0.5, 1.5], [0, 1]]))
     assert len(read_shape(p, max_vertices=5).contours[0]) == 5
     with pytest.raises(VertexLimitError, match="has 5 vertices, more than the max_vertices limit of 4") as info:
         read_shape(p, max_vertices=4)

@@ -16,7 +16,6 @@ from shapemorph.geometry.contour import signed_area
 from shapemorph.geometry.curves import DEFAULT_TOLERANCE_REL
 from shapemorph.io.svg_reader import read_svg
 
-pytest.importorskip("svgelements")
 
 SVG_NS = 'xmlns="http://www.w3.org/2000/svg"'
 
@@ -177,26 +176,37 @@ def test_circle_and_rotated_ellipse(tmp_path):
     assert circle[:, 1].mean() > ellipse[:, 1].mean()
 
 
-def test_default_is_the_largest_filled_element(tmp_path):
+def test_default_is_the_whole_drawing_with_its_paints(tmp_path):
     path = scene(tmp_path)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         shape = read_svg(path)
-    np.testing.assert_array_equal(shape.contours[0], read_svg(path, element="abs").contours[0])
+    picked = read_svg(path, element=["abs", "top", "bottom"])
+    assert shape.n_contours == 3 and all(np.array_equal(a, b) for a, b in zip(shape.contours, picked.contours))
+    # Each element flattened as it would be read alone, at the tolerance of the whole drawing.
+    alone = read_svg(path, element="top").contours[0]
+    assert hausdorff(shape.contours[1], alone) < 2 * DEFAULT_TOLERANCE_REL * diagonal(np.concatenate(shape.contours))
+    assert [p.fill for p in shape.paints] == [(0.0, 0.0, 0.0, 1.0)] * 3
     messages = [str(w.message) for w in caught]
-    assert len(messages) == 1 and "'abs'" in messages[0]
-    assert messages[0].startswith(str(path))
+    # The unfilled path 'rel' is left out, named by its id; text is left out too.
+    assert len(messages) == 2 and all(m.startswith(str(path)) for m in messages)
+    assert any("'rel'" in m and "without fill" in m for m in messages)
+    assert any("text" in m for m in messages)
 
 
-def test_missing_or_non_shape_element_lists_the_ids(tmp_path):
+def test_missing_element_lists_the_ids_and_groups_stand_for_their_content(tmp_path):
     path = write(tmp_path, '<g id="grp"><rect id="r1" width="5" height="5"/></g>'
-                           '<circle id="c1" r="3" cx="50" cy="50"/>')
+                           '<circle id="c1" r="3" cx="50" cy="50"/><linearGradient id="lg"/>')
     with pytest.raises(InputFileError) as exc_info:
         read_svg(path, element="nope")
     msg = str(exc_info.value)
-    assert msg.startswith(str(path)) and "'nope'" in msg and "c1, r1" in msg
-    with pytest.raises(InputFileError, match="grp.*not a drawable shape"):
-        read_svg(path, element="grp")
+    assert msg.startswith(str(path)) and "'nope'" in msg and "c1, grp, r1" in msg
+    with pytest.raises(InputFileError, match="'lg' is a <linearGradient>, which draws no shape"):
+        read_svg(path, element="lg")
+    group = read_svg(path, element="grp")
+    np.testing.assert_array_equal(group.contours[0], read_svg(path, element="r1").contours[0])
+    by_tag = read_svg(path, element="circle:1")
+    np.testing.assert_array_equal(by_tag.contours[0], read_svg(path, element="c1").contours[0])
 
 
 def test_basic_shapes(tmp_path):
@@ -342,9 +352,9 @@ def test_unknown_elements_are_ignored_and_svgz_is_read(tmp_path):
 ])
 @pytest.mark.parametrize("chunk", [5, 1 << 22])
 def test_min_path_vertices_counts_segment_end_points(text, expected, chunk, monkeypatch):
-    from shapemorph.io import svg_reader
+    from shapemorph.io import number_scan, svg_reader
 
-    monkeypatch.setattr(svg_reader, "_SCAN_CHUNK", chunk)  # numbers and commands across pieces
+    monkeypatch.setattr(number_scan, "_SCAN_CHUNK", chunk)  # numbers and commands across pieces
     assert svg_reader.min_path_vertices(b"<svg>" + text + b"</svg>") == expected
 
 
@@ -360,14 +370,13 @@ def test_min_path_vertices_never_exceeds_the_flattened_vertices(tmp_path):
 
 @pytest.mark.parametrize("kind", ["path", "polygon"])
 def test_huge_path_data_is_refused_before_parsing(tmp_path, monkeypatch, kind):
-    import svgelements
-
     from shapemorph.errors import VertexLimitError
+    from shapemorph.io import svg_reader
 
     def no_parse(*args, **kwargs):
         raise AssertionError("parsed although the path data alone exceeds the limit")
 
-    monkeypatch.setattr(svgelements.SVG, "parse", no_parse)
+    monkeypatch.setattr(svg_reader, "parse_document", no_parse)
     xy = np.random.default_rng(0).uniform(0, 100, (200_000, 2))
     coords = " ".join(f"{x:.2f},{y:.2f}" for x, y in xy)
     body = f'<path d="M{coords}Z"/>' if kind == "path" else f'<polygon points="{coords}"/>'
@@ -387,7 +396,10 @@ def test_curves_under_the_limit_are_read_even_if_they_flatten_to_more(tmp_path):
     # 40 cubic segments: 40 end points, far more vertices once flattened.
     t = np.linspace(0, 2 * np.pi, 41)
     x, y = 100 + 80 * np.cos(t), 50 + 40 * np.sin(t)
-    segs = " ".join(f"C{x[k] - 5:.2f} {y[k] - 5:.2f} {x[k + 1] + 5:.2f} {y[k + 1] + 5:.2f} "
+    # Control points along the tangents (a circle's cubics, bulging outwards a little).
+    h = 4 / 3 * np.tan(np.pi / 80) * 1.2
+    segs = " ".join(f"C{x[k] - h * (y[k] - 50) * 2:.2f} {y[k] + h * (x[k] - 100) / 2:.2f} "
+                    f"{x[k + 1] + h * (y[k + 1] - 50) * 2:.2f} {y[k + 1] - h * (x[k + 1] - 100) / 2:.2f} "
                     f"{x[k + 1]:.2f} {y[k + 1]:.2f}" for k in range(40))
     p = write(tmp_path, f'<path fill="black" d="M{x[0]:.2f} {y[0]:.2f} {segs} Z"/>')
     n = sum(len(c) for c in read_svg(p, max_vertices=50).contours)

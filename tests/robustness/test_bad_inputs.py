@@ -163,9 +163,10 @@ def _circle(n: int, r: float = 1.0) -> np.ndarray:
     return np.column_stack([r * np.cos(t), r * (0.7 + 0.3 * np.sin(3 * t)) * np.sin(t)])
 
 
-def _koch(levels: int) -> np.ndarray:
-    p = np.array([[0.0, 0.0], [0.5, np.sqrt(3) / 2], [1.0, 0.0]])  # counter-clockwise bumps outward
-    rot = np.array([[0.5, np.sqrt(3) / 2], [-np.sqrt(3) / 2, 0.5]])
+def _koch(levels: int, outward: bool = True) -> np.ndarray:
+    p = np.array([[0.0, 0.0], [0.5, np.sqrt(3) / 2], [1.0, 0.0]])  # clockwise
+    s = np.sqrt(3) / 2 if outward else -np.sqrt(3) / 2
+    rot = np.array([[0.5, -s], [s, 0.5]])
     for _ in range(levels):
         a, d = p, np.roll(p, -1, axis=0) - p
         p = np.stack([a, a + d / 3, a + d / 3 + (d / 3) @ rot.T, a + 2 * d / 3], axis=1).reshape(-1, 2)
@@ -316,7 +317,13 @@ def json_nested_too_deeply(env):
 
 @case(1)
 def json_not_utf8(env):
-    p = env.file("utf16.json", json.dumps(SQUARE).encode("utf-16"))
+    p = env.file("latin1.json", ('{"name": "caf\u00e9", "contours": [%s]}' % json.dumps(SQUARE)).encode("latin-1"))
+    return _morph(p, env), p
+
+
+@case(0)
+def json_in_utf16_with_byte_order_mark(env):
+    p = env.file("utf16.json", json.dumps(np.asarray(STAR).tolist()).encode("utf-16"))
     return _morph(p, env), p
 
 
@@ -447,12 +454,33 @@ def zero_length_edges(env):
     return _morph(p, env), p
 
 
-@case(0, warns="crosses itself")
+@case(1)
 def self_intersecting_outline(env):
     t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
     eight = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])  # a lemniscate
     p = env.file("eight.json", eight.tolist())
-    return _morph(p, env), p
+    return _morph(p, env), "crosses itself at (0, 0)"
+
+
+@case(0, warns="repaired into 2 loop(s)")
+def self_intersecting_outline_repaired(env):
+    t = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+    eight = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])
+    p = env.file("eight.json", eight.tolist())
+    return _morph(p, env, "--repair"), p
+
+
+@case(1)
+def outline_touching_itself_at_a_vertex(env):
+    anti = _koch(3, outward=False)  # the anti-snowflake: its inward bumps touch at vertices
+    p = env.file("anti.json", anti.tolist())
+    return _morph(p, env), "crosses itself"
+
+
+@case(1)
+def bow_tie_csv(env):
+    p = env.file("bow.csv", "0,0\n1,1\n1,0\n0,1\n")
+    return _morph(p, env), "crosses itself at (0.5, 0.5)"
 
 
 @case(0)
@@ -575,17 +603,17 @@ def svgz_decompression_bomb(env):
     return _morph(p, env), p
 
 
-@case(1)
-def svg_nested_too_deeply(env):
-    p = env.file("deep.svg", SVG.format("<g>" * 50_000 + '<rect width="10" height="10"/>' + "</g>" * 50_000))
+@case(0)
+def svg_nested_50000_groups_deep(env):
+    p = env.file("deep.svg", SVG.format('<g transform="translate(0.001)">' * 50_000
+                                        + '<rect width="10" height="10"/>' + "</g>" * 50_000))
     return _morph(p, env), p
 
 
 @case(1)
 def svg_too_many_subpaths(env):
-    env.monkeypatch.setattr("shapemorph.io.svg_reader.MAX_SUBPATHS", 50)
     p = env.file("many.svg", SVG.format('<path d="' + " ".join(f"M{i} 0 l1 0 l0 1 z" for i in range(60)) + '"/>'))
-    return _morph(p, env), p
+    return _morph(p, env, "--max-elements", "50"), "--max-elements 50"
 
 
 @case(1)

@@ -1,21 +1,72 @@
-"""Whether polylines cross or touch themselves or each other.
+"""Whether, and where, polylines cross or touch themselves or each other.
 
 A sweep along one axis pairs only the edges whose extents overlap on it
 (the axis giving fewer pairs is chosen), and the pairs are tested with exact
-orientation signs in chunks of bounded size, stopping at the first hit.
-Typical outlines cost O(n log n); an adversarial one (every edge spanning the
-whole shape on both axes) costs O(n^2) time but never more than
-``chunk_pairs`` pairs of memory.
+orientation signs in chunks of bounded size.  Typical outlines cost
+O(n log n); an adversarial one (every edge spanning the whole shape on both
+axes) costs O(n^2) time but never more than ``chunk_pairs`` pairs of memory.
+:func:`contours_cross` and :func:`crosses_itself` stop at the first hit;
+:func:`find_crossings` says where every crossing is.
+
+The points are first scaled by a power of two to unit size: that is exact,
+so touching stays touching, and the orientation products neither overflow
+nor underflow for coordinates near 1e308 or 1e-300.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["contours_cross", "crosses_itself"]
+__all__ = [
+    "MAX_CROSSING_PAIRS",
+    "CrossingCheckTooCostly",
+    "Crossings",
+    "contours_cross",
+    "crosses_itself",
+    "find_crossings",
+]
+
+#: Edge pairs with overlapping extents that :func:`find_crossings` tests at most (about 3 s).
+#: Typical outlines need a few per edge; only outlines of long, tangled edges need more.
+MAX_CROSSING_PAIRS = 50_000_000
+
+
+class CrossingCheckTooCostly(Exception):
+    """The polyline has more candidate edge pairs than the check may test."""
+
+    def __init__(self, pairs: int, limit: int) -> None:
+        super().__init__(f"{pairs} edge pairs to test, more than {limit}")
+        self.pairs = pairs
+        self.limit = limit
+
+
+@dataclass(frozen=True)
+class Crossings:
+    """Pairs of edges of one polyline that meet.
+
+    Attributes
+    ----------
+    first, second : (K,) ndarray of int
+        Edge indices, ``first < second``; edge ``k`` runs from vertex ``k``
+        to vertex ``k + 1`` (``0`` after the last for a closed polyline).
+    points : (K, 2) ndarray
+        Where they meet (for overlapping collinear edges, one point of the overlap).
+    overlap : (K,) ndarray of bool
+        Whether the two edges are collinear and share more than a point
+        (or fold back onto each other).
+    """
+
+    first: np.ndarray
+    second: np.ndarray
+    points: np.ndarray
+    overlap: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.first.size)
 
 
 def crosses_itself(points: ArrayLike, closed: bool = True, *, chunk_pairs: int = 1_000_000) -> bool:
@@ -74,49 +125,185 @@ def contours_cross(
     flags = [bool(closed)] * len(arrays) if isinstance(closed, (bool, np.bool_)) else [bool(c) for c in closed]
     if len(flags) != len(arrays):
         raise ValueError(f"closed has {len(flags)} flags for {len(arrays)} polylines")
-    kept = [(c, f) for c, f in zip(arrays, flags) if c.shape[0] >= (3 if f else 2)]
-    if not kept:
+    edges = _Edges(arrays, flags)
+    if edges.m == 0:
         return False
-    pts = np.concatenate([c for c, _ in kept])
-    # A power-of-two scale to unit size is exact, so touching stays touching, and the
-    # orientation products neither overflow nor underflow.
-    scale = float(np.max(np.abs(pts)))
-    exponent = int(np.frexp(scale)[1]) if np.isfinite(scale) and scale > 0 else 0
-    a_parts, b_parts, nxt_parts, fold_parts = [], [], [], []
-    m = 0
-    for c, is_closed in kept:
-        c = np.ldexp(c, -exponent)
-        a, b = (c, np.roll(c, -1, axis=0)) if is_closed else (c[:-1], c[1:])
-        k = a.shape[0]
-        # The next edge along the polyline; an open polyline ending where it starts is a
-        # loop, so its end edges meet like neighbours.
-        nxt = np.arange(m + 1, m + k + 1)
-        nxt[-1] = m if is_closed or bool(np.all(c[0] == c[-1])) else -1
-        e = b - a
-        e1, e2 = (e, np.roll(e, -1, axis=0)) if is_closed else (e[:-1], e[1:])
-        turn = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-        fold_parts.append(np.any((turn == 0.0) & ((e1 * e2).sum(axis=1) < 0.0)))
-        a_parts.append(a)
-        b_parts.append(b)
-        nxt_parts.append(nxt)
-        m += k
-    if any(fold_parts):
+    if edges.folds()[0].size:
         return True
-    a, b, nxt = np.concatenate(a_parts), np.concatenate(b_parts), np.concatenate(nxt_parts)
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    order, count = min((_sweep(lo, hi, axis) for axis in (0, 1)), key=lambda oc: int(oc[1].sum()))
-    cum = np.cumsum(count)
-    k0, done = 0, 0
-    while k0 < m:
-        k1 = min(m, max(k0 + 1, int(np.searchsorted(cum, done + chunk_pairs, side="right"))))
-        cnt = count[k0:k1]
-        ks = np.repeat(np.arange(k0, k1), cnt)
-        js = ks + 1 + np.arange(ks.size) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-        if ks.size and _any_touch(a, b, lo, hi, order[ks], order[js], nxt):
+    for i, j in edges.candidates(chunk_pairs):
+        if edges.meetings(i, j, first_hit=True)[0].size:
             return True
-        done = int(cum[k1 - 1])
-        k0 = k1
     return False
+
+
+def find_crossings(
+    points: ArrayLike,
+    closed: bool = True,
+    *,
+    first_only: bool = False,
+    max_pairs: int = MAX_CROSSING_PAIRS,
+    chunk_pairs: int = 1_000_000,
+) -> Crossings:
+    """The places where a polyline crosses, touches or overlaps itself.
+
+    The same pairs count as in :func:`crosses_itself`.
+
+    Parameters
+    ----------
+    points : (N, 2) array_like
+        Vertices without consecutive duplicates; a closed polyline does not
+        repeat its first point.
+    closed : bool, optional
+    first_only : bool, optional
+        Stop at the first chunk of edge pairs that holds a crossing.
+    max_pairs : int, optional
+        Most edge pairs with overlapping extents that may be tested.
+    chunk_pairs : int, optional
+        Largest number of edge pairs tested at once (bounds the memory).
+
+    Returns
+    -------
+    Crossings
+        Sorted by edge indices.
+
+    Raises
+    ------
+    CrossingCheckTooCostly
+        If more than ``max_pairs`` pairs would have to be tested.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    edges = _Edges([p], [bool(closed)])
+    found = [edges.folds()]
+    if edges.m and not (first_only and found[0][0].size):
+        total = edges.pair_count()
+        if total > max_pairs:
+            raise CrossingCheckTooCostly(total, max_pairs)
+        for i, j in edges.candidates(chunk_pairs):
+            found.append(edges.meetings(i, j))
+            if first_only and found[-1][0].size:
+                break
+    i = np.concatenate([f[0] for f in found]).astype(np.intp)
+    j = np.concatenate([f[1] for f in found]).astype(np.intp)
+    pts = np.concatenate([f[2] for f in found]).reshape(-1, 2)
+    over = np.concatenate([f[3] for f in found]).astype(bool)
+    first, second = np.minimum(i, j), np.maximum(i, j)
+    order = np.lexsort((second, first))
+    return Crossings(first[order], second[order], np.ldexp(pts[order], edges.exponent), over[order])
+
+
+class _Edges:
+    """The edges of some polylines, scaled to unit size, with the sweep that pairs them."""
+
+    def __init__(self, arrays: list[np.ndarray], flags: list[bool]) -> None:
+        kept = [(c, f) for c, f in zip(arrays, flags) if c.shape[0] >= (3 if f else 2)]
+        pts = np.concatenate([c for c, _ in kept]) if kept else np.zeros((0, 2))
+        scale = float(np.max(np.abs(pts))) if pts.size else 0.0
+        self.exponent = int(np.frexp(scale)[1]) if np.isfinite(scale) and scale > 0 else 0
+        a_parts, b_parts, nxt_parts, fold_parts = [], [], [], []
+        m = 0
+        for c, is_closed in kept:
+            c = np.ldexp(c, -self.exponent)
+            a, b = (c, np.roll(c, -1, axis=0)) if is_closed else (c[:-1], c[1:])
+            k = a.shape[0]
+            # The next edge along the polyline; an open polyline ending where it starts is a
+            # loop, so its end edges meet like neighbours.
+            nxt = np.arange(m + 1, m + k + 1)
+            nxt[-1] = m if is_closed or bool(np.all(c[0] == c[-1])) else -1
+            first = np.arange(m, m + k) if is_closed else np.arange(m, m + k - 1)
+            fold_parts.append((first, nxt[first - m]))
+            a_parts.append(a)
+            b_parts.append(b)
+            nxt_parts.append(nxt)
+            m += k
+        self.m = m
+        empty = np.zeros((0, 2))
+        self.a = np.concatenate(a_parts) if a_parts else empty
+        self.b = np.concatenate(b_parts) if b_parts else empty
+        self.nxt = np.concatenate(nxt_parts) if nxt_parts else np.zeros(0, np.intp)
+        self._fold_pairs = fold_parts
+        self.lo, self.hi = np.minimum(self.a, self.b), np.maximum(self.a, self.b)
+        self._sweep: tuple[np.ndarray, np.ndarray] | None = None
+
+    def folds(self) -> tuple[np.ndarray, ...]:
+        """Consecutive edges that turn back onto each other (zero-width spikes)."""
+        if not self._fold_pairs:
+            return np.zeros(0, np.intp), np.zeros(0, np.intp), np.zeros((0, 2)), np.zeros(0, bool)
+        i = np.concatenate([f[0] for f in self._fold_pairs])
+        j = np.concatenate([f[1] for f in self._fold_pairs])
+        e = self.b - self.a
+        e1, e2 = e[i], e[j]
+        turn = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        fold = (turn == 0.0) & ((e1 * e2).sum(axis=1) < 0.0)
+        return i[fold], j[fold], self.b[i[fold]], np.ones(int(fold.sum()), dtype=bool)
+
+    def sweep(self) -> tuple[np.ndarray, np.ndarray]:
+        """Edges sorted by their low end on the better axis, and how many later edges start within each."""
+        if self._sweep is None:
+            self._sweep = min((_sweep(self.lo, self.hi, axis) for axis in (0, 1)), key=lambda oc: int(oc[1].sum()))
+        return self._sweep
+
+    def pair_count(self) -> int:
+        return int(self.sweep()[1].sum())
+
+    def candidates(self, chunk_pairs: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Edge pairs whose extents overlap on the sweep axis, about ``chunk_pairs`` at a time."""
+        order, count = self.sweep()
+        cum = np.cumsum(count)
+        k0, done = 0, 0
+        while k0 < self.m:
+            k1 = min(self.m, max(k0 + 1, int(np.searchsorted(cum, done + chunk_pairs, side="right"))))
+            cnt = count[k0:k1]
+            ks = np.repeat(np.arange(k0, k1), cnt)
+            js = ks + 1 + np.arange(ks.size) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            if ks.size:
+                yield order[ks], order[js]
+            done = int(cum[k1 - 1])
+            k0 = k1
+
+    def meetings(self, i: np.ndarray, j: np.ndarray, *, first_hit: bool = False) -> tuple[np.ndarray, ...]:
+        """``(i, j, point, overlap)`` of the pairs that meet (not neighbours along a polyline).
+
+        With ``first_hit``, the points are not computed and a proper crossing
+        ends the test early.
+        """
+        a, b, lo, hi, nxt = self.a, self.b, self.lo, self.hi, self.nxt
+        keep = (nxt[i] != j) & (nxt[j] != i)
+        keep &= np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
+        i, j = i[keep], j[keep]
+        none = (i[:0], j[:0], np.zeros((0, 2)), np.zeros(0, bool))
+        if i.size == 0:
+            return none
+        ai, bi, aj, bj = a[i], b[i], a[j], b[j]
+        d1, d2 = _orientation(aj, bj, ai), _orientation(aj, bj, bi)
+        d3, d4 = _orientation(ai, bi, aj), _orientation(ai, bi, bj)
+        proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+        if first_hit and proper.any():
+            return i[proper], j[proper], np.zeros((int(proper.sum()), 2)), np.zeros(int(proper.sum()), bool)
+
+        def on(point, k):  # a collinear point inside the other edge's box lies on it
+            return np.all((lo[k] <= point) & (point <= hi[k]), axis=1)
+
+        t_ai, t_bi = (d1 == 0) & on(ai, j), (d2 == 0) & on(bi, j)
+        t_aj, t_bj = (d3 == 0) & on(aj, i), (d4 == 0) & on(bj, i)
+        hit = proper | t_ai | t_bi | t_aj | t_bj
+        if first_hit or not hit.any():
+            return (i[hit], j[hit], np.zeros((int(hit.sum()), 2)), np.zeros(int(hit.sum()), bool)) if hit.any() else none
+        ei, ej = bi - ai, bj - aj
+        # Collinear edges sharing more than one point: their ranges along edge i overlap.
+        collinear = (d1 == 0) & (d2 == 0) & hit
+        with np.errstate(divide="ignore", invalid="ignore"):
+            length2 = (ei * ei).sum(axis=1)
+            s1, s2 = ((aj - ai) * ei).sum(axis=1) / length2, ((bj - ai) * ei).sum(axis=1) / length2
+        overlap = collinear & (np.maximum(np.minimum(s1, s2), 0.0) < np.minimum(np.maximum(s1, s2), 1.0))
+        denom = ei[:, 0] * ej[:, 1] - ei[:, 1] * ej[:, 0]
+        w = aj - ai
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.clip((w[:, 0] * ej[:, 1] - w[:, 1] * ej[:, 0]) / denom, 0.0, 1.0)
+        point = ai + np.nan_to_num(t)[:, None] * ei
+        # Touching: the touching vertex itself, exactly.
+        for mask, vertex in ((t_bj, bj), (t_aj, aj), (t_bi, bi), (t_ai, ai)):
+            point = np.where((mask & ~proper)[:, None], vertex, point)
+        return i[hit], j[hit], point[hit], overlap[hit]
 
 
 def _sweep(lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray]:
@@ -129,22 +316,3 @@ def _sweep(lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.nd
 
 def _orientation(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
-
-
-def _any_touch(a, b, lo, hi, i, j, nxt) -> bool:
-    keep = (nxt[i] != j) & (nxt[j] != i)
-    keep &= np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)
-    i, j = i[keep], j[keep]
-    if i.size == 0:
-        return False
-    ai, bi, aj, bj = a[i], b[i], a[j], b[j]
-    d1, d2 = _orientation(aj, bj, ai), _orientation(aj, bj, bi)
-    d3, d4 = _orientation(ai, bi, aj), _orientation(ai, bi, bj)
-    if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
-        return True
-
-    def on(point, k):  # a collinear point inside the other edge's box lies on it
-        return np.all((lo[k] <= point) & (point <= hi[k]), axis=1)
-
-    return bool(np.any(((d1 == 0) & on(ai, j)) | ((d2 == 0) & on(bi, j))
-                       | ((d3 == 0) & on(aj, i)) | ((d4 == 0) & on(bj, i))))

@@ -1,33 +1,41 @@
-"""What every reader shares: the input checks, the size limit, and the assembly of a Shape.
+"""What every reader shares: loading the bytes, the size limits, and the assembly of a Shape.
 
-A reader turns one file into a :class:`~shapemorph.shape.Shape` in the
+A reader turns one input into a :class:`~shapemorph.shape.Shape` in the
 package's single frame (``(x, y)`` float64, y up, closed contours not
 repeating their first point, outer contours counter-clockwise and holes
-clockwise).  Anything wrong with a file is an
+clockwise).  Anything wrong with an input is an
 :class:`~shapemorph.errors.InputFileError` whose one-line message starts
-with the file's name; what the reader did that the user should know about
+with the input's name; what the reader did that the user should know about
 is a :class:`~shapemorph.errors.ShapemorphWarning`.
+
+Outlines that cross themselves
+    are refused with the place of a crossing, or split into loops that do not
+    cross when ``repair`` is asked for
+    (:func:`~shapemorph.geometry.uncross.split_self_crossing`, by the
+    reader's fill rule).  Open curves may cross themselves.
 """
 
 from __future__ import annotations
 
 import os
+import stat
 import warnings as _warnings
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from shapemorph.errors import InputFileError, InvalidShapeError, ShapemorphWarning
+from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError, ShapemorphWarning
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_input_file"]
+__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_input_file", "stat_input", "untangle"]
 
-#: Largest input file read, in bytes (200 MiB).
+#: Largest input read, in bytes (200 MiB), from a file or a stream.
 MAX_INPUT_BYTES = 200 * 2**20
 
 
 def check_input_file(path: str | os.PathLike[str], *, max_bytes: int = MAX_INPUT_BYTES) -> int:
-    """Fail with a one-line message unless ``path`` is a readable, non-empty file.
+    """Fail with a one-line message unless ``path`` is a readable, non-empty regular file.
 
     Returns
     -------
@@ -37,32 +45,111 @@ def check_input_file(path: str | os.PathLike[str], *, max_bytes: int = MAX_INPUT
     Raises
     ------
     InputFileError
-        If the file is missing, a folder, not readable, empty or larger
-        than ``max_bytes``.
+        If the file is missing, a folder, not a regular file, not readable
+        or empty.
+    InputLimitError
+        If it is larger than ``max_bytes``.
     """
     p = Path(path)
-    try:
-        st = p.stat()
-    except FileNotFoundError:
-        raise InputFileError(f"{p}: no such file") from None
-    except ValueError:
-        raise InputFileError(f"{str(p)!r}: is not a valid file name (it holds a NUL byte)") from None
-    except OSError as exc:
-        raise InputFileError(f"{p}: cannot be read ({exc.strerror or exc})") from None
-    if p.is_dir():
+    st = stat_input(p)
+    if stat.S_ISDIR(st.st_mode):
         raise InputFileError(f"{p}: is a folder, expected a file")
-    if not p.is_file():
+    if not stat.S_ISREG(st.st_mode):
         raise InputFileError(f"{p}: is not a regular file")
     if not os.access(p, os.R_OK):
         raise InputFileError(f"{p}: cannot be read (permission denied)")
     if st.st_size == 0:
         raise InputFileError(f"{p}: is empty")
     if st.st_size > max_bytes:
-        raise InputFileError(
-            f"{p}: is {st.st_size / 2**20:.0f} MiB, more than the {max_bytes / 2**20:.0f} MiB "
-            "an input file may have"
-        )
+        raise InputLimitError(str(p), f"is {st.st_size} bytes", "max_bytes", max_bytes)
     return int(st.st_size)
+
+
+def stat_input(p: Path) -> os.stat_result:
+    """``os.stat`` of an input, its failures as one-line errors."""
+    try:
+        return p.stat()
+    except FileNotFoundError:
+        raise InputFileError(f"{p}: no such file") from None
+    except ValueError:
+        raise InputFileError(f"{str(p)!r}: is not a valid file name (it holds a NUL byte)") from None
+    except OSError as exc:
+        raise InputFileError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+
+
+# --------------------------------------------------------------------------- outlines that cross themselves
+def untangle(
+    contours: Sequence[np.ndarray],
+    closed: Sequence[bool],
+    *,
+    source: str,
+    fill_rule: str = "nonzero",
+    repair: bool = False,
+    labels: Sequence[str] | None = None,
+) -> tuple[list[np.ndarray], list[bool], list[int], list[str]]:
+    """Refuse closed contours that cross themselves, or split them into simple loops.
+
+    Returns
+    -------
+    contours, closed, origin, notes
+        The contours (a repaired one replaced by its loops), their flags, the
+        index of the input contour each came from, and what the user should
+        know (a repair done, a check skipped).
+
+    Raises
+    ------
+    InputFileError
+        If a closed contour crosses itself (naming where) and ``repair`` is
+        False, or it cannot be repaired.
+    """
+    from shapemorph.geometry.contour import as_contour
+    from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings
+    from shapemorph.geometry.uncross import split_self_crossing
+
+    out, flags, origin, notes = [], [], [], []
+    for k, (c, is_closed) in enumerate(zip(contours, closed)):
+        what = labels[k] if labels is not None else (
+            "the outline" if len(contours) == 1 else f"contour {k}")
+        if not is_closed:
+            out.append(c), flags.append(False), origin.append(k)
+            continue
+        try:
+            contour = as_contour(c, closed=True, orient=False, name=what)
+        except InvalidShapeError:
+            out.append(c), flags.append(True), origin.append(k)  # reported where it is validated
+            continue
+        try:
+            pts = contour.points
+            found = find_crossings(pts, True, first_only=not repair)
+        except CrossingCheckTooCostly as exc:
+            notes.append(f"{source}: {what} was not checked for crossing itself "
+                         f"({exc.pairs} edge pairs to test, more than {exc.limit})")
+            out.append(c), flags.append(True), origin.append(k)
+            continue
+        if len(found) == 0:
+            out.append(c), flags.append(True), origin.append(k)
+            continue
+        x, y = found.points[0]
+        if not repair:
+            p1, p2 = (int(contour.input_index[e]) for e in (found.first[0], found.second[0]))
+            how = "overlaps itself" if found.overlap[0] else "crosses itself"
+            raise InputFileError(
+                f"{source}: {what} {how} at ({x:.6g}, {y:.6g}) (its edges from point {p1} and from point "
+                f"{p2}); fix the outline, or repair it (--repair) to split it into loops that do not cross"
+            )
+        try:
+            loops = split_self_crossing(pts, fill_rule)
+        except ValueError as exc:
+            raise InputFileError(f"{source}: {what} crosses itself and cannot be repaired ({exc})") from None
+        if not loops:
+            notes.append(f"{source}: {what} crosses itself and encloses no area; dropped")
+            continue
+        notes.append(f"{source}: {what} crossed itself {len(found)} time(s), first at ({x:.6g}, {y:.6g}); "
+                     f"repaired into {len(loops)} loop(s) by the {fill_rule} rule")
+        out.extend(loops)
+        flags.extend([True] * len(loops))
+        origin.extend([k] * len(loops))
+    return out, flags, origin, notes
 
 
 def assemble_shape(
@@ -72,10 +159,14 @@ def assemble_shape(
     source: str,
     fill_rule: str = "nonzero",
     holes: list[bool] | None = None,
+    parents: list[int] | None = None,
     warnings: list[str] | tuple[str, ...] = (),
     paints: list[Paint] | None = None,
+    repair: bool = False,
+    labels: list[str] | None = None,
+    checked: bool = False,
 ) -> Shape:
-    """Nest, orient and validate the contours a reader found into a :class:`~shapemorph.shape.Shape`.
+    """Check, nest, orient and validate the contours a reader found into a :class:`~shapemorph.shape.Shape`.
 
     ``warnings`` (what the reader did that the user should know) are issued
     as :class:`~shapemorph.errors.ShapemorphWarning`.
@@ -87,19 +178,30 @@ def assemble_shape(
     closed : list of bool
         Whether each contour is closed; open contours are never holes.
     source : str
-        The file as named by the user; starts every error message.
+        The input as named by the user; starts every error message.
     fill_rule : {"nonzero", "evenodd"}, optional
-        Used to find the holes when ``holes`` is not given.
+        Used to find the holes when ``holes`` is not given, and to repair.
     holes : list of bool, optional
-        Holes stated by the file; their parents are still found by containment.
+        Holes stated by the file; their parents are found by containment
+        unless ``parents`` gives them.
+    parents : list of int, optional
+        With ``holes``: the outer contour of each hole (-1 for the others).
     warnings : sequence of str, optional
     paints : list of Paint, optional
         One per contour, as the file draws it.
+    repair : bool, optional
+        Split closed contours that cross themselves into simple loops
+        instead of refusing them.
+    labels : list of str, optional
+        How each contour is named in messages (default ``contour K``).
+    checked : bool, optional
+        The caller has already run :func:`untangle`.
 
     Raises
     ------
     InputFileError
-        If a stated hole is open or lies inside no outer contour.
+        If a closed contour crosses itself (and ``repair`` is False), or a
+        stated hole is open or lies inside no outer contour.
     InvalidShapeError
         If a contour is not usable (too few distinct points, collinear...).
     """
@@ -107,20 +209,39 @@ def assemble_shape(
     from shapemorph.geometry.nesting import assign_parents, classify_contours, orient_contours
 
     warnings = list(warnings)
+    if not checked:
+        contours, closed, origin, notes = untangle(
+            contours, closed, source=source, fill_rule=fill_rule, repair=repair, labels=labels)
+        warnings.extend(notes)
+        if parents is not None and origin != list(range(len(origin))):
+            raise InputFileError(f"{source}: a contour with a stated parent crosses itself; "
+                                 "it cannot be repaired")
+        holes = None if holes is None else [holes[k] for k in origin]
+        paints = None if paints is None else [paints[k] for k in origin]
+        labels = None if labels is None else [labels[k] for k in origin]
+        if not contours:
+            raise InputFileError(f"{source}: holds no usable contour")
     if len(contours) > 1:
         # A degenerate piece of a drawing (a sliver, a dot) is dropped, not the whole file.
         usable = []
         for k, (c, is_closed) in enumerate(zip(contours, closed)):
+            name = f"{source}: {labels[k]}" if labels is not None else f"{source}: contour {k}"
             try:
-                as_contour(c, closed=is_closed, orient=False, name=f"{source}: contour {k}")
+                as_contour(c, closed=is_closed, orient=False, name=name)
                 usable.append(k)
             except InvalidShapeError as exc:
                 warnings.append(f"{exc}; dropped")
         if not usable:
             raise InputFileError(f"{source}: holds no usable contour")
+        if parents is not None and len(usable) < len(contours):
+            renumber = {k: pos for pos, k in enumerate(usable)}
+            parents = [renumber.get(parents[k], -2) if parents[k] >= 0 else -1 for k in usable]
+            holes = [h and p != -2 for h, p in zip((holes[k] for k in usable), parents)]
+            parents = [p if p >= 0 else -1 for p in parents]
+        elif holes is not None:
+            holes = [holes[k] for k in usable]
         contours = [contours[k] for k in usable]
         closed = [closed[k] for k in usable]
-        holes = None if holes is None else [holes[k] for k in usable]
         paints = None if paints is None else [paints[k] for k in usable]
     closed_idx = [k for k, c in enumerate(closed) if c]
     ring = [contours[k] for k in closed_idx]
@@ -131,7 +252,11 @@ def assemble_shape(
             if h and not c:
                 raise InputFileError(f"{source}: contour {k} is marked as a hole but is not closed")
         ring_holes = [bool(holes[k]) for k in closed_idx]
-        ring_parents = assign_parents(ring, ring_holes)
+        if parents is None:
+            ring_parents = assign_parents(ring, ring_holes)
+        else:
+            where = {k: pos for pos, k in enumerate(closed_idx)}
+            ring_parents = [where.get(parents[k], -1) if holes[k] else -1 for k in closed_idx]
         for k, h, p in zip(closed_idx, ring_holes, ring_parents):
             if h and p < 0:
                 raise InputFileError(
@@ -140,11 +265,14 @@ def assemble_shape(
         oriented = orient_contours(ring, ring_holes)
     out = [np.asarray(c, dtype=np.float64) for c in contours]
     hole_flags = [False] * len(contours)
-    parents = [-1] * len(contours)
+    parent_idx = [-1] * len(contours)
     for pos, k in enumerate(closed_idx):
         out[k] = oriented[pos]
         hole_flags[k] = ring_holes[pos]
-        parents[k] = closed_idx[ring_parents[pos]] if ring_parents[pos] >= 0 else -1
+        parent_idx[k] = closed_idx[ring_parents[pos]] if ring_parents[pos] >= 0 else -1
+    if paints is not None:
+        # A hole is drawn with its outer contour's paint.
+        paints = [paints[parent_idx[k]] if hole_flags[k] else p for k, p in enumerate(paints)]
     for message in warnings:
         _warnings.warn(message, ShapemorphWarning, stacklevel=3)
-    return as_shape(out, closed=list(closed), holes=hole_flags, parents=parents, paints=paints, name=source)
+    return as_shape(out, closed=list(closed), holes=hole_flags, parents=parent_idx, paints=paints, name=source)

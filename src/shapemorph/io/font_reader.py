@@ -12,18 +12,26 @@ to the glyph's bounding-box diagonal
 contours are closed (fonts fill them); holes come from the nonzero rule, which
 handles TrueType's clockwise and CFF's counter-clockwise outer contours alike.
 
-A system font can be named by family (``DejaVu Sans``, ``DejaVu Sans:bold``)
-when fontconfig's ``fc-match`` is installed; the name must really match the
-font found (fontconfig otherwise falls back to any font).
+An installed font can be named by its file name (``DejaVuSans.ttf``), found
+with fontconfig's ``fc-list`` or, without fontconfig, in the platform's font
+folders; or by family (``DejaVu Sans``, ``DejaVu Sans:bold``) when
+fontconfig's ``fc-match`` is installed; the name must really match the font
+found (fontconfig otherwise falls back to any font).
+
+Fonts are opened lazily: only the tables one glyph needs are read, so a font
+of tens of thousands of glyphs costs little more than a small one.
 """
 
 from __future__ import annotations
 
 import contextlib
+import io
 import logging
+import os
 import re
 import shutil
 import subprocess
+import sys
 import unicodedata
 from pathlib import Path
 from collections.abc import Iterator
@@ -34,12 +42,68 @@ import numpy as np
 from shapemorph.errors import InputFileError, MissingDependencyError
 from shapemorph.geometry.curves import check_tolerance, flatten_subpaths, line_cubics
 from shapemorph.shape import Shape
-from shapemorph.io.base import assemble_shape, check_input_file
+from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, check_input_file
 
-__all__ = ["read_font_glyph", "resolve_font_name"]
+__all__ = ["find_font_file", "font_folders", "read_font_glyph", "resolve_font_name"]
 
 _CODEPOINT = re.compile(r"[Uu]\+([0-9A-Fa-f]{1,6})")
 _FC_TIMEOUT_S = 10.0
+# Entries looked at in the font folders, at most, when fontconfig is missing.
+_MAX_FOLDER_ENTRIES = 200_000
+
+
+def font_folders() -> list[Path]:
+    """The folders where the platform keeps installed fonts (those that exist)."""
+    home = Path.home()
+    data_home = Path(os.environ.get("XDG_DATA_HOME") or home / ".local" / "share")
+    data_dirs = [Path(d) for d in (os.environ.get("XDG_DATA_DIRS") or "/usr/local/share:/usr/share").split(":") if d]
+    folders = [data_home / "fonts", home / ".fonts", *(d / "fonts" for d in data_dirs)]
+    if sys.platform == "darwin":
+        folders += [home / "Library" / "Fonts", Path("/Library/Fonts"), Path("/System/Library/Fonts")]
+    if sys.platform == "win32":
+        folders += [Path(os.environ.get("WINDIR", "C:\\Windows")) / "Fonts"]
+        if os.environ.get("LOCALAPPDATA"):
+            folders.append(Path(os.environ["LOCALAPPDATA"]) / "Microsoft" / "Windows" / "Fonts")
+    out = []
+    for f in folders:
+        if f.is_dir() and f not in out:
+            out.append(f)
+    return out
+
+
+def find_font_file(name: str) -> Path | None:
+    """The installed font file called ``name`` (``DejaVuSans.ttf``, any case), or None.
+
+    fontconfig's list of fonts is asked first (``fc-list``); without
+    fontconfig, or if it does not know the file, the platform's font folders
+    (:func:`font_folders`) are searched, at most :data:`_MAX_FOLDER_ENTRIES`
+    entries.  Names with a folder part are not looked up.
+    """
+    if not name or "/" in name or "\\" in name or "\x00" in name or "\n" in name:
+        return None
+    wanted = name.casefold()
+    lister = shutil.which("fc-list")
+    if lister is not None:
+        try:
+            out = subprocess.run([lister, "-f", "%{file}\\n"], capture_output=True, text=True,
+                                 timeout=_FC_TIMEOUT_S, check=False)
+            files = sorted({Path(line) for line in out.stdout.splitlines() if line} if out.returncode == 0 else ())
+        except (OSError, subprocess.SubprocessError):
+            files = []
+        for f in files:
+            if f.name.casefold() == wanted and f.is_file():
+                return f
+    seen = 0
+    for folder in font_folders():
+        for root, dirs, files in os.walk(folder):
+            dirs.sort()
+            seen += len(dirs) + len(files)
+            for f in sorted(files):
+                if f.casefold() == wanted:
+                    return Path(root) / f
+            if seen > _MAX_FOLDER_ENTRIES:
+                return None
+    return None
 
 
 def _norm(name: str) -> str:
@@ -168,6 +232,9 @@ def read_font_glyph(
     face_index: int = 0,
     tolerance: float | None = None,
     source: str | None = None,
+    data: bytes | None = None,
+    max_bytes: int = MAX_INPUT_BYTES,
+    repair: bool = False,
 ) -> Shape:
     """Read the outline of one glyph.
 
@@ -184,6 +251,13 @@ def read_font_glyph(
         diagonal.
     source : str, optional
         How the user named the glyph, for :attr:`Shape.name`.
+    data : bytes, optional
+        The font's bytes, when they do not come from ``font_path`` (which then only names it).
+    max_bytes : int, optional
+        Largest font file read.
+    repair : bool, optional
+        Split contours that cross themselves into loops that do not (nonzero
+        rule) instead of refusing the glyph.
 
     Returns
     -------
@@ -200,16 +274,21 @@ def read_font_glyph(
     ValueError
         If ``tolerance`` is out of range.
     """
-    font_path = Path(font_path)
+    font_path = Path(font_path) if data is None else font_path
     tol_rel = check_tolerance(tolerance)
     ttLib, BasePen = _import_fonttools()
-    check_input_file(font_path)
+    if data is None:
+        check_input_file(font_path, max_bytes=max_bytes)
+    elif len(data) > max_bytes:
+        from shapemorph.errors import InputLimitError
+
+        raise InputLimitError(str(font_path), f"holds {len(data)} bytes", "max_bytes", max_bytes)
     if not glyph:
         raise InputFileError(
             f"{font_path}: no glyph given (write FONT:A, FONT:U+0041 or FONT:glyphname)"
         )
     with _font_log() as log:
-        subpaths, name = _draw_glyph(font_path, glyph, face_index, ttLib, BasePen)
+        subpaths, name = _draw_glyph(font_path, glyph, face_index, ttLib, BasePen, data)
     notes = []
     if log:
         notes.append(
@@ -225,16 +304,16 @@ def read_font_glyph(
             raise InputFileError(f"{font_path}: glyph {name!r} has coordinates that are not finite")
     return assemble_shape(
         polys, [True] * len(polys), source=source or f"{font_path}:{glyph}",
-        fill_rule="nonzero", warnings=notes,
+        fill_rule="nonzero", warnings=notes, repair=repair,
     )
 
 
 def _draw_glyph(
-    font_path: Path, glyph: str, face_index: int, ttLib: Any, BasePen: Any
+    font_path: Path, glyph: str, face_index: int, ttLib: Any, BasePen: Any, data: bytes | None = None
 ) -> tuple[list[list[np.ndarray]], str]:
     """The glyph's contours as chains of cubics, and its glyph name."""
     try:
-        font = ttLib.TTFont(str(font_path), fontNumber=face_index, lazy=True)
+        font = ttLib.TTFont(str(font_path) if data is None else io.BytesIO(data), fontNumber=face_index, lazy=True)
     except ImportError as exc:
         raise InputFileError(f"{font_path}: needs an extra package to be read ({exc})") from None
     except Exception as exc:  # fontTools reports corrupt data with many exception types

@@ -19,21 +19,34 @@ CSV
 NPY
     An ``(N, 2)`` array (one closed contour) or ``(K, N, 2)`` (K closed
     contours) of integers or floats; never unpickled.
+Text
+    UTF-8, or UTF-16/UTF-32 (told by a byte-order mark or the zero bytes of
+    the first characters); anything else is refused with the offset of the
+    first bad byte.
+Size
+    Parsing JSON costs about 130 bytes of memory a vertex (its lists), CSV and
+    NPY about 16 (numpy arrays).  With ``max_vertices``, a JSON or CSV file
+    over 1 MiB holding more than twice that many numbers, or an NPY file
+    whose header promises more vertices, is refused before it is parsed.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import re
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import InputFileError, VertexLimitError
 from shapemorph.shape import Shape
-from shapemorph.io.base import assemble_shape, check_input_file
+from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape
+from shapemorph.io.number_scan import count_numbers
+from shapemorph.io.streams import input_name, load_input
 
 __all__ = ["read_csv", "read_json", "read_npy"]
 
@@ -41,25 +54,33 @@ _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 
 
-def _read_text(path: Path) -> str:
-    check_input_file(path)
+# Files larger than this are scanned for their numbers before they are parsed.
+_PRESCAN_BYTES = 1 << 20
+
+
+def _read_text(path: Path | str, data: bytes | None, max_bytes: int, max_vertices: int | None) -> str:
+    raw = load_input(path, data=data, max_bytes=max_bytes)
+    encoding = json.detect_encoding(raw[:4])
+    if max_vertices is not None and encoding == "utf-8" and len(raw) > _PRESCAN_BYTES:
+        numbers = count_numbers(raw)
+        if numbers > 2 * max_vertices:
+            raise VertexLimitError(input_name(path), numbers // 2, int(max_vertices),
+                                   what=f"holds {numbers} numbers, so up to {numbers // 2} vertices")
     try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise InputFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
-    try:
-        return data.decode("utf-8-sig")
+        text = raw.decode("utf-8-sig" if encoding == "utf-8" else encoding)
     except UnicodeDecodeError as exc:
         raise InputFileError(
-            f"{path}: is not UTF-8 text (undecodable byte at offset {exc.start})"
+            f"{input_name(path)}: is not {encoding.upper().replace('-SIG', '')} text (undecodable byte at "
+            f"offset {exc.start}); save it as UTF-8"
         ) from None
+    return text.lstrip("\ufeff")
 
 
 def _is_number(v: Any) -> bool:
     return type(v) in (int, float)
 
 
-def _contour_from_json(path: Path, k: int, raw: Any) -> np.ndarray:
+def _contour_from_json(path: str, k: int, raw: Any) -> np.ndarray:
     if not isinstance(raw, list):
         raise InputFileError(f"{path}: contour {k} is not a list of [x, y] points")
     if not raw:
@@ -91,7 +112,7 @@ def _to_float(v: int | float) -> float:
         return math.inf
 
 
-def _flags(path: Path, doc: dict, key: str, n: int, default: bool | None) -> list[bool] | None:
+def _flags(path: str, doc: dict, key: str, n: int, default: bool | None) -> list[bool] | None:
     value = doc.get(key)
     if value is None:
         return None if default is None else [default] * n
@@ -105,12 +126,31 @@ def _flags(path: Path, doc: dict, key: str, n: int, default: bool | None) -> lis
     )
 
 
-def read_json(path: str | Path) -> Shape:
+_OPTIONS_DOC = """    data : bytes, optional
+        The input's bytes, when they do not come from ``path`` (which then only names it).
+    max_bytes : int, optional
+        Largest input read.
+    max_vertices : int, optional
+        Refuse, before parsing, an input that holds more vertices (see the module docstring).
+    repair : bool, optional
+        Split closed contours that cross themselves into loops that do not,
+        instead of refusing them."""
+
+
+def read_json(
+    path: str | Path,
+    *,
+    data: bytes | None = None,
+    max_bytes: int = MAX_INPUT_BYTES,
+    max_vertices: int | None = None,
+    repair: bool = False,
+) -> Shape:
     """Read ``{"contours": [...]}`` or a bare ``[[x, y], ...]`` JSON file.
 
     Parameters
     ----------
     path : str or Path
+{options}
 
     Returns
     -------
@@ -122,8 +162,8 @@ def read_json(path: str | Path) -> Shape:
         If the file cannot be read, is not JSON, or does not have the
         structure described in the module docstring.
     """
-    path = Path(path)
-    text = _read_text(path)
+    text = _read_text(path, data, max_bytes, max_vertices)
+    path = input_name(path)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -132,6 +172,7 @@ def read_json(path: str | Path) -> Shape:
         ) from None
     except RecursionError:
         raise InputFileError(f"{path}: is not usable JSON (nested too deeply)") from None
+    del text
     if isinstance(doc, list):
         raw_contours, doc = [doc], {}
     elif isinstance(doc, dict):
@@ -151,13 +192,16 @@ def read_json(path: str | Path) -> Shape:
             f'{path}: expected an object with a "contours" list or a list of [x, y] points, '
             f"got {type(doc).__name__ if doc is not None else 'null'}"
         )
-    contours = [_contour_from_json(path, k, c) for k, c in enumerate(raw_contours)]
+    contours = []
+    for k in range(len(raw_contours)):
+        contours.append(_contour_from_json(path, k, raw_contours[k]))
+        raw_contours[k] = None  # the lists go as soon as their array exists
     closed = _flags(path, doc, "closed", len(contours), True)
     holes = _flags(path, doc, "holes", len(contours), None)
-    return assemble_shape(contours, closed, source=str(path), holes=holes)
+    return assemble_shape(contours, closed, source=path, holes=holes, repair=repair)
 
 
-def _parse_field(path: Path, lineno: int, field: str) -> float | None:
+def _parse_field(path: str, lineno: int, field: str) -> float | None:
     """The number in ``field``, None if it is not a number."""
     if _NUMBER.fullmatch(field):
         value = float(field)
@@ -170,12 +214,20 @@ def _parse_field(path: Path, lineno: int, field: str) -> float | None:
     return value
 
 
-def read_csv(path: str | Path) -> Shape:
+def read_csv(
+    path: str | Path,
+    *,
+    data: bytes | None = None,
+    max_bytes: int = MAX_INPUT_BYTES,
+    max_vertices: int | None = None,
+    repair: bool = False,
+) -> Shape:
     """Read one closed contour from a two-column ``x, y`` text file.
 
     Parameters
     ----------
     path : str or Path
+{options}
 
     Returns
     -------
@@ -187,8 +239,44 @@ def read_csv(path: str | Path) -> Shape:
         If a line does not hold exactly two numbers (apart from one header
         line before the first point) or there is no point.
     """
-    path = Path(path)
-    text = _read_text(path)
+    text = _read_text(path, data, max_bytes, max_vertices)
+    path = input_name(path)
+    points = _csv_fast(text)
+    if points is None:
+        points = _csv_lines(path, text)
+    return assemble_shape([points], [True], source=path, repair=repair)
+
+
+_CSV_NUMBER = re.compile(r"[ \t]*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?[ \t]*([,;\t ])?")
+_CSV_FIRST = re.compile(r"(?:[ \t]*(?:#[^\n]*)?\r?\n)*([^\n]*)\n?")
+
+
+def _csv_fast(text: str) -> np.ndarray | None:
+    """The points of a CSV parsed by numpy, or None if it needs the line-by-line reader."""
+    first = _CSV_FIRST.match(text)
+    if first is None:
+        return None
+    if _CSV_NUMBER.match(first.group(1)) is None:  # a header line: cut it out
+        text = text[: first.start(1)] + text[first.end() :]
+        first = _CSV_FIRST.match(text)
+    m = _CSV_NUMBER.match(first.group(1)) if first else None
+    if m is None or m.group(1) is None:
+        return None
+    sep = m.group(1)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # numpy warns about empty input; the slow path reports it
+            arr = np.loadtxt(io.StringIO(text), delimiter=None if sep in " \t" else sep, dtype=np.float64,
+                             ndmin=2, comments="#")
+    except (ValueError, TypeError):
+        return None
+    if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] == 0 or not np.isfinite(arr).all():
+        return None
+    return arr
+
+
+def _csv_lines(path: str, text: str) -> np.ndarray:
+    """The points of a CSV, line by line, with the number of the first bad line in an error."""
     sep: str | None = None
     rows: list[tuple[float, float]] = []
     seen_header = False
@@ -214,15 +302,23 @@ def read_csv(path: str | Path) -> Shape:
         rows.append((values[0], values[1]))
     if not rows:
         raise InputFileError(f"{path}: holds no points")
-    return assemble_shape([np.array(rows, dtype=np.float64)], [True], source=str(path))
+    return np.array(rows, dtype=np.float64)
 
 
-def read_npy(path: str | Path) -> Shape:
+def read_npy(
+    path: str | Path,
+    *,
+    data: bytes | None = None,
+    max_bytes: int = MAX_INPUT_BYTES,
+    max_vertices: int | None = None,
+    repair: bool = False,
+) -> Shape:
     """Read an ``(N, 2)`` or ``(K, N, 2)`` array of closed contours.
 
     Parameters
     ----------
     path : str or Path
+{options}
 
     Returns
     -------
@@ -234,43 +330,39 @@ def read_npy(path: str | Path) -> Shape:
         If the file is not a ``.npy`` array of that shape with integer or
         float values, is truncated, or holds NaN or infinity.
     """
-    path = Path(path)
-    size = check_input_file(path)
+    raw = load_input(path, data=data, max_bytes=max_bytes)
+    path = input_name(path)
     fmt = np.lib.format
+    f = io.BytesIO(raw)
     try:
-        with path.open("rb") as f:
-            try:
-                version = fmt.read_magic(f)
-            except ValueError:
-                f.seek(0)
-                if f.read(4) == b"PK\x03\x04":
-                    raise InputFileError(
-                        f"{path}: is a zip archive (.npz?), expected a single .npy array"
-                    ) from None
-                raise InputFileError(f"{path}: is not a NumPy .npy file") from None
-            if version == (1, 0):
-                shape, _, dtype = fmt.read_array_header_1_0(f)
-            else:
-                shape, _, dtype = fmt.read_array_header_2_0(f)
-            header_end = f.tell()
-            if dtype.kind not in "iuf":
-                raise InputFileError(
-                    f"{path}: holds {dtype} values, expected integers or floats"
-                )
-            if len(shape) not in (2, 3) or shape[-1] != 2:
-                raise InputFileError(
-                    f"{path}: expected an (N, 2) or (K, N, 2) array, got shape {tuple(shape)}"
-                )
-            if math.prod(shape) * dtype.itemsize > size - header_end:
-                raise InputFileError(f"{path}: is truncated (the array header promises more data)")
-            f.seek(0)
-            arr = fmt.read_array(f, allow_pickle=False)
+        try:
+            version = fmt.read_magic(f)
+        except ValueError:
+            if raw[:4] == b"PK\x03\x04":
+                raise InputFileError(f"{path}: is a zip archive (.npz?), expected a single .npy array") from None
+            raise InputFileError(f"{path}: is not a NumPy .npy file") from None
+        if version == (1, 0):
+            shape, _, dtype = fmt.read_array_header_1_0(f)
+        else:
+            shape, _, dtype = fmt.read_array_header_2_0(f)
+        header_end = f.tell()
+        if dtype.kind not in "iuf":
+            raise InputFileError(f"{path}: holds {dtype} values, expected integers or floats")
+        if len(shape) not in (2, 3) or shape[-1] != 2:
+            raise InputFileError(f"{path}: expected an (N, 2) or (K, N, 2) array, got shape {tuple(shape)}")
+        if max_vertices is not None and math.prod(shape[:-1]) > max_vertices:
+            raise VertexLimitError(path, math.prod(shape[:-1]), int(max_vertices))
+        if math.prod(shape) * dtype.itemsize > len(raw) - header_end:
+            raise InputFileError(f"{path}: is truncated (the array header promises more data)")
+        f.seek(0)
+        arr = fmt.read_array(f, allow_pickle=False)
     except InputFileError:
         raise
     except Exception as exc:  # numpy's header parser fails on damaged files in many ways
         raise InputFileError(
             f"{path}: is not a readable .npy array ({type(exc).__name__}: {exc})"
         ) from None
+    del raw, f
     arr = np.asarray(arr, dtype=np.float64)
     stack = arr[None] if arr.ndim == 2 else arr
     if stack.shape[0] == 0:
@@ -284,4 +376,8 @@ def read_npy(path: str | Path) -> Shape:
                 f"{path}: contour {k} point {int(np.argmax(bad))} is not finite (NaN or infinity)"
             )
     contours = [np.ascontiguousarray(c) for c in stack]
-    return assemble_shape(contours, [True] * len(contours), source=str(path))
+    return assemble_shape(contours, [True] * len(contours), source=path, repair=repair)
+
+
+for _reader in (read_json, read_csv, read_npy):
+    _reader.__doc__ = _reader.__doc__.replace("{options}", _OPTIONS_DOC)

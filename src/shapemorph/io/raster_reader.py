@@ -5,14 +5,20 @@ The image is loaded with Pillow and traced with scikit-image (extra
 two pixel centres becomes a vertex (subpixel, by linear interpolation).
 
 Intensity
-    An image with any transparency is traced on its alpha channel:
-    transparent is background, opaque is shape, the colours are ignored.  An
-    opaque image is converted to grey levels in [0, 1].
+    An opaque image is converted to grey levels in [0, 1].  An image with
+    transparency is traced on its alpha channel (opaque is shape, the
+    colours are ignored) when its border is mostly transparent: then alpha
+    is what separates shape from background.  When its border is mostly
+    opaque (a drawing on an opaque background with a few transparent
+    pixels), it is traced by brightness, composited over white.  Either way
+    a warning says which was used.
 Which class is the shape
     The threshold (default: Otsu's) splits the pixels into dark and light.
     The shape is the class that does *not* cover most of the image border, so
     a dark shape on a light background and a light shape on a dark one both
-    work; ties go to dark.  ``invert=True`` takes the other class.
+    work; ties go to dark.  ``invert=True`` takes the other class.  A result
+    covering (nearly) the whole image is refused: it means nothing told the
+    shape from a background.
 Frame
     Pixel ``(row, col)`` has its centre at ``x = col + 0.5``,
     ``y = height - (row + 0.5)``: the image covers ``[0, width] x [0,
@@ -32,24 +38,31 @@ Memory
 
 from __future__ import annotations
 
+import contextlib
+import io
 import struct
+import threading
 import warnings as _warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from shapemorph.errors import InputFileError, MissingDependencyError
+from shapemorph.errors import InputFileError, InputLimitError, MissingDependencyError, ShapemorphWarning
 from shapemorph.geometry.nesting import signed_areas
 from shapemorph.shape import Shape
-from shapemorph.io.base import assemble_shape, check_input_file
+from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape
+from shapemorph.io.streams import input_name, load_input
 
-__all__ = ["DEFAULT_MIN_AREA_REL", "MAX_PIXELS", "read_image"]
+__all__ = ["DEFAULT_MIN_AREA_REL", "MAX_PIXELS", "WHOLE_CANVAS_REL", "read_image"]
 
 #: Default speck size, as a fraction of the image area.
 DEFAULT_MIN_AREA_REL = 1e-3
-#: Largest image traced, in pixels (Pillow's own decompression-bomb warning level).
+#: Largest image traced by default, in pixels (Pillow's own decompression-bomb warning level).
 MAX_PIXELS = 89_478_485
+#: A shape covering this fraction of the image or more is refused (nothing told it from a background).
+WHOLE_CANVAS_REL = 0.98
+_PILLOW_LOCK = threading.Lock()
 
 
 def _import_raster() -> tuple[Any, Any, Any]:
@@ -64,32 +77,41 @@ def _import_raster() -> tuple[Any, Any, Any]:
     return Image, filters, measure
 
 
-def _intensity(path: Path, Image: Any, notes: list[str]) -> tuple[np.ndarray, np.ndarray | None, bool]:
-    """The image as one plane, the grey level of each plane value, and whether it is alpha."""
+@contextlib.contextmanager
+def _pillow_limit(Image: Any, max_pixels: int):
+    """Pillow's own decompression-bomb check at ``max_pixels`` (raised above its default only while opening)."""
+    with _PILLOW_LOCK:
+        saved = Image.MAX_IMAGE_PIXELS
+        Image.MAX_IMAGE_PIXELS = max(max_pixels, saved or 0)
+        try:
+            yield
+        finally:
+            Image.MAX_IMAGE_PIXELS = saved
+
+
+def _planes(name: str, raw: bytes, Image: Any, notes: list[str], max_pixels: int):
+    """``(grey, levels, alpha)``: the image as a grey plane with its level table, and its alpha plane or None."""
     try:
         with _warnings.catch_warnings():
             _warnings.simplefilter("error", Image.DecompressionBombWarning)
-            with Image.open(path) as img:
+            with _pillow_limit(Image, max_pixels), Image.open(io.BytesIO(raw)) as img:
                 n_frames = getattr(img, "n_frames", 1)
-                if img.width * img.height > MAX_PIXELS:
-                    raise InputFileError(
-                        f"{path}: is {img.width}x{img.height} pixels, more than the "
-                        f"{MAX_PIXELS} an image may have"
-                    )
+                if img.width * img.height > max_pixels:
+                    raise InputLimitError(name, f"is {img.width}x{img.height} pixels", "max_pixels", max_pixels)
                 img.load()
                 if n_frames > 1:
-                    notes.append(f"{path}: has {n_frames} frames; using the first")
-                return _to_plane(img)
+                    notes.append(f"{name}: has {n_frames} frames; using the first")
+                return _to_planes(img)
     except InputFileError:
         raise
     except Image.UnidentifiedImageError:
-        raise InputFileError(f"{path}: is not an image Pillow can read") from None
+        raise InputFileError(f"{name}: is not an image Pillow can read") from None
     except (Image.DecompressionBombError, Image.DecompressionBombWarning):
-        raise InputFileError(f"{path}: has too many pixels (more than {MAX_PIXELS})") from None
+        raise InputLimitError(name, "has too many pixels", "max_pixels", max_pixels) from None
     except (OSError, ValueError, SyntaxError, EOFError, IndexError, TypeError, KeyError,
             MemoryError, ZeroDivisionError, struct.error) as exc:
         # Pillow's decoders report damaged and truncated data with any of these.
-        raise InputFileError(f"{path}: is a damaged or truncated image ({exc})") from None
+        raise InputFileError(f"{name}: is a damaged or truncated image ({exc})") from None
 
 
 _LEVELS_8 = np.arange(256) / 255.0
@@ -98,26 +120,30 @@ _COUNT_CHUNK = 1 << 22
 _LEVELS_16 = np.arange(65536) / 65535.0
 
 
-def _to_plane(img: Any) -> tuple[np.ndarray, np.ndarray | None, bool]:
-    """``(plane, levels, is_alpha)``: the grey level in [0, 1] of each pixel is ``levels[plane]``.
+def _to_planes(img: Any) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """``(plane, levels, alpha)``: the grey level in [0, 1] of each pixel is ``levels[plane]``.
 
     8- and 16-bit images stay integer planes (1 or 2 bytes a pixel); the
     table holds the same float64 values a whole-image conversion would give.
-    32-bit images come as float64 grey levels, ``levels`` None.
+    32-bit images come as float64 grey levels, ``levels`` None.  ``alpha``
+    is the 8-bit alpha plane of an image with transparency, else None; its
+    grey plane is then composited over white.
     """
     mode = img.mode
     has_alpha = mode in ("RGBA", "LA", "PA", "La", "RGBa") or (
         mode == "P" and "transparency" in img.info
     ) or (mode in ("L", "RGB") and "transparency" in img.info)
     if has_alpha:
-        band = img.getchannel("A") if mode in ("RGBA", "LA") else img.convert("RGBA").getchannel("A")
-        alpha = np.asarray(band, dtype=np.uint8)
-        del band
+        rgba = img if mode in ("RGBA", "LA") else img.convert("RGBA")
+        alpha = np.asarray(rgba.getchannel("A"), dtype=np.uint8)
         if alpha.min() < 255:
-            return alpha, _LEVELS_8, True
+            grey = np.asarray(rgba.convert("L") if rgba.mode != "LA" else rgba.getchannel("L"), dtype=np.uint16)
+            # Over white: grey * a + 255 * (1 - a), rounded, in 8 bits.
+            grey = ((grey * alpha + 255 * (255 - alpha.astype(np.uint16)) + 127) // 255).astype(np.uint8)
+            return grey, _LEVELS_8, alpha
         del alpha
     if mode in ("I;16", "I;16B", "I;16L", "I;16N"):
-        return np.asarray(img, dtype=np.uint16), _LEVELS_16, False
+        return np.asarray(img, dtype=np.uint16), _LEVELS_16, None
     if mode in ("I", "F"):
         grey = np.asarray(img, dtype=np.float64)
         top = 65535.0 if mode == "I" and grey.min() >= 0 and grey.max() <= 65535 else None
@@ -128,8 +154,26 @@ def _to_plane(img: Any) -> tuple[np.ndarray, np.ndarray | None, bool]:
             grey = (grey - lo) / (hi - lo) if hi > lo else np.zeros_like(grey)
         else:
             grey = grey / top
-        return grey, None, False
-    return np.asarray(img if mode == "L" else img.convert("L"), dtype=np.uint8), _LEVELS_8, False
+        return grey, None, None
+    return np.asarray(img if mode == "L" else img.convert("L"), dtype=np.uint8), _LEVELS_8, None
+
+
+def _border(mask: np.ndarray) -> np.ndarray:
+    return np.concatenate([mask[0], mask[-1], mask[1:-1, 0], mask[1:-1, -1]])
+
+
+def _choose_alpha(name: str, alpha: np.ndarray, threshold: float | None, filters: Any, notes: list[str]) -> bool:
+    """Whether alpha separates shape from background: the image's border is mostly transparent."""
+    level = float(threshold) if threshold is not None else _otsu(alpha, _LEVELS_8, filters)
+    opaque = _where_true(_LEVELS_8 > level, alpha)
+    border = _border(opaque)
+    if 2 * np.count_nonzero(border) < border.size:
+        notes.append(f"{name}: traced by its alpha channel (an opaque shape on a transparent background)")
+        return True
+    notes.append(f"{name}: traced by brightness, not by its alpha channel: its border is mostly opaque "
+                 f"({100 * np.count_nonzero(border) / border.size:.0f} %), so transparency is not what separates "
+                 "shape from background")
+    return False
 
 
 def _where_true(table: np.ndarray, plane: np.ndarray) -> np.ndarray:
@@ -172,6 +216,10 @@ def read_image(
     threshold: float | None = None,
     invert: bool = False,
     min_area: float | None = None,
+    max_pixels: int = MAX_PIXELS,
+    max_bytes: int = MAX_INPUT_BYTES,
+    repair: bool = False,
+    data: bytes | None = None,
 ) -> Shape:
     """Trace the silhouette in an image.
 
@@ -186,6 +234,14 @@ def read_image(
     min_area : float, optional
         Contours enclosing fewer square pixels are dropped; default 0.1 % of
         the image area.
+    max_pixels : int, optional
+        Most pixels (width times height), checked before the image is decoded.
+    max_bytes : int, optional
+        Largest file read.
+    repair : bool, optional
+        Accepted for the other readers' sake: traced contours never cross themselves.
+    data : bytes, optional
+        The file's bytes, when they do not come from ``path`` (which then only names it).
 
     Returns
     -------
@@ -194,24 +250,31 @@ def read_image(
 
     Raises
     ------
+    InputLimitError
+        If the file or the image is larger than ``max_bytes`` or ``max_pixels``.
     InputFileError
-        If the file is not a readable image, is too large, is all
-        background or all foreground at the threshold, or holds no region
-        larger than ``min_area``.
+        If the file is not a readable image, is all background or all
+        foreground at the threshold, traces as the whole image, or holds no
+        region larger than ``min_area``.
     MissingDependencyError
         If Pillow or scikit-image is missing.
     ValueError
         If ``threshold`` is not in (0, 1) or ``min_area`` is negative.
     """
-    path = Path(path)
     if threshold is not None and not (0.0 < _number(threshold, "threshold") < 1.0):
         raise ValueError(f"threshold must be in (0, 1) (0 black, 1 white), got {threshold}")
     if min_area is not None and not _number(min_area, "min_area") >= 0.0:
         raise ValueError(f"min_area must be >= 0 square pixels, got {min_area}")
     Image, filters, measure = _import_raster()
-    check_input_file(path)
+    raw = load_input(path, data=data, max_bytes=max_bytes)
+    path = input_name(path)
     notes: list[str] = []
-    plane, levels, is_alpha = _intensity(path, Image, notes)
+    plane, levels, alpha = _planes(path, raw, Image, notes, int(max_pixels))
+    del raw
+    is_alpha = alpha is not None and _choose_alpha(path, alpha, threshold, filters, notes)
+    if is_alpha:
+        plane, levels = alpha, _LEVELS_8
+    del alpha
     height, width = plane.shape
     lo, hi = plane.min(), plane.max()  # levels increase with the plane values
     lo_level, hi_level = (float(lo), float(hi)) if levels is None else (float(levels[lo]), float(levels[hi]))
@@ -227,11 +290,8 @@ def read_image(
             f"{path}: every pixel is on one side of the threshold {level:.3g}; "
             "there is no shape to trace (all background or all foreground)"
         )
-    if is_alpha:
-        shape_is_light = True
-    else:
-        border = np.concatenate([light[0], light[-1], light[1:-1, 0], light[1:-1, -1]])
-        shape_is_light = 2 * np.count_nonzero(border) < border.size
+    border = _border(light)
+    shape_is_light = 2 * np.count_nonzero(border) < border.size
     if invert:
         shape_is_light = not shape_is_light
     del light
@@ -283,9 +343,16 @@ def read_image(
         )
     if dropped:
         notes.append(f"{path}: dropped {dropped} speck(s) smaller than {speck:.4g} square pixels")
-    return assemble_shape(
-        contours, [True] * len(contours), source=str(path), fill_rule="evenodd", warnings=notes
-    )
+    shape = assemble_shape(contours, [True] * len(contours), source=path, fill_rule="evenodd")
+    net = sum(abs(float(a)) * (-1 if h else 1) for a, h in zip(signed_areas(list(shape.contours)), shape.holes))
+    if net >= WHOLE_CANVAS_REL * width * height:
+        raise InputFileError(
+            f"{path}: the shape traced covers {100 * net / (width * height):.0f} % of the image: nothing told it "
+            "from a background; try --invert or --threshold, or an image with a plain background"
+        )
+    for message in notes:
+        _warnings.warn(message, ShapemorphWarning, stacklevel=2)
+    return shape
 
 
 def _number(value: object, name: str) -> float:

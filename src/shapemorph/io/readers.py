@@ -17,19 +17,23 @@ from pathlib import Path
 import numpy as np
 
 from shapemorph.errors import InputFileError, VertexLimitError
-from shapemorph.io.base import check_input_file
+from shapemorph.io.base import MAX_INPUT_BYTES, check_input_file
+from shapemorph.io.raster_reader import MAX_PIXELS
+from shapemorph.io.streams import input_name, is_stream, read_stream
+from shapemorph.io.svg_document import MAX_ELEMENTS
 from shapemorph.shape import Shape
 
-__all__ = ["FORMATS", "READERS", "format_for_path", "read"]
+__all__ = ["FORMATS", "READERS", "format_for_path", "read", "sniff_format"]
 
+_COMMON = ("data", "max_bytes", "repair")
 #: Format -> ("module:function", the options the function takes).
 READERS: dict[str, tuple[str, tuple[str, ...]]] = {
-    "json": ("shapemorph.io.points_reader:read_json", ()),
-    "csv": ("shapemorph.io.points_reader:read_csv", ()),
-    "npy": ("shapemorph.io.points_reader:read_npy", ()),
-    "svg": ("shapemorph.io.svg_reader:read_svg", ("element", "tolerance", "max_vertices")),
-    "image": ("shapemorph.io.raster_reader:read_image", ("threshold", "invert", "min_area")),
-    "font": ("shapemorph.io.font_reader:read_font_glyph", ("glyph", "tolerance", "source")),
+    "json": ("shapemorph.io.points_reader:read_json", (*_COMMON, "max_vertices")),
+    "csv": ("shapemorph.io.points_reader:read_csv", (*_COMMON, "max_vertices")),
+    "npy": ("shapemorph.io.points_reader:read_npy", (*_COMMON, "max_vertices")),
+    "svg": ("shapemorph.io.svg_reader:read_svg", (*_COMMON, "element", "tolerance", "max_vertices", "max_elements")),
+    "image": ("shapemorph.io.raster_reader:read_image", (*_COMMON, "threshold", "invert", "min_area", "max_pixels")),
+    "font": ("shapemorph.io.font_reader:read_font_glyph", (*_COMMON, "glyph", "tolerance", "source")),
 }
 FORMATS = tuple(READERS)
 
@@ -55,6 +59,36 @@ def format_for_path(path: str | os.PathLike[str]) -> str | None:
     return _EXTENSIONS.get(Path(path).suffix.lower())
 
 
+_MAGIC = (
+    (b"\x93NUMPY", "npy"), (b"\x1f\x8b", "svg"), (b"\x89PNG", "image"), (b"\xff\xd8\xff", "image"),
+    (b"GIF8", "image"), (b"BM", "image"), (b"II*\x00", "image"), (b"MM\x00*", "image"), (b"RIFF", "image"),
+    (b"\x00\x01\x00\x00", "font"), (b"OTTO", "font"), (b"true", "font"), (b"ttcf", "font"),
+    (b"wOFF", "font"), (b"wOF2", "font"),
+)
+
+
+def sniff_format(data: bytes) -> str | None:
+    """The format of an input told by its first bytes (for standard input and pipes), or None."""
+    for magic, kind in _MAGIC:
+        if data.startswith(magic):
+            return kind
+    if data[:2] in (b"P1", b"P2", b"P3", b"P4", b"P5", b"P6") and data[2:3].isspace():
+        return "image"
+    head = data[:4096]
+    for bom, codec in ((b"\xef\xbb\xbf", "utf-8"), (b"\xff\xfe", "utf-16"), (b"\xfe\xff", "utf-16")):
+        if head.startswith(bom):
+            head = head.decode(codec, errors="ignore").encode("utf-8")
+            break
+    text = head.lstrip()
+    if text.startswith(b"<"):
+        return "svg"
+    if text.startswith((b"{", b"[")):
+        return "json"
+    if text[:1].isdigit() or text[:1] in (b"+", b"-", b".", b"#") or text[:1].isalpha():
+        return "csv"
+    return None
+
+
 def _exists(path: Path) -> bool:
     try:
         return path.exists()
@@ -75,9 +109,17 @@ def _split_font_spec(
         if fmt == "font" or whole.suffix.lower() in _FONT_EXTENSIONS:
             return whole, 0, glyph
         return None
+    if whole.suffix.lower() in _FONT_EXTENSIONS:
+        found_file = font_reader.find_font_file(spec)
+        if found_file is not None:
+            return found_file, 0, glyph
     if ":" in spec:
         left, right = spec.rsplit(":", 1)
         if left and Path(left).suffix.lower() in _FONT_EXTENSIONS:
+            if not _exists(Path(left)):
+                found_file = font_reader.find_font_file(left)
+                if found_file is not None:
+                    return found_file, 0, right
             return Path(left), 0, right
         if left and _exists(Path(left)):
             return (Path(left), 0, right) if fmt == "font" else None
@@ -96,34 +138,42 @@ def read(
     spec: str | os.PathLike[str],
     *,
     fmt: str | None = None,
-    element: str | None = None,
+    element: str | list[str] | tuple[str, ...] | None = None,
     tolerance: float | None = None,
     threshold: float | None = None,
     invert: bool = False,
     min_area: float | None = None,
     glyph: str | None = None,
     max_vertices: int | None = None,
+    repair: bool = False,
+    max_bytes: int = MAX_INPUT_BYTES,
+    max_pixels: int = MAX_PIXELS,
+    max_elements: int = MAX_ELEMENTS,
 ) -> Shape:
-    """Read a shape from a file.
+    """Read a shape from a file, a pipe or standard input.
 
     Parameters
     ----------
     spec : str or path
-        A file path, or a font glyph ``FONT.ttf:A``, ``FONT.otf:U+0042``,
-        ``FONT.ttf:glyphname`` or ``Family Name:A`` (a system font resolved by
-        fontconfig ``fc-match``).  The spec is split on its last ``:`` only if
-        the part before it is a font file or a font name fontconfig knows.
+        A file path; ``-`` for standard input (or a pipe, FIFO or device),
+        its format told by ``fmt`` or its first bytes; or a font glyph
+        ``FONT.ttf:A``, ``FONT.otf:U+0042``, ``FONT.ttf:glyphname`` (a font
+        file not found as given is looked up by its file name among the
+        installed fonts) or ``Family Name:A`` (a system font resolved by
+        fontconfig ``fc-match``).  The spec is split on its last ``:`` only
+        if the part before it is a font file or a font name fontconfig knows.
     fmt : {"json", "csv", "npy", "svg", "image", "font"}, optional
         Overrides the format implied by the extension.
-    element : str, optional
-        SVG: the id of the element to read (default: the largest filled shape).
+    element : str or list of str, optional
+        SVG: the elements to read, each an id or ``TAG:N`` (the N-th
+        ``<TAG>`` of the file); default: everything the drawing fills.
     tolerance : float, optional
         SVG and fonts: largest distance between a curve and its polygon, as a
         fraction of the shape's bounding-box diagonal (default
         :data:`~shapemorph.geometry.curves.DEFAULT_TOLERANCE_REL`).
     threshold : float, optional
-        Images: the grey level (0 black to 1 white; alpha for transparent
-        images) separating shape from background (default: Otsu).
+        Images: the level (0 black to 1 white, or of alpha) separating shape
+        from background (default: Otsu).
     invert : bool, optional
         Images: take the other class as the shape than the automatic choice.
     min_area : float, optional
@@ -133,9 +183,20 @@ def read(
         Fonts: the glyph (character, ``U+XXXX`` or glyph name) when ``spec``
         does not name one; a glyph named in ``spec`` takes precedence.
     max_vertices : int, optional
-        Refuse a shape of more vertices (all contours together).  SVG files
-        whose path data alone already exceeds it are refused before they are
-        parsed.
+        Refuse a shape of more vertices (all contours together).  Inputs
+        whose raw data already shows more (SVG path data, NPY headers, large
+        JSON and CSV files) are refused before they are parsed.
+    repair : bool, optional
+        Split closed outlines that cross themselves (a figure eight, a bow
+        tie) into loops that do not, by the input's fill rule, instead of
+        refusing them.
+    max_bytes : int, optional
+        Largest input read, in bytes (an ``.svgz`` after inflating it).
+    max_pixels : int, optional
+        Images: most pixels (width times height), checked before decoding.
+    max_elements : int, optional
+        SVG: most elements in the file, elements drawn (``<use>`` copies
+        included) and subpaths read.
 
     Returns
     -------
@@ -146,13 +207,12 @@ def read(
 
     Raises
     ------
-    VertexLimitError
-        If the shape has more than ``max_vertices`` vertices (an
-        :class:`~shapemorph.errors.InputFileError`).
+    VertexLimitError, InputLimitError
+        If the input exceeds ``max_vertices`` or one of the other limits (an
+        :class:`~shapemorph.errors.InputFileError`, naming the limit).
     InputFileError
-        If the file is missing, a folder, empty, too large, of an unknown
-        format, or does not hold a usable shape; the message starts with the
-        file path.
+        If the file is missing, a folder, empty, of an unknown format, or
+        does not hold a usable shape; the message starts with the input's name.
     MissingDependencyError
         If the format needs an optional package that is not installed.
     ValueError
@@ -160,21 +220,37 @@ def read(
     """
     if fmt is not None and fmt not in FORMATS:
         raise ValueError(f"fmt must be one of {', '.join(FORMATS)}; got {fmt!r}")
-    if max_vertices is not None and not (isinstance(max_vertices, (int, np.integer)) and max_vertices >= 1):
-        raise ValueError(f"max_vertices must be a whole number >= 1, got {max_vertices!r}")
-    shape = _read(os.fspath(spec), fmt, element, tolerance, threshold, invert, min_area, glyph, max_vertices)
+    for name, value in (("max_vertices", max_vertices), ("max_bytes", max_bytes), ("max_pixels", max_pixels),
+                        ("max_elements", max_elements)):
+        if value is not None and not (isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+                                      and value >= 1):
+            raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
+    options = {"element": element, "tolerance": tolerance, "max_vertices": max_vertices, "threshold": threshold,
+               "invert": invert, "min_area": min_area, "glyph": glyph, "repair": bool(repair),
+               "max_bytes": int(max_bytes), "max_pixels": int(max_pixels), "max_elements": int(max_elements),
+               "data": None}
+    shape = _read(os.fspath(spec), fmt, options)
     if max_vertices is not None and shape.n_vertices > max_vertices:
         raise VertexLimitError(shape.name, shape.n_vertices, int(max_vertices))
     return shape
 
 
-def _read(spec, fmt, element, tolerance, threshold, invert, min_area, glyph, max_vertices) -> Shape:
-    font = _split_font_spec(spec, fmt, glyph)
+def _read(spec: str, fmt: str | None, options: dict) -> Shape:
+    if is_stream(spec):
+        name = input_name(spec)
+        options["data"] = read_stream(spec, max_bytes=options["max_bytes"])
+        kind = fmt or format_for_path(spec) or sniff_format(options["data"])
+        if kind is None:
+            raise InputFileError(f"{name}: the format cannot be told from the data; choose it (--from FORMAT)")
+        options["source"] = name
+        return _call(kind, spec, options)
+    font = _split_font_spec(spec, fmt, options["glyph"])
     if font is not None:
         font_path, face_index, glyph_spec = font
-        return _reader("font")(font_path, glyph_spec, face_index=face_index, tolerance=tolerance, source=spec)
+        wanted = {k: options[k] for k in ("tolerance", "max_bytes", "repair")}
+        return _reader("font")(font_path, glyph_spec, face_index=face_index, source=spec, **wanted)
     path = Path(spec)
-    check_input_file(path)
+    check_input_file(path, max_bytes=options["max_bytes"])
     kind = fmt or format_for_path(path)
     if kind is None:
         known = ", ".join(sorted(_EXTENSIONS))
@@ -182,14 +258,18 @@ def _read(spec, fmt, element, tolerance, threshold, invert, min_area, glyph, max
             f"{path}: unknown input format {path.suffix or '(no extension)'!r}; "
             f"expected one of {known} (or choose the format explicitly)"
         )
-    options = {"element": element, "tolerance": tolerance, "max_vertices": max_vertices, "threshold": threshold,
-               "invert": invert, "min_area": min_area, "glyph": glyph, "source": spec}
-    reader = _reader(kind)
+    options["source"] = spec
+    return _call(kind, path, options)
+
+
+def _call(kind: str, path, options: dict) -> Shape:
     wanted = READERS[kind][1]
-    return reader(path, **{k: options[k] for k in wanted})
+    if kind == "font":
+        return _reader(kind)(path, options["glyph"], **{k: options[k] for k in wanted if k != "glyph"})
+    return _reader(kind)(path, **{k: options[k] for k in wanted})
 
 
 def _reader(kind: str):
     """The reader function of a format, imported when first used."""
-    module, _ = READERS[kind][0].split(":")
-    return getattr(importlib.import_module(module), READERS[kind][0].split(":")[1])
+    module, function = READERS[kind][0].split(":")
+    return getattr(importlib.import_module(module), function)

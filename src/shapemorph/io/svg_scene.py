@@ -1,0 +1,371 @@
+"""What an SVG document draws: every visible shape, where, and how it is painted.
+
+The tree is walked in document (painting) order without recursion, so
+10,000 nested groups cost no more than 10,000 siblings.  Along the way:
+
+- transforms, nested ``<svg>`` viewports and ``viewBox``/``preserveAspectRatio``
+  compose into one matrix per element, ending in the flip to y up;
+- ``<use>`` draws a copy of its target (a ``<symbol>`` with its own
+  viewport); a reference to itself or to a ``<use>`` being expanded (a
+  cycle) is left out with a note, and so is a reference to another file:
+  nothing is ever fetched or read.  Every element drawn, copies included,
+  counts towards ``max_elements``, so nested ``<use>``s that would expand a
+  few kilobytes into billions of elements (the SVG form of the billion
+  laughs) stop with an error at the limit;
+- the cascade (:mod:`~shapemorph.io.svg_style`) decides what is drawn:
+  ``display: none`` hides an element and its children, ``visibility``
+  hides shapes, ``opacity`` multiplies down the tree; elements that are
+  never rendered themselves (``<defs>``, ``<clipPath>``, gradients...) are
+  skipped, text and images are left out with a note;
+- fill and stroke become a :class:`~shapemorph.shape.Paint`; a gradient
+  counts as the mean of its stop colours, a pattern as its fallback colour.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shapemorph.errors import InputFileError, InputLimitError
+from shapemorph.geometry.curves import EllipticalArc
+from shapemorph.io.svg_color import RGBA, parse_color
+from shapemorph.io.svg_document import Document, Node
+from shapemorph.io.svg_path import PathDataError, basic_shape, parse_path, parse_points, points_shape
+from shapemorph.io.svg_style import StyleSheet, computed_style, parse_declarations, parse_stylesheet
+from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
+from shapemorph.shape import Paint
+
+__all__ = ["Drawn", "SHAPES", "label", "walk"]
+
+SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
+_CONTAINERS = frozenset({"svg", "g", "a", "switch", "symbol"})
+_LEFT_OUT = {"text": "text", "image": "images", "foreignObject": "foreign objects"}
+_CLOSED_SHAPES = frozenset({"rect", "circle", "ellipse", "polygon"})
+
+
+@dataclass
+class Drawn:
+    """One shape element as drawn: its subpaths in the output frame (y up) and its paint."""
+
+    node: Node
+    label: str
+    subpaths: list[list[object]]
+    closed: list[bool]
+    fill_rule: str
+    filled: bool
+    paint: Paint
+
+
+def label(node: Node) -> str:
+    """How an element is named in messages: its id, or ``TAG:N`` (the N-th of its tag) and its line."""
+    ident = node.attrib.get("id")
+    return f"'{ident}'" if ident else f"{node.tag}:{node.ordinal} (line {node.line})"
+
+
+@dataclass
+class _Visit:
+    node: Node
+    ctm: np.ndarray
+    parent: dict[str, str] | None
+    alpha: float
+    ref: tuple[float, float]
+    chain: tuple[Node, ...]
+    forced: bool
+    via: str = ""
+
+
+def root_frame(root: Node) -> tuple[np.ndarray, tuple[float, float]]:
+    """The matrix from the root's user units to the output frame (viewport px, y up), and the user-unit size."""
+    vb = parse_viewbox(root.attrib.get("viewBox"))
+
+    def size(name: str, k: int) -> float | None:
+        value = root.attrib.get(name, "").strip()
+        if not value or value.endswith("%"):
+            return None
+        out = parse_length(value)
+        return out if out is not None and out > 0 else None
+
+    w, h = size("width", 2), size("height", 3)
+    if vb is not None:
+        if w is None and h is None:
+            w, h = vb[2], vb[3]
+        elif w is None:
+            w = h * vb[2] / vb[3]
+        elif h is None:
+            h = w * vb[3] / vb[2]
+        matrix = viewbox_transform(vb, 0.0, 0.0, w, h, root.attrib.get("preserveAspectRatio"))
+        ref = (vb[2], vb[3])
+    else:
+        matrix = np.eye(3)
+        ref = (w or 100.0, h or 100.0)
+    flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, h or 0.0], [0.0, 0.0, 1.0]])
+    return flip @ matrix, ref
+
+
+def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | None = None
+         ) -> tuple[list[Drawn], list[str]]:
+    """The shapes the document draws (or those in ``targets`` and below), and notes for the user.
+
+    Raises
+    ------
+    InputFileError
+        If a shape has malformed geometry or coordinates that are not finite.
+    InputLimitError
+        If more than ``max_elements`` elements would be drawn, copies made
+        by ``<use>`` included.
+    """
+    notes: dict[str, None] = {}
+    rules = []
+    for style in doc.styles:
+        if style.attrib.get("type", "text/css").strip().lower() in ("", "text/css"):
+            found, ignored = parse_stylesheet("".join(style.text), len(rules))
+            rules += found
+            notes.update(dict.fromkeys(f"{name}: {n}" for n in ignored))
+    walker = _Walker(doc, name, StyleSheet(rules), max_elements, notes)
+    base, ref = root_frame(doc.root)
+    if targets is None:
+        stack = [_Visit(doc.root, base, None, 1.0, ref, (), False)]
+    else:
+        stack = [walker.context(t, base, ref) for t in reversed(targets)]
+    return walker.run(stack), list(notes)
+
+
+class _Walker:
+    def __init__(self, doc: Document, name: str, sheet: StyleSheet, max_elements: int, notes: dict) -> None:
+        self.doc, self.name, self.sheet, self.max_elements, self.notes = doc, name, sheet, max_elements, notes
+        self._declared: dict[int, dict[str, str]] = {}
+        self.count = 0
+        self.drawn: list[Drawn] = []
+
+    def note(self, message: str) -> None:
+        self.notes.setdefault(f"{self.name}: {message}", None)
+
+    def style(self, node: Node, parent: dict[str, str] | None) -> dict[str, str]:
+        declared = self._declared.get(id(node))
+        if declared is None:
+            declared = self._declared[id(node)] = self.sheet.declared(node)
+        return computed_style(declared, parent)
+
+    def context(self, target: Node, base: np.ndarray, ref: tuple[float, float]) -> _Visit:
+        """A visit of a picked element with the transforms and styles of its ancestors."""
+        chain = []
+        node = target.parent
+        while node is not None:
+            chain.append(node)
+            node = node.parent
+        ctm, parent, alpha = base, None, 1.0
+        for anc in reversed(chain):
+            style = self.style(anc, parent)
+            if anc.parent is not None:
+                ctm, ref = self.own_frame(anc, ctm, ref)
+            alpha *= _opacity(style["opacity"])
+            parent = style
+        return _Visit(target, ctm, parent, alpha, ref, (), True)
+
+    def own_frame(self, node: Node, ctm: np.ndarray, ref: tuple[float, float], use: Node | None = None
+                  ) -> tuple[np.ndarray, tuple[float, float]]:
+        """``ctm`` with the element's transform (and viewport, for a nested ``svg``) applied."""
+        text = node.attrib.get("transform")
+        if text is not None:
+            m = parse_transform(text)
+            if m is None:
+                self.note(f"element {label(node)} has a malformed transform {text[:40]!r}; it is ignored")
+            else:
+                ctm = ctm @ m
+        if node.tag == "svg" and node.parent is not None or node.tag == "symbol" and use is not None:
+            sized = use if use is not None and node.tag == "symbol" else node
+            x = _length(node, "x", ref[0]) or 0.0 if node.tag == "svg" else 0.0
+            y = _length(node, "y", ref[1]) or 0.0 if node.tag == "svg" else 0.0
+            w = _length(sized, "width", ref[0])
+            h = _length(sized, "height", ref[1])
+            w, h = (ref[0] if w is None else w), (ref[1] if h is None else h)
+            ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+            vb = parse_viewbox(node.attrib.get("viewBox"))
+            if vb is not None and w > 0 and h > 0:
+                ctm = ctm @ viewbox_transform(vb, 0.0, 0.0, w, h, node.attrib.get("preserveAspectRatio"))
+                ref = (vb[2], vb[3])
+            else:
+                ref = (w, h)
+        return ctm, ref
+
+    def run(self, stack: list[_Visit]) -> list[Drawn]:
+        while stack:
+            v = stack.pop()
+            self.count += 1
+            if self.count > self.max_elements:
+                raise InputLimitError(self.name, f"draws more than {self.max_elements} elements, counting each "
+                                      "copy <use> makes", "max_elements", self.max_elements)
+            node, tag = v.node, v.node.tag
+            if tag is None:
+                continue
+            style = self.style(node, v.parent)
+            if style["display"].strip().lower() == "none" and not v.forced:
+                continue
+            if tag in _LEFT_OUT:
+                self.note(f"{_LEFT_OUT[tag]} cannot be read and are left out")
+                continue
+            if tag not in SHAPES and tag not in _CONTAINERS and tag != "use":
+                continue
+            if tag == "symbol" and not (v.forced or v.via):
+                continue
+            alpha = v.alpha * _opacity(style["opacity"])
+            if alpha <= 0.0:
+                continue
+            ctm, ref = self.own_frame(node, v.ctm, v.ref, use=v.chain[-1] if v.via and tag == "symbol" else None)
+            if tag == "use":
+                self.use(node, ctm, style, alpha, ref, v.chain, stack)
+            elif tag in SHAPES:
+                self.shape(node, ctm, style, alpha, ref, v.via)
+            else:
+                children = node.children if tag != "switch" else node.children[:1]
+                for child in reversed(children):
+                    stack.append(_Visit(child, ctm, style, alpha, ref, v.chain, False, v.via))
+        return self.drawn
+
+    def use(self, node: Node, ctm, style, alpha, ref, chain, stack) -> None:
+        href = node.attrib.get("href", "").strip()
+        where = f"the <use> {label(node)}"
+        if not href:
+            return
+        if not href.startswith("#"):
+            self.note(f"{where} refers to another file ({href[:60]}); it is not read (nothing is fetched)")
+            return
+        target = self.doc.ids.get(href[1:])
+        if target is None:
+            self.note(f"{where} refers to {href[:60]!r}, which the file does not hold; left out")
+            return
+        ancestors = set()
+        up = node
+        while up is not None:
+            ancestors.add(id(up))
+            up = up.parent
+        if target is node or node in chain or id(target) in ancestors:
+            self.note(f"{where} refers to itself or to a <use> that contains it (a cycle); left out")
+            return
+        x, y = _length(node, "x", ref[0]) or 0.0, _length(node, "y", ref[1]) or 0.0
+        ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+        stack.append(_Visit(target, ctm, style, alpha, ref, chain + (node,), False, f" used at line {node.line}"))
+
+    def shape(self, node: Node, ctm, style, alpha, ref, via: str) -> None:
+        tag, name = node.tag, label(node) + via
+        if style["visibility"].strip().lower() in ("hidden", "collapse"):
+            return
+        try:
+            geometry = self.geometry(node, ref)
+        except PathDataError as exc:
+            what = "points" if tag in ("polyline", "polygon") else "path data"
+            raise InputFileError(f"{self.name}: malformed {what} in element {name}: {exc}") from None
+        if geometry is None:
+            return
+        subpaths, closed = geometry
+        current = _rgba(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
+        fill = self.paint(style["fill"], current, node)
+        stroke = self.paint(style["stroke"], current, node)
+        fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * _opacity(style["fill-opacity"]) * alpha
+        stroke_alpha = 0.0 if stroke is None else stroke[3] * _opacity(style["stroke-opacity"]) * alpha
+        linear, offset = ctm[:2, :2], ctm[:2, 2]
+        scale = math.sqrt(abs(float(np.linalg.det(linear))))
+        width = parse_length(style["stroke-width"], math.hypot(*ref) / math.sqrt(2), 1.0)
+        width = max(width, 0.0) * scale if math.isfinite(scale) else 0.0
+        if stroke_alpha <= 0.0 or width <= 0.0:
+            stroke_alpha, width = 0.0, 0.0
+        if fill_alpha <= 0.0 and stroke_alpha <= 0.0:
+            return
+        filled = fill_alpha > 0.0
+        if filled or tag in _CLOSED_SHAPES:
+            closed = [True] * len(closed)
+        pieces = [_mapped(s, linear, offset) for s in subpaths]
+        for s in pieces:
+            for p in s:
+                arrays = (p.center, p.u, p.v) if isinstance(p, EllipticalArc) else (p,)
+                if not all(np.isfinite(a).all() for a in arrays):
+                    raise InputFileError(f"{self.name}: element {name} has coordinates that are not finite "
+                                         "(after its transforms)")
+        base_fill = fill if fill is not None else stroke or (0.0, 0.0, 0.0, 1.0)
+        base_stroke = stroke if stroke is not None else base_fill
+        paint = Paint(fill=(*base_fill[:3], fill_alpha), stroke=(*base_stroke[:3], stroke_alpha), stroke_width=width)
+        rule = style["fill-rule"].strip().lower()
+        self.drawn.append(Drawn(node, name, pieces, closed, "evenodd" if rule == "evenodd" else "nonzero",
+                                filled, paint))
+
+    def geometry(self, node: Node, ref: tuple[float, float]):
+        tag = node.tag
+        if tag == "path":
+            return parse_path(node.attrib.get("d", ""))
+        if tag in ("polyline", "polygon"):
+            return points_shape(parse_points(node.attrib.get("points", "")), tag == "polygon")
+        diag = math.hypot(*ref) / math.sqrt(2)
+
+        def get(attr: str, axis: str) -> float | None:
+            value = parse_length(node.attrib.get(attr), {"x": ref[0], "y": ref[1]}.get(axis, diag))
+            return value if value is None or math.isfinite(value) else None
+
+        return basic_shape(tag, get)
+
+    def paint(self, value: str, current: RGBA, node: Node) -> RGBA | None:
+        """The colour of a fill or stroke value; None for ``none``."""
+        parsed = parse_color(value, current)
+        if isinstance(parsed, str) and parsed.lower().startswith("url("):
+            ref, _, fallback = parsed.partition(")")
+            server = self.doc.ids.get(ref[4:].strip().strip("'\"").lstrip("#"))
+            colour = self.server_colour(server) if server is not None else None
+            if colour is not None:
+                return colour
+            if fallback.strip():
+                return _rgba(parse_color(fallback.strip(), current), None)
+            if server is not None and server.tag == "pattern":
+                self.note(f"the pattern {label(server)} is drawn as grey")
+                return (0.5, 0.5, 0.5, 1.0)
+            return None
+        return _rgba(parsed, (0.0, 0.0, 0.0, 1.0))
+
+    def server_colour(self, server: Node) -> RGBA | None:
+        """The mean colour of a gradient's stops (following ``href`` to the gradient that holds them)."""
+        for _ in range(10):
+            if server is None or server.tag not in ("linearGradient", "radialGradient"):
+                return None
+            stops = [c for c in server.children if c.tag == "stop"]
+            if stops:
+                colours = [_stop_colour(s) for s in stops]
+                return tuple(float(np.mean([c[k] for c in colours])) for k in range(4))
+            server = self.doc.ids.get(server.attrib.get("href", "").strip().lstrip("#"))
+        return None
+
+
+def _stop_colour(stop: Node) -> RGBA:
+    values = {k: v for k, v in stop.attrib.items() if k in ("stop-color", "stop-opacity")}
+    for name, value, _ in parse_declarations(stop.attrib.get("style", ""), names=("stop-color", "stop-opacity")):
+        values[name] = value
+    colour = _rgba(parse_color(values.get("stop-color", "black")), (0.0, 0.0, 0.0, 1.0))
+    return (*colour[:3], colour[3] * _opacity(values.get("stop-opacity", "1")))
+
+
+def _rgba(parsed, default: RGBA | None) -> RGBA | None:
+    if parsed is None:
+        return None
+    return parsed if isinstance(parsed, tuple) else default
+
+
+def _opacity(value: str) -> float:
+    text = value.strip()
+    try:
+        x = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
+    except ValueError:
+        return 1.0
+    return min(max(x, 0.0), 1.0) if math.isfinite(x) else 1.0
+
+
+def _length(node: Node, name: str, reference: float) -> float | None:
+    return parse_length(node.attrib.get(name), reference)
+
+
+def _mapped(pieces: list[object], linear: np.ndarray, offset: np.ndarray) -> list[object]:
+    out = []
+    for p in pieces:
+        if isinstance(p, EllipticalArc):
+            out.append(p.mapped(linear, offset))
+        else:
+            out.append(p @ linear.T + offset)
+    return out

@@ -105,41 +105,54 @@ def _as_cubics(pieces: Sequence[Any], tolerance: float) -> np.ndarray:
     return np.concatenate(blocks) if blocks else np.zeros((0, 4, 2))
 
 
-def _sample_cubics(cubics: np.ndarray, tolerance: float, closed: bool) -> np.ndarray:
-    """Sample a chain of cubics so that every chord is within ``tolerance`` of its arc."""
-    if len(cubics) == 0:
-        return np.zeros((0, 2))
+def _sample_cubics(cubics: np.ndarray, tolerance: float, starts: np.ndarray, closed: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Sample chains of cubics so that every chord is within ``tolerance`` of its arc.
+
+    ``cubics`` holds the chains one after the other, chain ``c`` from index
+    ``starts[c]``; an open chain also gets its end point.  Returns the
+    points, and the index of the first point of each chain.
+    """
     p0, p1, p2, p3 = cubics[:, 0], cubics[:, 1], cubics[:, 2], cubics[:, 3]
     # Wang's bound: chord error <= (1/8) h^2 max|B''|, max|B''| <= 6 max|second differences|.
     second = np.maximum(
         np.hypot(*(p0 - 2 * p1 + p2).T), np.hypot(*(p1 - 2 * p2 + p3).T)
     )
     if tolerance > 0:
-        with np.errstate(over="ignore", invalid="ignore"):
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             n = np.ceil(np.sqrt(0.75 * second / tolerance))
         n = np.nan_to_num(n, nan=1.0, posinf=_MAX_POINTS_PER_CUBIC)
         n = np.clip(n, 1, _MAX_POINTS_PER_CUBIC).astype(np.int64)
     else:
         n = np.ones(len(cubics), dtype=np.int64)
-    seg = np.repeat(np.arange(len(cubics)), n)
-    first = np.cumsum(n) - n
-    t = (np.arange(int(n.sum())) - first[seg]) / n[seg]
-    if not closed:
-        seg = np.append(seg, len(cubics) - 1)
-        t = np.append(t, 1.0)
+    # An open chain's last cubic also samples t = 1.
+    ends = np.append(starts[1:], len(cubics)) - 1
+    extra = np.zeros(len(cubics), dtype=np.int64)
+    extra[ends[~closed]] = 1
+    count = n + extra
+    seg = np.repeat(np.arange(len(cubics)), count)
+    first = np.cumsum(count) - count
+    t = (np.arange(int(count.sum())) - first[seg]) / n[seg]
     s = 1.0 - t
     w = np.stack([s**3, 3 * s * s * t, 3 * s * t * t, t**3], axis=1)
-    return np.einsum("mk,mkd->md", w, cubics[seg])
+    points = np.einsum("mk,mkd->md", w, cubics[seg])
+    return points, first[starts]
 
 
-def _drop_repeats(points: np.ndarray, closed: bool, eps: float) -> np.ndarray:
-    if len(points) < 2:
-        return points
-    keep = np.concatenate([[True], np.abs(np.diff(points, axis=0)).max(axis=1) > eps])
-    points = points[keep]
-    while closed and len(points) > 1 and np.abs(points[-1] - points[0]).max() <= eps:
-        points = points[:-1]
-    return points
+def _drop_repeats(polylines: list[np.ndarray], closed: list[bool], eps: float) -> list[np.ndarray]:
+    """The polylines without consecutive repeated points (nor, if closed, a last point repeating the first)."""
+    out = []
+    for points, is_closed in zip(polylines, closed):
+        if len(points) >= 2:
+            keep = np.empty(len(points), dtype=bool)
+            keep[0] = True
+            keep[1:] = np.abs(np.diff(points, axis=0)).max(axis=1) > eps
+            if not keep.all():
+                points = points[keep]
+            while is_closed and len(points) > 1 and np.abs(points[-1] - points[0]).max() <= eps:
+                points = points[:-1]
+        out.append(points)
+    return out
 
 
 def bbox_diagonal(polylines: Sequence[np.ndarray]) -> float:
@@ -179,6 +192,9 @@ def flatten_subpaths(
 ) -> list[np.ndarray]:
     """Polygons within a relative tolerance of curved subpaths.
 
+    All subpaths are sampled together, so thousands of small ones cost
+    little more than one long one.
+
     Parameters
     ----------
     subpaths : sequence of sequence of pieces
@@ -196,15 +212,15 @@ def flatten_subpaths(
     list of (N, 2) ndarray
         One polygon per subpath; closed ones do not repeat their first point.
     """
-    chains = []
-    for pieces, is_closed in zip(subpaths, closed):
-        chains.append((list(pieces), is_closed))
+    chains = [(list(pieces), bool(is_closed)) for pieces, is_closed in zip(subpaths, closed)]
+    if not chains:
+        return []
     coarse_tol = COARSE_TOLERANCE_REL * _control_diagonal(chains)
-    coarse = [_flatten_chain(p, c, coarse_tol) for p, c in chains]
+    coarse = _flatten_chains(chains, coarse_tol)
     # The coarse vertices lie on the curves, so this diagonal never exceeds the true one.
-    tol = tolerance_rel * bbox_diagonal(coarse)
-    eps = 1e-12 * max(bbox_diagonal(coarse), 1e-300)
-    return [_drop_repeats(_flatten_chain(p, c, tol), c, eps) for p, c in chains]
+    diag = bbox_diagonal(coarse)
+    eps = 1e-12 * max(diag, 1e-300)
+    return _drop_repeats(_flatten_chains(chains, tolerance_rel * diag), [c for _, c in chains], eps)
 
 
 def _control_diagonal(chains: list[tuple[list[Any], bool]]) -> float:
@@ -219,11 +235,26 @@ def _control_diagonal(chains: list[tuple[list[Any], bool]]) -> float:
     return bbox_diagonal(pts)
 
 
-def _flatten_chain(pieces: list[Any], closed: bool, tolerance: float) -> np.ndarray:
-    # A quarter of the budget for fitting arcs with cubics, the rest for chords.
-    cubics = _as_cubics(pieces, 0.25 * tolerance)
-    if len(cubics) == 0:
-        return np.zeros((0, 2))
-    if closed and np.any(cubics[-1, 3] != cubics[0, 0]):
-        cubics = np.concatenate([cubics, line_cubics(np.stack([cubics[-1, 3], cubics[0, 0]]))])
-    return _sample_cubics(cubics, 0.75 * tolerance, closed)
+def _flatten_chains(chains: list[tuple[list[Any], bool]], tolerance: float) -> list[np.ndarray]:
+    """Each chain as a polyline, all sampled at once."""
+    blocks, lengths, flags = [], [], []
+    for pieces, is_closed in chains:
+        # A quarter of the budget for fitting arcs with cubics, the rest for chords.
+        cubics = _as_cubics(pieces, 0.25 * tolerance)
+        if len(cubics) and is_closed and np.any(cubics[-1, 3] != cubics[0, 0]):
+            cubics = np.concatenate([cubics, line_cubics(np.stack([cubics[-1, 3], cubics[0, 0]]))])
+        blocks.append(cubics)
+        lengths.append(len(cubics))
+        flags.append(is_closed)
+    lengths = np.array(lengths)
+    present = lengths > 0
+    out = [np.zeros((0, 2)) for _ in chains]
+    if not present.any():
+        return out
+    starts = np.cumsum(lengths[present]) - lengths[present]
+    points, first = _sample_cubics(np.concatenate([b for b in blocks if len(b)]), 0.75 * tolerance, starts,
+                                   np.array(flags)[present])
+    bounds = np.append(first, len(points))
+    for pos, k in enumerate(np.flatnonzero(present)):
+        out[k] = points[bounds[pos] : bounds[pos + 1]]
+    return out

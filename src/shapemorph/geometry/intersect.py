@@ -28,6 +28,7 @@ __all__ = [
     "contours_cross",
     "crosses_itself",
     "find_crossings",
+    "self_crossing",
 ]
 
 #: Edge pairs with overlapping extents that :func:`find_crossings` tests at most (about 3 s).
@@ -136,6 +137,32 @@ def contours_cross(
     return False
 
 
+def self_crossing(
+    contours: Sequence[ArrayLike], closed: bool | Sequence[bool] = True, *, chunk_pairs: int = 1_000_000
+) -> np.ndarray:
+    """Which polylines cross, touch or overlap themselves (as :func:`crosses_itself`), all in one sweep.
+
+    Edges of different polylines are never paired, so many small contours
+    cost about as much as one contour of all their edges.
+
+    Returns
+    -------
+    (K,) ndarray of bool
+    """
+    arrays = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in contours]
+    flags = [bool(closed)] * len(arrays) if isinstance(closed, (bool, np.bool_)) else [bool(c) for c in closed]
+    edges = _Edges(arrays, flags, separate=True)
+    out = np.zeros(len(arrays), dtype=bool)
+    if edges.m == 0:
+        return out
+    out[edges.owner[edges.folds()[0]]] = True
+    for i, j in edges.candidates(chunk_pairs):
+        keep = ~out[edges.owner[i]]
+        hit = edges.meetings(i[keep], j[keep], where=False)[0]
+        out[edges.owner[hit]] = True
+    return out
+
+
 def find_crossings(
     points: ArrayLike,
     closed: bool = True,
@@ -194,14 +221,15 @@ def find_crossings(
 class _Edges:
     """The edges of some polylines, scaled to unit size, with the sweep that pairs them."""
 
-    def __init__(self, arrays: list[np.ndarray], flags: list[bool]) -> None:
-        kept = [(c, f) for c, f in zip(arrays, flags) if c.shape[0] >= (3 if f else 2)]
-        pts = np.concatenate([c for c, _ in kept]) if kept else np.zeros((0, 2))
+    def __init__(self, arrays: list[np.ndarray], flags: list[bool], *, separate: bool = False) -> None:
+        kept = [(k, c, f) for k, (c, f) in enumerate(zip(arrays, flags)) if c.shape[0] >= (3 if f else 2)]
+        self.separate = separate
+        pts = np.concatenate([c for _, c, _ in kept]) if kept else np.zeros((0, 2))
         scale = float(np.max(np.abs(pts))) if pts.size else 0.0
         self.exponent = int(np.frexp(scale)[1]) if np.isfinite(scale) and scale > 0 else 0
-        a_parts, b_parts, nxt_parts, fold_parts = [], [], [], []
+        a_parts, b_parts, nxt_parts, fold_parts, owner = [], [], [], [], []
         m = 0
-        for c, is_closed in kept:
+        for index, c, is_closed in kept:
             c = np.ldexp(c, -self.exponent)
             a, b = (c, np.roll(c, -1, axis=0)) if is_closed else (c[:-1], c[1:])
             k = a.shape[0]
@@ -214,12 +242,14 @@ class _Edges:
             a_parts.append(a)
             b_parts.append(b)
             nxt_parts.append(nxt)
+            owner.append(np.full(k, index))
             m += k
         self.m = m
         empty = np.zeros((0, 2))
         self.a = np.concatenate(a_parts) if a_parts else empty
         self.b = np.concatenate(b_parts) if b_parts else empty
         self.nxt = np.concatenate(nxt_parts) if nxt_parts else np.zeros(0, np.intp)
+        self.owner = np.concatenate(owner) if owner else np.zeros(0, np.intp)
         self._fold_pairs = fold_parts
         self.lo, self.hi = np.minimum(self.a, self.b), np.maximum(self.a, self.b)
         self._sweep: tuple[np.ndarray, np.ndarray] | None = None
@@ -239,7 +269,13 @@ class _Edges:
     def sweep(self) -> tuple[np.ndarray, np.ndarray]:
         """Edges sorted by their low end on the better axis, and how many later edges start within each."""
         if self._sweep is None:
-            self._sweep = min((_sweep(self.lo, self.hi, axis) for axis in (0, 1)), key=lambda oc: int(oc[1].sum()))
+            lo, hi = self.lo, self.hi
+            if self.separate and self.m:
+                # Each polyline moved along the sweep axis clear of the others (for the pairing only: the
+                # tests use the true points).  Adding the same shift keeps the order of any two values.
+                shift = (3.0 * self.owner)[:, None]
+                lo, hi = lo + shift, hi + shift
+            self._sweep = min((_sweep(lo, hi, axis) for axis in (0, 1)), key=lambda oc: int(oc[1].sum()))
         return self._sweep
 
     def pair_count(self) -> int:
@@ -260,11 +296,13 @@ class _Edges:
             done = int(cum[k1 - 1])
             k0 = k1
 
-    def meetings(self, i: np.ndarray, j: np.ndarray, *, first_hit: bool = False) -> tuple[np.ndarray, ...]:
+    def meetings(self, i: np.ndarray, j: np.ndarray, *, first_hit: bool = False, where: bool = True
+                 ) -> tuple[np.ndarray, ...]:
         """``(i, j, point, overlap)`` of the pairs that meet (not neighbours along a polyline).
 
-        With ``first_hit``, the points are not computed and a proper crossing
-        ends the test early.
+        Without ``where``, the points (and overlaps) are not computed; with
+        ``first_hit`` neither, and proper crossings alone end the test early
+        when there are some.
         """
         a, b, lo, hi, nxt = self.a, self.b, self.lo, self.hi, self.nxt
         keep = (nxt[i] != j) & (nxt[j] != i)
@@ -286,7 +324,7 @@ class _Edges:
         t_ai, t_bi = (d1 == 0) & on(ai, j), (d2 == 0) & on(bi, j)
         t_aj, t_bj = (d3 == 0) & on(aj, i), (d4 == 0) & on(bj, i)
         hit = proper | t_ai | t_bi | t_aj | t_bj
-        if first_hit or not hit.any():
+        if first_hit or not where or not hit.any():
             return (i[hit], j[hit], np.zeros((int(hit.sum()), 2)), np.zeros(int(hit.sum()), bool)) if hit.any() else none
         ei, ej = bi - ai, bj - aj
         # Collinear edges sharing more than one point: their ranges along edge i overlap.

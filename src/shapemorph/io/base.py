@@ -83,18 +83,25 @@ def untangle(
     closed: Sequence[bool],
     *,
     source: str,
-    fill_rule: str = "nonzero",
+    fill_rule: str | Sequence[str] = "nonzero",
     repair: bool = False,
     labels: Sequence[str] | None = None,
-) -> tuple[list[np.ndarray], list[bool], list[int], list[str]]:
-    """Refuse closed contours that cross themselves, or split them into simple loops.
+) -> tuple[list, list[bool], list[int], list[str]]:
+    """Refuse closed contours that cross themselves, or split them into loops that do not.
+
+    ``fill_rule`` (one for all contours, or one each) says which loops of a
+    repaired contour bound its filled region.  All contours are checked in one sweep
+    (:func:`~shapemorph.geometry.intersect.self_crossing`); only those that
+    cross are searched for where.
 
     Returns
     -------
     contours, closed, origin, notes
-        The contours (a repaired one replaced by its loops), their flags, the
-        index of the input contour each came from, and what the user should
-        know (a repair done, a check skipped).
+        The contours (validated :class:`~shapemorph.geometry.contour.Contour`
+        objects, unoriented, or the input arrays of those not usable, left
+        for the caller to report; a repaired one replaced by its loops),
+        their flags, the index of the input contour each came from, and what
+        the user should know (a repair done, a check skipped).
 
     Raises
     ------
@@ -103,49 +110,51 @@ def untangle(
         False, or it cannot be repaired.
     """
     from shapemorph.geometry.contour import as_contour
-    from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings
+    from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings, self_crossing
     from shapemorph.geometry.uncross import split_self_crossing
 
-    out, flags, origin, notes = [], [], [], []
+    def what(k: int) -> str:
+        return labels[k] if labels is not None else ("the outline" if len(contours) == 1 else f"contour {k}")
+
+    valid: list = []
     for k, (c, is_closed) in enumerate(zip(contours, closed)):
-        what = labels[k] if labels is not None else (
-            "the outline" if len(contours) == 1 else f"contour {k}")
-        if not is_closed:
-            out.append(c), flags.append(False), origin.append(k)
-            continue
         try:
-            contour = as_contour(c, closed=True, orient=False, name=what)
+            valid.append(as_contour(c, closed=bool(is_closed), orient=False, name=f"{source}: {what(k)}"))
         except InvalidShapeError:
-            out.append(c), flags.append(True), origin.append(k)  # reported where it is validated
+            valid.append(c)  # reported where it is validated
+    checkable = [k for k, v in enumerate(valid) if closed[k] and not isinstance(v, np.ndarray)]
+    flagged = self_crossing([valid[k].points for k in checkable], True) if checkable else np.zeros(0, bool)
+    crossing = {checkable[pos] for pos in np.flatnonzero(flagged)}
+    out, flags, origin, notes = [], [], [], []
+    for k, v in enumerate(valid):
+        if k not in crossing:
+            out.append(v), flags.append(bool(closed[k])), origin.append(k)
             continue
         try:
-            pts = contour.points
-            found = find_crossings(pts, True, first_only=not repair)
+            found = find_crossings(v.points, True, first_only=not repair)
         except CrossingCheckTooCostly as exc:
-            notes.append(f"{source}: {what} was not checked for crossing itself "
+            notes.append(f"{source}: {what(k)} crosses itself; where was not searched "
                          f"({exc.pairs} edge pairs to test, more than {exc.limit})")
-            out.append(c), flags.append(True), origin.append(k)
-            continue
-        if len(found) == 0:
-            out.append(c), flags.append(True), origin.append(k)
-            continue
-        x, y = found.points[0]
+            found = None
+        x, y = found.points[0] if found is not None and len(found) else (float("nan"),) * 2
         if not repair:
-            p1, p2 = (int(contour.input_index[e]) for e in (found.first[0], found.second[0]))
-            how = "overlaps itself" if found.overlap[0] else "crosses itself"
-            raise InputFileError(
-                f"{source}: {what} {how} at ({x:.6g}, {y:.6g}) (its edges from point {p1} and from point "
-                f"{p2}); fix the outline, or repair it (--repair) to split it into loops that do not cross"
-            )
+            where = ""
+            if found is not None and len(found):
+                p1, p2 = (int(v.input_index[e]) for e in (found.first[0], found.second[0]))
+                where = f" at ({x:.6g}, {y:.6g}) (its edges from point {p1} and from point {p2})"
+            how = "overlaps itself" if found is not None and len(found) and found.overlap[0] else "crosses itself"
+            raise InputFileError(f"{source}: {what(k)} {how}{where}; fix the outline, or repair it (--repair) "
+                                 "to split it into loops that do not cross")
+        rule = fill_rule if isinstance(fill_rule, str) else fill_rule[k]
         try:
-            loops = split_self_crossing(pts, fill_rule)
-        except ValueError as exc:
-            raise InputFileError(f"{source}: {what} crosses itself and cannot be repaired ({exc})") from None
+            loops = split_self_crossing(v.points, rule)
+        except (ValueError, CrossingCheckTooCostly) as exc:
+            raise InputFileError(f"{source}: {what(k)} crosses itself and cannot be repaired ({exc})") from None
         if not loops:
-            notes.append(f"{source}: {what} crosses itself and encloses no area; dropped")
+            notes.append(f"{source}: {what(k)} crosses itself and encloses no area; dropped")
             continue
-        notes.append(f"{source}: {what} crossed itself {len(found)} time(s), first at ({x:.6g}, {y:.6g}); "
-                     f"repaired into {len(loops)} loop(s) by the {fill_rule} rule")
+        notes.append(f"{source}: {what(k)} crossed itself {len(found)} time(s), first at ({x:.6g}, {y:.6g}); "
+                     f"repaired into {len(loops)} loop(s) by the {rule} rule")
         out.extend(loops)
         flags.extend([True] * len(loops))
         origin.extend([k] * len(loops))
@@ -153,7 +162,7 @@ def untangle(
 
 
 def assemble_shape(
-    contours: list[np.ndarray],
+    contours: list,
     closed: list[bool],
     *,
     source: str,
@@ -173,7 +182,7 @@ def assemble_shape(
 
     Parameters
     ----------
-    contours : list of (N, 2) ndarray
+    contours : list of (N, 2) ndarray or Contour
         In the y-up frame, in file order and file orientation.
     closed : list of bool
         Whether each contour is closed; open contours are never holes.
@@ -188,10 +197,10 @@ def assemble_shape(
         With ``holes``: the outer contour of each hole (-1 for the others).
     warnings : sequence of str, optional
     paints : list of Paint, optional
-        One per contour, as the file draws it.
+        One per contour, as the file draws it; a hole takes its outer contour's.
     repair : bool, optional
-        Split closed contours that cross themselves into simple loops
-        instead of refusing them.
+        Split closed contours that cross themselves into loops that do not
+        cross instead of refusing them.
     labels : list of str, optional
         How each contour is named in messages (default ``contour K``).
     checked : bool, optional
@@ -203,10 +212,12 @@ def assemble_shape(
         If a closed contour crosses itself (and ``repair`` is False), or a
         stated hole is open or lies inside no outer contour.
     InvalidShapeError
-        If a contour is not usable (too few distinct points, collinear...).
+        If the only contour is not usable (too few distinct points,
+        collinear...); unusable contours of a shape of several are dropped
+        with a warning.
     """
     from shapemorph.geometry.contour import as_contour
-    from shapemorph.geometry.nesting import assign_parents, classify_contours, orient_contours
+    from shapemorph.geometry.nesting import assign_parents, classify_contours
 
     warnings = list(warnings)
     if not checked:
@@ -214,65 +225,60 @@ def assemble_shape(
             contours, closed, source=source, fill_rule=fill_rule, repair=repair, labels=labels)
         warnings.extend(notes)
         if parents is not None and origin != list(range(len(origin))):
-            raise InputFileError(f"{source}: a contour with a stated parent crosses itself; "
-                                 "it cannot be repaired")
+            raise InputFileError(f"{source}: a contour with a stated parent crosses itself; it cannot be repaired")
         holes = None if holes is None else [holes[k] for k in origin]
         paints = None if paints is None else [paints[k] for k in origin]
         labels = None if labels is None else [labels[k] for k in origin]
         if not contours:
             raise InputFileError(f"{source}: holds no usable contour")
-    if len(contours) > 1:
-        # A degenerate piece of a drawing (a sliver, a dot) is dropped, not the whole file.
-        usable = []
-        for k, (c, is_closed) in enumerate(zip(contours, closed)):
-            name = f"{source}: {labels[k]}" if labels is not None else f"{source}: contour {k}"
-            try:
-                as_contour(c, closed=is_closed, orient=False, name=name)
-                usable.append(k)
-            except InvalidShapeError as exc:
-                warnings.append(f"{exc}; dropped")
-        if not usable:
-            raise InputFileError(f"{source}: holds no usable contour")
-        if parents is not None and len(usable) < len(contours):
+    # Validate once; a degenerate piece of a drawing (a sliver, a dot) is dropped, not the whole file.
+    valid, usable = [], []
+    for k, (c, is_closed) in enumerate(zip(contours, closed)):
+        name = f"{source}: {labels[k]}" if labels is not None else f"{source}: contour {k}"
+        try:
+            valid.append(as_contour(c, closed=bool(is_closed), orient=False, name=name))
+            usable.append(k)
+        except InvalidShapeError as exc:
+            if len(contours) == 1:
+                raise
+            warnings.append(f"{exc}; dropped")
+    if not usable:
+        raise InputFileError(f"{source}: holds no usable contour")
+    if len(usable) < len(contours):
+        if parents is not None:
             renumber = {k: pos for pos, k in enumerate(usable)}
             parents = [renumber.get(parents[k], -2) if parents[k] >= 0 else -1 for k in usable]
             holes = [h and p != -2 for h, p in zip((holes[k] for k in usable), parents)]
             parents = [p if p >= 0 else -1 for p in parents]
         elif holes is not None:
             holes = [holes[k] for k in usable]
-        contours = [contours[k] for k in usable]
-        closed = [closed[k] for k in usable]
         paints = None if paints is None else [paints[k] for k in usable]
-    closed_idx = [k for k, c in enumerate(closed) if c]
-    ring = [contours[k] for k in closed_idx]
+    closed = [v.closed for v in valid]
+    ring = [k for k, c in enumerate(closed) if c]
+    hole_flags, parent_idx = [False] * len(valid), [-1] * len(valid)
     if holes is None:
-        oriented, ring_holes, ring_parents = classify_contours(ring, fill_rule)
+        if len(ring) > 1:
+            _, ring_holes, ring_parents = classify_contours([valid[k].points for k in ring], fill_rule)
+            for k, h, p in zip(ring, ring_holes, ring_parents):
+                hole_flags[k], parent_idx[k] = bool(h), (ring[p] if h else -1)
     else:
         for k, (h, c) in enumerate(zip(holes, closed)):
             if h and not c:
                 raise InputFileError(f"{source}: contour {k} is marked as a hole but is not closed")
-        ring_holes = [bool(holes[k]) for k in closed_idx]
+        hole_flags = [bool(h) for h in holes]
         if parents is None:
-            ring_parents = assign_parents(ring, ring_holes)
+            found = assign_parents([valid[k].points for k in ring], [hole_flags[k] for k in ring])
+            for k, p in zip(ring, found):
+                parent_idx[k] = ring[p] if p >= 0 else -1
         else:
-            where = {k: pos for pos, k in enumerate(closed_idx)}
-            ring_parents = [where.get(parents[k], -1) if holes[k] else -1 for k in closed_idx]
-        for k, h, p in zip(closed_idx, ring_holes, ring_parents):
-            if h and p < 0:
+            parent_idx = [int(p) if h else -1 for p, h in zip(parents, hole_flags)]
+        for k in ring:
+            if hole_flags[k] and parent_idx[k] < 0:
                 raise InputFileError(
-                    f"{source}: contour {k} is marked as a hole but no outer contour encloses it"
-                )
-        oriented = orient_contours(ring, ring_holes)
-    out = [np.asarray(c, dtype=np.float64) for c in contours]
-    hole_flags = [False] * len(contours)
-    parent_idx = [-1] * len(contours)
-    for pos, k in enumerate(closed_idx):
-        out[k] = oriented[pos]
-        hole_flags[k] = ring_holes[pos]
-        parent_idx[k] = closed_idx[ring_parents[pos]] if ring_parents[pos] >= 0 else -1
+                    f"{source}: contour {k} is marked as a hole but lies inside no outer contour")
     if paints is not None:
         # A hole is drawn with its outer contour's paint.
         paints = [paints[parent_idx[k]] if hole_flags[k] else p for k, p in enumerate(paints)]
     for message in warnings:
         _warnings.warn(message, ShapemorphWarning, stacklevel=3)
-    return as_shape(out, closed=list(closed), holes=hole_flags, parents=parent_idx, paints=paints, name=source)
+    return as_shape(valid, holes=hole_flags, parents=parent_idx, paints=paints, name=source)

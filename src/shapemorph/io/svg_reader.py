@@ -47,6 +47,8 @@ import re
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from shapemorph.errors import InputFileError, InputLimitError, VertexLimitError
 from shapemorph.geometry.curves import check_tolerance, flatten_subpaths
 from shapemorph.geometry.nesting import classify_contours
@@ -197,8 +199,6 @@ def _default_choice(drawn: list[Drawn], name: str, notes: list[str]) -> list[Dra
 
 def _covers(back: Drawn, others: list[Drawn]) -> bool:
     """Whether ``back``'s bounding box holds everything else drawn."""
-    import numpy as np
-
     def box(d: Drawn) -> np.ndarray:
         pts = np.concatenate([np.concatenate([p.reshape(-1, 2) if isinstance(p, np.ndarray) else
                                               np.stack([p.center - abs(p.u) - abs(p.v), p.center + abs(p.u) + abs(p.v)])
@@ -213,33 +213,29 @@ def _covers(back: Drawn, others: list[Drawn]) -> bool:
 def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes: list[str]) -> Shape:
     subpaths = [s for d in drawn for s in d.subpaths]
     flags = [c for d in drawn for c in d.closed]
+    owner = [k for k, d in enumerate(drawn) for _ in d.subpaths]
+    labels = [d.label if len(d.subpaths) == 1 else f"{d.label} subpath {j + 1}"
+              for d in drawn for j in range(len(d.subpaths))]
     polys = flatten_subpaths(subpaths, flags, tol_rel)
-    contours, closed, holes, parents, paints, labels = [], [], [], [], [], []
-    k = 0
-    for d in drawn:
-        mine = polys[k : k + len(d.subpaths)]
-        k += len(d.subpaths)
-        keep = [j for j, p in enumerate(mine) if len(p)]
-        own_labels = [d.label if len(d.subpaths) == 1 else f"{d.label} subpath {j + 1}" for j in keep]
-        own, own_closed, _, more = untangle([mine[j] for j in keep], [d.closed[j] for j in keep], source=name,
-                                            fill_rule=d.fill_rule, repair=repair, labels=own_labels)
-        notes.extend(more)
-        ring = [j for j, c in enumerate(own_closed) if c and len(own[j]) >= 3]
-        try:
-            _, ring_holes, ring_parents = classify_contours([own[j] for j in ring], d.fill_rule)
-        except ValueError:
-            ring_holes, ring_parents = [False] * len(ring), [-1] * len(ring)
-        own_holes, own_parents = [False] * len(own), [-1] * len(own)
-        for pos, j in enumerate(ring):
-            own_holes[j] = ring_holes[pos]
-            own_parents[j] = len(contours) + ring[ring_parents[pos]] if ring_holes[pos] else -1
-        contours += own
-        closed += own_closed
-        holes += own_holes
-        parents += own_parents
-        paints += [d.paint] * len(own)
-        labels += [d.label] * len(own)
+    keep = [j for j, p in enumerate(polys) if len(p)]
+    contours, closed, origin, more = untangle(
+        [polys[j] for j in keep], [flags[j] for j in keep], source=name,
+        fill_rule=[drawn[owner[j]].fill_rule for j in keep], repair=repair, labels=[labels[j] for j in keep])
+    notes.extend(more)
     if not contours:
         raise InputFileError(f"{name}: has no drawable geometry")
-    return assemble_shape(contours, closed, source=name, holes=holes, parents=parents, paints=paints,
-                          labels=labels, warnings=notes, checked=True)
+    owner = [owner[keep[o]] for o in origin]
+    # Holes are found within each element, by its fill rule; elements are parts of their own.
+    holes, parents = [False] * len(contours), [-1] * len(contours)
+    ring_of: dict[int, list[int]] = {}
+    for k, c in enumerate(contours):
+        if closed[k] and not isinstance(c, np.ndarray):  # arrays: not usable, reported later
+            ring_of.setdefault(owner[k], []).append(k)
+    for d, ring in ring_of.items():
+        if len(ring) > 1:
+            _, ring_holes, ring_parents = classify_contours([contours[k].points for k in ring], drawn[d].fill_rule)
+            for k, h, p in zip(ring, ring_holes, ring_parents):
+                holes[k], parents[k] = h, (ring[p] if h else -1)
+    return assemble_shape(contours, closed, source=name, holes=holes, parents=parents,
+                          paints=[drawn[d].paint for d in owner], labels=[drawn[d].label for d in owner],
+                          warnings=notes, checked=True)

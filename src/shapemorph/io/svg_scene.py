@@ -173,7 +173,8 @@ class _Walker:
             if m is None:
                 self.note(f"element {label(node)} has a malformed transform {text[:40]!r}; it is ignored")
             else:
-                ctm = ctm @ m
+                with np.errstate(all="ignore"):  # out of range: refused where the coordinates are checked
+                    ctm = ctm @ m
         if node.tag == "svg" and node.parent is not None or node.tag == "symbol" and use is not None:
             sized = use if use is not None and node.tag == "symbol" else node
             x = _length(node, "x", ref[0]) or 0.0 if node.tag == "svg" else 0.0
@@ -181,10 +182,12 @@ class _Walker:
             w = _length(sized, "width", ref[0])
             h = _length(sized, "height", ref[1])
             w, h = (ref[0] if w is None else w), (ref[1] if h is None else h)
-            ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+            with np.errstate(all="ignore"):
+                ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
             vb = parse_viewbox(node.attrib.get("viewBox"))
             if vb is not None and w > 0 and h > 0:
-                ctm = ctm @ viewbox_transform(vb, 0.0, 0.0, w, h, node.attrib.get("preserveAspectRatio"))
+                with np.errstate(all="ignore"):
+                    ctm = ctm @ viewbox_transform(vb, 0.0, 0.0, w, h, node.attrib.get("preserveAspectRatio"))
                 ref = (vb[2], vb[3])
             else:
                 ref = (w, h)
@@ -245,7 +248,8 @@ class _Walker:
             self.note(f"{where} refers to itself or to a <use> that contains it (a cycle); left out")
             return
         x, y = _length(node, "x", ref[0]) or 0.0, _length(node, "y", ref[1]) or 0.0
-        ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+        with np.errstate(all="ignore"):
+            ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
         stack.append(_Visit(target, ctm, style, alpha, ref, chain + (node,), False, f" used at line {node.line}"))
 
     def shape(self, node: Node, ctm, style, alpha, ref, via: str) -> None:
@@ -266,7 +270,8 @@ class _Walker:
         fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * _opacity(style["fill-opacity"]) * alpha
         stroke_alpha = 0.0 if stroke is None else stroke[3] * _opacity(style["stroke-opacity"]) * alpha
         linear, offset = ctm[:2, :2], ctm[:2, 2]
-        scale = math.sqrt(abs(float(np.linalg.det(linear))))
+        with np.errstate(all="ignore"):  # huge transforms: refused below as not finite
+            scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
         width = parse_length(style["stroke-width"], math.hypot(*ref) / math.sqrt(2), 1.0)
         width = max(width, 0.0) * scale if math.isfinite(scale) else 0.0
         if stroke_alpha <= 0.0 or width <= 0.0:
@@ -276,7 +281,8 @@ class _Walker:
         filled = fill_alpha > 0.0
         if filled or tag in _CLOSED_SHAPES:
             closed = [True] * len(closed)
-        pieces = [_mapped(s, linear, offset) for s in subpaths]
+        with np.errstate(all="ignore"):
+            pieces = [_mapped(s, linear, offset) for s in subpaths]
         for s in pieces:
             for p in s:
                 arrays = (p.center, p.u, p.v) if isinstance(p, EllipticalArc) else (p,)

@@ -58,7 +58,8 @@ def parse_transform(text: str | None) -> np.ndarray | None:
         op = _transform_op(m.group(1).lower(), args)
         if op is None:
             return None
-        out = out @ op
+        with np.errstate(all="ignore"):  # a product out of range is caught where the coordinates are checked
+            out = out @ op
     return out
 
 

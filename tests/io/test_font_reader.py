@@ -237,3 +237,82 @@ def test_system_font_by_family_name():
     assert resolve_font_name("No Such Family Anywhere") is None
     with pytest.raises(InputFileError, match="no such file"):
         read_shape("No Such Family Anywhere:B")
+
+
+# --- fonts by file name ----------------------------------------------------------
+
+@pytest.mark.skipif(SYSTEM_FONT is None or shutil.which("fc-list") is None, reason="needs fontconfig and DejaVu Sans")
+def test_an_installed_font_by_its_file_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # not in the current folder: found among the installed fonts
+    shape = read_shape("DejaVuSans.ttf:B")
+    assert shape.name == "DejaVuSans.ttf:B"
+    assert [c.tolist() for c in shape.contours] == [c.tolist() for c in read_shape(f"{SYSTEM_FONT}:B").contours]
+    assert read_shape("dejavusans.TTF", glyph="B").n_contours == 3  # any case, glyph given apart
+    with pytest.raises(InputFileError, match="NoSuchFont.ttf: no such file"):
+        read_shape("NoSuchFont.ttf:B")
+    with pytest.raises(InputFileError, match="no such file"):
+        read_shape("fonts/DejaVuSans.ttf:B")  # a path with a folder is taken as it is
+
+
+def test_a_font_file_name_is_found_in_the_font_folders_without_fontconfig(tmp_path, monkeypatch, ttf):
+    from shapemorph.io import font_reader
+
+    home_fonts = tmp_path / "data" / "fonts" / "nested"
+    home_fonts.mkdir(parents=True)
+    shutil.copy(ttf, home_fonts / "MyTestFont.ttf")
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "data"))
+    monkeypatch.setenv("XDG_DATA_DIRS", str(tmp_path / "none"))
+    monkeypatch.setattr(font_reader.shutil, "which", lambda name: None)  # no fontconfig
+    monkeypatch.chdir(tmp_path)
+    assert font_reader.find_font_file("mytestfont.ttf") == home_fonts / "MyTestFont.ttf"
+    assert same_cycle(read_shape("MyTestFont.ttf:A").contours[0], [(100, 0), (600, 0), (600, 700), (100, 700)])
+    assert font_reader.find_font_file("Other.ttf") is None
+
+
+def test_a_font_of_many_glyphs_reads_one_quickly(tmp_path):
+    import time
+
+    n = 6000
+    fb = FontBuilder(1000, isTTF=True)
+    names = [".notdef"] + [f"g{k}" for k in range(n)]
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({0x4E00 + k: f"g{k}" for k in range(n)})
+    glyphs = {".notdef": TTGlyphPen(None).glyph()}
+    for k in range(n):
+        pen = TTGlyphPen(None)
+        draw_polygon(pen, [(100, 0), (100, 700 + k % 50), (600, 700), (600, 0)])
+        glyphs[f"g{k}"] = pen.glyph()
+    fb.setupGlyf(glyphs)
+    fb.setupHorizontalMetrics({name: (700, 100 if name != ".notdef" else 0) for name in names})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupNameTable({"familyName": "Shapemorph Many", "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    path = tmp_path / "many.ttf"
+    fb.save(str(path))
+    started = time.perf_counter()
+    shape = read_shape(f"{path}:U+{0x4E00 + 4321:04X}")
+    assert time.perf_counter() - started < 5.0
+    assert same_cycle(shape.contours[0], [(100, 0), (600, 0), (600, 700), (100, 721)])
+
+
+def test_a_glyph_whose_contour_crosses_itself_is_refused_or_repaired(tmp_path):
+    fb = FontBuilder(1000, isTTF=True)
+    fb.setupGlyphOrder([".notdef", "X"])
+    fb.setupCharacterMap({88: "X"})
+    pen = TTGlyphPen(None)
+    draw_polygon(pen, [(0, 0), (600, 600), (600, 0), (0, 600)])  # a bow tie
+    fb.setupGlyf({".notdef": TTGlyphPen(None).glyph(), "X": pen.glyph()})
+    fb.setupHorizontalMetrics({".notdef": (700, 0), "X": (700, 0)})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupNameTable({"familyName": "Shapemorph Bow", "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    path = tmp_path / "bow.ttf"
+    fb.save(str(path))
+    with pytest.raises(InputFileError, match=r"bow.ttf:X: the outline crosses itself at \(300, 300\)"):
+        read_shape(f"{path}:X")
+    with pytest.warns(UserWarning, match="repaired into 2 loop"):
+        shape = read_shape(f"{path}:X", repair=True)
+    assert shape.holes == (False, False)
+    assert sorted(abs(signed_area(c)) for c in shape.contours) == [90000.0, 90000.0]

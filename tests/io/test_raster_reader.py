@@ -230,3 +230,75 @@ def test_a_small_shape_on_a_large_image_needs_little_memory(tmp_path):
     assert len(shape.contours) == 1
     # Pillow's copy-out doubles the 8-bit plane for a moment; one float64 copy alone would be 8 bytes a pixel.
     assert peak < 4 * 16_000_000, f"{peak / 2**20:.0f} MiB"
+
+
+# --------------------------------------------------------------------------- alpha or brightness
+def test_an_opaque_drawing_with_a_few_transparent_pixels_is_traced_by_brightness(tmp_path):
+    # Like scikit-image's horse.png: an opaque white background, a dark shape, and a few
+    # semi-transparent corner pixels.  Alpha would trace the whole canvas.
+    img = render([(240, 180, 100, (0, 0, 0, 255))], background=(255, 255, 255, 255), mode="RGBA")
+    for xy in [(0, 0), (1, 0), (0, 1), (W - 1, H - 1)]:
+        img.putpixel(xy, (255, 255, 255, 200))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        shape = read_image(save(tmp_path, img))
+    assert shape.holes == (False,) and radial_error(shape.contours[0], 240, 180, 100) < 0.5
+    (message,) = [str(w.message) for w in caught]
+    assert "traced by brightness, not by its alpha channel" in message and "mostly opaque" in message
+
+
+def test_a_transparent_background_is_traced_by_alpha_and_says_so(tmp_path):
+    img = render([(200, 150, 80, (255, 255, 255, 255))], background=(255, 255, 255, 0), mode="RGBA")
+    with pytest.warns(ShapemorphWarning, match="traced by its alpha channel"):
+        shape = read_image(save(tmp_path, img))
+    assert radial_error(shape.contours[0], 200, 150, 80) < 0.5
+
+
+def test_a_result_covering_the_whole_image_is_refused_with_a_hint(tmp_path):
+    img = Image.new("L", (400, 300), 255)
+    ImageDraw.Draw(img).rectangle([0, 0, 399, 299], outline=0, width=1)  # a dark frame: the border is dark
+    path = save(tmp_path, img)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # and no warning before the error
+        with pytest.raises(InputFileError, match=r"covers 9\d % of the image: nothing told it from a background; "
+                                                 "try --invert"):
+            read_image(path)
+    frame = read_image(path, invert=True)  # the frame itself: an outer contour and a hole
+    assert frame.holes == (False, True)
+
+
+# --------------------------------------------------------------------------- pixel limits
+def _png_header_only(width, height):
+    import struct
+    import zlib
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(b"\x00" * 64)) + chunk(b"IEND", b"")
+
+
+def test_a_declared_huge_canvas_is_refused_before_decoding(tmp_path):
+    import time
+
+    from shapemorph.errors import InputLimitError
+
+    path = tmp_path / "bomb.png"
+    path.write_bytes(_png_header_only(200_000, 200_000))
+    started = time.perf_counter()
+    with pytest.raises(InputLimitError, match="is 200000x200000 pixels .the max_pixels limit is 89478485") as info:
+        read_image(path)
+    assert time.perf_counter() - started < 1.0 and info.value.option == "max_pixels"
+
+
+def test_the_pixel_limit_can_be_lowered_and_raised_above_pillows_own(tmp_path, monkeypatch):
+    from shapemorph.errors import InputLimitError
+
+    path = save(tmp_path, render([(240, 180, 100, 0)]))
+    with pytest.raises(InputLimitError, match="max_pixels limit is 100000"):
+        read_image(path, max_pixels=100_000)
+    monkeypatch.setattr(Image, "MAX_IMAGE_PIXELS", 10_000)  # Pillow's own bomb check, far lower
+    shape = read_image(path, max_pixels=W * H)
+    assert radial_error(shape.contours[0], 240, 180, 100) < 0.5
+    assert Image.MAX_IMAGE_PIXELS == 10_000  # restored

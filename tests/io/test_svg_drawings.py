@@ -151,7 +151,7 @@ def test_nested_uses_expanding_exponentially_stop_at_the_limit(tmp_path):
     import time
 
     started = time.perf_counter()
-    with pytest.raises(InputLimitError, match="draws more than 2000 elements") as info:
+    with pytest.raises(InputLimitError, match="draws 2222222224 elements, counting each copy <use> makes") as info:
         read_svg(p, max_elements=2000)
     assert time.perf_counter() - started < 2.0 and info.value.option == "max_elements"
     assert read_svg(svg(tmp_path, "<defs>" + "".join(levels[:3]) + '</defs><use href="#l2"/>', name="s.svg"),

@@ -145,11 +145,11 @@ def _main(argv: list[str]) -> None:  # pragma: no cover - run by hand
 
     kind = argv[1]
     # The readers import their parsers lazily: import them here, so they are instrumented.
-    with atheris.instrument_imports(include=["shapemorph", "svgelements", "fontTools", "PIL"]):
+    with atheris.instrument_imports(include=["shapemorph", "fontTools", "PIL"]):
         import shapemorph.io.readers  # noqa: F401
         from shapemorph.geometry import intersect  # noqa: F401
         from shapemorph.io import font_reader, points_reader, raster_reader, svg_reader  # noqa: F401
-        import svgelements  # noqa: F401
+        from shapemorph.io import svg_document, svg_path, svg_scene, svg_style  # noqa: F401
         from fontTools import ttLib  # noqa: F401
         from PIL import GifImagePlugin, Image, PngImagePlugin  # noqa: F401
     folder = Path(tempfile.mkdtemp(prefix=f"fuzz-{kind}-"))

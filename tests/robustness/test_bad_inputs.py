@@ -521,9 +521,9 @@ def vertex_limit_raised(env):
 @case(1, slow_s=5.0)
 def svg_path_data_over_the_vertex_limit(env):
     def parse(*args, **kwargs):
-        raise AssertionError("refused only after svgelements parsed the file")
+        raise AssertionError("refused only after the file was parsed")
 
-    env.monkeypatch.setattr("svgelements.SVG.parse", parse)  # refused from the raw text
+    env.monkeypatch.setattr("shapemorph.io.svg_reader.parse_document", parse)  # refused from the raw text
     points = " ".join(f"{x:.3f},{y:.3f}" for x, y in _circle(3000) * 40 + 50)
     p = env.file("dense.svg", SVG.format(f'<polygon points="{points}"/>'))
     return _morph(p, env, "--max-vertices", "1000"), f"{p}: a path in it has at least 2999 points, more than --max-vertices 1000"
@@ -598,9 +598,8 @@ def svg_external_references_not_fetched(env):
 
 @case(1)
 def svgz_decompression_bomb(env):
-    env.monkeypatch.setattr("shapemorph.io.svg_reader.MAX_INPUT_BYTES", 2**20)
     p = env.file("bomb.svgz", gzip.compress(b"<svg>" + b" " * (4 * 2**20) + b"</svg>"))
-    return _morph(p, env), p
+    return _morph(p, env, "--max-input-mb", "1"), f"{p}: decompresses to more than 1048576 bytes, more than --max-input-mb 1"
 
 
 @case(0)

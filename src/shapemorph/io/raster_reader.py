@@ -79,10 +79,10 @@ def _import_raster() -> tuple[Any, Any, Any]:
 
 @contextlib.contextmanager
 def _pillow_limit(Image: Any, max_pixels: int):
-    """Pillow's own decompression-bomb check at ``max_pixels`` (raised above its default only while opening)."""
+    """Pillow's own decompression-bomb check off while opening: ``max_pixels`` is checked on the header instead."""
     with _PILLOW_LOCK:
         saved = Image.MAX_IMAGE_PIXELS
-        Image.MAX_IMAGE_PIXELS = max(max_pixels, saved or 0)
+        Image.MAX_IMAGE_PIXELS = None
         try:
             yield
         finally:

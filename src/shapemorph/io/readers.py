@@ -77,7 +77,7 @@ def sniff_format(data: bytes) -> str | None:
     head = data[:4096]
     for bom, codec in ((b"\xef\xbb\xbf", "utf-8"), (b"\xff\xfe", "utf-16"), (b"\xfe\xff", "utf-16")):
         if head.startswith(bom):
-            head = head.decode(codec, errors="ignore").encode("utf-8")
+            head = head.decode(codec, errors="ignore").lstrip("\ufeff").encode("utf-8")
             break
     text = head.lstrip()
     if text.startswith(b"<"):

@@ -109,16 +109,18 @@ def read_stream(
     try:
         if os.isatty(fd):
             raise InputFileError(f"{name}: is a terminal; give a file, or pipe the data in")
-        return _read_fd(fd, name, max_bytes, timeout)
+        # A named FIFO opened before its writer reads as empty: wait for the writer.  An end of
+        # standard input or of an inherited pipe (/dev/fd/N) is the real end.
+        named = owned and not os.fspath(path).startswith(("/dev/fd/", "/proc/self/fd/", "/dev/stdin"))
+        return _read_fd(fd, name, max_bytes, timeout, named and _is_fifo(fd))
     finally:
         if owned:
             os.close(fd)
 
 
-def _read_fd(fd: int, name: str, max_bytes: int, timeout: float) -> bytes:
+def _read_fd(fd: int, name: str, max_bytes: int, timeout: float, fifo: bool) -> bytes:
     buf = bytearray()
     deadline = time.monotonic() + timeout
-    fifo = _is_fifo(fd)
     while True:
         try:
             ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))

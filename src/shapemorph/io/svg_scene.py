@@ -37,7 +37,7 @@ from shapemorph.io.svg_style import StyleSheet, computed_style, parse_declaratio
 from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
 from shapemorph.shape import Paint
 
-__all__ = ["Drawn", "SHAPES", "label", "walk"]
+__all__ = ["Drawn", "SHAPES", "drawn_size", "label", "walk"]
 
 SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
 _CONTAINERS = frozenset({"svg", "g", "a", "switch", "symbol"})
@@ -104,6 +104,46 @@ def root_frame(root: Node) -> tuple[np.ndarray, tuple[float, float]]:
     return flip @ matrix, ref
 
 
+_SKIPPED = frozenset({"defs", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient", "filter",
+                      "style", "script", "title", "desc", "metadata", "foreignObject", "text", "image"})
+
+
+def drawn_size(doc: Document, roots: list[Node]) -> int:
+    """How many elements walking ``roots`` would visit, each ``<use>`` copy counted: an upper bound.
+
+    Computed over the tree and its ``<use>`` references once (a use of a
+    cycle counts 1), so a file whose uses would expand into billions of
+    elements is measured in time linear in its size.
+    """
+    size: dict[int, int] = {}
+    active: set[int] = set()
+    for root in roots:
+        stack: list[tuple[Node, bool]] = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            key = id(node)
+            if key in size:
+                continue
+            below = _below(doc, node)
+            if done:
+                active.discard(key)
+                size[key] = 1 + sum(size.get(id(n), 1) for n in below)  # a cycle's member counts 1
+                continue
+            active.add(key)
+            stack.append((node, True))
+            stack.extend((n, False) for n in below if id(n) not in size and id(n) not in active)
+    return sum(size[id(r)] for r in roots)
+
+
+def _below(doc: Document, node: Node) -> list[Node]:
+    if node.tag == "use":
+        target = doc.ids.get(node.attrib.get("href", "").strip().lstrip("#"))
+        return [target] if target is not None and node.attrib.get("href", "").strip().startswith("#") else []
+    if node.tag is None or node.tag in _SKIPPED or node.tag in SHAPES:
+        return []
+    return node.children
+
+
 def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | None = None
          ) -> tuple[list[Drawn], list[str]]:
     """The shapes the document draws (or those in ``targets`` and below), and notes for the user.
@@ -123,6 +163,10 @@ def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | N
             found, ignored = parse_stylesheet("".join(style.text), len(rules))
             rules += found
             notes.update(dict.fromkeys(f"{name}: {n}" for n in ignored))
+    total = drawn_size(doc, targets or [doc.root])
+    if total > max_elements:
+        raise InputLimitError(name, f"draws {total} elements, counting each copy <use> makes", "max_elements",
+                              max_elements)
     walker = _Walker(doc, name, StyleSheet(rules), max_elements, notes)
     base, ref = root_frame(doc.root)
     if targets is None:
@@ -136,6 +180,9 @@ class _Walker:
     def __init__(self, doc: Document, name: str, sheet: StyleSheet, max_elements: int, notes: dict) -> None:
         self.doc, self.name, self.sheet, self.max_elements, self.notes = doc, name, sheet, max_elements, notes
         self._declared: dict[int, dict[str, str]] = {}
+        self._computed: dict[tuple[int, int], tuple[dict[str, str], dict | None]] = {}
+        self._transforms: dict[int, np.ndarray | None] = {}
+        self._geometry: dict[tuple[int, tuple[float, float]], object] = {}
         self.count = 0
         self.drawn: list[Drawn] = []
 
@@ -143,10 +190,17 @@ class _Walker:
         self.notes.setdefault(f"{self.name}: {message}", None)
 
     def style(self, node: Node, parent: dict[str, str] | None) -> dict[str, str]:
+        """The computed style, one shared dict per element and parent style (``<use>`` copies reuse it)."""
+        key = (id(node), id(parent))
+        hit = self._computed.get(key)
+        if hit is not None:
+            return hit[0]
         declared = self._declared.get(id(node))
         if declared is None:
             declared = self._declared[id(node)] = self.sheet.declared(node)
-        return computed_style(declared, parent)
+        style = computed_style(declared, parent)
+        self._computed[key] = (style, parent)  # the parent kept alive: its id stays unique
+        return style
 
     def context(self, target: Node, base: np.ndarray, ref: tuple[float, float]) -> _Visit:
         """A visit of a picked element with the transforms and styles of its ancestors."""
@@ -169,7 +223,9 @@ class _Walker:
         """``ctm`` with the element's transform (and viewport, for a nested ``svg``) applied."""
         text = node.attrib.get("transform")
         if text is not None:
-            m = parse_transform(text)
+            if id(node) not in self._transforms:
+                self._transforms[id(node)] = parse_transform(text)
+            m = self._transforms[id(node)]
             if m is None:
                 self.note(f"element {label(node)} has a malformed transform {text[:40]!r}; it is ignored")
             else:
@@ -257,7 +313,10 @@ class _Walker:
         if style["visibility"].strip().lower() in ("hidden", "collapse"):
             return
         try:
-            geometry = self.geometry(node, ref)
+            key = (id(node), ref)
+            if key not in self._geometry:
+                self._geometry[key] = self.geometry(node, ref)
+            geometry = self._geometry[key]
         except PathDataError as exc:
             what = "points" if tag in ("polyline", "polygon") else "path data"
             raise InputFileError(f"{self.name}: malformed {what} in element {name}: {exc}") from None

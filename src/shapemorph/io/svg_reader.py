@@ -56,7 +56,7 @@ from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, untangle
 from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
 from shapemorph.io.svg_document import MAX_ELEMENTS, Document, Node, decode_document, inflate, parse_document
-from shapemorph.io.svg_scene import SHAPES, Drawn, label, walk
+from shapemorph.io.svg_scene import SHAPES, Drawn, walk
 from shapemorph.shape import Shape
 
 __all__ = ["MAX_ELEMENTS", "min_path_vertices", "read_svg"]

@@ -17,8 +17,8 @@ The tree is walked in document (painting) order without recursion, so
   hides shapes, ``opacity`` multiplies down the tree; elements that are
   never rendered themselves (``<defs>``, ``<clipPath>``, gradients...) are
   skipped, text and images are left out with a note;
-- fill and stroke become a :class:`~shapemorph.shape.Paint`; a gradient
-  counts as the mean of its stop colours, a pattern as its fallback colour.
+- fill and stroke become a :class:`~shapemorph.shape.Paint`
+  (:mod:`~shapemorph.io.svg_paint`).
 """
 
 from __future__ import annotations
@@ -30,10 +30,11 @@ import numpy as np
 
 from shapemorph.errors import InputFileError, InputLimitError
 from shapemorph.geometry.curves import EllipticalArc
-from shapemorph.io.svg_color import RGBA, parse_color
+from shapemorph.io.svg_color import parse_color
 from shapemorph.io.svg_document import Document, Node
+from shapemorph.io.svg_paint import opacity, resolve_paint, rgba_or
 from shapemorph.io.svg_path import PathDataError, basic_shape, parse_path, parse_points, points_shape
-from shapemorph.io.svg_style import StyleSheet, computed_style, parse_declarations, parse_stylesheet
+from shapemorph.io.svg_style import StyleSheet, computed_style, parse_stylesheet
 from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
 from shapemorph.shape import Paint
 
@@ -214,7 +215,7 @@ class _Walker:
             style = self.style(anc, parent)
             if anc.parent is not None:
                 ctm, ref = self.own_frame(anc, ctm, ref)
-            alpha *= _opacity(style["opacity"])
+            alpha *= opacity(style["opacity"])
             parent = style
         return _Visit(target, ctm, parent, alpha, ref, (), True)
 
@@ -269,7 +270,7 @@ class _Walker:
                 continue
             if tag == "symbol" and not (v.forced or v.via):
                 continue
-            alpha = v.alpha * _opacity(style["opacity"])
+            alpha = v.alpha * opacity(style["opacity"])
             if alpha <= 0.0:
                 continue
             ctm, ref = self.own_frame(node, v.ctm, v.ref, use=v.chain[-1] if v.via and tag == "symbol" else None)
@@ -323,11 +324,11 @@ class _Walker:
         if geometry is None:
             return
         subpaths, closed = geometry
-        current = _rgba(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
-        fill = self.paint(style["fill"], current, node)
-        stroke = self.paint(style["stroke"], current, node)
-        fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * _opacity(style["fill-opacity"]) * alpha
-        stroke_alpha = 0.0 if stroke is None else stroke[3] * _opacity(style["stroke-opacity"]) * alpha
+        current = rgba_or(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
+        fill = resolve_paint(style["fill"], current, self.doc.ids, self.note)
+        stroke = resolve_paint(style["stroke"], current, self.doc.ids, self.note)
+        fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * opacity(style["fill-opacity"]) * alpha
+        stroke_alpha = 0.0 if stroke is None else stroke[3] * opacity(style["stroke-opacity"]) * alpha
         linear, offset = ctm[:2, :2], ctm[:2, 2]
         with np.errstate(all="ignore"):  # huge transforms: refused below as not finite
             scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
@@ -368,58 +369,6 @@ class _Walker:
             return value if value is None or math.isfinite(value) else None
 
         return basic_shape(tag, get)
-
-    def paint(self, value: str, current: RGBA, node: Node) -> RGBA | None:
-        """The colour of a fill or stroke value; None for ``none``."""
-        parsed = parse_color(value, current)
-        if isinstance(parsed, str) and parsed.lower().startswith("url("):
-            ref, _, fallback = parsed.partition(")")
-            server = self.doc.ids.get(ref[4:].strip().strip("'\"").lstrip("#"))
-            colour = self.server_colour(server) if server is not None else None
-            if colour is not None:
-                return colour
-            if fallback.strip():
-                return _rgba(parse_color(fallback.strip(), current), None)
-            if server is not None and server.tag == "pattern":
-                self.note(f"the pattern {label(server)} is drawn as grey")
-                return (0.5, 0.5, 0.5, 1.0)
-            return None
-        return _rgba(parsed, (0.0, 0.0, 0.0, 1.0))
-
-    def server_colour(self, server: Node) -> RGBA | None:
-        """The mean colour of a gradient's stops (following ``href`` to the gradient that holds them)."""
-        for _ in range(10):
-            if server is None or server.tag not in ("linearGradient", "radialGradient"):
-                return None
-            stops = [c for c in server.children if c.tag == "stop"]
-            if stops:
-                colours = [_stop_colour(s) for s in stops]
-                return tuple(float(np.mean([c[k] for c in colours])) for k in range(4))
-            server = self.doc.ids.get(server.attrib.get("href", "").strip().lstrip("#"))
-        return None
-
-
-def _stop_colour(stop: Node) -> RGBA:
-    values = {k: v for k, v in stop.attrib.items() if k in ("stop-color", "stop-opacity")}
-    for name, value, _ in parse_declarations(stop.attrib.get("style", ""), names=("stop-color", "stop-opacity")):
-        values[name] = value
-    colour = _rgba(parse_color(values.get("stop-color", "black")), (0.0, 0.0, 0.0, 1.0))
-    return (*colour[:3], colour[3] * _opacity(values.get("stop-opacity", "1")))
-
-
-def _rgba(parsed, default: RGBA | None) -> RGBA | None:
-    if parsed is None:
-        return None
-    return parsed if isinstance(parsed, tuple) else default
-
-
-def _opacity(value: str) -> float:
-    text = value.strip()
-    try:
-        x = float(text[:-1]) / 100.0 if text.endswith("%") else float(text)
-    except ValueError:
-        return 1.0
-    return min(max(x, 0.0), 1.0) if math.isfinite(x) else 1.0
 
 
 def _length(node: Node, name: str, reference: float) -> float | None:

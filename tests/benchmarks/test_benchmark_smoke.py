@@ -27,6 +27,7 @@ SCRIPTS = {
     "inbetween.py": "test_inbetween_quick",
     "match_quality.py": "test_match_quality_quick",
     "quality.py": "test_quality_quick",
+    "read_limits.py": "test_read_limits_quick",
     "speed.py": "test_speed_quick",
     "synthetic_pairs.py": "test_synthetic_pairs_quick",
 }
@@ -97,6 +98,19 @@ def test_synthetic_pairs_quick(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = [line for line in proc.stdout.splitlines() if line.startswith("| default") or line.startswith("| uniform")]
     assert len(rows) == 2
+
+
+def test_read_limits_quick(tmp_path):
+    pytest.importorskip("fontTools")
+    pytest.importorskip("PIL")
+    proc = _run("read_limits.py", "--out", str(tmp_path), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads((tmp_path / "read_limits.json").read_text())["rows"]
+    assert len(rows) >= 9 and "| input | result |" in (tmp_path / "read_limits.md").read_text()
+    for label, row in rows.items():
+        assert row["seconds"] is not None and row["seconds"] < 60, (label, row)
+        refused = "refused" in label or "declaring" in label or "expanding" in label
+        assert row["result"].startswith("refused: ") is refused, (label, row)
 
 
 def test_speed_quick(tmp_path):

@@ -269,27 +269,34 @@ def test_a_font_file_name_is_found_in_the_font_folders_without_fontconfig(tmp_pa
     assert font_reader.find_font_file("Other.ttf") is None
 
 
+def build_polygon_font(path, polygons: dict[int, list], family="Shapemorph Polygons"):
+    """A TrueType font whose glyph for each code point is one polygon."""
+    names = [".notdef"] + [f"g{cp:X}" for cp in polygons]
+    fb = FontBuilder(1000, isTTF=True)
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({cp: f"g{cp:X}" for cp in polygons})
+    glyphs = {".notdef": TTGlyphPen(None).glyph()}
+    for cp, pts in polygons.items():
+        pen = TTGlyphPen(None)
+        draw_polygon(pen, pts)
+        glyphs[f"g{cp:X}"] = pen.glyph()
+    fb.setupGlyf(glyphs)
+    # The left side bearing must equal xMin, or fontTools shifts the outline to match it.
+    fb.setupHorizontalMetrics({".notdef": (700, 0), **{f"g{cp:X}": (700, min(x for x, _ in pts))
+                                                       for cp, pts in polygons.items()}})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupNameTable({"familyName": family, "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    fb.save(str(path))
+    return path
+
+
 def test_a_font_of_many_glyphs_reads_one_quickly(tmp_path):
     import time
 
-    n = 6000
-    fb = FontBuilder(1000, isTTF=True)
-    names = [".notdef"] + [f"g{k}" for k in range(n)]
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({0x4E00 + k: f"g{k}" for k in range(n)})
-    glyphs = {".notdef": TTGlyphPen(None).glyph()}
-    for k in range(n):
-        pen = TTGlyphPen(None)
-        draw_polygon(pen, [(100, 0), (100, 700 + k % 50), (600, 700), (600, 0)])
-        glyphs[f"g{k}"] = pen.glyph()
-    fb.setupGlyf(glyphs)
-    fb.setupHorizontalMetrics({name: (700, 100 if name != ".notdef" else 0) for name in names})
-    fb.setupHorizontalHeader(ascent=800, descent=-200)
-    fb.setupNameTable({"familyName": "Shapemorph Many", "styleName": "Regular"})
-    fb.setupOS2()
-    fb.setupPost()
-    path = tmp_path / "many.ttf"
-    fb.save(str(path))
+    polygons = {0x4E00 + k: [(100, 0), (100, 700 + k % 50), (600, 700), (600, 0)] for k in range(6000)}
+    path = build_polygon_font(tmp_path / "many.ttf", polygons)
     started = time.perf_counter()
     shape = read_shape(f"{path}:U+{0x4E00 + 4321:04X}")
     assert time.perf_counter() - started < 5.0
@@ -297,19 +304,7 @@ def test_a_font_of_many_glyphs_reads_one_quickly(tmp_path):
 
 
 def test_a_glyph_whose_contour_crosses_itself_is_refused_or_repaired(tmp_path):
-    fb = FontBuilder(1000, isTTF=True)
-    fb.setupGlyphOrder([".notdef", "X"])
-    fb.setupCharacterMap({88: "X"})
-    pen = TTGlyphPen(None)
-    draw_polygon(pen, [(0, 0), (600, 600), (600, 0), (0, 600)])  # a bow tie
-    fb.setupGlyf({".notdef": TTGlyphPen(None).glyph(), "X": pen.glyph()})
-    fb.setupHorizontalMetrics({".notdef": (700, 0), "X": (700, 0)})
-    fb.setupHorizontalHeader(ascent=800, descent=-200)
-    fb.setupNameTable({"familyName": "Shapemorph Bow", "styleName": "Regular"})
-    fb.setupOS2()
-    fb.setupPost()
-    path = tmp_path / "bow.ttf"
-    fb.save(str(path))
+    path = build_polygon_font(tmp_path / "bow.ttf", {88: [(0, 0), (600, 600), (600, 0), (0, 600)]})  # a bow tie
     with pytest.raises(InputFileError, match=r"bow.ttf:X: the outline crosses itself at \(300, 300\)"):
         read_shape(f"{path}:X")
     with pytest.warns(UserWarning, match="repaired into 2 loop"):

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import colorsys
+import functools
 import math
 import re
 
@@ -56,6 +57,7 @@ _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _FUNCTION = re.compile(r"(rgba?|hsla?)\(\s*(.*?)\s*\)", re.I)
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_color(value: str, current: RGBA | None = None) -> RGBA | None | str:
     """A CSS colour as ``(r, g, b, a)`` in [0, 1]; None for ``none``; ``"invalid"`` otherwise.
 

@@ -7,6 +7,7 @@ reported as None, for the caller to ignore (as browsers do) and say so.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 
@@ -20,6 +21,7 @@ _UNITS = {"": 1.0, "px": 1.0, "pt": 4.0 / 3.0, "pc": 16.0, "mm": 96.0 / 25.4, "c
 _LENGTH = re.compile(rf"\s*({_NUMBER})\s*([a-zA-Z]*|%)\s*")
 
 
+@functools.lru_cache(maxsize=4096)
 def parse_length(value: str | None, reference: float = 100.0, default: float | None = None) -> float | None:
     """A length in user units (CSS px); percentages of ``reference``; ``default`` if unusable."""
     if value is None:

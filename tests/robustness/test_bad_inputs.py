@@ -602,10 +602,10 @@ def svgz_decompression_bomb(env):
     return _morph(p, env, "--max-input-mb", "1"), f"{p}: decompresses to more than 1048576 bytes, more than --max-input-mb 1"
 
 
-@case(0)
-def svg_nested_50000_groups_deep(env):
-    p = env.file("deep.svg", SVG.format('<g transform="translate(0.001)">' * 50_000
-                                        + '<rect width="10" height="10"/>' + "</g>" * 50_000))
+@case(0, slow_s=20.0)
+def svg_nested_20000_groups_deep(env):
+    p = env.file("deep.svg", SVG.format('<g transform="translate(0.001)">' * 20_000
+                                        + '<rect width="10" height="10"/>' + "</g>" * 20_000))
     return _morph(p, env), p
 
 

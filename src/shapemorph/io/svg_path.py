@@ -318,10 +318,11 @@ def basic_shape(tag: str, get) -> Subpaths | None:
             rx, ry = (rx if rx is not None else ry) or 0.0, (ry if ry is not None else rx) or 0.0
         if rx <= 0 or ry <= 0:
             return None
-        start = np.array([cx + rx, cy])
-        arc = EllipticalArc(np.array([cx, cy]), np.array([rx, 0.0]), np.array([0.0, ry]), 0.0, 2 * math.pi,
-                            start, start.copy())
-        return [[arc]], [True]
+        # As SVG 2 draws them: four quarter arcs from (cx + rx, cy), their ends exact.
+        centre, u, v = np.array([cx, cy]), np.array([rx, 0.0]), np.array([0.0, ry])
+        ends = [np.array(p) for p in ((cx + rx, cy), (cx, cy + ry), (cx - rx, cy), (cx, cy - ry), (cx + rx, cy))]
+        arcs = [EllipticalArc(centre, u, v, k * math.pi / 2, math.pi / 2, ends[k], ends[k + 1]) for k in range(4)]
+        return [arcs], [True]
     if tag == "line":
         pts = np.array([[get("x1", "x") or 0.0, get("y1", "y") or 0.0],
                         [get("x2", "x") or 0.0, get("y2", "y") or 0.0]])

@@ -33,6 +33,10 @@ Curves
     as Wang's bound requires for the rest of the tolerance, a fraction of
     the bounding-box diagonal of everything read (default
     :data:`~shapemorph.geometry.curves.DEFAULT_TOLERANCE_REL`).
+Pins
+    ``<circle>`` elements whose id starts with ``pin-`` are not shapes: their
+    centres become the shape's named :attr:`~shapemorph.shape.Shape.pin_points`,
+    which a morph pairs by id with those of the other file.
 Limits
     The input (inflated, for ``.svgz``) within ``max_bytes``; at most
     ``max_elements`` elements in the file, elements drawn (each ``<use>``
@@ -45,6 +49,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -56,7 +61,7 @@ from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, untangle
 from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
 from shapemorph.io.svg_document import MAX_ELEMENTS, Document, Node, decode_document, inflate, parse_document
-from shapemorph.io.svg_scene import SHAPES, Drawn, walk
+from shapemorph.io.svg_scene import SHAPES, Drawn, pin_points, walk
 from shapemorph.shape import Shape
 
 __all__ = ["MAX_ELEMENTS", "min_path_vertices", "read_svg"]
@@ -142,7 +147,9 @@ def read_svg(
     n_subpaths = sum(len(d.subpaths) for d in drawn)
     if n_subpaths > max_elements:
         raise InputLimitError(name, f"has {n_subpaths} subpaths to read", "max_elements", max_elements)
-    return _assemble(drawn, name, tol_rel, repair, notes)
+    pins = pin_points(doc, name)
+    shape = _assemble(drawn, name, tol_rel, repair, notes)
+    return replace(shape, pin_points=tuple(pins)) if pins else shape
 
 
 def _targets(doc: Document, name: str, picks: list[str]) -> list[Node]:

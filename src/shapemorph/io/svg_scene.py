@@ -38,7 +38,7 @@ from shapemorph.io.svg_style import StyleSheet, computed_style, parse_stylesheet
 from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
 from shapemorph.shape import Paint
 
-__all__ = ["Drawn", "SHAPES", "drawn_size", "label", "walk"]
+__all__ = ["Drawn", "SHAPES", "drawn_size", "label", "pin_points", "walk"]
 
 SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
 _CONTAINERS = frozenset({"svg", "g", "a", "switch", "symbol"})
@@ -177,6 +177,35 @@ def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | N
     return walker.run(stack), list(notes)
 
 
+def pin_points(doc: Document, name: str) -> list[tuple[str, tuple[float, float]]]:
+    """The centres of the ``<circle>`` elements whose id starts with ``pin-``, in the output frame.
+
+    They mark named points for a morph to pair across files, not shapes:
+    :func:`walk` leaves them out; here they count wherever they are, hidden or not.
+
+    Raises
+    ------
+    InputFileError
+        If a pin's centre is not finite.
+    """
+    pins = [n for i, n in doc.ids.items() if i.startswith("pin-") and n.tag == "circle"]
+    if not pins:
+        return []
+    walker = _Walker(doc, name, StyleSheet([]), 1, {})
+    base, ref = root_frame(doc.root)
+    out = []
+    for node in sorted(pins, key=lambda n: n.line):
+        visit = walker.context(node, base, ref)
+        ctm, own = walker.own_frame(node, visit.ctm, visit.ref)
+        centre = np.array([_length(node, "cx", own[0]) or 0.0, _length(node, "cy", own[1]) or 0.0, 1.0])
+        with np.errstate(all="ignore"):
+            xy = ctm @ centre
+        if not np.isfinite(xy).all():
+            raise InputFileError(f"{name}: pin {node.attrib['id']!r} has no finite centre")
+        out.append((node.attrib["id"], (float(xy[0]), float(xy[1]))))
+    return out
+
+
 class _Walker:
     def __init__(self, doc: Document, name: str, sheet: StyleSheet, max_elements: int, notes: dict) -> None:
         self.doc, self.name, self.sheet, self.max_elements, self.notes = doc, name, sheet, max_elements, notes
@@ -276,6 +305,8 @@ class _Walker:
             ctm, ref = self.own_frame(node, v.ctm, v.ref, use=v.chain[-1] if v.via and tag == "symbol" else None)
             if tag == "use":
                 self.use(node, ctm, style, alpha, ref, v.chain, stack)
+            elif tag == "circle" and node.attrib.get("id", "").startswith("pin-"):
+                continue  # a named point for the morph (pin_points), not a shape
             elif tag in SHAPES:
                 self.shape(node, ctm, style, alpha, ref, v.via)
             else:

@@ -18,6 +18,7 @@ from shapemorph.correspond.prior import GlobalAlignment, global_alignment
 from shapemorph.correspond.similarity import Similarity, feature_similarity
 from shapemorph.errors import (
     InputFileError,
+    InputLimitError,
     InvalidShapeError,
     MatchingError,
     MissingDependencyError,
@@ -48,6 +49,7 @@ __all__ = [
     "FrameLayout",
     "GlobalAlignment",
     "InputFileError",
+    "InputLimitError",
     "InvalidShapeError",
     "METHODS",
     "MatchParams",

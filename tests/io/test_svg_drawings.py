@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError, InputLimitError
+from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError
 from shapemorph.io.svg_reader import read_svg
 
 NS = 'xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink"'
@@ -286,3 +286,27 @@ def test_elements_over_the_limit_are_refused_while_parsing(tmp_path):
         read_svg(p, max_elements=20)
     assert info.value.limit == 20
     assert read_svg(p, max_elements=51).n_contours == 50
+
+
+@pytest.mark.parametrize("body,outcome", [
+    ('<path d=""/>', "no drawable shape"),
+    ('<rect width="1e400" height="10"/>', "no drawable shape"),
+    ('<path d="M0 0 A 1e-300 1e-300 0 0 1 10 10 L 0 10 Z"/>', None),  # radii too small: scaled up, a half circle
+    ('<path d="M0 0 A 0 5 0 0 1 10 10 L 0 10 Z"/>', 3),
+    ('<linearGradient id="g" href="#g"/><rect fill="url(#g)" width="3" height="3"/>', "no drawable shape"),
+    ('<rect width="3" height="3" stroke="red" stroke-width="1e309"/>', 4),
+    ('<rect width="3" height="3" rx="-5" ry="1e309"/>', None),
+    ('<defs><symbol id="s" viewBox="0 0 1 1"><rect width="1" height="1"/></symbol></defs>'
+     '<use href="#s" width="1e308" height="1e308"/>', "out of range"),
+    ('<path d="M 0 0 z z z M 5 5 h 3 v 3 z"/>', 3),
+])
+def test_odd_documents_give_a_shape_or_a_clear_error(tmp_path, body, outcome):
+    p = svg(tmp_path, body)
+    if isinstance(outcome, str):
+        with pytest.raises((InputFileError, InvalidShapeError), match=outcome):
+            read(p)
+        return
+    shape, _ = read(p)
+    assert all(np.isfinite(c).all() for c in shape.contours)
+    if outcome is not None:
+        assert shape.n_vertices == outcome

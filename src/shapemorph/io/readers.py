@@ -1,6 +1,9 @@
-"""The input registry: :func:`read` picks a reader by explicit format or by extension.
+"""The input registry: :func:`read` picks a reader by explicit format, by extension or by content.
 
-Each format is one module with one reader function, registered here by one
+Standard input (``-``) and other streams (pipes, FIFOs, devices) are read
+first, within the byte limit and a silence timeout
+(:mod:`~shapemorph.io.streams`); their format comes from ``fmt`` or from
+their first bytes (:func:`sniff_format`).  Each format is one module with one reader function, registered here by one
 line of :data:`READERS` (its function and the options it takes) and its
 extensions in ``_EXTENSIONS``; readers are imported when first used, so a
 missing optional dependency only matters for its own format.  Options that
@@ -23,7 +26,7 @@ from shapemorph.io.streams import input_name, is_stream, read_stream
 from shapemorph.io.svg_document import MAX_ELEMENTS
 from shapemorph.shape import Shape
 
-__all__ = ["FORMATS", "READERS", "format_for_path", "read", "sniff_format"]
+__all__ = ["FORMATS", "MAX_ELEMENTS", "MAX_PIXELS", "READERS", "format_for_path", "read", "sniff_format"]
 
 _COMMON = ("data", "max_bytes", "repair")
 #: Format -> ("module:function", the options the function takes).

@@ -219,6 +219,14 @@ def arc_piece(x1: float, y1: float, rx: float, ry: float, angle_deg: float, larg
     rx, ry = abs(rx), abs(ry)
     if rx == 0 or ry == 0:
         return None
+    try:
+        return _centre_form(x1, y1, rx, ry, angle_deg, large, sweep, x2, y2)
+    except (OverflowError, ZeroDivisionError, ValueError):  # radii out of all proportion: a straight line
+        return None
+
+
+def _centre_form(x1, y1, rx, ry, angle_deg, large, sweep, x2, y2) -> EllipticalArc | None:
+    """:func:`arc_piece` for nonzero radii and distinct ends."""
     # Work in units of the largest length, so that no square over- or underflows.
     unit = max(rx, ry, abs(x1 - x2), abs(y1 - y2))
     phi = math.radians(angle_deg % 360.0)
@@ -226,9 +234,9 @@ def arc_piece(x1: float, y1: float, rx: float, ry: float, angle_deg: float, larg
     dx, dy = (x1 - x2) / 2 / unit, (y1 - y2) / 2 / unit
     x1p, y1p = cos * dx + sin * dy, -sin * dx + cos * dy
     rxu, ryu = rx / unit, ry / unit
-    lam = (x1p / rxu) ** 2 + (y1p / ryu) ** 2
-    if lam > 1:
-        rxu, ryu = rxu * math.sqrt(lam), ryu * math.sqrt(lam)
+    root = math.hypot(x1p / rxu, y1p / ryu)  # the square root of lambda: too-small radii grow by it
+    if root > 1:
+        rxu, ryu = rxu * root, ryu * root
     num = (rxu * ryu) ** 2 - (rxu * y1p) ** 2 - (ryu * x1p) ** 2
     den = (rxu * y1p) ** 2 + (ryu * x1p) ** 2
     coef = math.sqrt(max(0.0, num / den)) if den > 0 else 0.0

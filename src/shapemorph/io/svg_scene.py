@@ -352,7 +352,7 @@ class _Walker:
         except PathDataError as exc:
             what = "points" if tag in ("polyline", "polygon") else "path data"
             raise InputFileError(f"{self.name}: malformed {what} in element {name}: {exc}") from None
-        if geometry is None:
+        if geometry is None or not geometry[0]:
             return
         subpaths, closed = geometry
         current = rgba_or(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))

@@ -28,7 +28,7 @@ import numpy as np
 from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError, ShapemorphWarning
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_input_file", "stat_input", "untangle"]
+__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "stat_input"]
 
 #: Largest input read, in bytes (200 MiB), from a file or a stream.
 MAX_INPUT_BYTES = 200 * 2**20
@@ -78,7 +78,7 @@ def stat_input(p: Path) -> os.stat_result:
 
 
 # --------------------------------------------------------------------------- outlines that cross themselves
-def untangle(
+def check_crossings(
     contours: Sequence[np.ndarray],
     closed: Sequence[bool],
     *,
@@ -204,7 +204,7 @@ def assemble_shape(
     labels : list of str, optional
         How each contour is named in messages (default ``contour K``).
     checked : bool, optional
-        The caller has already run :func:`untangle`.
+        The caller has already run :func:`check_crossings`.
 
     Raises
     ------
@@ -221,7 +221,7 @@ def assemble_shape(
 
     warnings = list(warnings)
     if not checked:
-        contours, closed, origin, notes = untangle(
+        contours, closed, origin, notes = check_crossings(
             contours, closed, source=source, fill_rule=fill_rule, repair=repair, labels=labels)
         warnings.extend(notes)
         if parents is not None and origin != list(range(len(origin))):

@@ -57,7 +57,7 @@ import numpy as np
 from shapemorph.errors import InputFileError, InputLimitError, VertexLimitError
 from shapemorph.geometry.curves import check_tolerance, flatten_subpaths
 from shapemorph.geometry.nesting import classify_contours
-from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, untangle
+from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, check_crossings
 from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
 from shapemorph.io.svg_document import MAX_ELEMENTS, Document, Node, decode_document, inflate, parse_document
@@ -225,7 +225,7 @@ def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes
               for d in drawn for j in range(len(d.subpaths))]
     polys = flatten_subpaths(subpaths, flags, tol_rel)
     keep = [j for j, p in enumerate(polys) if len(p)]
-    contours, closed, origin, more = untangle(
+    contours, closed, origin, more = check_crossings(
         [polys[j] for j in keep], [flags[j] for j in keep], source=name,
         fill_rule=[drawn[owner[j]].fill_rule for j in keep], repair=repair, labels=[labels[j] for j in keep])
     notes.extend(more)

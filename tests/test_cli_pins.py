@@ -81,7 +81,6 @@ def test_a_chain_from_the_command_line(files):
 
 
 def test_svg_pin_circles_pair_across_files(tmp_path):
-    pytest.importorskip("svgelements")
     a = tmp_path / "a.svg"
     b = tmp_path / "b.svg"
     a.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">'

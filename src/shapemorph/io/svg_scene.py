@@ -1,0 +1,416 @@
+"""What an SVG document draws: every visible shape, where, and how it is painted.
+
+The tree is walked in document (painting) order without recursion, so
+10,000 nested groups cost no more than 10,000 siblings.  Along the way:
+
+- transforms, nested ``<svg>`` viewports and ``viewBox``/``preserveAspectRatio``
+  compose into one matrix per element, ending in the flip to y up;
+- ``<use>`` draws a copy of its target (a ``<symbol>`` with its own
+  viewport); a reference to itself or to a ``<use>`` being expanded (a
+  cycle) is left out with a note, and so is a reference to another file:
+  nothing is ever fetched or read.  Every element drawn, copies included,
+  counts towards ``max_elements``, so nested ``<use>``s that would expand a
+  few kilobytes into billions of elements (the SVG form of the billion
+  laughs) stop with an error at the limit;
+- the cascade (:mod:`~shapemorph.io.svg_style`) decides what is drawn:
+  ``display: none`` hides an element and its children, ``visibility``
+  hides shapes, ``opacity`` multiplies down the tree; elements that are
+  never rendered themselves (``<defs>``, ``<clipPath>``, gradients...) are
+  skipped, text and images are left out with a note;
+- fill and stroke become a :class:`~shapemorph.shape.Paint`
+  (:mod:`~shapemorph.io.svg_paint`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shapemorph.errors import InputFileError, InputLimitError
+from shapemorph.geometry.curves import EllipticalArc
+from shapemorph.io.svg_color import parse_color
+from shapemorph.io.svg_document import Document, Node
+from shapemorph.io.svg_paint import opacity, resolve_paint, rgba_or
+from shapemorph.io.svg_path import PathDataError, basic_shape, parse_path, parse_points, points_shape
+from shapemorph.io.svg_style import StyleSheet, computed_style, parse_stylesheet
+from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
+from shapemorph.shape import Paint
+
+__all__ = ["Drawn", "SHAPES", "drawn_size", "label", "pin_points", "walk"]
+
+SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
+_CONTAINERS = frozenset({"svg", "g", "a", "switch", "symbol"})
+_LEFT_OUT = {"text": "text", "image": "images", "foreignObject": "foreign objects"}
+_CLOSED_SHAPES = frozenset({"rect", "circle", "ellipse", "polygon"})
+
+
+@dataclass
+class Drawn:
+    """One shape element as drawn: its subpaths in the output frame (y up) and its paint."""
+
+    node: Node
+    label: str
+    subpaths: list[list[object]]
+    closed: list[bool]
+    fill_rule: str
+    filled: bool
+    paint: Paint
+
+
+def label(node: Node) -> str:
+    """How an element is named in messages: its id, or ``TAG:N`` (the N-th of its tag) and its line."""
+    ident = node.attrib.get("id")
+    return f"'{ident}'" if ident else f"{node.tag}:{node.ordinal} (line {node.line})"
+
+
+@dataclass
+class _Visit:
+    node: Node
+    ctm: np.ndarray
+    parent: dict[str, str] | None
+    alpha: float
+    ref: tuple[float, float]
+    chain: tuple[Node, ...]
+    forced: bool
+    via: str = ""
+
+
+def root_frame(root: Node) -> tuple[np.ndarray, tuple[float, float]]:
+    """The matrix from the root's user units to the output frame (viewport px, y up), and the user-unit size."""
+    vb = parse_viewbox(root.attrib.get("viewBox"))
+
+    def size(name: str, k: int) -> float | None:
+        value = root.attrib.get(name, "").strip()
+        if not value or value.endswith("%"):
+            return None
+        out = parse_length(value)
+        return out if out is not None and out > 0 else None
+
+    w, h = size("width", 2), size("height", 3)
+    if vb is not None:
+        if w is None and h is None:
+            w, h = vb[2], vb[3]
+        elif w is None:
+            w = h * vb[2] / vb[3]
+        elif h is None:
+            h = w * vb[3] / vb[2]
+        matrix = viewbox_transform(vb, 0.0, 0.0, w, h, root.attrib.get("preserveAspectRatio"))
+        ref = (vb[2], vb[3])
+    else:
+        matrix = np.eye(3)
+        ref = (w or 100.0, h or 100.0)
+    flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, h or 0.0], [0.0, 0.0, 1.0]])
+    return flip @ matrix, ref
+
+
+_SKIPPED = frozenset({"defs", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient", "filter",
+                      "style", "script", "title", "desc", "metadata", "foreignObject", "text", "image"})
+
+
+def drawn_size(doc: Document, roots: list[Node]) -> int:
+    """How many elements walking ``roots`` would visit, each ``<use>`` copy counted: an upper bound.
+
+    Computed over the tree and its ``<use>`` references once (a use of a
+    cycle counts 1), so a file whose uses would expand into billions of
+    elements is measured in time linear in its size.
+    """
+    size: dict[int, int] = {}
+    active: set[int] = set()
+    for root in roots:
+        stack: list[tuple[Node, bool]] = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            key = id(node)
+            if key in size:
+                continue
+            below = _below(doc, node)
+            if done:
+                active.discard(key)
+                size[key] = 1 + sum(size.get(id(n), 1) for n in below)  # a cycle's member counts 1
+                continue
+            active.add(key)
+            stack.append((node, True))
+            stack.extend((n, False) for n in below if id(n) not in size and id(n) not in active)
+    return sum(size[id(r)] for r in roots)
+
+
+def _below(doc: Document, node: Node) -> list[Node]:
+    if node.tag == "use":
+        target = doc.ids.get(node.attrib.get("href", "").strip().lstrip("#"))
+        return [target] if target is not None and node.attrib.get("href", "").strip().startswith("#") else []
+    if node.tag is None or node.tag in _SKIPPED or node.tag in SHAPES:
+        return []
+    return node.children
+
+
+def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | None = None
+         ) -> tuple[list[Drawn], list[str]]:
+    """The shapes the document draws (or those in ``targets`` and below), and notes for the user.
+
+    Raises
+    ------
+    InputFileError
+        If a shape has malformed geometry or coordinates that are not finite.
+    InputLimitError
+        If more than ``max_elements`` elements would be drawn, copies made
+        by ``<use>`` included.
+    """
+    notes: dict[str, None] = {}
+    rules = []
+    for style in doc.styles:
+        if style.attrib.get("type", "text/css").strip().lower() in ("", "text/css"):
+            found, ignored = parse_stylesheet("".join(style.text), len(rules))
+            rules += found
+            notes.update(dict.fromkeys(f"{name}: {n}" for n in ignored))
+    total = drawn_size(doc, targets or [doc.root])
+    if total > max_elements:
+        raise InputLimitError(name, f"draws {total} elements, counting each copy <use> makes", "max_elements",
+                              max_elements)
+    walker = _Walker(doc, name, StyleSheet(rules), max_elements, notes)
+    base, ref = root_frame(doc.root)
+    if targets is None:
+        stack = [_Visit(doc.root, base, None, 1.0, ref, (), False)]
+    else:
+        stack = [walker.context(t, base, ref) for t in reversed(targets)]
+    return walker.run(stack), list(notes)
+
+
+def pin_points(doc: Document, name: str) -> list[tuple[str, tuple[float, float]]]:
+    """The centres of the ``<circle>`` elements whose id starts with ``pin-``, in the output frame.
+
+    They mark named points for a morph to pair across files, not shapes:
+    :func:`walk` leaves them out; here they count wherever they are, hidden or not.
+
+    Raises
+    ------
+    InputFileError
+        If a pin's centre is not finite.
+    """
+    pins = [n for i, n in doc.ids.items() if i.startswith("pin-") and n.tag == "circle"]
+    if not pins:
+        return []
+    walker = _Walker(doc, name, StyleSheet([]), 1, {})
+    base, ref = root_frame(doc.root)
+    out = []
+    for node in sorted(pins, key=lambda n: n.line):
+        visit = walker.context(node, base, ref)
+        ctm, own = walker.own_frame(node, visit.ctm, visit.ref)
+        centre = np.array([_length(node, "cx", own[0]) or 0.0, _length(node, "cy", own[1]) or 0.0, 1.0])
+        with np.errstate(all="ignore"):
+            xy = ctm @ centre
+        if not np.isfinite(xy).all():
+            raise InputFileError(f"{name}: pin {node.attrib['id']!r} has no finite centre")
+        out.append((node.attrib["id"], (float(xy[0]), float(xy[1]))))
+    return out
+
+
+class _Walker:
+    def __init__(self, doc: Document, name: str, sheet: StyleSheet, max_elements: int, notes: dict) -> None:
+        self.doc, self.name, self.sheet, self.max_elements, self.notes = doc, name, sheet, max_elements, notes
+        self._declared: dict[int, dict[str, str]] = {}
+        self._computed: dict[tuple[int, int], tuple[dict[str, str], dict | None]] = {}
+        self._transforms: dict[int, np.ndarray | None] = {}
+        self._geometry: dict[tuple[int, tuple[float, float]], object] = {}
+        self.count = 0
+        self.drawn: list[Drawn] = []
+
+    def note(self, message: str) -> None:
+        self.notes.setdefault(f"{self.name}: {message}", None)
+
+    def style(self, node: Node, parent: dict[str, str] | None) -> dict[str, str]:
+        """The computed style, one shared dict per element and parent style (``<use>`` copies reuse it)."""
+        key = (id(node), id(parent))
+        hit = self._computed.get(key)
+        if hit is not None:
+            return hit[0]
+        declared = self._declared.get(id(node))
+        if declared is None:
+            declared = self._declared[id(node)] = self.sheet.declared(node)
+        style = computed_style(declared, parent)
+        self._computed[key] = (style, parent)  # the parent kept alive: its id stays unique
+        return style
+
+    def context(self, target: Node, base: np.ndarray, ref: tuple[float, float]) -> _Visit:
+        """A visit of a picked element with the transforms and styles of its ancestors."""
+        chain = []
+        node = target.parent
+        while node is not None:
+            chain.append(node)
+            node = node.parent
+        ctm, parent, alpha = base, None, 1.0
+        for anc in reversed(chain):
+            style = self.style(anc, parent)
+            if anc.parent is not None:
+                ctm, ref = self.own_frame(anc, ctm, ref)
+            alpha *= opacity(style["opacity"])
+            parent = style
+        return _Visit(target, ctm, parent, alpha, ref, (), True)
+
+    def own_frame(self, node: Node, ctm: np.ndarray, ref: tuple[float, float], use: Node | None = None
+                  ) -> tuple[np.ndarray, tuple[float, float]]:
+        """``ctm`` with the element's transform (and viewport, for a nested ``svg``) applied."""
+        text = node.attrib.get("transform")
+        if text is not None:
+            if id(node) not in self._transforms:
+                self._transforms[id(node)] = parse_transform(text)
+            m = self._transforms[id(node)]
+            if m is None:
+                self.note(f"element {label(node)} has a malformed transform {text[:40]!r}; it is ignored")
+            else:
+                with np.errstate(all="ignore"):  # out of range: refused where the coordinates are checked
+                    ctm = ctm @ m
+        if node.tag == "svg" and node.parent is not None or node.tag == "symbol" and use is not None:
+            sized = use if use is not None and node.tag == "symbol" else node
+            x = _length(node, "x", ref[0]) or 0.0 if node.tag == "svg" else 0.0
+            y = _length(node, "y", ref[1]) or 0.0 if node.tag == "svg" else 0.0
+            w = _length(sized, "width", ref[0])
+            h = _length(sized, "height", ref[1])
+            w, h = (ref[0] if w is None else w), (ref[1] if h is None else h)
+            with np.errstate(all="ignore"):
+                ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+            vb = parse_viewbox(node.attrib.get("viewBox"))
+            if vb is not None and w > 0 and h > 0:
+                with np.errstate(all="ignore"):
+                    ctm = ctm @ viewbox_transform(vb, 0.0, 0.0, w, h, node.attrib.get("preserveAspectRatio"))
+                ref = (vb[2], vb[3])
+            else:
+                ref = (w, h)
+        return ctm, ref
+
+    def run(self, stack: list[_Visit]) -> list[Drawn]:
+        while stack:
+            v = stack.pop()
+            self.count += 1
+            if self.count > self.max_elements:
+                raise InputLimitError(self.name, f"draws more than {self.max_elements} elements, counting each "
+                                      "copy <use> makes", "max_elements", self.max_elements)
+            node, tag = v.node, v.node.tag
+            if tag is None:
+                continue
+            style = self.style(node, v.parent)
+            if style["display"].strip().lower() == "none" and not v.forced:
+                continue
+            if tag in _LEFT_OUT:
+                self.note(f"{_LEFT_OUT[tag]} cannot be read and are left out")
+                continue
+            if tag not in SHAPES and tag not in _CONTAINERS and tag != "use":
+                continue
+            if tag == "symbol" and not (v.forced or v.via):
+                continue
+            alpha = v.alpha * opacity(style["opacity"])
+            if alpha <= 0.0:
+                continue
+            ctm, ref = self.own_frame(node, v.ctm, v.ref, use=v.chain[-1] if v.via and tag == "symbol" else None)
+            if tag == "use":
+                self.use(node, ctm, style, alpha, ref, v.chain, stack)
+            elif tag == "circle" and node.attrib.get("id", "").startswith("pin-"):
+                continue  # a named point for the morph (pin_points), not a shape
+            elif tag in SHAPES:
+                self.shape(node, ctm, style, alpha, ref, v.via)
+            else:
+                children = node.children if tag != "switch" else node.children[:1]
+                for child in reversed(children):
+                    stack.append(_Visit(child, ctm, style, alpha, ref, v.chain, False, v.via))
+        return self.drawn
+
+    def use(self, node: Node, ctm, style, alpha, ref, chain, stack) -> None:
+        href = node.attrib.get("href", "").strip()
+        where = f"the <use> {label(node)}"
+        if not href:
+            return
+        if not href.startswith("#"):
+            self.note(f"{where} refers to another file ({href[:60]}); it is not read (nothing is fetched)")
+            return
+        target = self.doc.ids.get(href[1:])
+        if target is None:
+            self.note(f"{where} refers to {href[:60]!r}, which the file does not hold; left out")
+            return
+        ancestors = set()
+        up = node
+        while up is not None:
+            ancestors.add(id(up))
+            up = up.parent
+        if target is node or node in chain or id(target) in ancestors:
+            self.note(f"{where} refers to itself or to a <use> that contains it (a cycle); left out")
+            return
+        x, y = _length(node, "x", ref[0]) or 0.0, _length(node, "y", ref[1]) or 0.0
+        with np.errstate(all="ignore"):
+            ctm = ctm @ np.array([[1.0, 0.0, x], [0.0, 1.0, y], [0.0, 0.0, 1.0]])
+        stack.append(_Visit(target, ctm, style, alpha, ref, chain + (node,), False, f" used at line {node.line}"))
+
+    def shape(self, node: Node, ctm, style, alpha, ref, via: str) -> None:
+        tag, name = node.tag, label(node) + via
+        if style["visibility"].strip().lower() in ("hidden", "collapse"):
+            return
+        try:
+            key = (id(node), ref)
+            if key not in self._geometry:
+                self._geometry[key] = self.geometry(node, ref)
+            geometry = self._geometry[key]
+        except PathDataError as exc:
+            what = "points" if tag in ("polyline", "polygon") else "path data"
+            raise InputFileError(f"{self.name}: malformed {what} in element {name}: {exc}") from None
+        if geometry is None or not geometry[0]:
+            return
+        subpaths, closed = geometry
+        current = rgba_or(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
+        fill = resolve_paint(style["fill"], current, self.doc.ids, self.note)
+        stroke = resolve_paint(style["stroke"], current, self.doc.ids, self.note)
+        fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * opacity(style["fill-opacity"]) * alpha
+        stroke_alpha = 0.0 if stroke is None else stroke[3] * opacity(style["stroke-opacity"]) * alpha
+        linear, offset = ctm[:2, :2], ctm[:2, 2]
+        with np.errstate(all="ignore"):  # huge transforms: refused below as not finite
+            scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
+        width = parse_length(style["stroke-width"], math.hypot(*ref) / math.sqrt(2), 1.0)
+        width = max(width, 0.0) * scale if math.isfinite(scale) else 0.0
+        if stroke_alpha <= 0.0 or width <= 0.0:
+            stroke_alpha, width = 0.0, 0.0
+        if fill_alpha <= 0.0 and stroke_alpha <= 0.0:
+            return
+        filled = fill_alpha > 0.0
+        if filled or tag in _CLOSED_SHAPES:
+            closed = [True] * len(closed)
+        with np.errstate(all="ignore"):
+            pieces = [_mapped(s, linear, offset) for s in subpaths]
+        for s in pieces:
+            for p in s:
+                arrays = (p.center, p.u, p.v) if isinstance(p, EllipticalArc) else (p,)
+                if not all(np.isfinite(a).all() for a in arrays):
+                    raise InputFileError(f"{self.name}: element {name} has coordinates that are not finite "
+                                         "(after its transforms)")
+        base_fill = fill if fill is not None else stroke or (0.0, 0.0, 0.0, 1.0)
+        base_stroke = stroke if stroke is not None else base_fill
+        paint = Paint(fill=(*base_fill[:3], fill_alpha), stroke=(*base_stroke[:3], stroke_alpha), stroke_width=width)
+        rule = style["fill-rule"].strip().lower()
+        self.drawn.append(Drawn(node, name, pieces, closed, "evenodd" if rule == "evenodd" else "nonzero",
+                                filled, paint))
+
+    def geometry(self, node: Node, ref: tuple[float, float]):
+        tag = node.tag
+        if tag == "path":
+            return parse_path(node.attrib.get("d", ""))
+        if tag in ("polyline", "polygon"):
+            return points_shape(parse_points(node.attrib.get("points", "")), tag == "polygon")
+        diag = math.hypot(*ref) / math.sqrt(2)
+
+        def get(attr: str, axis: str) -> float | None:
+            value = parse_length(node.attrib.get(attr), {"x": ref[0], "y": ref[1]}.get(axis, diag))
+            return value if value is None or math.isfinite(value) else None
+
+        return basic_shape(tag, get)
+
+
+def _length(node: Node, name: str, reference: float) -> float | None:
+    return parse_length(node.attrib.get(name), reference)
+
+
+def _mapped(pieces: list[object], linear: np.ndarray, offset: np.ndarray) -> list[object]:
+    out = []
+    for p in pieces:
+        if isinstance(p, EllipticalArc):
+            out.append(p.mapped(linear, offset))
+        else:
+            out.append(p @ linear.T + offset)
+    return out

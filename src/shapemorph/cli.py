@@ -7,8 +7,10 @@ stderr and exit code 1; usage errors exit with 2 (argparse); success is 0.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import signal
 import sys
 import time
 import warnings
@@ -157,20 +159,29 @@ def _matching_options(p: argparse.ArgumentParser) -> None:
 
 
 def _render_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG)")
+    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
     g.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="frame size in pixels (default: 512x512)")
     g.add_argument("--fps", type=_number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
     g.add_argument("--duration", type=_number(0.0, 3600.0, strict_low=True), metavar="SECONDS",
                    help="length of the animation; sets the frame count from --fps (instead of --frames)")
-    g.add_argument("--fill", default="#1f77b4", help="fill colour (CSS name or #rrggbb; default #1f77b4)")
-    g.add_argument("--stroke", default=None, help="outline colour (default: none)")
-    g.add_argument("--stroke-width", type=_number(0.0), default=0.0, metavar="PX", help="outline width in pixels")
+    g.add_argument("--fill", default=None,
+                   help="fill colour of closed parts (CSS name, #rrggbb, #rrggbbaa or 'none'); "
+                        "default: the inputs' own fills, else #1f77b4")
+    g.add_argument("--stroke", default=None,
+                   help="outline colour, also the colour of open curves ('none': no outline); "
+                        "default: the inputs' own strokes, else no outline (open curves: the fill colour)")
+    g.add_argument("--stroke-width", type=_number(0.0), default=None, metavar="PX",
+                   help="outline and curve width in pixels; default: the inputs' own widths, "
+                        "else 0.8%% of the smaller side of --size")
     g.add_argument("--background", default="white", help="background colour, or 'transparent' where the format allows")
     g.add_argument("--easing", choices=["linear", "ease-in-out"], default="linear", help="timing of the animation")
     g.add_argument("--loop", choices=["forward", "pingpong"], default="forward", help="play once forward, or forward and back")
     g.add_argument("--animate", action="store_true", help="SVG output: an animated SVG (SMIL) instead of a filmstrip")
-    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "frames"],
+    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "lottie", "frames"],
                    help="output format (default: from the extension of -o)")
+    g.add_argument("--max-frames", type=_positive_int, default=MAX_FRAMES, metavar="N",
+                   help=f"refuse to write more frames than this (default: {MAX_FRAMES}); MP4, PNG frames and JSON "
+                        "are written frame by frame, so a higher limit costs only time and disk")
 
 
 _SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
@@ -209,12 +220,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("morph", help="morph one shape into another and write the frames",
                        description="Morph SRC into DST. The output format follows the extension of -o: "
                                    ".json (frames as data), .svg (filmstrip; --animate for SMIL), .gif, .apng/.png, "
-                                   ".mp4, .html (player), or a folder ending in / for PNG frames.")
+                                   ".mp4, .html (player), .lottie.json (Lottie animation), or a folder ending in / "
+                                   "for PNG frames.")
     p.add_argument("src", metavar="SRC", help="source shape file")
     p.add_argument("dst", metavar="DST", help="target shape file")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N",
-                   help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50)")
+                   help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50; "
+                        "at most --max-frames)")
     p.add_argument("--method", choices=["hierarchical", "intrinsic", "linear"], default="hierarchical",
                    help="interpolation (default: hierarchical, Yang & Feng 2009)")
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
@@ -358,16 +371,7 @@ def _check_outputs_early(args) -> None:
     """Refuse unusable output paths before any work, so that a long morph does not fail at its end."""
     output = getattr(args, "output", None)
     if args.command in ("morph", "demo"):
-        try:
-            kind = shapemorph.io.save_format(output, getattr(args, "to_fmt", None))
-        except ShapemorphError as exc:
-            raise _Failure(str(exc)) from None
-        if kind == "frames":
-            parent = Path(output.rstrip("/\\") or ".").parent
-            if not parent.is_dir():
-                raise _Failure(f"{output}: the folder {parent} does not exist")
-        else:
-            shapemorph.io.check_output_path(output)
+        shapemorph.io.check_output(output, getattr(args, "to_fmt", None))
     elif output:
         shapemorph.io.check_output_path(output)
     for figure in (getattr(args, "figure", None), getattr(args, "filmstrip", None)):
@@ -428,9 +432,10 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
     frames = args.frames if args.frames is not None or default_still is None else default_still
     if args.duration is not None:
         frames = max(2, int(round(args.duration * args.fps)))
-    if frames is not None and frames > MAX_FRAMES:
-        raise UsageError(f"{frames} frames is more than the {MAX_FRAMES} shapemorph writes; "
-                         "use fewer --frames, a shorter --duration or a lower --fps")
+    limit = getattr(args, "max_frames", MAX_FRAMES)
+    if frames is not None and frames > limit:
+        raise UsageError(f"{frames} frames is more than --max-frames {limit}; "
+                         "use fewer --frames, a shorter --duration or a lower --fps, or raise --max-frames")
     kind = shapemorph.io.save_format(args.output, args.to_fmt)
     n = frames if frames is not None else 50
     if kind in ("gif", "apng") and n * args.size[0] * args.size[1] > _MAX_BUFFERED_PIXELS:
@@ -440,7 +445,7 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
     with warnings.catch_warnings(record=True) as caught:  # as one-line warnings, not Python's two
         warnings.simplefilter("always")
         m.save(args.output, frames=frames, fmt=args.to_fmt, animate=args.animate, easing=args.easing,
-               loop=args.loop, options=_render_settings(args), max_frames=MAX_FRAMES, progress=reporter.progress)
+               loop=args.loop, options=_render_settings(args), max_frames=limit, progress=reporter.progress)
     _report_warnings(caught, reporter)
 
 
@@ -499,14 +504,37 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
 _COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "demo": _cmd_demo}
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every output being written is cleaned up."""
+
+
+def _terminate(signum, frame) -> None:  # noqa: ANN001 - signal handler
+    raise _Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """While the command runs, SIGTERM unwinds like Ctrl-C (temporary files removed, old outputs kept)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     reporter = _Reporter(getattr(args, "quiet", False))
     try:
-        _check_outputs_early(args)
-        return _COMMANDS[args.command](args, reporter)
+        with _sigterm_as_interrupt():
+            _check_outputs_early(args)
+            return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
         _SUBPARSERS.get(args.command, parser).print_usage(sys.stderr)
         print(f"shapemorph {args.command}: error: {exc}", file=sys.stderr)
@@ -516,8 +544,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILURE
     except OSError as exc:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        print(f"shapemorph: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"shapemorph: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
+    except _Terminated:
+        print("shapemorph: terminated", file=sys.stderr)
+        return 128 + signal.SIGTERM
     except KeyboardInterrupt:
         print("shapemorph: interrupted", file=sys.stderr)
         return 130

@@ -23,6 +23,7 @@ from shapemorph.errors import InputFileError, MissingDependencyError
 from shapemorph.examples import example_path
 from shapemorph.io.atomic import atomic_path
 from shapemorph.io.render import RenderOptions, frame_times
+from shapemorph.shape import as_shape
 
 
 def leftovers(folder: Path) -> list[str]:
@@ -32,7 +33,7 @@ def leftovers(folder: Path) -> list[str]:
 def square_frames(n: int = 4):
     ts = frame_times(n)
     sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
-    return [[sq * (1 + t)] for t in ts], [False], ts
+    return [as_shape(sq * (1 + t)) for t in ts], ts
 
 
 def test_success_renames_with_the_usual_permissions(tmp_path):
@@ -52,7 +53,9 @@ def test_success_renames_with_the_usual_permissions(tmp_path):
 def test_any_error_leaves_the_existing_file_and_no_temporary(tmp_path, error):
     target = tmp_path / "out.txt"
     target.write_text("precious")
-    with pytest.raises(error):
+    # An OSError while writing becomes the one-line error naming the output.
+    with pytest.raises(InputFileError if error is OSError else error,
+                       match="out.txt: cannot be written" if error is OSError else None):
         with atomic_path(target) as tmp:
             tmp.write_text("half a fi")
             raise error("stop")
@@ -72,17 +75,18 @@ def _writers():
     """(name, write(path)) for every writer of the package."""
     from shapemorph.io.html_writer import write_html
     from shapemorph.io.json_writer import write_json
+    from shapemorph.io.lottie_writer import write_lottie
     from shapemorph.io.raster_writer import write_apng, write_gif
     from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
     from shapemorph.io.video_writer import write_mp4
     from shapemorph.viz.figures import features_figure
 
-    frames, holes, ts = square_frames()
+    frames, ts = square_frames()
     small = RenderOptions(size=(16, 16))
-    sq = frames[0][0]
+    sq = frames[0].contours[0]
 
     def frames_writer(fn):
-        return lambda path: fn(path, frames, holes, ts, options=small)
+        return lambda path: fn(path, frames, ts, options=small)
 
     return {
         "out.json": lambda path: write_json(path, {"a": [1, 2]}),
@@ -92,6 +96,7 @@ def _writers():
         "m.apng": frames_writer(write_apng),
         "m.mp4": frames_writer(write_mp4),
         "m.html": frames_writer(write_html),
+        "m.lottie.json": frames_writer(write_lottie),
         "fig.png": lambda path: features_figure(path, sq, np.array([0, 2])),
     }
 

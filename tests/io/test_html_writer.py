@@ -15,7 +15,9 @@ import pytest
 
 from shapemorph.errors import InputFileError
 from shapemorph.io.html_writer import write_html
-from shapemorph.io.render import RenderOptions, frame_times, view_transform
+from shapemorph.io.render import RenderOptions, frame_times
+from shapemorph.io.view import view_transform
+from shapemorph.shape import Shape
 
 
 def circle(n: int, r: float, *, clockwise: bool = False) -> np.ndarray:
@@ -33,8 +35,8 @@ def ring_to_square(n_frames: int = 6, *, loop: str = "forward"):
     ts = frame_times(n_frames, loop=loop)
     src = [circle(48, 1.0), circle(48, 0.4, clockwise=True)]
     tgt = [square(48, 1.3), circle(48, 0.6, clockwise=True)]
-    frames = [[(1 - t) * a + t * b for a, b in zip(src, tgt)] for t in ts]
-    return frames, [False, True], ts
+    frames = [Shape(tuple((1 - t) * a + t * b for a, b in zip(src, tgt)), (False, True), (-1, 0)) for t in ts]
+    return frames, ts
 
 
 class _Elements(HTMLParser):
@@ -71,6 +73,7 @@ def subpaths(d: str) -> list[np.ndarray]:
 
 
 def assert_path_matches(d: str, frame, view, tol: float) -> None:
+    frame = frame.contours if isinstance(frame, Shape) else frame
     parts = subpaths(d)
     assert len(parts) == len(frame)
     for part, contour in zip(parts, frame):
@@ -81,29 +84,32 @@ def assert_path_matches(d: str, frame, view, tol: float) -> None:
 
 
 def test_page_structure_and_embedded_frames(tmp_path):
-    frames, holes, ts = ring_to_square(7)
+    frames, ts = ring_to_square(7)
     opts = RenderOptions(size=(300, 200), fps=10)
-    out = write_html(tmp_path / "p.html", frames, holes, ts, options=opts)
+    out = write_html(tmp_path / "p.html", frames, ts, options=opts)
     page = parse(out)
     assert page.by_id("t")["tag"] == "input" and page.by_id("t")["type"] == "range"
     assert page.by_id("t")["min"] == "0" and page.by_id("t")["max"] == "6"
     assert page.by_id("play")["tag"] == "button"
     assert page.by_id("speed")["tag"] == "select" and page.by_id("loop")["tag"] == "select"
-    shape = page.by_id("shape")
-    assert shape["tag"] == "path" and shape["fill-rule"] == "evenodd"
+    assert page.by_id("shape")["tag"] == "g"  # the layers' paths are made by the script
     data = json.loads(page.data["data"])
+    (layer,) = data["layers"]  # the ring and its hole: one compound path, filled
+    assert layer["contours"] == [0, 1] and layer["closed"] is True
+    fill, stroke, width = layer["styles"][0]
+    assert fill == [round(v / 255, 4) for v in (31, 119, 180)] + [1.0] and stroke is None
     assert len(data["frames"]) == 7 and data["fps"] == 10 and (data["width"], data["height"]) == (300, 200)
     np.testing.assert_allclose(data["ts"], ts, atol=1e-6)
     view = view_transform(frames, opts)
     for i in (0, 6):
-        for flat, contour in zip(data["frames"][i], frames[i]):
+        for flat, contour in zip(data["frames"][i], frames[i].contours):
             pts = np.array(flat, dtype=float).reshape(-1, 2) * data["unit"]
             np.testing.assert_allclose(pts, view.apply(contour), atol=data["unit"])
 
 
 def test_page_is_self_contained(tmp_path):
-    frames, holes, ts = ring_to_square(3)
-    out = write_html(tmp_path / "p.html", frames, holes, ts)
+    frames, ts = ring_to_square(3)
+    out = write_html(tmp_path / "p.html", frames, ts)
     text = out.read_text(encoding="utf-8")
     assert not re.search(r"https?:|ftp:|//[a-z0-9]", text, re.I)
     page = parse(out)
@@ -118,8 +124,8 @@ def test_page_is_self_contained(tmp_path):
 
 
 def test_pingpong_sequence_stores_one_sweep(tmp_path):
-    frames, holes, ts = ring_to_square(9, loop="pingpong")  # 0 .. 1 .. 0
-    page = parse(write_html(tmp_path / "p.html", frames, holes, ts))
+    frames, ts = ring_to_square(9, loop="pingpong")  # 0 .. 1 .. 0
+    page = parse(write_html(tmp_path / "p.html", frames, ts))
     assert len(json.loads(page.data["data"])["frames"]) == 5
     assert page.by_id("t")["max"] == "4"
     selected = [a.get("value") for t, a in page.elements if t == "option" and "selected" in a]
@@ -128,13 +134,14 @@ def test_pingpong_sequence_stores_one_sweep(tmp_path):
 
 def test_file_size_is_modest(tmp_path):
     a = np.linspace(0, 2 * np.pi, 1000, endpoint=False)
-    frames = [[np.c_[np.cos(a), np.sin(a)] * (1 + 0.3 * t * np.sin(5 * a))[:, None]] for t in np.linspace(0, 1, 120)]
-    out = write_html(tmp_path / "big.html", frames, [False], np.linspace(0, 1, 120))
+    frames = [Shape((np.c_[np.cos(a), np.sin(a)] * (1 + 0.3 * t * np.sin(5 * a))[:, None],), (False,), (-1,))
+              for t in np.linspace(0, 1, 120)]
+    out = write_html(tmp_path / "big.html", frames, np.linspace(0, 1, 120))
     assert out.stat().st_size < 12 * 2 * 1000 * 120  # under 12 bytes per coordinate
 
 
 def test_html_atomic_and_bad_path(tmp_path):
-    frames, holes, ts = ring_to_square(4)
+    frames, ts = ring_to_square(4)
     target = tmp_path / "p.html"
     target.write_text("keep")
 
@@ -143,11 +150,11 @@ def test_html_atomic_and_bad_path(tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        write_html(target, frames, holes, ts, progress=interrupt)
+        write_html(target, frames, ts, progress=interrupt)
     assert target.read_text() == "keep"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["p.html"]
     with pytest.raises(InputFileError):
-        write_html(tmp_path / "nope" / "p.html", frames, holes, ts)
+        write_html(tmp_path / "nope" / "p.html", frames, ts)
 
 
 # ---------------------------------------------------------------- in a browser
@@ -195,9 +202,9 @@ def run_selftest(page, tmp_path) -> dict:
 
 @needs_chromium
 def test_player_in_headless_chromium(tmp_path):
-    frames, holes, ts = ring_to_square(9)
+    frames, ts = ring_to_square(9)
     opts = RenderOptions(size=(240, 200), fps=10)
-    page = write_html(tmp_path / "player.html", frames, holes, ts, options=opts)
+    page = write_html(tmp_path / "player.html", frames, ts, options=opts)
     result = run_selftest(page, tmp_path)
     view = view_transform(frames, opts)
     tol = max(opts.size) / 10000 + 0.006  # storage unit + two printed decimals

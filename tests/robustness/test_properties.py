@@ -220,11 +220,13 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
 
     from shapemorph.io.readers import read as read_shape
     from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
+    from shapemorph.shape import Shape
 
     tmp = tmp_path_factory.mktemp("svg")
     _, ts, F = _frames(P, Q, side_by_side=True)
     out = tmp / "m.svg"
-    (write_animated_svg if animate else write_svg_filmstrip)(out, [[f] for f in F], [False], ts)
+    frames = [Shape((f,), (False,), (-1,)) for f in F]
+    (write_animated_svg if animate else write_svg_filmstrip)(out, frames, ts)
     root = ET.parse(out).getroot()
     paths = [e for e in root.iter() if e.tag.endswith("path")]
     if animate:
@@ -232,7 +234,7 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
         assert len(paths) == 1 and len(anim.get("values").split(";")) == len(ts)
     else:
         assert len(paths) == len(ts)
-    shape = read_shape(out, element="shape" if animate else "frame-0000")
+    shape = read_shape(out, element="layer-0" if animate else "frame-0000-layer-0")
     _same_shape(shape.contours[0], F[0], 1e-3)
 
 
@@ -240,7 +242,8 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
 @given(P=polygons(max_n=200), Q=polygons(max_n=200))
 def test_raster_output_traces_back(ext, P, Q, tmp_path_factory):
     from shapemorph.io.readers import read as read_shape
-    from shapemorph.io.render import RenderOptions, view_transform
+    from shapemorph.io.render import RenderOptions
+    from shapemorph.io.view import view_transform
     from shapemorph.io.writers import write_frames
     from shapemorph.shape import Shape
 
@@ -255,7 +258,7 @@ def test_raster_output_traces_back(ext, P, Q, tmp_path_factory):
     holes = [shapely.Polygon(c) for c, h in zip(shape.contours, shape.holes) if h]
     traced = shapely.difference(shapely.union_all(outer), shapely.union_all(holes))
     # The drawn outline in the image's own frame (pixels, y up).
-    uv = view_transform([[F[0]]], options).apply(F[0])
+    uv = view_transform([frame], options).apply(F[0])
     drawn = shapely.Polygon(np.column_stack([uv[:, 0], options.size[1] - uv[:, 1]]))
     # Anti-aliasing and tracing move the boundary by about half a pixel, thin spikes vanish.
     error_px2 = shapely.symmetric_difference(traced, drawn).area

@@ -3,8 +3,8 @@
 :func:`read` reads a shape from JSON, CSV, NPY, SVG, images or font glyphs
 (:data:`~shapemorph.io.readers.READERS`); :func:`save_morph` (also
 :meth:`Morph.save <shapemorph.morph.Morph.save>`) writes a morph as JSON
-data, an SVG filmstrip or animation, GIF, APNG, MP4, an HTML player or PNG
-frames (:data:`~shapemorph.io.writers.WRITERS`); :func:`write_frames` writes
+data, an SVG filmstrip or animation, GIF, APNG, MP4, an HTML player, a
+Lottie animation or PNG frames (:data:`~shapemorph.io.writers.WRITERS`); :func:`write_frames` writes
 any sequence of shapes.
 """
 
@@ -12,13 +12,14 @@ from shapemorph.io.atomic import check_output_path
 from shapemorph.io.json_writer import match_document, morph_document, write_json
 from shapemorph.io.readers import FORMATS, format_for_path, read
 from shapemorph.io.render import RenderOptions, frame_times
-from shapemorph.io.save import save_format, save_morph
+from shapemorph.io.save import check_output, save_format, save_morph
 from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
 
 __all__ = [
     "FORMATS",
     "SUPPORTED_OUTPUTS",
     "RenderOptions",
+    "check_output",
     "check_output_path",
     "format_for_path",
     "frame_times",

@@ -1,16 +1,44 @@
-"""Atomic output files: write to a temporary file beside the target, rename on success."""
+"""Atomic outputs: write beside the target, flush to disk, rename on success.
+
+A file is written to a hidden temporary file in the target's folder, synced
+(``fsync``) and renamed over the target in one step, and the folder is
+synced, so a reader sees the old file or the complete new one and never a
+part.  A folder (PNG frames) is written as a fresh hidden sibling folder and
+then renamed into place, or swapped with the old folder in one step
+(``renameat2(RENAME_EXCHANGE)`` where Linux has it) before the old one is
+removed.  On any exception, including ``KeyboardInterrupt``, the temporary
+file or folder is removed and the target is left as it was.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
+import errno
 import os
-import tempfile
-from collections.abc import Iterator
+import secrets
+import shutil
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from shapemorph.errors import InputFileError
 
-__all__ = ["atomic_path", "check_output_path"]
+__all__ = ["atomic_folder", "atomic_path", "check_output_folder", "check_output_path", "cannot_write"]
+
+_TEMP_SUFFIX = ".part"
+
+
+def cannot_write(target: str | os.PathLike[str], exc: OSError) -> InputFileError:
+    """The one-line error for an output that could not be written (disk full, too large, read-only...)."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    if exc.errno == errno.EFBIG:
+        reason += " (the file size limit was reached)"
+    return InputFileError(f"{target}: cannot be written ({reason})")
+
+
+def _parent(p: Path) -> Path:
+    return p.parent if str(p.parent) else Path(".")
 
 
 def check_output_path(path: str | os.PathLike[str]) -> Path:
@@ -22,7 +50,7 @@ def check_output_path(path: str | os.PathLike[str]) -> Path:
         If the folder does not exist, is not writable, or ``path`` is a folder.
     """
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
+    parent = _parent(p)
     if p.is_dir():
         raise InputFileError(f"{p}: is a folder, expected a file name")
     if not parent.is_dir():
@@ -32,28 +60,176 @@ def check_output_path(path: str | os.PathLike[str]) -> Path:
     return p
 
 
+def check_output_folder(path: str | os.PathLike[str], replaceable: Callable[[str], bool]) -> Path:
+    """Fail early if the folder ``path`` cannot be written or replaced as a whole.
+
+    Parameters
+    ----------
+    path : str or path-like
+    replaceable : callable
+        ``replaceable(name)`` tells whether a file already in the folder may
+        be dropped with the old folder (e.g. an old frame).
+
+    Raises
+    ------
+    InputFileError
+        If ``path`` is a file, its parent is missing or not writable, or the
+        folder holds anything else (replacing it would delete that).
+    """
+    target = Path(path)
+    parent = _parent(target)
+    if target.exists() and not target.is_dir():
+        raise InputFileError(f"{target}: exists and is not a folder")
+    if not parent.is_dir():
+        raise InputFileError(f"{target}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputFileError(f"{target}: the folder {parent} is not writable")
+    if target.is_dir():
+        others = sorted(e.name for e in os.scandir(target) if not (e.is_file() and replaceable(e.name)))
+        if others:
+            shown = ", ".join(others[:3]) + (", ..." if len(others) > 3 else "")
+            raise InputFileError(f"{target}: holds other files ({shown}); the frames replace the folder as a "
+                                 "whole, so write them into a new or empty folder")
+    return target
+
+
+def _fsync_path(path: Path, *, folder: bool = False) -> None:
+    fd = os.open(path, os.O_RDONLY | (getattr(os, "O_DIRECTORY", 0) if folder else 0))
+    try:
+        os.fsync(fd)
+    except OSError as exc:  # some file systems cannot sync folders; the data itself was synced
+        if not folder or exc.errno not in (errno.EINVAL, errno.ENOTSUP, errno.EBADF):
+            raise
+    finally:
+        os.close(fd)
+
+
+def _temp_name(target: Path) -> Path:
+    return _parent(target) / f".{target.name}.{secrets.token_hex(6)}{_TEMP_SUFFIX}"
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path in the destination folder; rename it to ``path`` on success.
+    """Yield a temporary path in the destination folder; sync and rename it to ``path`` on success.
 
-    On any exception (including ``KeyboardInterrupt``) the temporary file is
-    removed and an existing file at ``path`` is left untouched.
+    The temporary file exists (empty, with the permissions a plain
+    ``open()`` would give) when the block starts; the block writes it.
+
+    Raises
+    ------
+    InputFileError
+        If the file cannot be created or written (a read-only folder, a full
+        disk, the file size limit...): one line naming ``path``.
     """
     target = check_output_path(path)
+    tmp = _temp_name(target)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
-    except OSError as exc:  # e.g. /proc, a read-only mount: os.access cannot tell
-        raise InputFileError(f"{target}: cannot be written ({exc.strerror or exc})") from None
-    os.close(fd)
-    tmp_path = Path(tmp)
-    # mkstemp creates 0600; give the file the permissions a plain open() would.
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp_path, 0o666 & ~umask)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, target)
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # 0o666 & ~umask
+        except OSError as exc:  # e.g. /proc, a read-only mount: os.access cannot tell
+            raise cannot_write(target, exc) from None
+        try:
+            yield tmp
+            _fsync_path(tmp)
+            os.replace(tmp, target)
+            _fsync_path(_parent(target), folder=True)
+        except OSError as exc:
+            raise cannot_write(target, exc) from exc
     except BaseException:
         with contextlib.suppress(OSError):
-            tmp_path.unlink()
+            tmp.unlink()
         raise
+
+
+def _exchange_function() -> Callable[[Path, Path], bool] | None:
+    """``exchange(a, b)`` swapping two paths in one step (Linux ``renameat2``), or None."""
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError, TypeError):
+        return None
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    at_fdcwd, rename_exchange = -100, 2
+
+    def exchange(a: Path, b: Path) -> bool:
+        if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+            return True
+        code = ctypes.get_errno()
+        if code in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):
+            return False  # not supported here: the caller falls back to two renames
+        raise OSError(code, os.strerror(code), str(b))
+
+    return exchange
+
+
+_EXCHANGE = _exchange_function() if os.name == "posix" else None
+
+
+def _put_in_place(tmp: Path, target: Path) -> Path | None:
+    """Move the folder ``tmp`` to ``target``; returns the old folder to remove, if any."""
+    try:
+        os.rename(tmp, target)  # a new folder: one step; fails if one exists meanwhile
+        return None
+    except OSError as exc:
+        if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY, errno.EISDIR, errno.ENOTDIR):
+            raise
+    if _EXCHANGE is not None and _EXCHANGE(tmp, target):
+        return tmp  # tmp now holds the old folder
+    old = _temp_name(target)
+    os.rename(target, old)
+    try:
+        os.rename(tmp, target)
+    except BaseException:
+        os.rename(old, target)
+        raise
+    return old
+
+
+def _remove_tree(path: Path) -> None:
+    """Remove a temporary folder, finishing the job if interrupted once."""
+    try:
+        shutil.rmtree(path, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(path, ignore_errors=True)
+        raise
+
+
+@contextlib.contextmanager
+def atomic_folder(path: str | os.PathLike[str], replaceable: Callable[[str], bool]) -> Iterator[Path]:
+    """Yield a fresh temporary folder beside ``path``; put it in place of ``path`` on success.
+
+    An existing folder at ``path`` (which may hold only files for which
+    ``replaceable(name)`` is true, see :func:`check_output_folder`) is
+    replaced as a whole.  Every file in the new folder, the folder and its
+    parent are synced first.  Two writers racing for the same folder leave
+    one of their folders, complete.
+
+    Raises
+    ------
+    InputFileError
+        See :func:`check_output_folder`; and if the folder cannot be written.
+    """
+    target = check_output_folder(path, replaceable)
+    tmp = _temp_name(target)
+    old: Path | None = None
+    try:
+        try:
+            os.mkdir(tmp)  # default mode honours the umask, like any new folder
+        except OSError as exc:
+            raise cannot_write(target, exc) from None
+        try:
+            yield tmp
+            for entry in os.scandir(tmp):
+                _fsync_path(Path(entry.path))
+            _fsync_path(tmp, folder=True)
+            old = _put_in_place(tmp, target)
+            _fsync_path(_parent(target), folder=True)
+        except OSError as exc:
+            raise cannot_write(target, exc) from exc
+    except BaseException:
+        _remove_tree(tmp)
+        raise
+    finally:
+        if old is not None:
+            _remove_tree(old)

@@ -23,7 +23,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.io.atomic import atomic_path, check_output_path
-from shapemorph.io.render import RenderOptions, as_frames, as_times, view_transform
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.style import Style, layer_style, plan
+from shapemorph.shape import Shape
 
 __all__ = ["write_html"]
 
@@ -49,7 +51,7 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
 </head>
 <body>
 <svg id="view" width="{width}" height="{height}" viewBox="0 0 {width} {height}" role="img" aria-label="{title}">
-{background}<path id="shape" fill="{fill}" fill-rule="evenodd"{stroke} d=""/>
+{background}<g id="shape"></g>
 </svg>
 <div id="controls">
 <button id="play" type="button" aria-pressed="false">Play</button>
@@ -65,31 +67,63 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
 (function () {{
   "use strict";
   var D = JSON.parse(document.getElementById("data").textContent);
-  var N = D.frames.length, U = D.unit;
   var shape = document.getElementById("shape"), slider = document.getElementById("t");
+  var N = D.frames.length, U = D.unit, NS = shape.namespaceURI;
   var playBtn = document.getElementById("play"), speedSel = document.getElementById("speed");
   var loopSel = document.getElementById("loop"), tval = document.getElementById("tval");
   var pos = 0, dir = 1, playing = false, last = null, ticking = false, pending = null;
+  var paths = D.layers.map(function (L) {{
+    var el = document.createElementNS(NS, "path");
+    el.setAttribute("class", "layer");
+    el.setAttribute("fill-rule", "nonzero");
+    el.setAttribute("stroke-linejoin", "round");
+    el.setAttribute("stroke-linecap", "round");
+    shape.appendChild(el);
+    return el;
+  }});
 
-  function pathAt(p) {{
-    var i = Math.max(0, Math.min(N - 1, Math.floor(p))), s = p - i;
-    if (i >= N - 1) {{ i = N - 1; s = 0; }}
+  function layerPath(L, i, s) {{
     var A = D.frames[i], B = s > 0 ? D.frames[i + 1] : A, out = [];
-    for (var c = 0; c < A.length; c++) {{
-      var a = A[c], b = B[c], mix = s > 0 && b.length === a.length, pts = [];
+    for (var n = 0; n < L.contours.length; n++) {{
+      var c = L.contours[n], a = A[c], b = B[c], mix = s > 0 && b.length === a.length, pts = [];
       if (s > 0 && !mix && s >= 0.5) a = b;
       for (var k = 0; k < a.length; k += 2) {{
         var x = a[k], y = a[k + 1];
         if (mix) {{ x += (b[k] - x) * s; y += (b[k + 1] - y) * s; }}
         pts.push((x * U).toFixed(2) + "," + (y * U).toFixed(2));
       }}
-      out.push("M" + pts[0] + "L" + pts.slice(1).join(" ") + "Z");
+      out.push("M" + pts[0] + "L" + pts.slice(1).join(" ") + (L.closed ? "Z" : ""));
     }}
     return out.join("");
   }}
+  function colour(a, b, s) {{
+    if (!a || !b) return a || b;
+    return [0, 1, 2, 3].map(function (k) {{ return a[k] + (b[k] - a[k]) * s; }});
+  }}
+  function paint(el, name, c) {{
+    if (!c) {{ el.setAttribute(name, "none"); el.removeAttribute(name + "-opacity"); return; }}
+    el.setAttribute(name, "rgb(" + c.slice(0, 3).map(function (v) {{ return Math.round(v * 255); }}).join(",") + ")");
+    el.setAttribute(name + "-opacity", c[3].toFixed(4));
+  }}
+  function draw(i, s) {{
+    for (var l = 0; l < D.layers.length; l++) {{
+      var L = D.layers[l], S = L.styles, el = paths[l];
+      var a = S[Math.min(i, S.length - 1)], b = S[Math.min(i + (s > 0 ? 1 : 0), S.length - 1)];
+      el.setAttribute("d", layerPath(L, i, s));
+      paint(el, "fill", colour(a[0], b[0], s));
+      paint(el, "stroke", colour(a[1], b[1], s));
+      el.setAttribute("stroke-width", (a[2] + (b[2] - a[2]) * s).toFixed(3));
+    }}
+  }}
+  function pathAt(p) {{
+    var i = Math.max(0, Math.min(N - 1, Math.floor(p))), s = p - i;
+    if (i >= N - 1) {{ i = N - 1; s = 0; }}
+    draw(i, s);
+    return paths.map(function (el) {{ return el.getAttribute("d"); }}).join("");
+  }}
   function show(p) {{
     pos = Math.max(0, Math.min(N - 1, p));
-    shape.setAttribute("d", pathAt(pos));
+    pathAt(pos);
     slider.value = String(pos);
     var i = Math.min(N - 1, Math.floor(pos)), s = pos - i;
     var t = i < N - 1 ? D.ts[i] + (D.ts[i + 1] - D.ts[i]) * s : D.ts[N - 1];
@@ -144,20 +178,20 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
   show(0);
   window.shapemorph = {{
     show: show, play: play, pause: pause, frames: N,
-    path: function () {{ return shape.getAttribute("d"); }}
+    path: function () {{ return paths.map(function (el) {{ return el.getAttribute("d"); }}).join(""); }}
   }};
 
   if (location.hash === "#selftest") {{
     var r = {{ violations: [] }};
     document.addEventListener("securitypolicyviolation", function (e) {{ r.violations.push(e.blockedURI); }});
     function setSlider(v) {{ slider.value = String(v); slider.dispatchEvent(new Event("input")); }}
-    setSlider(0); r.first = shape.getAttribute("d");
-    setSlider(slider.max); r.last = shape.getAttribute("d");
+    setSlider(0); r.first = window.shapemorph.path();
+    setSlider(slider.max); r.last = window.shapemorph.path();
     setSlider(0);
     playBtn.click();
     var t0 = performance.now(); r.samples = [];
     var timer = setInterval(function () {{
-      r.samples.push(shape.getAttribute("d"));
+      r.samples.push(window.shapemorph.path());
       if (r.samples.length === 5) {{
         clearInterval(timer);
         r.playing = playing; r.elapsed_ms = performance.now() - t0;
@@ -185,10 +219,14 @@ def _forward_part(ts: np.ndarray) -> int:
     return ts.size
 
 
+def _style_row(style: Style) -> list:
+    rnd = lambda c: None if c is None else [round(float(v), 4) for v in c]  # noqa: E731
+    return [rnd(style.fill), rnd(style.stroke), round(float(style.stroke_width), 3)]
+
+
 def write_html(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
@@ -196,28 +234,28 @@ def write_html(
 ) -> Path:
     """Write one self-contained HTML page that plays the morph.
 
-    The page holds an inline ``<svg>`` whose ``<path id="shape">`` shows the
-    current frame (all contours as subpaths, ``fill-rule="evenodd"``), a
-    slider ``#t`` over the frames (0 shows the first, its maximum the last;
-    in between, neighbouring frames with equal vertex counts are blended), a
-    play/pause button ``#play``, a speed select ``#speed`` and a loop select
-    ``#loop`` (forward or ping-pong).  If ``ts`` rises and then falls (a
-    ping-pong sequence from :func:`~shapemorph.io.render.frame_times`), only
-    the rising sweep is stored and the player starts in ping-pong mode.
+    The page holds an inline ``<svg>`` whose ``<g id="shape">`` shows the
+    current frame, one ``<path class="layer">`` per layer (closed parts
+    filled with the nonzero rule, open curves stroked), a slider ``#t`` over
+    the frames (0 shows the first, its maximum the last; in between,
+    neighbouring frames with equal vertex counts are blended, and so are
+    their colours), a play/pause button ``#play``, a speed select ``#speed``
+    and a loop select ``#loop`` (forward or ping-pong).  If ``ts`` rises and
+    then falls (a ping-pong sequence from
+    :func:`~shapemorph.io.render.frame_times`), only the rising sweep is
+    stored and the player starts in ping-pong mode.
 
     Parameters
     ----------
     path : str or path-like
         Output file.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame (shown next to the slider).
     options : RenderOptions, optional
-        ``size``, ``fps`` (playback at speed 1), ``fill``, ``stroke``,
-        ``stroke_width``, ``background`` and ``margin_rel`` are used.
+        ``size``, ``fps`` (playback at speed 1), colours, widths,
+        ``background`` and ``margin_rel`` are used.
     progress : callable, optional
         ``progress(done, total)`` after each encoded frame.
 
@@ -227,33 +265,42 @@ def write_html(
         The written file.
     """
     check_output_path(path)
-    checked, _ = as_frames(frames, holes)
-    times = as_times(ts, len(checked))
+    drawing = plan(shapes, ts, options)
+    times = drawing.scan.times
     n_keep = _forward_part(times)
-    pingpong = n_keep < len(checked)
-    checked, times = checked[:n_keep], times[:n_keep]
-    view = view_transform(checked, options)
+    pingpong = n_keep < len(times)
+    view, scan = drawing.view, drawing.scan
     width, height = options.size
     unit = max(width, height) / _QUANT
     encoded = []
-    for i, frame in enumerate(checked):
-        encoded.append([np.rint(view.apply(c) / unit).astype(np.int64).ravel().tolist() for c in frame])
+    styles: list[list] = [[] for _ in drawing.layers]
+    for i, shape in enumerate(shapes):
+        if i >= n_keep:
+            break
+        encoded.append([
+            np.rint(view.apply(c[::-1] if rev else c) / unit).astype(np.int64).ravel().tolist()
+            for c, rev in zip(shape.contours, scan.reverse)
+        ])
+        for k, layer in enumerate(drawing.layers):
+            styles[k].append(_style_row(layer_style(layer, shape, options, view.scale)))
         if progress is not None:
             progress(i + 1, n_keep)
+    layers = [
+        {"contours": list(layer.contours), "closed": layer.filled,
+         "styles": rows if any(r != rows[0] for r in rows) else rows[:1]}
+        for layer, rows in zip(drawing.layers, styles)
+    ]
     data = {
         "width": width,
         "height": height,
         "unit": unit,
         "fps": float(options.fps),
-        "ts": [round(float(t), 6) for t in times],
+        "ts": [round(float(t), 6) for t in times[:n_keep]],
         "frames": encoded,
+        "layers": layers,
     }
     payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
     esc = lambda s: html.escape(str(s), quote=True)  # noqa: E731
-    stroke = ""
-    if options.draws_stroke:
-        stroke = (f' stroke="{esc(options.stroke)}" stroke-width="{options.stroke_width:g}"'
-                  ' stroke-linejoin="round"')
     background = "" if options.transparent else (
         f'<rect width="{width}" height="{height}" fill="{esc(options.background)}"/>\n')
     speeds = "".join(
@@ -264,8 +311,6 @@ def write_html(
         width=width,
         height=height,
         background=background,
-        fill=esc(options.fill),
-        stroke=stroke,
         last=n_keep - 1,
         speeds=speeds,
         fwd="" if pingpong else " selected",

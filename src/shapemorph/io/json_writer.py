@@ -24,7 +24,7 @@ import numpy as np
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path
 
-__all__ = ["match_document", "morph_document", "write_json"]
+__all__ = ["match_document", "morph_document", "write_json", "write_morph_json"]
 
 
 def _points(a: np.ndarray) -> list[list[float]]:
@@ -45,21 +45,15 @@ def match_document(corr) -> dict:
     }
 
 
-def morph_document(morph, ts: np.ndarray) -> dict:
-    """The ``morph`` JSON document of a :class:`~shapemorph.morph.Morph` at times ``ts``.
-
-    Besides the frames: the feature points and pairs of the main contour pair
-    (vertex indices of its own input contours), and for every output contour
-    its hole flag, parent, closed flag and ``[source, target]`` contour
-    indices (-1 where it appears or vanishes).
-    """
-    ts = np.asarray(ts, dtype=np.float64).reshape(-1)
+def _frame_entries(morph, ts: np.ndarray) -> list[dict]:
     lay = morph.layout
-    frames = morph.frames(ts)
+    return [{"t": float(t), "contours": [_points(c) for c in lay.contours(frame)]}
+            for t, frame in zip(ts, morph.frames(ts))]
+
+
+def _morph_fields(morph) -> dict:
+    lay = morph.layout
     return {
-        "frames": [
-            {"t": float(t), "contours": [_points(c) for c in lay.contours(frame)]} for t, frame in zip(ts, frames)
-        ],
         "source_features": np.asarray(morph.source_features).tolist(),
         "target_features": np.asarray(morph.target_features).tolist(),
         "pairs": np.asarray(morph.pairs).tolist(),
@@ -71,6 +65,18 @@ def morph_document(morph, ts: np.ndarray) -> dict:
     }
 
 
+def morph_document(morph, ts: np.ndarray) -> dict:
+    """The ``morph`` JSON document of a :class:`~shapemorph.morph.Morph` at times ``ts``.
+
+    Besides the frames: the feature points and pairs of the main contour pair
+    (vertex indices of its own input contours), and for every output contour
+    its hole flag, parent, closed flag and ``[source, target]`` contour
+    indices (-1 where it appears or vanishes).
+    """
+    ts = np.asarray(ts, dtype=np.float64).reshape(-1)
+    return {"frames": _frame_entries(morph, ts), **_morph_fields(morph)}
+
+
 def write_json(path: str | os.PathLike[str], document: dict) -> None:
     """Write ``document`` atomically (temporary file, then rename)."""
     with atomic_path(path) as tmp:
@@ -80,3 +86,27 @@ def write_json(path: str | os.PathLike[str], document: dict) -> None:
             except ValueError:  # NaN or infinity: JSON has no spelling for them
                 raise InvalidShapeError(f"{path}: the result holds NaN or infinity; nothing was written") from None
             fh.write("\n")
+
+
+def _dumps(value, path) -> str:
+    try:
+        return json.dumps(value, separators=(",", ":"), allow_nan=False)
+    except ValueError:  # NaN or infinity: JSON has no spelling for them
+        raise InvalidShapeError(f"{path}: the result holds NaN or infinity; nothing was written") from None
+
+
+def write_morph_json(path: str | os.PathLike[str], morph, ts: np.ndarray, *, chunk: int = 64) -> None:
+    """Write :func:`morph_document` atomically, computing and writing ``chunk`` frames at a time.
+
+    The file is the same as ``write_json(path, morph_document(morph, ts))``;
+    memory stays bounded however many frames there are.
+    """
+    ts = np.asarray(ts, dtype=np.float64).reshape(-1)
+    rest = _dumps(_morph_fields(morph), path)
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write('{"frames":[')
+            for start in range(0, ts.size, chunk):
+                entries = _frame_entries(morph, ts[start : start + chunk])
+                fh.write(("," if start else "") + ",".join(_dumps(e, path) for e in entries))
+            fh.write("]," + rest[1:] + "\n")

@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
 import re
-import secrets
-import shutil
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
@@ -14,37 +11,37 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.errors import InputFileError
-from shapemorph.io.atomic import atomic_path, check_output_path
-from shapemorph.io.render import RenderOptions, _import_pil, as_frames, as_times, render_frame, view_transform
+from shapemorph.errors import ShapemorphWarning
+from shapemorph.io.atomic import atomic_folder, atomic_path, check_output_folder, check_output_path
+from shapemorph.io.raster import _import_pil, render_frame
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.style import Plan, plan
+from shapemorph.shape import Shape
 
-__all__ = ["write_apng", "write_gif", "write_png_frames"]
+__all__ = ["is_frame_file", "write_apng", "write_gif", "write_png_frames"]
 
 # GIF stores 1-bit transparency: coverage below half is see-through.
 _GIF_ALPHA_CUT = 128
 _GIF_TRANSPARENT_INDEX = 255
 
 
-def _checked(
-    frames: Sequence[Sequence[ArrayLike]], holes: Sequence[bool], ts: ArrayLike
-) -> tuple[tuple[tuple[np.ndarray, ...], ...], tuple[bool, ...]]:
-    checked, flags = as_frames(frames, holes)
-    as_times(ts, len(checked))
+def _planned(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions) -> Plan:
+    drawing = plan(shapes, ts, options)
     _import_pil()
-    return checked, flags
+    return drawing
 
 
 def _rendered(
-    checked: Sequence[Sequence[np.ndarray]],
-    flags: Sequence[bool],
+    shapes: Iterable[Shape],
+    drawing: Plan,
     options: RenderOptions,
     progress: Callable[[int, int], None] | None,
 ) -> Iterator:
-    view = view_transform(checked, options)
-    for i, frame in enumerate(checked):
-        yield render_frame(frame, flags, view, options)
+    total = drawing.scan.n_frames
+    for i, shape in enumerate(shapes):
+        yield render_frame(shape, drawing, options)
         if progress is not None:
-            progress(i + 1, len(checked))
+            progress(i + 1, total)
 
 
 def _durations_ms(n_frames: int, fps: float, tick_ms: float) -> list[int]:
@@ -95,8 +92,7 @@ def _to_gif_frames(images: Iterable, transparent: bool) -> list:  # PIL images i
 
 def write_gif(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
@@ -115,10 +111,8 @@ def write_gif(
     ----------
     path : str or path-like
         Output file.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -138,11 +132,12 @@ def write_gif(
     if options.fps > 50:
         warnings.warn(
             f"fps={options.fps:g}: GIF delays under 20 ms are played at 100 ms by most browsers",
+            ShapemorphWarning,
             stacklevel=2,
         )
     check_output_path(path)
-    checked, flags = _checked(frames, holes, ts)
-    gif_frames = _to_gif_frames(_rendered(checked, flags, options, progress), options.transparent)
+    drawing = _planned(shapes, ts, options)
+    gif_frames = _to_gif_frames(_rendered(shapes, drawing, options, progress), options.transparent)
     durations = _durations_ms(len(gif_frames), options.fps, 10.0)
     save = {
         "save_all": True,
@@ -160,8 +155,7 @@ def write_gif(
 
 def write_apng(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
@@ -176,10 +170,8 @@ def write_apng(
     ----------
     path : str or path-like
         Output file (``.apng`` or ``.png``).
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -192,9 +184,9 @@ def write_apng(
         The written file.
     """
     check_output_path(path)
-    checked, flags = _checked(frames, holes, ts)
+    drawing = _planned(shapes, ts, options)
     from PIL import PngImagePlugin
-    images = list(_rendered(checked, flags, options, progress))
+    images = list(_rendered(shapes, drawing, options, progress))
     durations = [float(d) for d in _durations_ms(len(images), options.fps, 1.0)]
     with atomic_path(path) as tmp:
         images[0].save(
@@ -212,28 +204,17 @@ def write_apng(
     return Path(path)
 
 
-def _make_sibling_folder(target: Path) -> Path:
-    # Like tempfile.mkdtemp, but os.mkdir's default mode honours the umask, so
-    # the folder renamed into place gets the permissions of any new folder.
-    parent = target.parent if str(target.parent) else Path(".")
-    while True:
-        tmp = parent / f".{target.name}.{secrets.token_hex(4)}.part"
-        try:
-            os.mkdir(tmp)
-        except FileExistsError:
-            continue
-        except OSError as exc:  # e.g. /proc, a read-only mount: os.access cannot tell
-            raise InputFileError(f"{target}: cannot be written ({exc.strerror or exc})") from None
-        return tmp
-
-
 _FRAME_NAME = re.compile(r"frame_\d{4,}\.png")
+
+
+def is_frame_file(name: str) -> bool:
+    """Whether ``name`` is one of the ``frame_NNNN.png`` files :func:`write_png_frames` writes."""
+    return _FRAME_NAME.fullmatch(name) is not None
 
 
 def write_png_frames(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
@@ -241,20 +222,19 @@ def write_png_frames(
 ) -> Path:
     """Write one RGBA PNG per frame, ``frame_0000.png``, ``frame_0001.png``, ...
 
-    The frames are written into a temporary sibling folder first.  A new
-    folder is then renamed into place in one step; into an existing folder the
-    frames are moved one by one, older ``frame_NNNN.png`` files beyond the new
-    count are removed, and every other file is left alone.  An error or
-    Ctrl-C while rendering leaves ``path`` as it was.
+    Frames are rendered one at a time into a fresh hidden sibling folder,
+    which then replaces ``path`` as a whole (see
+    :func:`~shapemorph.io.atomic.atomic_folder`): readers see the old frames
+    or all the new ones.  An existing folder may hold only
+    ``frame_NNNN.png`` files, since it is replaced.  An error or Ctrl-C
+    leaves ``path`` as it was.
 
     Parameters
     ----------
     path : str or path-like
         Output folder; its parent must exist.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -269,37 +249,13 @@ def write_png_frames(
     Raises
     ------
     InputFileError
-        If ``path`` is an existing file or its parent folder is missing or not writable.
+        If ``path`` is an existing file, a folder holding other files, or its
+        parent folder is missing or not writable.
     """
-    target = Path(path)
-    parent = target.parent if str(target.parent) else Path(".")
-    if target.exists() and not target.is_dir():
-        raise InputFileError(f"{target}: exists and is not a folder")
-    if not parent.is_dir():
-        raise InputFileError(f"{target}: the folder {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (target.is_dir() and not os.access(target, os.W_OK)):
-        raise InputFileError(f"{target}: the folder is not writable")
-    checked, flags = _checked(frames, holes, ts)
-    digits = max(4, len(str(len(checked) - 1)))
-    names = []
-    tmp = _make_sibling_folder(target)
-    try:
-        for i, image in enumerate(_rendered(checked, flags, options, progress)):
-            name = f"frame_{i:0{digits}d}.png"
-            image.save(tmp / name, format="PNG")
-            names.append(name)
-        if not target.exists():
-            with contextlib.suppress(OSError):
-                os.rename(tmp, target)  # atomic; fails if the folder appeared meanwhile
-        if tmp.exists():
-            for name in names:
-                os.replace(tmp / name, target / name)
-            keep = set(names)
-            for old in target.iterdir():
-                if _FRAME_NAME.fullmatch(old.name) and old.name not in keep and old.is_file():
-                    old.unlink()
-            tmp.rmdir()
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    target = check_output_folder(path, is_frame_file)
+    drawing = _planned(shapes, ts, options)
+    digits = max(4, len(str(drawing.scan.n_frames - 1)))
+    with atomic_folder(target, is_frame_file) as tmp:
+        for i, image in enumerate(_rendered(shapes, drawing, options, progress)):
+            image.save(tmp / f"frame_{i:0{digits}d}.png", format="PNG")
     return target

@@ -1,4 +1,9 @@
-"""SVG output: a filmstrip of frames side by side, or one SMIL-animated path."""
+"""SVG output: a filmstrip of frames in a balanced grid, or SMIL-animated paths.
+
+Each layer of :mod:`~shapemorph.io.style` is one ``<path class="layer">``:
+closed parts filled with ``fill-rule="nonzero"`` (outer contours and holes
+wound oppositely), open curves stroked with ``fill="none"``.
+"""
 
 from __future__ import annotations
 
@@ -12,12 +17,35 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.io.atomic import atomic_path, check_output_path
-from shapemorph.io.render import RenderOptions, ViewTransform, as_frames, as_times, view_transform
+from shapemorph.io.colour import css_colour
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.style import Layer, Plan, Style, layer_contours, layer_style, plan
+from shapemorph.io.view import ViewTransform
+from shapemorph.shape import Shape
 
-__all__ = ["path_data", "write_animated_svg", "write_svg_filmstrip"]
+__all__ = ["filmstrip_grid", "path_data", "write_animated_svg", "write_svg_filmstrip"]
 
 # A filmstrip wraps into rows of at most this many frames.
 _MAX_COLUMNS = 8
+
+
+def filmstrip_grid(n_frames: int, max_columns: int = _MAX_COLUMNS) -> tuple[int, int]:
+    """``(columns, rows)`` of a filmstrip: a near-landscape grid with few empty cells.
+
+    Among the grids of at most ``max_columns`` columns and no empty row, the
+    one that minimises ``|log(aspect / 1.5)| + empty / columns`` (aspect:
+    columns over rows, for square cells; empty cells only at the end of the
+    last row).  So 3 frames are one row, 9 are 3 x 3, 11 are 4 + 4 + 3 and
+    8 are 4 x 2, never 8 + 1.
+    """
+    n = max(1, int(n_frames))
+    best = None
+    for cols in range(1, min(n, max_columns) + 1):
+        rows = math.ceil(n / cols)
+        cost = abs(math.log(cols / rows / 1.5)) + (cols * rows - n) / cols
+        if best is None or cost < best[0] - 1e-12:
+            best = (cost, cols, rows)
+    return best[1], best[2]
 
 
 def _fmt(values: np.ndarray) -> list[str]:
@@ -25,13 +53,16 @@ def _fmt(values: np.ndarray) -> list[str]:
     return [s.rstrip("0").rstrip(".") if "." in s else s for s in (f"{v:.2f}" for v in values.tolist())]
 
 
-def path_data(frame: Sequence[np.ndarray], view: ViewTransform, *, dx: float = 0.0, dy: float = 0.0) -> str:
-    """SVG path data for one frame: one closed subpath per contour.
+def path_data(contours: Sequence[np.ndarray], closed: bool, view: ViewTransform, *,
+              dx: float = 0.0, dy: float = 0.0) -> str:
+    """SVG path data of some contours: one subpath each.
 
     Parameters
     ----------
-    frame : sequence of (N_c, 2) ndarray
+    contours : sequence of (N_c, 2) ndarray
         Contours, y up.
+    closed : bool
+        Close each subpath (``Z``).
     view : ViewTransform
         Framing to pixel coordinates (y down).
     dx, dy : float, optional
@@ -44,21 +75,33 @@ def path_data(frame: Sequence[np.ndarray], view: ViewTransform, *, dx: float = 0
         depends on the vertex counts, so frames with equal counts interpolate.
     """
     parts = []
-    for contour in frame:
+    for contour in contours:
         uv = view.apply(contour)
         uv[:, 0] += dx
         uv[:, 1] += dy
-        xs, ys = _fmt(uv[:, 0]), _fmt(uv[:, 1])
-        pts = [f"{x},{y}" for x, y in zip(xs, ys)]
-        parts.append(f"M{pts[0]}L{' '.join(pts[1:])}Z")
+        pts = [f"{x},{y}" for x, y in zip(_fmt(uv[:, 0]), _fmt(uv[:, 1]))]
+        parts.append(f"M{pts[0]}L{' '.join(pts[1:])}{'Z' if closed else ''}")
     return "".join(parts)
 
 
-def _paint_attrs(options: RenderOptions) -> str:
-    attrs = f'fill={quoteattr(options.fill)} fill-rule="evenodd"'
-    if options.draws_stroke:
-        attrs += f' stroke={quoteattr(options.stroke)} stroke-width="{options.stroke_width:g}" stroke-linejoin="round"'
-    return attrs
+def _opacity(a: float) -> str:
+    return f"{a:.4g}"
+
+
+def _style_attrs(style: Style) -> str:
+    attrs = []
+    if style.fill is None:
+        attrs.append('fill="none"')
+    else:
+        attrs.append(f'fill="{css_colour(style.fill)}" fill-rule="nonzero"')
+        if style.fill[3] < 1.0:
+            attrs.append(f'fill-opacity="{_opacity(style.fill[3])}"')
+    if style.stroke is not None:
+        attrs.append(f'stroke="{css_colour(style.stroke)}" stroke-width="{style.stroke_width:.4g}" '
+                     'stroke-linejoin="round" stroke-linecap="round"')
+        if style.stroke[3] < 1.0:
+            attrs.append(f'stroke-opacity="{_opacity(style.stroke[3])}"')
+    return " ".join(attrs)
 
 
 def _svg_open(width: int, height: int, options: RenderOptions) -> list[str]:
@@ -74,27 +117,24 @@ def _svg_open(width: int, height: int, options: RenderOptions) -> list[str]:
 
 def write_svg_filmstrip(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """Write the frames side by side (wrapping into rows of up to 8) as one SVG.
+    """Write the frames side by side in a balanced grid (:func:`filmstrip_grid`, at most 8 columns) as one SVG.
 
-    Every frame is a ``<path class="frame">`` with one subpath per contour,
-    ``fill-rule="evenodd"`` and a ``data-t`` attribute; all frames share one
-    scale, each in a cell of ``options.size``.
+    Every frame is a ``<g class="frame" id="frame-NNNN">`` with a ``data-t``
+    attribute holding one ``<path class="layer" id="frame-NNNN-layer-K">``
+    per layer; all frames share one scale, each in a cell of ``options.size``.
 
     Parameters
     ----------
     path : str or path-like
         Output file.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -107,50 +147,69 @@ def write_svg_filmstrip(
         The written file.
     """
     check_output_path(path)
-    checked, _ = as_frames(frames, holes)
-    times = as_times(ts, len(checked))
-    view = view_transform(checked, options)
-    n = len(checked)
-    cols = min(n, _MAX_COLUMNS)
-    rows = math.ceil(n / cols)
+    drawing = plan(shapes, ts, options)
+    n = drawing.scan.n_frames
+    cols, rows = filmstrip_grid(n)
     cw, ch = options.size
+    lines = _svg_open(cols * cw, rows * ch, options)
+    lines.append('<g id="frames">')
+    for i, shape in enumerate(shapes):
+        dx, dy = (i % cols) * cw, (i // cols) * ch
+        lines.append(f'<g class="frame" id="frame-{i:04d}" data-t="{drawing.scan.times[i]:.6g}">')
+        for k, layer in enumerate(drawing.layers):
+            style = layer_style(layer, shape, options, drawing.view.scale)
+            d = path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view, dx=dx, dy=dy)
+            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {_style_attrs(style)} d="{d}"/>')
+        lines.append("</g>")
+        if progress is not None:
+            progress(i + 1, n)
+    lines += ["</g>", "</svg>", ""]
     with atomic_path(path) as tmp:
-        lines = _svg_open(cols * cw, rows * ch, options)
-        lines.append(f"<g id=\"frames\" {_paint_attrs(options)}>")
-        for i, frame in enumerate(checked):
-            d = path_data(frame, view, dx=(i % cols) * cw, dy=(i // cols) * ch)
-            lines.append(f'<path class="frame" id="frame-{i:04d}" data-t="{times[i]:.6g}" d="{d}"/>')
-            if progress is not None:
-                progress(i + 1, n)
-        lines += ["</g>", "</svg>", ""]
         tmp.write_text("\n".join(lines), encoding="utf-8")
     return Path(path)
+
+
+def _animated_layer(k: int, layer: Layer, values: list[str], styles: list[Style], dur: float, key_times: str) -> list[str]:
+    common = f'dur="{dur:.6g}s" repeatCount="indefinite" calcMode="linear" keyTimes="{key_times}"'
+    lines = [f'<path class="layer" id="layer-{k}" {_style_attrs(styles[0])} d="{values[0]}">',
+             f'<animate attributeName="d" {common} values="{";".join(values)}"/>']
+    channels = (
+        ("fill", lambda s: css_colour(s.fill) if s.fill is not None else "none"),
+        ("fill-opacity", lambda s: _opacity(s.fill[3]) if s.fill is not None else "1"),
+        ("stroke", lambda s: css_colour(s.stroke) if s.stroke is not None else "none"),
+        ("stroke-opacity", lambda s: _opacity(s.stroke[3]) if s.stroke is not None else "1"),
+        ("stroke-width", lambda s: f"{s.stroke_width:.4g}"),
+    )
+    for name, value in channels:
+        seq = [value(s) for s in styles]
+        if len(set(seq)) > 1:
+            lines.append(f'<animate attributeName="{name}" {common} values="{";".join(seq)}"/>')
+    lines.append("</path>")
+    return lines
 
 
 def write_animated_svg(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """Write one looping SMIL-animated ``<path id="shape">`` (plays without script).
+    """Write looping SMIL-animated paths in ``<g id="shape">`` (plays without script).
 
-    The path's ``d`` is animated through the ``T`` frames with evenly spaced
-    ``keyTimes`` and ``calcMode="linear"``, so the browser interpolates between
-    frames (frames with equal vertex counts have the same command structure);
-    one cycle lasts ``(T - 1) / fps`` seconds and repeats indefinitely.
+    Each layer's ``<path>`` has its ``d`` animated through the ``T`` frames
+    with evenly spaced ``keyTimes`` and ``calcMode="linear"``, so the browser
+    interpolates between frames (frames with equal vertex counts have the
+    same command structure); colours and widths that change are animated
+    too.  One cycle lasts ``(T - 1) / fps`` seconds and repeats indefinitely.
 
     Parameters
     ----------
     path : str or path-like
         Output file.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -163,28 +222,24 @@ def write_animated_svg(
         The written file.
     """
     check_output_path(path)
-    checked, _ = as_frames(frames, holes)
-    as_times(ts, len(checked))
-    view = view_transform(checked, options)
-    n = len(checked)
+    drawing: Plan = plan(shapes, ts, options)
+    n = drawing.scan.n_frames
     width, height = options.size
+    values: list[list[str]] = [[] for _ in drawing.layers]
+    styles: list[list[Style]] = [[] for _ in drawing.layers]
+    for i, shape in enumerate(shapes):
+        for k, layer in enumerate(drawing.layers):
+            values[k].append(path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view))
+            styles[k].append(layer_style(layer, shape, options, drawing.view.scale))
+        if progress is not None:
+            progress(i + 1, n)
+    key_times = ";".join(f"{k:.6g}" for k in np.linspace(0.0, 1.0, n)) if n > 1 else "0"
+    dur = (n - 1) / options.fps if n > 1 else 1.0 / options.fps
+    lines = _svg_open(width, height, options)
+    lines.append('<g id="shape">')
+    for k, layer in enumerate(drawing.layers):
+        lines += _animated_layer(k, layer, values[k], styles[k], dur, key_times)
+    lines += ["</g>", "</svg>", ""]
     with atomic_path(path) as tmp:
-        values = []
-        for i, frame in enumerate(checked):
-            values.append(path_data(frame, view))
-            if progress is not None:
-                progress(i + 1, n)
-        key_times = ";".join(f"{k:.6g}" for k in np.linspace(0.0, 1.0, n)) if n > 1 else "0"
-        dur = (n - 1) / options.fps if n > 1 else 1.0 / options.fps
-        lines = _svg_open(width, height, options)
-        lines += [
-            f'<path id="shape" {_paint_attrs(options)} d="{values[0]}">',
-            f'<animate attributeName="d" dur="{dur:.6g}s" repeatCount="indefinite" calcMode="linear" '
-            f'keyTimes="{key_times}" values="{";".join(values)}"/>',
-            "</path>",
-            "</svg>",
-            "",
-        ]
         tmp.write_text("\n".join(lines), encoding="utf-8")
     return Path(path)
-

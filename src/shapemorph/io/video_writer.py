@@ -1,22 +1,31 @@
-"""MP4 output: H.264 through imageio-ffmpeg, which ships its own ffmpeg binary.
+"""MP4 output: H.264 through the ffmpeg binary that imageio-ffmpeg ships.
 
-``imageio_ffmpeg.write_frames`` (the backend of imageio's ffmpeg plugin) is
-used directly because ``imageio.v2.get_writer`` picks its plugin by file
-extension and refuses the ``.part`` name of the atomic temporary file.
+ffmpeg is run directly (raw RGB frames on its standard input) so that its
+exit status is checked: a video it could not finish (a full disk, the file
+size limit) is an error, never a short file renamed into place.  It runs in
+its own session, so a Ctrl-C reaches shapemorph, which stops it and removes
+the temporary file.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
+import subprocess
+import tempfile
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from numpy.typing import ArrayLike
 
-from shapemorph.errors import MissingDependencyError
+from shapemorph.errors import InputFileError, MissingDependencyError, ShapemorphWarning
 from shapemorph.io.atomic import atomic_path, check_output_path
-from shapemorph.io.render import RenderOptions, _import_pil, as_frames, as_times, render_frame, view_transform
+from shapemorph.io.raster import _import_pil, render_frame
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.style import plan
+from shapemorph.shape import Shape
 
 __all__ = ["write_mp4"]
 
@@ -34,8 +43,7 @@ def _import_ffmpeg():  # noqa: ANN202 - returns a module
 
 def write_mp4(
     path: str | os.PathLike[str],
-    frames: Sequence[Sequence[ArrayLike]],
-    holes: Sequence[bool],
+    shapes: Sequence[Shape],
     ts: ArrayLike,
     *,
     options: RenderOptions = RenderOptions(),
@@ -44,17 +52,16 @@ def write_mp4(
     """Write an H.264 MP4 (yuv420p, plays in browsers and common players).
 
     yuv420p needs even dimensions, so an odd width or height is rounded up by
-    one pixel.  MP4 has no alpha: a transparent background is drawn white.
-    Frames are rendered and encoded one at a time.
+    one pixel (with a warning).  MP4 has no alpha: a transparent background
+    is drawn white (with a warning).  Frames are rendered and encoded one at
+    a time, so memory stays bounded however many there are.
 
     Parameters
     ----------
     path : str or path-like
         Output file.
-    frames : sequence of sequence of (N_c, 2) array_like
-        ``T`` frames, y up, in display order.
-    holes : sequence of bool
-        One flag per contour.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
     ts : (T,) array_like
         Morph time of each frame.
     options : RenderOptions, optional
@@ -65,6 +72,11 @@ def write_mp4(
     -------
     Path
         The written file.
+
+    Warns
+    -----
+    ShapemorphWarning
+        On an odd width or height, or a transparent background.
 
     Raises
     ------
@@ -77,32 +89,48 @@ def write_mp4(
         _import_pil()
     except MissingDependencyError as exc:
         raise MissingDependencyError("pillow", "video", "Writing MP4 video") from exc
-    checked, flags = as_frames(frames, holes)
-    as_times(ts, len(checked))
     width, height = options.size
     even = dataclasses.replace(options, size=(width + width % 2, height + height % 2))
-    view = view_transform(checked, even)
+    if even.size != options.size:
+        warnings.warn(f"MP4 (yuv420p) needs an even width and height: {width}x{height} is written as "
+                      f"{even.size[0]}x{even.size[1]}; give an even --size to choose", ShapemorphWarning, stacklevel=2)
+    if even.transparent:
+        warnings.warn("MP4 has no alpha channel: the transparent background is drawn white; "
+                      "use .apng, .png frames or .html to keep transparency", ShapemorphWarning, stacklevel=2)
+    drawing = plan(shapes, ts, even)
     background = "white" if even.transparent else None
-    with atomic_path(path) as tmp:
-        encoder = imageio_ffmpeg.write_frames(
-            str(tmp),
-            even.size,
-            fps=float(even.fps),
-            codec="libx264",
-            pix_fmt_out="yuv420p",
-            quality=None,
-            macro_block_size=2,
-            ffmpeg_log_level="error",
+    total = drawing.scan.n_frames
+    with atomic_path(path) as tmp, tempfile.TemporaryFile() as log:
+        cmd = [
+            imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-nostdin", "-loglevel", "error",
+            "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{even.size[0]}x{even.size[1]}",
+            "-r", f"{float(even.fps):g}", "-i", "-",
+            "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(_CRF),
             # The temporary name ends in ".part", so ffmpeg is told the container.
-            output_params=["-crf", str(_CRF), "-movflags", "+faststart", "-f", "mp4"],
-        )
+            "-movflags", "+faststart", "-f", "mp4", str(tmp),
+        ]
+        proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log,
+                                start_new_session=True)
         try:
-            encoder.send(None)
-            for i, frame in enumerate(checked):
-                image = render_frame(frame, flags, view, even, background=background)
-                encoder.send(image.convert("RGB").tobytes())
-                if progress is not None:
-                    progress(i + 1, len(checked))
-        finally:
-            encoder.close()  # waits for ffmpeg, so nothing writes the file after it is removed
+            try:
+                for i, shape in enumerate(shapes):
+                    image = render_frame(shape, drawing, even, background=background)
+                    proc.stdin.write(image.convert("RGB").tobytes())
+                    if progress is not None:
+                        progress(i + 1, total)
+            except BrokenPipeError:
+                pass  # ffmpeg stopped: its exit status and message tell why
+            finally:
+                with contextlib.suppress(BrokenPipeError):
+                    proc.stdin.close()
+            code = proc.wait()
+        except BaseException:
+            proc.kill()
+            proc.wait()  # so nothing writes the file after it is removed
+            raise
+        if code != 0:
+            log.seek(0)
+            lines = [ln.strip() for ln in log.read().decode(errors="replace").splitlines() if ln.strip()]
+            reason = lines[-1] if lines else f"exit status {code}"
+            raise InputFileError(f"{path}: cannot be written (the video encoder failed: {reason})")
     return Path(path)

@@ -18,7 +18,7 @@ from shapemorph.errors import InputFileError
 from shapemorph.io.render import RenderOptions
 from shapemorph.shape import Shape
 
-__all__ = ["SUPPORTED_OUTPUTS", "WRITERS", "output_format", "write_frames"]
+__all__ = ["SUPPORTED_OUTPUTS", "WRITERS", "is_lottie_name", "output_format", "write_frames"]
 
 #: Format -> "module:function" of its writer.
 WRITERS: dict[str, str] = {
@@ -29,12 +29,15 @@ WRITERS: dict[str, str] = {
     "frames": "shapemorph.io.raster_writer:write_png_frames",
     "mp4": "shapemorph.io.video_writer:write_mp4",
     "html": "shapemorph.io.html_writer:write_html",
+    "lottie": "shapemorph.io.lottie_writer:write_lottie",
 }
 
 #: Everything ``-o`` accepts, for messages and help text.  ``".json"`` is
 #: written by the caller (it stores the morph, not frames); ``"folder/"``
 #: stands for a folder of PNG frames (a path ending in ``/`` or an existing folder).
-SUPPORTED_OUTPUTS: tuple[str, ...] = (".apng", ".gif", ".html", ".json", ".mp4", ".png", ".svg", "folder/")
+SUPPORTED_OUTPUTS: tuple[str, ...] = (
+    ".apng", ".gif", ".html", ".json", ".lottie.json", ".mp4", ".png", ".svg", "folder/",
+)
 
 # Format name -> extensions that select it.
 _FORMATS: dict[str, tuple[str, ...]] = {
@@ -43,9 +46,15 @@ _FORMATS: dict[str, tuple[str, ...]] = {
     "apng": (".apng", ".png"),
     "mp4": (".mp4",),
     "html": (".html", ".htm"),
+    "lottie": (".lottie.json",),
     "frames": (),
 }
-_ALIASES = {"png": "apng", "folder": "frames", "png-frames": "frames", "htm": "html"}
+_ALIASES = {"png": "apng", "folder": "frames", "png-frames": "frames", "htm": "html", "lottie.json": "lottie"}
+
+
+def is_lottie_name(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` ends in ``.lottie.json`` (any case)."""
+    return os.fspath(path).lower().endswith(".lottie.json")
 
 
 def _supported() -> str:
@@ -53,7 +62,7 @@ def _supported() -> str:
 
 
 def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
-    """The output format for ``path``: ``"svg"``, ``"gif"``, ``"apng"``, ``"mp4"``, ``"html"`` or ``"frames"``.
+    """The output format for ``path``: ``"svg"``, ``"gif"``, ``"apng"``, ``"mp4"``, ``"html"``, ``"lottie"`` or ``"frames"``.
 
     Parameters
     ----------
@@ -84,6 +93,8 @@ def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
     text = os.fspath(path)
     if text.endswith(("/", os.sep)) or Path(text).is_dir():
         return "frames"
+    if is_lottie_name(text):
+        return "lottie"
     ext = Path(text).suffix.lower()
     if ext == ".json":
         raise InputFileError(f"{path}: JSON output stores the morph itself and is not written from frames")
@@ -106,11 +117,14 @@ def write_frames(
 ) -> Path:
     """Write frames in the format chosen by ``fmt`` or the path.
 
-    ``.svg`` gives a filmstrip, or one SMIL-animated path with ``animate=True``
+    ``.svg`` gives a filmstrip, or SMIL-animated paths with ``animate=True``
     (``animate`` does not affect the other formats, which always animate);
-    ``.gif``; ``.apng`` or ``.png`` (APNG); ``.mp4``; ``.html`` (player); a
-    path ending in ``/`` or an existing folder: ``frame_0000.png``, ...
-    Every file is written atomically: on failure nothing at ``path`` changes.
+    ``.gif``; ``.apng`` or ``.png`` (APNG); ``.mp4``; ``.html`` (player);
+    ``.lottie.json`` (Lottie animation); a path ending in ``/`` or an
+    existing folder: ``frame_0000.png``, ...  Every output is written
+    atomically: on failure nothing at ``path`` changes.  Closed parts are
+    filled with the nonzero rule, open curves stroked; colours follow
+    :mod:`~shapemorph.io.style` (explicit option > input paint > default).
 
     Parameters
     ----------
@@ -118,7 +132,8 @@ def write_frames(
         Output path.
     shapes : sequence of Shape
         ``T`` frames in display order, each with the same contours (e.g. from
-        :meth:`~shapemorph.morph.Morph.shapes`).
+        :meth:`~shapemorph.morph.Morph.shapes`); may be lazy, writers only
+        iterate over it.
     ts : (T,) array_like
         Morph time of each frame (e.g. from :func:`~shapemorph.io.render.frame_times`).
     fmt : str, optional
@@ -149,6 +164,4 @@ def write_frames(
         kind = "svg-animated"
     module, name = WRITERS[kind].split(":")
     writer = getattr(importlib.import_module(module), name)
-    frames = [s.contours for s in shapes]
-    holes = shapes[0].holes if len(shapes) else ()
-    return writer(path, frames, holes, ts, options=options, progress=progress)
+    return writer(path, shapes, ts, options=options, progress=progress)

@@ -57,3 +57,69 @@ def numpy_path(kernels, monkeypatch):
             return fn(*args, **kwargs)
 
     return run
+
+
+# -- a real Chromium, driven by Playwright -----------------------------------------------------
+import shutil  # noqa: E402
+
+
+def _chromium_path() -> str | None:
+    for name in ("chromium", "chromium-browser"):
+        found = shutil.which(name)
+        if found:
+            return found
+    return "/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None
+
+
+def require_or_skip(reason: str) -> None:
+    """Fail when ``CI`` is set (CI installs every test dependency), else skip with ``reason``."""
+    if os.environ.get("CI"):
+        pytest.fail(f"CI is set but {reason}")
+    pytest.skip(f"{reason} (the test is required when CI is set)")
+
+
+@pytest.fixture(scope="session")
+def missing():
+    """:func:`require_or_skip`, for tests whose dependency is found at run time."""
+    return require_or_skip
+
+
+@pytest.fixture(scope="session")
+def chromium_browser():
+    """Headless Chromium (Debian's ``/usr/bin/chromium``) under Playwright, shared by the session."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        require_or_skip("playwright is not installed (pip install '.[test]')")
+    path = _chromium_path()
+    if path is None:
+        require_or_skip("chromium is not installed")
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=path, args=["--no-sandbox", "--disable-gpu"])
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+@pytest.fixture
+def chromium_page(chromium_browser):
+    """A fresh page (own context, device pixel ratio 1, no network: every request is aborted and recorded).
+
+    ``page.requests`` lists the URLs the page tried to load besides ``about:``/``data:`` ones.
+    """
+    context = chromium_browser.new_context(device_scale_factor=1, viewport={"width": 1024, "height": 768})
+    page = context.new_page()
+    page.requests = []
+
+    def refuse(route):
+        url = route.request.url
+        if not url.startswith(("data:", "about:")):
+            page.requests.append(url)
+        route.abort()
+
+    page.route("**/*", refuse)
+    try:
+        yield page
+    finally:
+        context.close()

@@ -145,14 +145,15 @@ def _shape_layer(index: int, name: str, groups: list, n_frames: int) -> dict:
 
 def _group(k: int, paths: list, styles: list[Style], positions: np.ndarray, filled: bool) -> dict:
     items = list(paths)
-    if filled and any(s.fill is not None for s in styles):
-        colour, opacity = _colour_props([s.fill for s in styles], positions)
-        items.append({"ty": "fl", "nm": "fill", "c": colour, "o": opacity, "r": 1})
+    # Earlier items are drawn on top: the stroke comes before the fill, so it is painted over it.
     if any(s.stroke is not None for s in styles):
         colour, opacity = _colour_props([s.stroke for s in styles], positions)
         width = _animated([round(float(s.stroke_width), 3) for s in styles], positions, lambda v: [v])
         items.append({"ty": "st", "nm": "stroke", "c": colour, "o": opacity, "w": width, "lc": 2, "lj": 2,
                       "ml": 4})
+    if filled and any(s.fill is not None for s in styles):
+        colour, opacity = _colour_props([s.fill for s in styles], positions)
+        items.append({"ty": "fl", "nm": "fill", "c": colour, "o": opacity, "r": 1})
     items.append(_transform(True))
     return {"ty": "gr", "nm": f"layer {k}", "np": len(items), "it": items}
 

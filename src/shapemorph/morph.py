@@ -550,11 +550,20 @@ class Morph:
         ]
 
     def save(self, path, **options):
-        """Write the morph to ``path``, in the format of its extension.
+        """Write the morph to ``path``, in the format of its extension; returns the path written.
 
-        The options are those of :func:`~shapemorph.io.save.save_morph`
-        (``frames``, ``duration``, ``animate``, ``easing``, ``loop``, ``options``
-        for size and colours...); returns the path written.
+        ``.json`` (frames as data), ``.svg`` (filmstrip; ``animate=True``:
+        SMIL), ``.gif``, ``.apng``/``.png``, ``.mp4``, ``.html`` (player),
+        ``.lottie.json`` or a folder ending in ``/`` (PNG frames).  The
+        options are those of ``shapemorph morph``, by the same names
+        (:func:`~shapemorph.io.save.save_morph`): ``frames``, ``duration``,
+        ``fmt`` (``--to``), ``animate``, ``easing``, ``loop``, ``size``,
+        ``fps``, ``fill``, ``stroke``, ``stroke_width``, ``background``,
+        ``max_frames``.  Every output is written atomically.
+
+        Examples
+        --------
+        >>> m.save("morph.gif", frames=40, size=(256, 256), fill="tomato")  # doctest: +SKIP
         """
         from shapemorph.io.save import save_morph
 

@@ -97,6 +97,39 @@ def test_writes_nonblank_png_of_figure_size(kind, tmp_path):
 
 
 @pytest.mark.parametrize("kind", KINDS)
+def test_without_a_path_the_figure_is_returned_and_nothing_written(kind, tmp_path, monkeypatch):
+    from matplotlib.figure import Figure
+
+    monkeypatch.chdir(tmp_path)
+    saved = _call(kind, tmp_path / "saved.png")
+    for path in (None, "omit"):
+        if path is None:
+            fig = _call(kind, None)
+        else:  # the path left out altogether: features_figure(points, idx), as in a notebook
+            fig = _call_without_path(kind)
+        assert isinstance(fig, Figure)
+        assert fig.get_size_inches().tolist() == saved.get_size_inches().tolist()
+        assert len(fig.axes) == len(saved.axes)
+        fig.canvas.draw()  # drawable as it is (a notebook shows it)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["saved.png"]
+
+
+def _call_without_path(kind: str):
+    star, ell = _star(), _ellipse()
+    if kind == "features":
+        return features_figure(star, np.arange(0, 60, 6), title="star")
+    if kind == "match":
+        return match_figure(star, ell, np.arange(0, 60, 6), np.arange(0, 60, 10),
+                            np.array([[0, 0], [12, 10], [24, 20]]), title="match")
+    if kind == "frame":
+        anchors = np.arange(0, 60, 12)
+        ts = np.linspace(0.0, 1.0, 4)[:, None, None]
+        return frame_figure(star, ell, anchors, (1 - ts) * star[anchors] + ts * ell[anchors], feature=1)
+    frames = [[(1 - t) * _circle(1.0) + t * _ellipse(64), _circle(0.4, ccw=False)] for t in (0.0, 0.5, 1.0)]
+    return filmstrip_figure(frames=frames, ts=np.array([0.0, 0.5, 1.0]))
+
+
+@pytest.mark.parametrize("kind", KINDS)
 def test_writes_svg_and_pdf(kind, tmp_path):
     _call(kind, tmp_path / "a.svg")
     root = ET.parse(tmp_path / "a.svg").getroot()

@@ -9,6 +9,7 @@ limited by the number of vertices or pixels kept.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -118,10 +119,21 @@ def save_morph(
     easing: str = "linear",
     loop: str = "forward",
     options: RenderOptions | None = None,
+    size: tuple[int, int] | None = None,
+    fps: float | None = None,
+    fill: str | None = None,
+    stroke: str | None = None,
+    stroke_width: float | None = None,
+    background: str | None = None,
     max_frames: int = MAX_FRAMES,
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Write ``morph`` to ``path`` in the format of its extension (or ``fmt``).
+
+    The keywords are the options of ``shapemorph morph`` (``--frames``,
+    ``--duration``, ``--to``, ``--animate``, ``--easing``, ``--loop``,
+    ``--size``, ``--fps``, ``--fill``, ``--stroke``, ``--stroke-width``,
+    ``--background``, ``--max-frames``), with the same defaults.
 
     Parameters
     ----------
@@ -140,6 +152,10 @@ def save_morph(
         ``"ease-in-out"``) and ``"forward"`` or ``"pingpong"`` of animations.
     options : RenderOptions, optional
         Size, fps, colours (explicit colours override the inputs' paints).
+    size, fps, fill, stroke, stroke_width, background : optional
+        Fields of :class:`~shapemorph.io.render.RenderOptions`, overriding
+        those of ``options`` (``size`` as ``(width, height)``; colours as CSS
+        names or hex; ``fill``/``stroke`` left out: the inputs' own paints).
     max_frames : int, optional
         Refuse more frames than this (MP4, PNG frames and JSON are streamed,
         so a higher limit only costs time and disk).
@@ -155,7 +171,9 @@ def save_morph(
     InputFileError
         On an unknown format or an output path that cannot be written.
     """
-    options = options or RenderOptions()
+    given = {"size": size, "fps": fps, "fill": fill, "stroke": stroke, "stroke_width": stroke_width,
+             "background": background}
+    options = dataclasses.replace(options or RenderOptions(), **{k: v for k, v in given.items() if v is not None})
     kind = check_output(path, fmt)
     n = _frame_count(kind, animate, frames, duration, options.fps)
     if n < 1:

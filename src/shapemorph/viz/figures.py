@@ -9,14 +9,18 @@ API (``Figure`` + the Agg canvas), so no pyplot global state is touched.
 
 Every function saves one file (PNG, SVG or PDF, chosen by the extension of
 ``path``) atomically and returns the :class:`matplotlib.figure.Figure` it
-saved, so that callers and tests can inspect the layout.  Figures have a fixed
+saved, so that callers and tests can inspect the layout.  Without a path
+(``path=None``, or the path left out: ``features_figure(points, idx)``)
+nothing is written and the figure is only returned, e.g. to show it in a
+notebook.  Figures have a fixed
 size and resolution (:data:`_DPI` dots per inch) and data axes at equal scale.
 """
 
 from __future__ import annotations
 
+import functools
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -86,8 +90,22 @@ def _import_matplotlib() -> tuple[Any, Any, Any, Any]:
     return Figure, FigureCanvasAgg, MplPath, PathPatch
 
 
-def _output_format(path: str | os.PathLike[str]) -> str:
-    """The savefig format named by the extension of ``path``."""
+def _path_optional(fn: Callable[..., Figure]) -> Callable[..., Figure]:
+    """Let a figure function be called without its leading ``path`` (then nothing is saved)."""
+
+    @functools.wraps(fn)
+    def call(*args: Any, **kwargs: Any) -> Figure:
+        if "path" not in kwargs and not (args and (args[0] is None or isinstance(args[0], (str, os.PathLike)))):
+            args = (None, *args)
+        return fn(*args, **kwargs)
+
+    return call
+
+
+def _output_format(path: str | os.PathLike[str] | None) -> str | None:
+    """The savefig format named by the extension of ``path`` (None without a path)."""
+    if path is None:
+        return None
     fmt = Path(path).suffix.lower().lstrip(".")
     if fmt not in _FORMATS:
         raise ValueError(
@@ -104,7 +122,9 @@ def _new_figure(width_in: float, height_in: float) -> Figure:
     return fig
 
 
-def _save(fig: Figure, path: str | os.PathLike[str], fmt: str) -> None:
+def _save(fig: Figure, path: str | os.PathLike[str] | None, fmt: str | None) -> None:
+    if path is None:
+        return
     # Drop creation dates so that repeated renders give the same file.
     metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt)
     with atomic_path(path) as tmp:
@@ -324,8 +344,9 @@ def _to_local_frame(part: np.ndarray) -> np.ndarray:
 # public figures
 
 
+@_path_optional
 def features_figure(
-    path: str | os.PathLike[str],
+    path: str | os.PathLike[str] | None,
     points: np.ndarray,
     feature_idx: np.ndarray,
     *,
@@ -336,8 +357,9 @@ def features_figure(
 
     Parameters
     ----------
-    path : str or path-like
-        Output file; ``.png``, ``.svg`` or ``.pdf``.
+    path : str, path-like or None
+        Output file; ``.png``, ``.svg`` or ``.pdf``.  None or left out:
+        nothing is saved, the figure is returned.
     points : (N, 2) ndarray
         Contour vertices ``(x, y)``, y up.
     feature_idx : (F,) ndarray of int
@@ -378,8 +400,9 @@ def features_figure(
     return fig
 
 
+@_path_optional
 def match_figure(
-    path: str | os.PathLike[str],
+    path: str | os.PathLike[str] | None,
     source: np.ndarray,
     target: np.ndarray,
     source_idx: np.ndarray,
@@ -399,8 +422,9 @@ def match_figure(
 
     Parameters
     ----------
-    path : str or path-like
-        Output file; ``.png``, ``.svg`` or ``.pdf``.
+    path : str, path-like or None
+        Output file; ``.png``, ``.svg`` or ``.pdf``.  None or left out:
+        nothing is saved, the figure is returned.
     source, target : (N, 2), (M, 2) ndarray
         Contour vertices, y up.
     source_idx, target_idx : (F,), (G,) ndarray of int
@@ -463,8 +487,9 @@ def match_figure(
     return fig
 
 
+@_path_optional
 def frame_figure(
-    path: str | os.PathLike[str],
+    path: str | os.PathLike[str] | None,
     source: np.ndarray,
     target: np.ndarray,
     anchors: np.ndarray,
@@ -485,8 +510,9 @@ def frame_figure(
 
     Parameters
     ----------
-    path : str or path-like
-        Output file; ``.png``, ``.svg`` or ``.pdf``.
+    path : str, path-like or None
+        Output file; ``.png``, ``.svg`` or ``.pdf``.  None or left out:
+        nothing is saved, the figure is returned.
     source, target : (N, 2) ndarray
         Aligned contours (vertex ``i`` of one corresponds to vertex ``i`` of
         the other), y up.
@@ -615,8 +641,9 @@ def _frame_contours(frame: Any, index: int) -> list[np.ndarray]:
     return items
 
 
+@_path_optional
 def filmstrip_figure(
-    path: str | os.PathLike[str],
+    path: str | os.PathLike[str] | None,
     frames: Sequence[Sequence[np.ndarray]] | np.ndarray,
     ts: np.ndarray,
     *,
@@ -634,8 +661,9 @@ def filmstrip_figure(
 
     Parameters
     ----------
-    path : str or path-like
-        Output file; ``.png``, ``.svg`` or ``.pdf``.
+    path : str, path-like or None
+        Output file; ``.png``, ``.svg`` or ``.pdf``.  None or left out:
+        nothing is saved, the figure is returned.
     frames : sequence of sequences of (N, 2) ndarray, or (T, N, 2) ndarray
         The contours of each frame (a frame may also be one ``(N, 2)`` array).
     ts : (T,) ndarray

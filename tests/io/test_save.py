@@ -1,0 +1,110 @@
+"""Tests for Morph.save / shapemorph.io.save: the Python twin of ``shapemorph morph -o``."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph.errors import InputFileError
+from shapemorph.examples import example_path
+from shapemorph.io.render import RenderOptions
+from shapemorph.io.save import MorphFrames
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+@pytest.fixture(scope="module")
+def star_heart() -> shapemorph.Morph:
+    return shapemorph.morph(shapemorph.read(example_path("star")), shapemorph.read(example_path("heart")))
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "shapemorph.cli", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize(("name", "magic"), [("m.json", b"{"), ("m.svg", b"<?xml"), ("m.gif", b"GIF89a"),
+                                             ("m.apng", b"\x89PNG"), ("m.png", b"\x89PNG"),
+                                             ("m.mp4", b"ftyp"), ("m.html", b"<!DOCTYPE html>"),
+                                             ("m.lottie.json", b'{"v":')])
+def test_format_from_the_extension(star_heart, tmp_path, name, magic):
+    pytest.importorskip("PIL")
+    if name.endswith(".mp4"):
+        pytest.importorskip("imageio_ffmpeg")
+    out = star_heart.save(tmp_path / name, frames=4, size=(64, 48))
+    assert out == tmp_path / name
+    head = out.read_bytes()[:16]
+    assert magic in head
+    assert [p.name for p in tmp_path.iterdir()] == [name]  # nothing else left behind
+
+
+def test_png_frames_folder(star_heart, tmp_path):
+    pytest.importorskip("PIL")
+    out = star_heart.save(f"{tmp_path}/frames/", frames=3, size=(20, 20))
+    assert sorted(p.name for p in out.iterdir()) == ["frame_0000.png", "frame_0001.png", "frame_0002.png"]
+
+
+def test_the_same_file_as_the_command_line(star_heart, tmp_path):
+    """Same options by the same names, same defaults: byte-identical outputs."""
+    api = star_heart.save(tmp_path / "api.svg", frames=9, size=(120, 90), fill="#ff8800", stroke="black",
+                          stroke_width=2, background="#eeeeee")
+    proc = cli("morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / "cli.svg"),
+               "--frames", "9", "--size", "120x90", "--fill", "#ff8800", "--stroke", "black",
+               "--stroke-width", "2", "--background", "#eeeeee", "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert api.read_bytes() == (tmp_path / "cli.svg").read_bytes()
+    for name, extra in (("d.json", []), ("e.html", ["--fps", "12", "--easing", "ease-in-out", "--loop", "pingpong"])):
+        kwargs = {"fps": 12.0, "easing": "ease-in-out", "loop": "pingpong"} if extra else {}
+        star_heart.save(tmp_path / f"api-{name}", **kwargs)
+        assert cli("morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / f"cli-{name}"),
+                   "--quiet", *extra).returncode == 0
+        assert (tmp_path / f"api-{name}").read_bytes() == (tmp_path / f"cli-{name}").read_bytes()
+
+
+def test_keywords_override_options_and_defaults_match(star_heart, tmp_path):
+    root = ET.parse(star_heart.save(tmp_path / "a.svg", frames=2, options=RenderOptions(size=(50, 50), fill="red"),
+                                    size=(80, 40))).getroot()
+    assert (root.get("width"), root.get("height")) == ("160", "40")  # 2 frames of 80 x 40
+    assert {p.get("fill") for p in root.iter(f"{SVG}path")} == {"#ff0000"}
+    doc = json.loads(star_heart.save(tmp_path / "d.json").read_text())
+    assert len(doc["frames"]) == 11  # the CLI's default for data and filmstrips
+    assert len(json.loads(star_heart.save(tmp_path / "l.lottie.json").read_text())["layers"]) == 2
+    assert json.loads((tmp_path / "l.lottie.json").read_text())["op"] == 50  # animations: 50 frames
+
+
+def test_duration_frames_and_limits(star_heart, tmp_path):
+    doc = json.loads(star_heart.save(tmp_path / "a.lottie.json", duration=2.0, fps=10).read_text())
+    assert doc["op"] == 20
+    with pytest.raises(ValueError, match="either frames or duration"):
+        star_heart.save(tmp_path / "b.gif", frames=3, duration=1.0)
+    with pytest.raises(ValueError, match="raise the limit"):
+        star_heart.save(tmp_path / "c.json", frames=20_001, max_frames=20_000)
+    with pytest.raises(InputFileError, match=r"d.xyz: unsupported output \(extension .\.xyz.\)"):
+        star_heart.save(tmp_path / "d.xyz")
+    assert list(tmp_path.iterdir()) == [tmp_path / "a.lottie.json"]
+
+
+def test_frames_are_computed_chunk_by_chunk(star_heart):
+    ts = np.linspace(0.0, 1.0, 150)
+    calls = []
+    real = star_heart.shapes
+
+    class Spy:
+        n_vertices = star_heart.n_vertices
+
+        def shapes(self, t):
+            calls.append(len(t))
+            return real(t)
+
+    frames = MorphFrames(Spy(), ts, chunk=64)
+    assert len(frames) == 150 and calls == []  # nothing computed up front
+    got = [f.contours[0] for f in frames]
+    assert calls == [64, 64, 22]
+    np.testing.assert_array_equal(got[149], real([1.0])[0].contours[0])
+    np.testing.assert_array_equal(frames[-1].contours[0], got[-1])
+    assert len(frames[10:20]) == 10

@@ -1,8 +1,11 @@
 """Hierarchical versus linear interpolation on the bundled figure raising its arms.
 
-Writes ``examples/arms_up.png``: the top row is shapemorph's default
-(Yang & Feng's hierarchical interpolation), the bottom row vertex-wise linear
-interpolation on the same correspondence, whose arms shrink on the way up.
+Writes ``arms_up.png`` in the current folder (or OUT.png): the top row is
+shapemorph's default (Yang & Feng's hierarchical interpolation), the bottom
+row vertex-wise linear interpolation on the same correspondence, whose arms
+shrink on the way up.  The picture in the README is
+``python examples/arms_up.py examples/arms_up.png``; by default nothing in
+the checkout is overwritten.
 
 Run:  python examples/arms_up.py [OUT.png]
 """
@@ -29,4 +32,4 @@ def main(out: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).with_suffix(".png")))
+    main(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).with_suffix(".png").name)

@@ -29,3 +29,28 @@ def test_bundled_figure_keeps_its_arm_length_while_linear_shrinks_it():
     width0 = np.ptp(hier(0.0)[:, 0])
     assert np.ptp(hier(0.5)[:, 0]) > 1.3 * width0
     assert np.ptp(lin(0.5)[:, 0]) < np.ptp(hier(0.5)[:, 0]) * 0.85
+
+
+SCRIPTS = sorted(EXAMPLES.rglob("*.py"))
+
+
+def _tree_digest(folder: Path) -> dict[str, bytes]:
+    import hashlib
+
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).digest()
+            for p in sorted(folder.rglob("*")) if p.is_file() and "__pycache__" not in p.parts}
+
+
+def test_examples_without_arguments_write_into_the_current_folder_only(tmp_path):
+    import os
+    import subprocess
+
+    before = _tree_digest(EXAMPLES)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(EXAMPLES.parent / "src"), os.environ.get("PYTHONPATH", "")]))
+    for script in SCRIPTS:
+        proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, env=env,
+                              timeout=600)
+        assert proc.returncode == 0, (script.name, proc.stderr[-2000:])
+    assert _tree_digest(EXAMPLES) == before  # no tracked picture overwritten, nothing added
+    written = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.png"))
+    assert "arms_up.png" in written and "multi-filmstrips/ring_to_disc.png" in written

@@ -1,17 +1,21 @@
 """Filmstrips of the multi-contour test pairs (holes and several parts).
 
-Run from the repository root: ``python examples/multi/filmstrips.py``; writes
-one small PNG per pair next to this script.  The glyphs ``o``, ``B`` and ``8``
+Run from the repository root: ``python examples/multi/filmstrips.py [FOLDER]``;
+writes one small PNG per pair into FOLDER (default: ``multi-filmstrips/`` in
+the current folder; the pictures in the checkout are
+``python examples/multi/filmstrips.py examples/multi``, nothing there is
+overwritten otherwise).  The glyphs ``o``, ``B`` and ``8``
 come from the benchmark shapes in ``benchmarks/data/real`` (DejaVu Sans);
 pairs whose files are missing are skipped.
 """
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from shapemorph.multimorph import morph_shapes
+import shapemorph
 from shapemorph.viz.figures import filmstrip_figure
 
 HERE = Path(__file__).resolve().parent
@@ -50,12 +54,18 @@ PAIRS = {
     "two_discs_to_disc": ([circle(), circle(0.4, (2.0, 0.0), 32)], [circle(1.2, (0.2, 0.0))]),
 }
 
-if __name__ == "__main__":
+def main(folder: Path) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
     ts = np.linspace(0.0, 1.0, 7)
     for name, (src, tgt) in PAIRS.items():
         if src is None or tgt is None:
             print(f"skipped {name}: bench shapes not found under {BENCH}")
             continue
-        sm = morph_shapes(src, tgt)
-        fig = filmstrip_figure(HERE / f"{name}.png", sm.frames(ts), ts, holes=sm.holes)
-        print(f"wrote {HERE / (name + '.png')}  pairs={sm.contour_pairs}")
+        m = shapemorph.morph(src, tgt)
+        frames = [m.layout.contours(f) for f in m.frames(ts)]
+        filmstrip_figure(folder / f"{name}.png", frames, ts, holes=list(m.holes))
+        print(f"wrote {folder / (name + '.png')}  pairs={m.contour_pairs}")
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("multi-filmstrips"))

@@ -569,6 +569,12 @@ class Morph:
 
         return save_morph(self, path, **options)
 
+    def _repr_html_(self) -> str:
+        """The self-contained HTML player, inline in a notebook (:func:`~shapemorph.io.notebook.morph_html`)."""
+        from shapemorph.io.notebook import morph_html
+
+        return morph_html(self)
+
     def __repr__(self) -> str:
         return (f"Morph(method={self.method!r}, contours={self.n_contours}, holes={sum(self.holes)}, "
                 f"vertices={self.n_vertices})")

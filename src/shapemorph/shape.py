@@ -166,6 +166,33 @@ class Shape:
         """The same shape with other paints, one per contour."""
         return replace(self, paints=tuple(paints))
 
+    @property
+    def __geo_interface__(self) -> dict:
+        """The shape as a GeoJSON-like geometry (Polygon, MultiPolygon, lines; :mod:`shapemorph.io.geo`)."""
+        from shapemorph.io.geo import geo_interface
+
+        return geo_interface(self)
+
+    @classmethod
+    def from_shapely(cls, geometry, *, name: str = "geometry") -> "Shape":
+        """A shape from a shapely Polygon or MultiPolygon (holes kept), or any ``__geo_interface__`` object."""
+        from shapemorph.io.geo import from_geo
+
+        return from_geo(geometry, name=name)
+
+    def to_shapely(self):  # noqa: ANN201 - a shapely geometry, imported lazily
+        """The shape as a shapely ``Polygon``/``MultiPolygon`` (holes kept); needs the ``shapely`` extra."""
+        from shapemorph.io.geo import to_shapely
+
+        return to_shapely(self)
+
+    def _repr_svg_(self) -> str:
+        """An SVG picture of the shape (Jupyter shows it): filled parts, stroked open curves, own paints."""
+        from shapemorph.io.render import RenderOptions
+        from shapemorph.io.svg_writer import filmstrip_svg
+
+        return filmstrip_svg([self], [0.0], RenderOptions(size=(240, 240), background="transparent"))
+
     def __repr__(self) -> str:
         n_h, n_o = sum(self.holes), len(self.open_curves)
         return f"Shape(outer={self.n_contours - n_h - n_o}, holes={n_h}, open={n_o})"

@@ -27,7 +27,7 @@ from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Style, layer_style, plan
 from shapemorph.shape import Shape
 
-__all__ = ["write_html"]
+__all__ = ["player_html", "player_iframe", "write_html"]
 
 # Coordinates are stored as integers in units of max(width, height) / _QUANT pixels.
 _QUANT = 10000
@@ -224,47 +224,9 @@ def _style_row(style: Style) -> list:
     return [rnd(style.fill), rnd(style.stroke), round(float(style.stroke_width), 3)]
 
 
-def write_html(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write one self-contained HTML page that plays the morph.
-
-    The page holds an inline ``<svg>`` whose ``<g id="shape">`` shows the
-    current frame, one ``<path class="layer">`` per layer (closed parts
-    filled with the nonzero rule, open curves stroked), a slider ``#t`` over
-    the frames (0 shows the first, its maximum the last; in between,
-    neighbouring frames with equal vertex counts are blended, and so are
-    their colours), a play/pause button ``#play``, a speed select ``#speed``
-    and a loop select ``#loop`` (forward or ping-pong).  If ``ts`` rises and
-    then falls (a ping-pong sequence from
-    :func:`~shapemorph.io.render.frame_times`), only the rising sweep is
-    stored and the player starts in ping-pong mode.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame (shown next to the slider).
-    options : RenderOptions, optional
-        ``size``, ``fps`` (playback at speed 1), colours, widths,
-        ``background`` and ``margin_rel`` are used.
-    progress : callable, optional
-        ``progress(done, total)`` after each encoded frame.
-
-    Returns
-    -------
-    Path
-        The written file.
-    """
-    check_output_path(path)
+def player_html(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions = RenderOptions(), *,
+                progress: Callable[[int, int], None] | None = None, title: str = "shapemorph player") -> str:
+    """The page :func:`write_html` writes, as a string."""
     drawing = plan(shapes, ts, options)
     times = drawing.scan.times
     n_keep = _forward_part(times)
@@ -307,7 +269,7 @@ def write_html(
         f'<option value="{s:g}"{" selected" if s == 1.0 else ""}>{s:g}&times;</option>' for s in _SPEEDS
     )
     page = _TEMPLATE.format(
-        title="shapemorph player",
+        title=html.escape(title),
         width=width,
         height=height,
         background=background,
@@ -317,6 +279,63 @@ def write_html(
         png=" selected" if pingpong else "",
         data=payload,
     )
+    return page
+
+
+def player_iframe(page: str, options: RenderOptions) -> str:
+    """``page`` in an ``<iframe srcdoc>``: inline in a notebook, isolated from every other player on the page.
+
+    The frame is sandboxed (scripts only: its own opaque origin, no access
+    to the notebook) and sized to the picture and the controls.
+    """
+    width, height = options.size
+    return (f'<iframe class="shapemorph-player" title="shapemorph player" sandbox="allow-scripts" '
+            f'width="{width + 40}" height="{height + 90}" style="border:0;max-width:100%" '
+            f'srcdoc="{html.escape(page, quote=True)}"></iframe>')
+
+
+def write_html(
+    path: str | os.PathLike[str],
+    shapes: Sequence[Shape],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write one self-contained HTML page that plays the morph.
+
+    The page holds an inline ``<svg>`` whose ``<g id="shape">`` shows the
+    current frame, one ``<path class="layer">`` per layer (closed parts
+    filled with the nonzero rule, open curves stroked), a slider ``#t`` over
+    the frames (0 shows the first, its maximum the last; in between,
+    neighbouring frames with equal vertex counts are blended, and so are
+    their colours), a play/pause button ``#play``, a speed select ``#speed``
+    and a loop select ``#loop`` (forward or ping-pong).  If ``ts`` rises and
+    then falls (a ping-pong sequence from
+    :func:`~shapemorph.io.render.frame_times`), only the rising sweep is
+    stored and the player starts in ping-pong mode.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file.
+    shapes : sequence of Shape
+        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
+    ts : (T,) array_like
+        Morph time of each frame (shown next to the slider).
+    options : RenderOptions, optional
+        ``size``, ``fps`` (playback at speed 1), colours, widths,
+        ``background`` and ``margin_rel`` are used.
+    progress : callable, optional
+        ``progress(done, total)`` after each encoded frame.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    check_output_path(path)
+    page = player_html(shapes, ts, options, progress=progress)
     with atomic_path(path) as tmp:
         tmp.write_text(page, encoding="utf-8")
     return Path(path)

@@ -23,7 +23,7 @@ from shapemorph.io.style import Layer, Plan, Style, layer_contours, layer_style,
 from shapemorph.io.view import ViewTransform
 from shapemorph.shape import Shape
 
-__all__ = ["filmstrip_grid", "path_data", "write_animated_svg", "write_svg_filmstrip"]
+__all__ = ["filmstrip_grid", "filmstrip_svg", "path_data", "write_animated_svg", "write_svg_filmstrip"]
 
 # A filmstrip wraps into rows of at most this many frames.
 _MAX_COLUMNS = 8
@@ -115,6 +115,29 @@ def _svg_open(width: int, height: int, options: RenderOptions) -> list[str]:
     return lines
 
 
+def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions = RenderOptions(), *,
+                  progress: Callable[[int, int], None] | None = None) -> str:
+    """The document :func:`write_svg_filmstrip` writes, as a string (e.g. ``Shape._repr_svg_``)."""
+    drawing = plan(shapes, ts, options)
+    n = drawing.scan.n_frames
+    cols, rows = filmstrip_grid(n)
+    cw, ch = options.size
+    lines = _svg_open(cols * cw, rows * ch, options)
+    lines.append('<g id="frames">')
+    for i, shape in enumerate(shapes):
+        dx, dy = (i % cols) * cw, (i // cols) * ch
+        lines.append(f'<g class="frame" id="frame-{i:04d}" data-t="{drawing.scan.times[i]:.6g}">')
+        for k, layer in enumerate(drawing.layers):
+            style = layer_style(layer, shape, options, drawing.view.scale)
+            d = path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view, dx=dx, dy=dy)
+            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {_style_attrs(style)} d="{d}"/>')
+        lines.append("</g>")
+        if progress is not None:
+            progress(i + 1, n)
+    lines += ["</g>", "</svg>", ""]
+    return "\n".join(lines)
+
+
 def write_svg_filmstrip(
     path: str | os.PathLike[str],
     shapes: Sequence[Shape],
@@ -147,25 +170,9 @@ def write_svg_filmstrip(
         The written file.
     """
     check_output_path(path)
-    drawing = plan(shapes, ts, options)
-    n = drawing.scan.n_frames
-    cols, rows = filmstrip_grid(n)
-    cw, ch = options.size
-    lines = _svg_open(cols * cw, rows * ch, options)
-    lines.append('<g id="frames">')
-    for i, shape in enumerate(shapes):
-        dx, dy = (i % cols) * cw, (i // cols) * ch
-        lines.append(f'<g class="frame" id="frame-{i:04d}" data-t="{drawing.scan.times[i]:.6g}">')
-        for k, layer in enumerate(drawing.layers):
-            style = layer_style(layer, shape, options, drawing.view.scale)
-            d = path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view, dx=dx, dy=dy)
-            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {_style_attrs(style)} d="{d}"/>')
-        lines.append("</g>")
-        if progress is not None:
-            progress(i + 1, n)
-    lines += ["</g>", "</svg>", ""]
+    document = filmstrip_svg(shapes, ts, options, progress=progress)
     with atomic_path(path) as tmp:
-        tmp.write_text("\n".join(lines), encoding="utf-8")
+        tmp.write_text(document, encoding="utf-8")
     return Path(path)
 
 

@@ -23,6 +23,7 @@ import shapemorph.io
 from shapemorph import viz
 from shapemorph.errors import ShapemorphError, VertexLimitError
 from shapemorph.geometry import crosses_itself
+from shapemorph.io.aligned_writer import check_aligned_output, write_aligned
 
 __all__ = ["main"]
 
@@ -158,12 +159,8 @@ def _matching_options(p: argparse.ArgumentParser) -> None:
                    help="weights of appearance, orientation and size in the matching cost (default: 1,0,0)")
 
 
-def _render_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
+def _picture_options(g) -> None:  # noqa: ANN001 - an argument group
     g.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="frame size in pixels (default: 512x512)")
-    g.add_argument("--fps", type=_number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
-    g.add_argument("--duration", type=_number(0.0, 3600.0, strict_low=True), metavar="SECONDS",
-                   help="length of the animation; sets the frame count from --fps (instead of --frames)")
     g.add_argument("--fill", default=None,
                    help="fill colour of closed parts (CSS name, #rrggbb, #rrggbbaa or 'none'); "
                         "default: the inputs' own fills, else #1f77b4")
@@ -173,7 +170,16 @@ def _render_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--stroke-width", type=_number(0.0), default=None, metavar="PX",
                    help="outline and curve width in pixels; default: the inputs' own widths, "
                         "else 0.8%% of the smaller side of --size")
-    g.add_argument("--background", default="white", help="background colour, or 'transparent' where the format allows")
+    g.add_argument("--background", default="white",
+                   help="background colour, or 'transparent' where the format allows (MP4 has no alpha: drawn on white, with a warning)")
+
+
+def _render_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
+    _picture_options(g)
+    g.add_argument("--fps", type=_number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
+    g.add_argument("--duration", type=_number(0.0, 3600.0, strict_low=True), metavar="SECONDS",
+                   help="length of the animation; sets the frame count from --fps (instead of --frames)")
     g.add_argument("--easing", choices=["linear", "ease-in-out"], default="linear", help="timing of the animation")
     g.add_argument("--loop", choices=["forward", "pingpong"], default="forward", help="play once forward, or forward and back")
     g.add_argument("--animate", action="store_true", help="SVG output: an animated SVG (SMIL) instead of a filmstrip")
@@ -239,15 +245,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figure", metavar="OUT.png", help="also draw the frame polygons (the paper's Figs. 5 and 6)")
     p.add_argument("--filmstrip", metavar="OUT.png",
                    help="also draw a filmstrip figure of 7 frames, tinted from source to target (PNG/SVG/PDF)")
-    p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
-                   help="shapes of several contours: source contour I becomes target contour J "
-                        "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
-    p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
-                   help=f"refuse to morph every contour of inputs with more contours than this "
-                        f"(default: {DEFAULT_MAX_CONTOURS})")
+    _pair_options(p)
     _input_options(p)
     _matching_options(p)
     _render_options(p)
+    _common(p)
+
+    p = sub.add_parser("align", help="write both shapes resampled so that vertex k of one matches vertex k of the other",
+                       description="Match SRC and DST as morph does and write both outlines on common vertices "
+                                   "(contour by contour the same vertex counts, vertex k of SRC becoming vertex k "
+                                   "of DST), ready for any tool that blends paths vertex by vertex, such as CSS "
+                                   "d: path() transitions. -o .svg: the two paths side by side (ids source-K and "
+                                   "target-K, the same commands); -o .json: their coordinates and path data.")
+    p.add_argument("src", metavar="SRC", help="source shape file")
+    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("-o", "--output", metavar="OUT.svg|OUT.json", required=True, help="output file")
+    _pair_options(p)
+    _input_options(p)
+    _matching_options(p)
+    _picture_options(p.add_argument_group("drawing (SVG)"))
     _common(p)
 
     p = sub.add_parser("demo", help="morph the bundled example shapes and write a filmstrip",
@@ -260,6 +276,15 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     _SUBPARSERS.update(sub.choices)
     return parser
+
+
+def _pair_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
+                   help="shapes of several contours: source contour I becomes target contour J "
+                        "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
+    p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
+                   help=f"refuse to morph every contour of inputs with more contours than this "
+                        f"(default: {DEFAULT_MAX_CONTOURS})")
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -372,6 +397,8 @@ def _check_outputs_early(args) -> None:
     output = getattr(args, "output", None)
     if args.command in ("morph", "demo"):
         shapemorph.io.check_output(output, getattr(args, "to_fmt", None))
+    elif args.command == "align":
+        check_aligned_output(output)
     elif output:
         shapemorph.io.check_output_path(output)
     for figure in (getattr(args, "figure", None), getattr(args, "filmstrip", None)):
@@ -449,9 +476,8 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
     _report_warnings(caught, reporter)
 
 
-def _cmd_morph(args, reporter: _Reporter) -> int:
-    _check_figure(args.figure)
-    _check_figure(args.filmstrip)
+def _build_morph(args, reporter: _Reporter) -> shapemorph.Morph:
+    """Read SRC and DST and morph them with the command's options (``morph`` and ``align``)."""
     src = _read(args.src, args, reporter)
     dst = _read(args.dst, args, reporter)
     for spec, shape in ((args.src, src), (args.dst, dst)):
@@ -463,9 +489,17 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
         raise _Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
     if args.contour_pairs and max(src.n_contours, dst.n_contours) == 1:
         reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
-    m = shapemorph.morph(src, dst, method=args.method, closing=args.closing, size_correction=args.size_correction,
-                         contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
-                         **_match_options(args))
+    return shapemorph.morph(src, dst, method=getattr(args, "method", "hierarchical"),
+                            closing=getattr(args, "closing", "similarity"),
+                            size_correction=getattr(args, "size_correction", 0.25),
+                            contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
+                            **_match_options(args))
+
+
+def _cmd_morph(args, reporter: _Reporter) -> int:
+    _check_figure(args.figure)
+    _check_figure(args.filmstrip)
+    m = _build_morph(args, reporter)
     _save(m, args, reporter)
     if args.figure:
         _frame_figure(m, args.figure)
@@ -501,7 +535,17 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     return EXIT_OK
 
 
-_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "demo": _cmd_demo}
+def _cmd_align(args, reporter: _Reporter) -> int:
+    m = _build_morph(args, reporter)
+    options = shapemorph.io.RenderOptions(size=args.size, fill=args.fill, stroke=args.stroke,
+                                          stroke_width=args.stroke_width, background=args.background)
+    write_aligned(args.output, m, options)
+    reporter.info(f"wrote {args.output}")
+    return EXIT_OK
+
+
+_COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "align": _cmd_align,
+             "demo": _cmd_demo}
 
 
 class _Terminated(KeyboardInterrupt):

@@ -68,7 +68,12 @@ def test_mp4_frame_count_size_and_endpoints(tmp_path):
 def test_mp4_odd_size_rounds_up_and_transparent_becomes_white(tmp_path):
     frames, ts = ring_to_square(3)
     opts = RenderOptions(size=(51, 37), background="transparent")
-    video = iio.imread(write_mp4(tmp_path / "m.mp4", frames, ts, options=opts), plugin="FFMPEG")
+    with pytest.warns(UserWarning) as caught:
+        out = write_mp4(tmp_path / "m.mp4", frames, ts, options=opts)
+    said = [str(w.message) for w in caught]
+    assert any("51x37 is written as 52x38" in m for m in said)
+    assert any("no alpha channel: the transparent background is drawn white" in m for m in said)
+    video = iio.imread(out, plugin="FFMPEG")
     assert video.shape == (3, 38, 52, 3)
     assert video[0, 0, 0].min() > 240 and video[0, 19, 26].min() > 240  # corner and hole: white
 

@@ -23,7 +23,8 @@ from shapemorph.io.style import Layer, Plan, Style, layer_contours, layer_style,
 from shapemorph.io.view import ViewTransform
 from shapemorph.shape import Shape
 
-__all__ = ["filmstrip_grid", "filmstrip_svg", "path_data", "write_animated_svg", "write_svg_filmstrip"]
+__all__ = ["filmstrip_grid", "filmstrip_svg", "path_data", "style_attributes", "svg_header", "write_animated_svg",
+           "write_svg_filmstrip"]
 
 # A filmstrip wraps into rows of at most this many frames.
 _MAX_COLUMNS = 8
@@ -88,7 +89,8 @@ def _opacity(a: float) -> str:
     return f"{a:.4g}"
 
 
-def _style_attrs(style: Style) -> str:
+def style_attributes(style: Style) -> str:
+    """SVG presentation attributes of a layer's :class:`~shapemorph.io.style.Style` (nonzero fill, round strokes)."""
     attrs = []
     if style.fill is None:
         attrs.append('fill="none"')
@@ -104,7 +106,8 @@ def _style_attrs(style: Style) -> str:
     return " ".join(attrs)
 
 
-def _svg_open(width: int, height: int, options: RenderOptions) -> list[str]:
+def svg_header(width: int, height: int, options: RenderOptions) -> list[str]:
+    """The opening lines of an SVG document of ``width`` x ``height`` pixels, with its background."""
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{width}" height="{height}" '
@@ -122,7 +125,7 @@ def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions
     n = drawing.scan.n_frames
     cols, rows = filmstrip_grid(n)
     cw, ch = options.size
-    lines = _svg_open(cols * cw, rows * ch, options)
+    lines = svg_header(cols * cw, rows * ch, options)
     lines.append('<g id="frames">')
     for i, shape in enumerate(shapes):
         dx, dy = (i % cols) * cw, (i // cols) * ch
@@ -130,7 +133,7 @@ def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions
         for k, layer in enumerate(drawing.layers):
             style = layer_style(layer, shape, options, drawing.view.scale)
             d = path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view, dx=dx, dy=dy)
-            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {_style_attrs(style)} d="{d}"/>')
+            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {style_attributes(style)} d="{d}"/>')
         lines.append("</g>")
         if progress is not None:
             progress(i + 1, n)
@@ -178,7 +181,7 @@ def write_svg_filmstrip(
 
 def _animated_layer(k: int, layer: Layer, values: list[str], styles: list[Style], dur: float, key_times: str) -> list[str]:
     common = f'dur="{dur:.6g}s" repeatCount="indefinite" calcMode="linear" keyTimes="{key_times}"'
-    lines = [f'<path class="layer" id="layer-{k}" {_style_attrs(styles[0])} d="{values[0]}">',
+    lines = [f'<path class="layer" id="layer-{k}" {style_attributes(styles[0])} d="{values[0]}">',
              f'<animate attributeName="d" {common} values="{";".join(values)}"/>']
     channels = (
         ("fill", lambda s: css_colour(s.fill) if s.fill is not None else "none"),
@@ -242,7 +245,7 @@ def write_animated_svg(
             progress(i + 1, n)
     key_times = ";".join(f"{k:.6g}" for k in np.linspace(0.0, 1.0, n)) if n > 1 else "0"
     dur = (n - 1) / options.fps if n > 1 else 1.0 / options.fps
-    lines = _svg_open(width, height, options)
+    lines = svg_header(width, height, options)
     lines.append('<g id="shape">')
     for k, layer in enumerate(drawing.layers):
         lines += _animated_layer(k, layer, values[k], styles[k], dur, key_times)

@@ -558,16 +558,25 @@ def _terminate(signum, frame) -> None:  # noqa: ANN001 - signal handler
 
 @contextlib.contextmanager
 def _sigterm_as_interrupt():
-    """While the command runs, SIGTERM unwinds like Ctrl-C (temporary files removed, old outputs kept)."""
+    """While the command runs, SIGTERM unwinds like Ctrl-C (temporary files removed, old outputs kept).
+
+    SIGXFSZ (a file size limit, ``ulimit -f``) is ignored meanwhile, so that
+    the write fails with EFBIG and is reported in one line instead of the
+    process being killed with its temporary file left behind.
+    """
     try:
         previous = signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
+    xfsz = getattr(signal, "SIGXFSZ", None)
+    previous_xfsz = signal.signal(xfsz, signal.SIG_IGN) if xfsz is not None else None
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+        if xfsz is not None:
+            signal.signal(xfsz, previous_xfsz)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -609,11 +609,33 @@ def main(argv: list[str] | None = None) -> int:
         print(f"shapemorph: error: {_one_line(exc) or type(exc).__name__}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:  # last resort: never a traceback from the CLI
+        stopped = _interruption_in_c_call(exc)
+        if stopped is not None:
+            print(f"shapemorph: {stopped}", file=sys.stderr)
+            return 128 + signal.SIGTERM if stopped == "terminated" else 130
         if os.environ.get("SHAPEMORPH_DEBUG"):
             raise
         print(f"shapemorph: internal error: {type(exc).__name__}: {_one_line(exc)} "
               "(set SHAPEMORPH_DEBUG=1 for details)", file=sys.stderr)
         return EXIT_FAILURE
+
+
+def _interruption_in_c_call(exc: Exception) -> str | None:
+    """``"interrupted"``/``"terminated"`` if ``exc`` is a Ctrl-C or SIGTERM that ctypes wrapped.
+
+    ctypes turns an exception raised while it converts the arguments of a C
+    call (where a signal handler may run) into ``ArgumentError("argument N:
+    KeyboardInterrupt: ...")``; the signal is still what stopped the run.
+    """
+    import ctypes
+
+    if isinstance(exc, ctypes.ArgumentError):
+        text = str(exc)
+        if f"{_Terminated.__name__}:" in text:
+            return "terminated"
+        if "KeyboardInterrupt:" in text:
+            return "interrupted"
+    return None
 
 
 def _one_line(exc: BaseException) -> str:

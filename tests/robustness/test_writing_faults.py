@@ -67,12 +67,13 @@ def is_old(output: Path) -> bool:
     return output.read_bytes() == PRECIOUS
 
 
-def check_complete(output: Path, n_frames: int) -> None:
+def check_complete(output: Path, n_frames: int, context: object = None) -> None:
     """Fail unless ``output`` is a whole file (or folder) of ``n_frames`` frames in its format."""
     name = output.name
     if name.endswith("frames"):
         names = sorted(p.name for p in output.iterdir())
-        assert names == [f"frame_{i:04d}.png" for i in range(n_frames)]
+        sizes = {p.name: p.stat().st_size for p in output.iterdir()}
+        assert names == [f"frame_{i:04d}.png" for i in range(n_frames)], (context, sizes)
         for p in output.iterdir():
             with PIL.open(p) as im:
                 im.load()
@@ -164,10 +165,10 @@ def test_a_signal_at_a_random_moment_never_leaves_a_part(tmp_path, case):
                                                        else "shapemorph: terminated")
             assert "Traceback" not in stderr
             if not is_old(output):  # the signal came after the output was committed
-                check_complete(output, n_frames)
+                check_complete(output, n_frames, (proc.returncode, stderr))
         else:  # the work was done: the signal came at the very end, or after it
             assert proc.returncode in (0, -sig), (proc.returncode, stderr)
-            check_complete(output, n_frames)
+            check_complete(output, n_frames, (proc.returncode, stderr))
         assert leftovers(folder) == [], (proc.returncode, stderr)
 
 

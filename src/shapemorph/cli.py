@@ -7,10 +7,8 @@ stderr and exit code 1; usage errors exit with 2 (argparse); success is 0.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
-import signal
 import sys
 import time
 import warnings
@@ -23,6 +21,7 @@ import shapemorph.io
 from shapemorph import viz
 from shapemorph.errors import ShapemorphError, VertexLimitError
 from shapemorph.geometry import crosses_itself
+from shapemorph.interrupts import EXIT_TERMINATED, Terminated, interruption_in_c_call, signals_as_interrupts
 from shapemorph.io.aligned_writer import check_aligned_output, write_aligned
 
 __all__ = ["main"]
@@ -548,44 +547,13 @@ _COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph
              "demo": _cmd_demo}
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C so that every output being written is cleaned up."""
-
-
-def _terminate(signum, frame) -> None:  # noqa: ANN001 - signal handler
-    raise _Terminated
-
-
-@contextlib.contextmanager
-def _sigterm_as_interrupt():
-    """While the command runs, SIGTERM unwinds like Ctrl-C (temporary files removed, old outputs kept).
-
-    SIGXFSZ (a file size limit, ``ulimit -f``) is ignored meanwhile, so that
-    the write fails with EFBIG and is reported in one line instead of the
-    process being killed with its temporary file left behind.
-    """
-    try:
-        previous = signal.signal(signal.SIGTERM, _terminate)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    xfsz = getattr(signal, "SIGXFSZ", None)
-    previous_xfsz = signal.signal(xfsz, signal.SIG_IGN) if xfsz is not None else None
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-        if xfsz is not None:
-            signal.signal(xfsz, previous_xfsz)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
     reporter = _Reporter(getattr(args, "quiet", False))
     try:
-        with _sigterm_as_interrupt():
+        with signals_as_interrupts():
             _check_outputs_early(args)
             return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
@@ -599,9 +567,9 @@ def main(argv: list[str] | None = None) -> int:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         print(f"shapemorph: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
-    except _Terminated:
+    except Terminated:
         print("shapemorph: terminated", file=sys.stderr)
-        return 128 + signal.SIGTERM
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("shapemorph: interrupted", file=sys.stderr)
         return 130
@@ -609,33 +577,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"shapemorph: error: {_one_line(exc) or type(exc).__name__}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:  # last resort: never a traceback from the CLI
-        stopped = _interruption_in_c_call(exc)
+        stopped = interruption_in_c_call(exc)
         if stopped is not None:
             print(f"shapemorph: {stopped}", file=sys.stderr)
-            return 128 + signal.SIGTERM if stopped == "terminated" else 130
+            return EXIT_TERMINATED if stopped == "terminated" else 130
         if os.environ.get("SHAPEMORPH_DEBUG"):
             raise
         print(f"shapemorph: internal error: {type(exc).__name__}: {_one_line(exc)} "
               "(set SHAPEMORPH_DEBUG=1 for details)", file=sys.stderr)
         return EXIT_FAILURE
-
-
-def _interruption_in_c_call(exc: Exception) -> str | None:
-    """``"interrupted"``/``"terminated"`` if ``exc`` is a Ctrl-C or SIGTERM that ctypes wrapped.
-
-    ctypes turns an exception raised while it converts the arguments of a C
-    call (where a signal handler may run) into ``ArgumentError("argument N:
-    KeyboardInterrupt: ...")``; the signal is still what stopped the run.
-    """
-    import ctypes
-
-    if isinstance(exc, ctypes.ArgumentError):
-        text = str(exc)
-        if f"{_Terminated.__name__}:" in text:
-            return "terminated"
-        if "KeyboardInterrupt:" in text:
-            return "interrupted"
-    return None
 
 
 def _one_line(exc: BaseException) -> str:

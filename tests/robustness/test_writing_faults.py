@@ -307,3 +307,33 @@ def test_streamed_formats_hold_a_chunk_not_every_frame(tmp_path):
     coordinates = 600 * m.n_vertices * 2 * 8  # every frame's vertices as packed float64, the least a copy takes
     assert large - small < coordinates, (small, large, coordinates)
     assert len(json.loads((tmp_path / "large.json").read_text())["frames"]) == 600
+
+
+# ---------------------------------------------------------------- a signal inside a C call
+
+
+@pytest.mark.parametrize(("raised", "code", "said"), [("KeyboardInterrupt", 130, "interrupted"),
+                                                       ("Terminated", 143, "terminated")])
+def test_a_signal_that_ctypes_wraps_is_still_an_interruption(tmp_path, monkeypatch, capsys, raised, code, said):
+    """A handler that fires while ctypes converts arguments surfaces as ArgumentError: still one line, 130/143."""
+    import ctypes
+
+    import shapemorph.cli as cli
+    from shapemorph.interrupts import Terminated
+
+    exc_type = KeyboardInterrupt if raised == "KeyboardInterrupt" else Terminated
+
+    class Interrupting:
+        @classmethod
+        def from_param(cls, obj):
+            raise exc_type
+
+    abs_ = ctypes.CDLL(None).abs
+    abs_.argtypes = [Interrupting]
+
+    def interrupted_c_call(args, reporter):
+        return abs_(1)  # ctypes.ArgumentError("argument 1: <raised>: ")
+
+    monkeypatch.setitem(cli._COMMANDS, "morph", interrupted_c_call)
+    assert cli.main(["morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / "m.json")]) == code
+    assert capsys.readouterr().err == f"shapemorph: {said}\n"

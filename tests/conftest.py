@@ -84,42 +84,36 @@ def missing():
     return require_or_skip
 
 
-@pytest.fixture(scope="session")
-def chromium_browser():
-    """Headless Chromium (Debian's ``/usr/bin/chromium``) under Playwright, shared by the session."""
+@pytest.fixture
+def chromium_page(missing):
+    """A fresh page of headless Chromium (Debian's ``/usr/bin/chromium``) under Playwright's sync API.
+
+    Device pixel ratio 1 and no network: every request is aborted and
+    recorded, ``page.requests`` lists the URLs the page tried to load besides
+    ``about:``/``data:`` ones.  Playwright is started and stopped around each
+    test, so that tests driving their own Playwright never meet a running one.
+    """
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        require_or_skip("playwright is not installed (pip install '.[test]')")
+        missing("playwright is not installed (pip install '.[test]')")
     path = _chromium_path()
     if path is None:
-        require_or_skip("chromium is not installed")
+        missing("chromium is not installed")
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=path, args=["--no-sandbox", "--disable-gpu"])
+        context = browser.new_context(device_scale_factor=1, viewport={"width": 1024, "height": 768})
+        page = context.new_page()
+        page.requests = []
+
+        def refuse(route):
+            url = route.request.url
+            if not url.startswith(("data:", "about:")):
+                page.requests.append(url)
+            route.abort()
+
+        page.route("**/*", refuse)
         try:
-            yield browser
+            yield page
         finally:
             browser.close()
-
-
-@pytest.fixture
-def chromium_page(chromium_browser):
-    """A fresh page (own context, device pixel ratio 1, no network: every request is aborted and recorded).
-
-    ``page.requests`` lists the URLs the page tried to load besides ``about:``/``data:`` ones.
-    """
-    context = chromium_browser.new_context(device_scale_factor=1, viewport={"width": 1024, "height": 768})
-    page = context.new_page()
-    page.requests = []
-
-    def refuse(route):
-        url = route.request.url
-        if not url.startswith(("data:", "about:")):
-            page.requests.append(url)
-        route.abort()
-
-    page.route("**/*", refuse)
-    try:
-        yield page
-    finally:
-        context.close()

@@ -19,7 +19,7 @@ import numpy as np
 
 from shapemorph.errors import InputFileError
 from shapemorph.io.atomic import check_output_folder, check_output_path
-from shapemorph.io.json_writer import write_morph_json
+from shapemorph.io.json_writer import write_json, write_morph_json
 from shapemorph.io.lottie_writer import SAMPLES_PER_FRAME, write_morph_lottie
 from shapemorph.io.raster_writer import is_frame_file
 from shapemorph.io.render import RenderOptions, frame_times
@@ -127,6 +127,7 @@ def save_morph(
     background: str | None = None,
     max_frames: int = MAX_FRAMES,
     progress: Callable[[int, int], None] | None = None,
+    document: Callable[[np.ndarray], dict] | None = None,
 ) -> Path:
     """Write ``morph`` to ``path`` in the format of its extension (or ``fmt``).
 
@@ -159,6 +160,10 @@ def save_morph(
     max_frames : int, optional
         Refuse more frames than this (MP4, PNG frames and JSON are streamed,
         so a higher limit only costs time and disk).
+    document : callable, optional
+        ``document(ts) -> dict``: the JSON document at times ``ts``, written
+        at once (default: :func:`~shapemorph.io.json_writer.morph_document`,
+        streamed; a keyframe chain passes its own).
 
     Returns
     -------
@@ -193,7 +198,10 @@ def save_morph(
     still = kind == "json" or (kind == "svg" and not animate)
     ts = np.linspace(0.0, 1.0, n) if still and n > 1 else (np.zeros(1) if still else frame_times(n, easing, loop))
     if kind == "json":
-        write_morph_json(path, morph, ts)
+        if document is not None:
+            write_json(path, document(ts))
+        else:
+            write_morph_json(path, morph, ts)
         return Path(path)
     if kind == "lottie":
         return write_morph_lottie(path, morph, n, easing=easing, loop=loop, options=options, progress=progress)

@@ -1,6 +1,7 @@
 """A keyframe chain: an open hand whose fingers swing in two stages, one vertex set throughout.
 
-Writes ``examples/chain.png`` from the articulated hand of the benchmark set:
+Writes ``chain.png`` in the current folder (or OUT.png; the README's picture is
+``python examples/chain.py examples/chain.png``) from the articulated hand of the benchmark set:
 the source, the true in-between at t = 0.5 and the target are the three
 keys; ``shapemorph.sequence`` passes exactly through the middle key at its
 key time (0.4 here), with velocity continuous there.  The red dot is one
@@ -49,4 +50,4 @@ def main(out: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).with_suffix(".png")))
+    main(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).with_suffix(".png").name)

@@ -1,6 +1,7 @@
 """Pins: one pin changes which point of a shape goes where, exactly.
 
-Writes ``examples/pins.png`` from the public star pair of the benchmark set
+Writes ``pins.png`` in the current folder (or OUT.png; the README's picture is
+``python examples/pins.py examples/pins.png``) from the public star pair of the benchmark set
 (Material Design's star into Phosphor's): the top row is the automatic
 morph, which keeps the star upright; in the bottom row one pin ties the
 source's top tip to the target's next tip clockwise, so the star turns by a
@@ -57,4 +58,4 @@ def main(out: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else str(Path(__file__).with_suffix(".png")))
+    main(sys.argv[1] if len(sys.argv) > 1 else Path(__file__).with_suffix(".png").name)

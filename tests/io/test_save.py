@@ -108,3 +108,29 @@ def test_frames_are_computed_chunk_by_chunk(star_heart):
     np.testing.assert_array_equal(got[149], real([1.0])[0].contours[0])
     np.testing.assert_array_equal(frames[-1].contours[0], got[-1])
     assert len(frames[10:20]) == 10
+
+
+def test_input_paints_are_blended_from_source_to_target_unless_overridden(tmp_path):
+    from shapemorph.shape import Paint, as_shape
+
+    a = np.linspace(0.0, 2.0 * np.pi, 40, endpoint=False)
+    red = as_shape(np.c_[np.cos(a), np.sin(a)], paints=[Paint(fill=(1.0, 0.0, 0.0, 1.0), stroke=(0.0, 0.0, 0.0, 1.0),
+                                                             stroke_width=0.1)])
+    blue = as_shape(np.c_[2 * np.cos(a), np.sin(a)], paints=[Paint(fill=(0.0, 0.0, 1.0, 1.0),
+                                                                   stroke=(0.0, 0.0, 0.0, 1.0), stroke_width=0.3)])
+    m = shapemorph.morph(red, blue)
+    root = ET.parse(m.save(tmp_path / "p.svg", frames=3, size=(100, 100))).getroot()
+    paths = list(root.iter(f"{SVG}path"))
+    assert [p.get("fill") for p in paths] == ["#ff0000", "#800080", "#0000ff"]
+    widths = [float(p.get("stroke-width")) for p in paths]
+    assert widths[0] < widths[1] < widths[2]  # the inputs' widths (shape units), blended, in pixels
+    root = ET.parse(m.save(tmp_path / "o.svg", frames=3, size=(100, 100), fill="#00ff00", stroke="none")).getroot()
+    assert {(p.get("fill"), p.get("stroke")) for p in root.iter(f"{SVG}path")} == {("#00ff00", None)}
+    pytest.importorskip("PIL")
+    from PIL import Image
+
+    gif = m.save(tmp_path / "p.gif", frames=3, size=(100, 100), stroke="none")
+    with Image.open(gif) as im:
+        im.seek(1)
+        centre = im.convert("RGB").getpixel((50, 50))
+    assert centre == (128, 0, 128)  # the middle frame's blended fill, in the pixels too

@@ -129,6 +129,39 @@ def test_keyframe_density_follows_the_morph(tmp_path):
         assert all(float(t * SAMPLES_PER_FRAME).is_integer() for t in keys)
 
 
+@pytest.fixture(scope="module")
+def lottie_schema():
+    """The Lottie 1.0 JSON schema of the Lottie Animation Community (package ``lottie-specs``)."""
+    import os
+
+    try:
+        import jsonschema
+        from lottie_specs.resources import load_specs
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail("CI is set but lottie-specs or jsonschema is not installed")
+        pytest.skip("lottie-specs and jsonschema are not installed (pip install '.[test]'; required when CI is set)")
+    schema = load_specs()
+    return jsonschema.validators.validator_for(schema)(schema)
+
+
+def test_every_document_follows_the_lottie_schema(tmp_path, lottie_schema):
+    curve = as_shape(np.c_[np.linspace(0, 1, 9), np.zeros(9)], closed=False,
+                     paints=[Paint(stroke=(1.0, 0.0, 0.0, 0.5))])
+    cases = [
+        (star_to_heart(), {"stroke": "black", "stroke_width": 3, "easing": "ease-in-out"}),
+        (ring_and_dot_to_two_discs(), {"background": "transparent", "loop": "pingpong", "fill": "#ff000080"}),
+        (shapemorph.morph(curve, curve.with_contours([curve.contours[0] * 2])), {}),
+    ]
+    for k, (m, options) in enumerate(cases):
+        doc = json.loads(m.save(tmp_path / f"{k}.lottie.json", frames=12, **options).read_text())
+        problems = [f"{list(e.absolute_path)}: {e.message[:120]}" for e in lottie_schema.iter_errors(doc)]
+        assert problems == [], (k, problems[:5])
+    broken = dict(doc)
+    del broken["w"]
+    assert any("'w' is a required property" in e.message for e in lottie_schema.iter_errors(broken))
+
+
 def test_open_curves_are_stroked_and_paints_are_keyframed(tmp_path):
     line = np.c_[np.linspace(0, 1, 12), np.zeros(12)]
     red, blue = Paint(stroke=(1.0, 0.0, 0.0, 1.0)), Paint(stroke=(0.0, 0.0, 1.0, 0.5))

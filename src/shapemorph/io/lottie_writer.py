@@ -10,7 +10,8 @@ them.  Every keyframe holds every vertex (a path's vertex count never
 changes).
 
 Layout, following the Lottie specification 1.0 (plain JSON, no
-dependency): a composition of ``options.size`` at ``options.fps``, ``op`` =
+dependency; the tests validate it against the specification's JSON schema
+and play it in lottie-web): a composition of ``options.size`` at ``options.fps``, ``op`` =
 the frame count (the same frames and duration as GIF or MP4); one shape
 layer with one group per drawing layer of :mod:`~shapemorph.io.style`
 (several ``sh`` paths filled together by one ``fl`` with the nonzero rule,

@@ -4,10 +4,13 @@
 (:data:`~shapemorph.io.readers.READERS`); :func:`save_morph` (also
 :meth:`Morph.save <shapemorph.morph.Morph.save>`) writes a morph as JSON
 data, an SVG filmstrip or animation, GIF, APNG, MP4, an HTML player, a
-Lottie animation or PNG frames (:data:`~shapemorph.io.writers.WRITERS`); :func:`write_frames` writes
-any sequence of shapes.
+Lottie animation or PNG frames (:data:`~shapemorph.io.writers.WRITERS`);
+:func:`write_frames` writes any sequence of shapes, :func:`write_aligned`
+the aligned pair (``shapemorph align``).  Every output is written
+atomically (:mod:`~shapemorph.io.atomic`).
 """
 
+from shapemorph.io.aligned_writer import write_aligned
 from shapemorph.io.atomic import check_output_path
 from shapemorph.io.json_writer import match_document, morph_document, write_json
 from shapemorph.io.readers import FORMATS, format_for_path, read
@@ -29,6 +32,7 @@ __all__ = [
     "read",
     "save_format",
     "save_morph",
+    "write_aligned",
     "write_frames",
     "write_json",
 ]

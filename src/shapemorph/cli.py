@@ -22,6 +22,8 @@ from shapemorph import viz
 from shapemorph.errors import InputLimitError, ShapemorphError, VertexLimitError
 from shapemorph.measures import format_report
 from shapemorph.geometry import crosses_itself
+from shapemorph.interrupts import EXIT_TERMINATED, Terminated, interruption_in_c_call, signals_as_interrupts
+from shapemorph.io.aligned_writer import check_aligned_output, write_aligned
 
 __all__ = ["main"]
 
@@ -226,21 +228,35 @@ def _matching_options(p: argparse.ArgumentParser) -> None:
                         "(rotation-invariant)")
 
 
-def _render_options(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG)")
+def _picture_options(g) -> None:  # noqa: ANN001 - an argument group
     g.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="frame size in pixels (default: 512x512)")
+    g.add_argument("--fill", default=None,
+                   help="fill colour of closed parts (CSS name, #rrggbb, #rrggbbaa or 'none'); "
+                        "default: the inputs' own fills, else #1f77b4")
+    g.add_argument("--stroke", default=None,
+                   help="outline colour, also the colour of open curves ('none': no outline); "
+                        "default: the inputs' own strokes, else no outline (open curves: the fill colour)")
+    g.add_argument("--stroke-width", type=_number(0.0), default=None, metavar="PX",
+                   help="outline and curve width in pixels; default: the inputs' own widths, "
+                        "else 0.8%% of the smaller side of --size")
+    g.add_argument("--background", default="white",
+                   help="background colour, or 'transparent' where the format allows (MP4 has no alpha: drawn on white, with a warning)")
+
+
+def _render_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
+    _picture_options(g)
     g.add_argument("--fps", type=_number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
     g.add_argument("--duration", type=_number(0.0, 3600.0, strict_low=True), metavar="SECONDS",
                    help="length of the animation; sets the frame count from --fps (instead of --frames)")
-    g.add_argument("--fill", default="#1f77b4", help="fill colour (CSS name or #rrggbb; default #1f77b4)")
-    g.add_argument("--stroke", default=None, help="outline colour (default: none)")
-    g.add_argument("--stroke-width", type=_number(0.0), default=0.0, metavar="PX", help="outline width in pixels")
-    g.add_argument("--background", default="white", help="background colour, or 'transparent' where the format allows")
     g.add_argument("--easing", choices=["linear", "ease-in-out"], default="linear", help="timing of the animation")
     g.add_argument("--loop", choices=["forward", "pingpong"], default="forward", help="play once forward, or forward and back")
     g.add_argument("--animate", action="store_true", help="SVG output: an animated SVG (SMIL) instead of a filmstrip")
-    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "frames"],
+    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "lottie", "frames"],
                    help="output format (default: from the extension of -o)")
+    g.add_argument("--max-frames", type=_positive_int, default=MAX_FRAMES, metavar="N",
+                   help=f"refuse to write more frames than this (default: {MAX_FRAMES}); MP4, PNG frames and JSON "
+                        "are written frame by frame, so a higher limit costs only time and disk")
 
 
 _SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
@@ -281,13 +297,15 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Morph SRC into DST, or through a chain of keys SRC -> DST -> NEXT ... with one "
                                    "vertex set. The output format follows the extension of -o: "
                                    ".json (frames as data), .svg (filmstrip; --animate for SMIL), .gif, .apng/.png, "
-                                   ".mp4, .html (player), or a folder ending in / for PNG frames.")
+                                   ".mp4, .html (player), .lottie.json (Lottie animation), or a folder ending in / "
+                                   "for PNG frames.")
     p.add_argument("src", metavar="SRC", help="source shape file")
     p.add_argument("dst", metavar="DST", help="target shape file")
     p.add_argument("more", metavar="NEXT", nargs="*", help="further key shapes: the morph runs SRC -> DST -> NEXT ...")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=_positive_int, default=None, metavar="N",
-                   help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50)")
+                   help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50; "
+                        "at most --max-frames)")
     p.add_argument("--method", choices=["straight", "hierarchical", "intrinsic", "linear"], default="straight",
                    help="interpolation: 'straight' (default: every vertex straight to its counterpart in a frame that "
                         "turns and grows with the shape, untangled by the hierarchical frames where it would fold), "
@@ -308,12 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--figure", metavar="OUT.png", help="also draw the frame polygons (the paper's Figs. 5 and 6)")
     p.add_argument("--filmstrip", metavar="OUT.png",
                    help="also draw a filmstrip figure of 7 frames, tinted from source to target (PNG/SVG/PDF)")
-    p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
-                   help="shapes of several contours: source contour I becomes target contour J "
-                        "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
-    p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
-                   help=f"refuse to morph every contour of inputs with more contours than this "
-                        f"(default: {DEFAULT_MAX_CONTOURS})")
+    _pair_options(p)
     g = p.add_argument_group("chains (three or more inputs)")
     g.add_argument("--key-times", type=_key_times, metavar="T0,T1,...",
                    help="when each key is reached, rising from 0 to 1, one per input (default: evenly spaced)")
@@ -352,6 +365,22 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: OUTDIR/batch-report.csv)")
     _common(p)
 
+    p = sub.add_parser("align", help="write both shapes resampled so that vertex k of one matches vertex k of the other",
+                       description="Match SRC and DST as morph does and write both outlines on common vertices "
+                                   "(contour by contour the same vertex counts, vertex k of SRC becoming vertex k "
+                                   "of DST), ready for any tool that blends paths vertex by vertex, such as CSS "
+                                   "d: path() transitions. -o .svg: the two paths side by side (ids source-K and "
+                                   "target-K, the same commands); -o .json: their coordinates and path data.")
+    p.add_argument("src", metavar="SRC", help="source shape file")
+    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("-o", "--output", metavar="OUT.svg|OUT.json", required=True, help="output file")
+    _pair_options(p)
+    _input_options(p)
+    _matching_options(p)
+    _pin_options(p, chain=False)
+    _picture_options(p.add_argument_group("drawing (SVG)"))
+    _common(p)
+
     p = sub.add_parser("studio", help="an interactive page to pin points, tune the matching and export",
                        description="Serve a local page (on 127.0.0.1 only) that shows SRC and DST with their feature "
                                    "points and correspondence: click a point on each shape to pin them together, "
@@ -376,6 +405,15 @@ def build_parser() -> argparse.ArgumentParser:
     _common(p)
     _SUBPARSERS.update(sub.choices)
     return parser
+
+
+def _pair_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--contour-pairs", type=_contour_pairs, metavar="I:J,...",
+                   help="shapes of several contours: source contour I becomes target contour J "
+                        "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
+    p.add_argument("--max-contours", type=_positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
+                   help=f"refuse to morph every contour of inputs with more contours than this "
+                        f"(default: {DEFAULT_MAX_CONTOURS})")
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -549,16 +587,9 @@ def _check_outputs_early(args) -> None:
     if args.command == "batch":  # a folder, checked (and made) by the batch itself
         return
     if args.command in ("morph", "demo"):
-        try:
-            kind = shapemorph.io.save_format(output, getattr(args, "to_fmt", None))
-        except ShapemorphError as exc:
-            raise _Failure(str(exc)) from None
-        if kind == "frames":
-            parent = Path(output.rstrip("/\\") or ".").parent
-            if not parent.is_dir():
-                raise _Failure(f"{output}: the folder {parent} does not exist")
-        else:
-            shapemorph.io.check_output_path(output)
+        shapemorph.io.check_output(output, getattr(args, "to_fmt", None))
+    elif args.command == "align":
+        check_aligned_output(output)
     elif output:
         shapemorph.io.check_output_path(output)
     for figure in (getattr(args, "figure", None), getattr(args, "filmstrip", None)):
@@ -620,9 +651,10 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
     frames = args.frames if args.frames is not None or default_still is None else default_still
     if args.duration is not None:
         frames = max(2, int(round(args.duration * args.fps)))
-    if frames is not None and frames > MAX_FRAMES:
-        raise UsageError(f"{frames} frames is more than the {MAX_FRAMES} shapemorph writes; "
-                         "use fewer --frames, a shorter --duration or a lower --fps")
+    limit = getattr(args, "max_frames", MAX_FRAMES)
+    if frames is not None and frames > limit:
+        raise UsageError(f"{frames} frames is more than --max-frames {limit}; "
+                         "use fewer --frames, a shorter --duration or a lower --fps, or raise --max-frames")
     kind = shapemorph.io.save_format(args.output, args.to_fmt)
     n = frames if frames is not None else 50
     if kind in ("gif", "apng") and n * args.size[0] * args.size[1] > _MAX_BUFFERED_PIXELS:
@@ -632,8 +664,26 @@ def _save(m: shapemorph.Morph, args, reporter: _Reporter, default_still: int | N
     with warnings.catch_warnings(record=True) as caught:  # as one-line warnings, not Python's two
         warnings.simplefilter("always")
         m.save(args.output, frames=frames, fmt=args.to_fmt, animate=args.animate, easing=args.easing,
-               loop=args.loop, options=_render_settings(args), max_frames=MAX_FRAMES, progress=reporter.progress)
+               loop=args.loop, options=_render_settings(args), max_frames=limit, progress=reporter.progress)
     _report_warnings(caught, reporter)
+
+
+def _check_inputs(specs: list[str], shapes: list[shapemorph.Shape], args, reporter: _Reporter) -> None:
+    """The checks every morph's inputs pass (``morph`` and ``align``): contour count, crossings, open or closed."""
+    for spec, shape in zip(specs, shapes):
+        if shape.n_contours > args.max_contours:
+            raise _Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
+                           f"{args.max_contours}; raise the limit to try")
+        _warn_crossing(shape, reporter)
+    for (a, sa), (b, sb) in zip(zip(specs, shapes), zip(specs[1:], shapes[1:])):
+        if sa.n_contours == 1 and sb.n_contours == 1 and sa.closed[0] != sb.closed[0]:
+            raise _Failure(f"{a} and {b}: one is an open curve and the other closed; both must be the same kind")
+    if args.contour_pairs and max(shapes[0].n_contours, shapes[1].n_contours) == 1:
+        reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
+
+
+def _contour_pairs_of(args, src: shapemorph.Shape, dst: shapemorph.Shape):
+    return args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None
 
 
 def _cmd_morph(args, reporter: _Reporter) -> int:
@@ -648,17 +698,8 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
                          "(pin points on the contours to pair them)")
     pins = _pins_by_segment(args, len(specs) - 1)
     shapes = [_read(spec, args, reporter) for spec in specs]
-    for spec, shape in zip(specs, shapes):
-        if shape.n_contours > args.max_contours:
-            raise _Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
-                           f"{args.max_contours}; raise the limit to try")
-        _warn_crossing(shape, reporter)
-    for (a, sa), (b, sb) in zip(zip(specs, shapes), zip(specs[1:], shapes[1:])):
-        if sa.n_contours == 1 and sb.n_contours == 1 and sa.closed[0] != sb.closed[0]:
-            raise _Failure(f"{a} and {b}: one is an open curve and the other closed; both must be the same kind")
+    _check_inputs(specs, shapes, args, reporter)
     src, dst = shapes[0], shapes[1]
-    if args.contour_pairs and max(src.n_contours, dst.n_contours) == 1:
-        reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
     options = dict(method=args.method, closing=args.closing, size_correction=args.size_correction,
                    frame=args.frame, **_match_options(args))
     if chain:
@@ -666,8 +707,7 @@ def _cmd_morph(args, reporter: _Reporter) -> int:
                             pins=pins, **options)
     else:
         m = _call_reporting(reporter, shapemorph.morph, src, dst, pins=pins.get(0),
-                            contour_pairs=args.contour_pairs if max(src.n_contours, dst.n_contours) > 1 else None,
-                            **options)
+                            contour_pairs=_contour_pairs_of(args, src, dst), **options)
     _save(m, args, reporter)
     if args.figure:
         _frame_figure(m, args.figure)
@@ -767,6 +807,19 @@ def _cmd_demo(args, reporter: _Reporter) -> int:
     return EXIT_OK
 
 
+def _cmd_align(args, reporter: _Reporter) -> int:
+    specs = [args.src, args.dst]
+    shapes = [_read(spec, args, reporter) for spec in specs]
+    _check_inputs(specs, shapes, args, reporter)
+    m = _call_reporting(reporter, shapemorph.morph, shapes[0], shapes[1], pins=_pins_by_segment(args, 1).get(0),
+                        contour_pairs=_contour_pairs_of(args, shapes[0], shapes[1]), **_match_options(args))
+    options = shapemorph.io.RenderOptions(size=args.size, fill=args.fill, stroke=args.stroke,
+                                          stroke_width=args.stroke_width, background=args.background)
+    write_aligned(args.output, m, options)
+    reporter.info(f"wrote {args.output}")
+    return EXIT_OK
+
+
 def _cmd_studio(args, reporter: _Reporter) -> int:
     from shapemorph.studio import Studio
 
@@ -794,6 +847,7 @@ def _cmd_studio(args, reporter: _Reporter) -> int:
 
 
 _COMMANDS = {"features": _cmd_features, "match": _cmd_match, "morph": _cmd_morph, "batch": _cmd_batch,
+             "align": _cmd_align,
              "studio": _cmd_studio, "demo": _cmd_demo}
 
 
@@ -803,8 +857,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     reporter = _Reporter(getattr(args, "quiet", False))
     try:
-        _check_outputs_early(args)
-        return _COMMANDS[args.command](args, reporter)
+        with signals_as_interrupts():
+            _check_outputs_early(args)
+            return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
         _SUBPARSERS.get(args.command, parser).print_usage(sys.stderr)
         print(f"shapemorph {args.command}: error: {exc}", file=sys.stderr)
@@ -814,8 +869,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_FAILURE
     except OSError as exc:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        print(f"shapemorph: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"shapemorph: error: {where}{exc.strerror or _one_line(exc)}", file=sys.stderr)
         return EXIT_FAILURE
+    except Terminated:
+        print("shapemorph: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("shapemorph: interrupted", file=sys.stderr)
         return 130
@@ -823,6 +881,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"shapemorph: error: {_one_line(exc) or type(exc).__name__}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:  # last resort: never a traceback from the CLI
+        stopped = interruption_in_c_call(exc)
+        if stopped is not None:
+            print(f"shapemorph: {stopped}", file=sys.stderr)
+            return EXIT_TERMINATED if stopped == "terminated" else 130
         if os.environ.get("SHAPEMORPH_DEBUG"):
             raise
         print(f"shapemorph: internal error: {type(exc).__name__}: {_one_line(exc)} "

@@ -3,22 +3,26 @@
 :func:`read` reads a shape from JSON, CSV, NPY, SVG, images or font glyphs
 (:data:`~shapemorph.io.readers.READERS`); :func:`save_morph` (also
 :meth:`Morph.save <shapemorph.morph.Morph.save>`) writes a morph as JSON
-data, an SVG filmstrip or animation, GIF, APNG, MP4, an HTML player or PNG
-frames (:data:`~shapemorph.io.writers.WRITERS`); :func:`write_frames` writes
-any sequence of shapes.
+data, an SVG filmstrip or animation, GIF, APNG, MP4, an HTML player, a
+Lottie animation or PNG frames (:data:`~shapemorph.io.writers.WRITERS`);
+:func:`write_frames` writes any sequence of shapes, :func:`write_aligned`
+the aligned pair (``shapemorph align``).  Every output is written
+atomically (:mod:`~shapemorph.io.atomic`).
 """
 
+from shapemorph.io.aligned_writer import write_aligned
 from shapemorph.io.atomic import check_output_path
 from shapemorph.io.json_writer import match_document, morph_document, write_json
 from shapemorph.io.readers import FORMATS, format_for_path, read
 from shapemorph.io.render import RenderOptions, frame_times
-from shapemorph.io.save import save_format, save_morph
+from shapemorph.io.save import check_output, save_format, save_morph
 from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
 
 __all__ = [
     "FORMATS",
     "SUPPORTED_OUTPUTS",
     "RenderOptions",
+    "check_output",
     "check_output_path",
     "format_for_path",
     "frame_times",
@@ -28,6 +32,7 @@ __all__ = [
     "read",
     "save_format",
     "save_morph",
+    "write_aligned",
     "write_frames",
     "write_json",
 ]

@@ -231,7 +231,7 @@ def _matching_options(p: argparse.ArgumentParser) -> None:
 def _picture_options(g) -> None:  # noqa: ANN001 - an argument group
     g.add_argument("--size", type=_size, default=(512, 512), metavar="WxH", help="frame size in pixels (default: 512x512)")
     g.add_argument("--fill", default=None,
-                   help="fill colour of closed parts (CSS name, #rrggbb, #rrggbbaa or 'none'); "
+                   help="fill colour of closed parts (a CSS colour: name, #rrggbb, #rrggbbaa, rgb(), hsl(); or 'none'); "
                         "default: the inputs' own fills, else #1f77b4")
     g.add_argument("--stroke", default=None,
                    help="outline colour, also the colour of open curves ('none': no outline); "

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from shapemorph.errors import InvalidShapeError, MissingDependencyError
+from shapemorph.errors import InvalidShapeError
 from shapemorph.io.colour import as_rgba, css_colour, parse_colour
 from shapemorph.io.render import RenderOptions, frame_time_at, frame_times
 from shapemorph.io.view import view_transform
@@ -128,14 +128,21 @@ def test_parse_colour():
     assert parse_colour("transparent", allow_transparent=True) == (0, 0, 0, 0)
 
 
-def test_colour_names_without_pillow(monkeypatch):
+def test_every_css_colour_without_pillow_and_one_parser(monkeypatch):
     monkeypatch.setitem(sys.modules, "PIL", None)
-    with pytest.raises(MissingDependencyError) as err:
-        parse_colour("rebeccapurple")
-    assert err.value.extra == "raster"
-    assert parse_colour("#ff0000") == (255, 0, 0, 255)
-    assert parse_colour("Red") == (255, 0, 0, 255) and parse_colour("white") == (255, 255, 255, 255)  # HTML 4 names
-    RenderOptions(fill="rebeccapurple")  # accepted; checked where it is drawn
+    assert parse_colour("rebeccapurple") == (102, 51, 153, 255)  # every CSS name, no Pillow needed
+    assert parse_colour("Red") == (255, 0, 0, 255) and parse_colour("white") == (255, 255, 255, 255)
+    assert parse_colour("rgb(255, 128, 0)") == (255, 128, 0, 255)
+    assert parse_colour("hsla(120, 100%, 50%, 0.5)") == (0, 255, 0, 128)
+    from shapemorph.io.svg_color import parse_color
+
+    for text in ("#1f77b480", "tomato", "rgb(10% 20% 30%)"):  # the options read colours as SVG input does
+        assert as_rgba(text) == parse_color(text)
+    for bad in ("nope", "url(#g)", "currentColor", "#12345"):
+        with pytest.raises(InvalidShapeError, match="is not a colour"):
+            parse_colour(bad, name="fill")
+        with pytest.raises(InvalidShapeError):
+            RenderOptions(fill=bad)
 
 
 def test_rgba_floats_and_css_round_trip():

@@ -26,6 +26,7 @@ from shapemorph.batch.jobs import REPORT_NAME, STATE_DIR, Job
 from shapemorph.batch.ledger import record_done, record_start
 from shapemorph.batch.options import JobError, Settings, settings
 from shapemorph.errors import ShapemorphError
+from shapemorph.io.atomic import leftovers as atomic_leftovers
 
 __all__ = ["Task", "execute", "leftovers", "package_version", "plan", "reason", "sweep"]
 
@@ -87,18 +88,9 @@ def plan(job: Job, outdir: str, version: str | None = None) -> Task:
 
 
 def leftovers(path: str) -> list[Path]:
-    """The temporary files and folders an interrupted writer of ``path`` may have left beside it.
-
-    The writers write ``.NAME.XXXXXXXX.part`` in the same folder and rename it
-    to ``NAME`` when complete (``shapemorph.io.atomic``).
-    """
-    target = Path(path.rstrip("/\\"))
-    prefix, suffix = f".{target.name}.", ".part"
-    try:
-        return [p for p in target.parent.iterdir()
-                if p.name.startswith(prefix) and p.name.endswith(suffix) and len(p.name) == len(prefix) + 8 + len(suffix)]
-    except OSError:
-        return []
+    """The temporary files and folders an interrupted writer of ``path`` may have left beside it
+    (:func:`shapemorph.io.atomic.leftovers`, where the writers' temporary names are made)."""
+    return atomic_leftovers(path)
 
 
 def sweep(task: Task) -> None:

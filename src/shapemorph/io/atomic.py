@@ -24,9 +24,10 @@ from pathlib import Path
 
 from shapemorph.errors import InputFileError
 
-__all__ = ["atomic_folder", "atomic_path", "check_output_folder", "check_output_path", "cannot_write"]
+__all__ = ["atomic_folder", "atomic_path", "cannot_write", "check_output_folder", "check_output_path", "leftovers"]
 
 _TEMP_SUFFIX = ".part"
+_TEMP_TOKEN_BYTES = 6  # random part of a temporary name: 12 hex digits
 
 
 def cannot_write(target: str | os.PathLike[str], exc: OSError) -> InputFileError:
@@ -105,7 +106,26 @@ def _fsync_path(path: Path, *, folder: bool = False) -> None:
 
 
 def _temp_name(target: Path) -> Path:
-    return _parent(target) / f".{target.name}.{secrets.token_hex(6)}{_TEMP_SUFFIX}"
+    return _parent(target) / f".{target.name}.{secrets.token_hex(_TEMP_TOKEN_BYTES)}{_TEMP_SUFFIX}"
+
+
+def leftovers(path: str | os.PathLike[str]) -> list[Path]:
+    """The temporary files and folders a writer of ``path`` killed outright (SIGKILL, power cut) left beside it.
+
+    Every writer works in ``.NAME.<12 hex digits>.part`` in the target's
+    folder; a caught error or signal removes it, only an uncatchable end
+    leaves it.  A batch runner retrying ``path`` sweeps these first.
+    """
+    target = Path(os.fspath(path).rstrip("/\\") or ".")
+    prefix, digits = f".{target.name}.", 2 * _TEMP_TOKEN_BYTES
+    try:
+        names = os.listdir(_parent(target))
+    except OSError:
+        return []
+    return [_parent(target) / name for name in names
+            if name.startswith(prefix) and name.endswith(_TEMP_SUFFIX)
+            and len(name) == len(prefix) + digits + len(_TEMP_SUFFIX)
+            and all(c in "0123456789abcdef" for c in name[len(prefix):len(prefix) + digits])]
 
 
 @contextlib.contextmanager

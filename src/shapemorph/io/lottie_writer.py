@@ -35,7 +35,7 @@ from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path, check_output_path
 from shapemorph.io.colour import as_rgba
 from shapemorph.io.render import RenderOptions, frame_time_at
-from shapemorph.io.style import Plan, Style, layer_contours, layer_style, plan
+from shapemorph.io.style import Plan, Style, layer_style, plan
 from shapemorph.shape import Shape
 
 __all__ = ["SAMPLES_PER_FRAME", "TOLERANCE_PX", "lottie_document", "select_keyframes", "write_lottie",

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.errors import InvalidShapeError, MissingDependencyError
+from shapemorph.errors import InvalidShapeError
 from shapemorph.io.colour import parse_colour
 
 __all__ = ["DEFAULT_FILL", "EASINGS", "LOOPS", "RenderOptions", "as_times", "frame_time_at", "frame_times"]
@@ -66,8 +66,7 @@ class RenderOptions:
     ------
     InvalidShapeError
         On a non-positive size or fps, a negative stroke width, a margin
-        outside ``[0, 0.5)`` or a colour that cannot be parsed.  Colour names
-        (not hex values) are checked only when Pillow is installed.
+        outside ``[0, 0.5)`` or a colour that is not a CSS colour.
     """
 
     size: tuple[int, int] = (512, 512)
@@ -100,10 +99,7 @@ class RenderOptions:
                 continue
             if name != "background" and isinstance(value, str) and value.strip().lower() == "none":
                 continue
-            try:
-                parse_colour(value, name=name, allow_transparent=name == "background")
-            except MissingDependencyError:
-                pass  # a colour name without Pillow: SVG/HTML pass it through to the browser
+            parse_colour(value, name=name, allow_transparent=name == "background")
 
     @property
     def transparent(self) -> bool:

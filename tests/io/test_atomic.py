@@ -167,3 +167,17 @@ def test_ctrl_c_while_rendering_leaves_nothing_half_written(tmp_path, kind):
         assert sorted(p.name for p in output.iterdir()) == ["frame_0000.png"]
         assert (output / "frame_0000.png").read_bytes() == b"precious"
     assert leftovers(tmp_path) == []
+
+
+def test_leftovers_names_exactly_what_a_killed_writer_leaves(tmp_path):
+    from shapemorph.io.atomic import _temp_name, leftovers
+
+    target = tmp_path / "out.gif"
+    left = [_temp_name(target), _temp_name(tmp_path / "frames")]
+    left[0].write_bytes(b"half")
+    left[1].mkdir()
+    for other in (".out.gif.part", ".out.gif.12345678.part", ".out.gif.zzzzzzzzzzzz.part", "out.gif", ".other.gif.aaaaaaaaaaaa.part"):
+        (tmp_path / other).write_bytes(b"x")
+    assert leftovers(target) == [left[0]]
+    assert leftovers(f"{tmp_path}/frames/") == [left[1]]
+    assert leftovers(tmp_path / "missing" / "x.json") == []

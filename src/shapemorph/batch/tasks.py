@@ -89,16 +89,20 @@ def plan(job: Job, outdir: str, version: str | None = None) -> Task:
 def leftovers(path: str) -> list[Path]:
     """The temporary files and folders an interrupted writer of ``path`` may have left beside it.
 
-    The writers write ``.NAME.XXXXXXXX.part`` in the same folder and rename it
+    The writers write ``.NAME.<hex>.part`` in the same folder and rename it
     to ``NAME`` when complete (``shapemorph.io.atomic``).
     """
     target = Path(path.rstrip("/\\"))
     prefix, suffix = f".{target.name}.", ".part"
     try:
         return [p for p in target.parent.iterdir()
-                if p.name.startswith(prefix) and p.name.endswith(suffix) and len(p.name) == len(prefix) + 8 + len(suffix)]
+                if p.name.startswith(prefix) and p.name.endswith(suffix) and _is_hex(p.name[len(prefix):-len(suffix)])]
     except OSError:
         return []
+
+
+def _is_hex(text: str) -> bool:
+    return bool(text) and all(c in "0123456789abcdef" for c in text)
 
 
 def sweep(task: Task) -> None:

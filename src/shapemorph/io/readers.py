@@ -92,6 +92,15 @@ def sniff_format(data: bytes) -> str | None:
     return None
 
 
+def _bundled_example(spec: str) -> str | None:
+    """The file of a bundled example named by ``spec`` (``star``, ``heart``...), if no file of that name exists."""
+    from shapemorph.examples import EXAMPLES, example_path
+
+    if spec in EXAMPLES and not _exists(Path(spec)):
+        return example_path(spec)
+    return None
+
+
 def _exists(path: Path) -> bool:
     try:
         return path.exists()
@@ -158,7 +167,9 @@ def read(
     Parameters
     ----------
     spec : str or path
-        A file path; ``-`` for standard input (or a pipe, FIFO or device),
+        A file path; the name of a bundled example (``star``, ``heart``,
+        ``person_arms_down``, ``person_arms_up``) where no file of that name
+        exists; ``-`` for standard input (or a pipe, FIFO or device),
         its format told by ``fmt`` or its first bytes; or a font glyph
         ``FONT.ttf:A``, ``FONT.otf:U+0042``, ``FONT.ttf:glyphname`` (a font
         file not found as given is looked up by its file name among the
@@ -247,6 +258,9 @@ def _read(spec: str, fmt: str | None, options: dict) -> Shape:
             raise InputFileError(f"{name}: the format cannot be told from the data; choose it (--from FORMAT)")
         options["source"] = name
         return _call(kind, spec, options)
+    bundled = _bundled_example(spec)
+    if bundled is not None:
+        return _read(bundled, fmt, options)
     font = _split_font_spec(spec, fmt, options["glyph"])
     if font is not None:
         font_path, face_index, glyph_spec = font

@@ -37,24 +37,8 @@ Optional, off by default because it did not pay: a persistence filter on
 detections (``persistence_scale``: keep a candidate only if it is still one
 with arms twice as long).
 
-Measured with ``benchmarks/match_quality.py`` (the 22 ground-truth bench
-pairs) and ``benchmarks/synthetic_pairs.py`` (held-out pairs made the same
-way from 64 other outlines), mean error over the target diagonal,
-aligned / posed family:
-
-======================================  ===============  ===============
-matcher                                 bench pairs      held-out pairs
-======================================  ===============  ===============
-paper (published, exact)                0.056 / 0.065    0.101 / 0.086
-global prior alone (uniform arc length) 0.012 / 0.020    0.016 / 0.026
-prior + skip DP (default)               0.007 / 0.017    0.014 / 0.020
-default + persistence filter (x2)       0.007 / 0.017    0.014 / 0.020
-======================================  ===============  ===============
-
-The persistence filter doubles the detection time for no gain.  The
-orientation rule leaves these figures as they were (the posed pairs keep
-their turn) and stops different outlines drawn upright from turning over on
-their way (``benchmarks/ROTATION.md``).
+Measured with ``benchmarks/match_quality.py`` and ``benchmarks/synthetic_pairs.py``:
+``benchmarks/MATCHING.md``; the orientation rule's margin: ``benchmarks/ROTATION.md``.
 """
 
 from __future__ import annotations

@@ -86,5 +86,5 @@ def reads_as_poses(P: np.ndarray, Q: np.ndarray, triangles: np.ndarray) -> bool:
     median = stretch[order][min(int(np.searchsorted(np.cumsum(w[order]), 0.5 * w.sum())), order.size - 1)]
     turn = np.exp(1j * np.arctan2(A[:, 1, 0] - A[:, 0, 1], A[:, 0, 0] + A[:, 1, 1]))
     mean = abs(np.average(turn, weights=w))
-    spread = np.degrees(np.sqrt(-2.0 * np.log(max(mean, 1e-300))))  # circular standard deviation
+    spread = np.degrees(np.sqrt(-2.0 * np.log(min(max(mean, 1e-300), 1.0))))  # circular standard deviation
     return bool(median < _POSE_STRETCH and spread > _POSE_SPREAD_DEG)

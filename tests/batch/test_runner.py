@@ -120,9 +120,12 @@ def test_an_interrupted_batch_leaves_only_complete_outputs_and_a_rerun_finishes_
     assert [r.status for r in first] == ["done"] * 3 and not debris(out)
     for p in out.glob("*.json"):
         json.loads(p.read_text())  # each output there is complete
+    # A job in flight may still have finished as the batch stopped: what is there is kept.
+    present = sorted(p.name for p in out.glob("*.json"))
+    assert {r.output for r in first} <= set(present)
     again = run(manifest, out, workers=2)
-    assert sorted(r.output for r in again if r.status == "skipped") == sorted(r.output for r in first)
-    assert sum(r.status == "done" for r in again) == len(jobs) - 3
+    assert sorted(r.output for r in again if r.status == "skipped") == present
+    assert sum(r.status == "done" for r in again) == len(jobs) - len(present)
     for i, name in enumerate(names):
         assert (out / f"{i}.json").read_bytes() == reference(tmp_path, name, f"{i}.json", frames=40)
 

@@ -23,7 +23,10 @@ import numpy as np
 from shapemorph import native
 from shapemorph.geometry.contour import signed_area
 
-__all__ = ["FILL_RULES", "assign_parents", "classify_contours", "orient_contours", "points_in_polygon", "signed_areas"]
+__all__ = [
+    "FILL_RULES", "assign_parents", "classify_contours", "classify_groups", "orient_contours", "points_in_polygon",
+    "signed_areas",
+]
 
 FILL_RULES = ("nonzero", "evenodd")
 
@@ -358,3 +361,37 @@ def classify_contours(
     holes = [bool(h) for h in is_hole]
     parents = [int(p) if h else -1 for p, h in zip(parent, holes)]
     return _oriented(contours, signed, holes), holes, parents
+
+
+def classify_groups(
+    contours: Sequence[np.ndarray], groups: Sequence[tuple[Sequence[int], str]]
+) -> tuple[list[bool], list[int]]:
+    """Holes and parents found within each group of closed contours, each by its own fill rule.
+
+    A drawing element (an SVG ``<path>``, a manim ``VMobject``) cuts holes
+    only into itself: a contour of one element inside another element is a
+    part of its own, drawn over it.
+
+    Parameters
+    ----------
+    contours : sequence of (N, 2) ndarray
+        All contours of the shape; only those named in ``groups`` are read.
+    groups : sequence of (indices, fill_rule)
+        The closed contours of each element and its fill rule (see
+        :func:`classify_contours`).
+
+    Returns
+    -------
+    holes : list of bool
+        Per contour of ``contours`` (False outside every group).
+    parents : list of int
+        Index into ``contours`` of each hole's outer contour; -1 otherwise.
+    """
+    holes, parents = [False] * len(contours), [-1] * len(contours)
+    for ring, fill_rule in groups:
+        ring = list(ring)
+        if len(ring) > 1:
+            _, ring_holes, ring_parents = classify_contours([contours[k] for k in ring], fill_rule)
+            for k, h, p in zip(ring, ring_holes, ring_parents):
+                holes[k], parents[k] = h, (ring[p] if h else -1)
+    return holes, parents

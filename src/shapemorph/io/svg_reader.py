@@ -56,7 +56,7 @@ import numpy as np
 
 from shapemorph.errors import InputFileError, InputLimitError, VertexLimitError
 from shapemorph.geometry.curves import check_tolerance, flatten_subpaths
-from shapemorph.geometry.nesting import classify_contours
+from shapemorph.geometry.nesting import classify_groups
 from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, check_crossings
 from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
@@ -233,16 +233,12 @@ def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes
         raise InputFileError(f"{name}: has no drawable geometry")
     owner = [owner[keep[o]] for o in origin]
     # Holes are found within each element, by its fill rule; elements are parts of their own.
-    holes, parents = [False] * len(contours), [-1] * len(contours)
     ring_of: dict[int, list[int]] = {}
     for k, c in enumerate(contours):
         if closed[k] and not isinstance(c, np.ndarray):  # arrays: not usable, reported later
             ring_of.setdefault(owner[k], []).append(k)
-    for d, ring in ring_of.items():
-        if len(ring) > 1:
-            _, ring_holes, ring_parents = classify_contours([contours[k].points for k in ring], drawn[d].fill_rule)
-            for k, h, p in zip(ring, ring_holes, ring_parents):
-                holes[k], parents[k] = h, (ring[p] if h else -1)
+    holes, parents = classify_groups([getattr(c, "points", c) for c in contours],
+                                     [(ring, drawn[d].fill_rule) for d, ring in ring_of.items()])
     return assemble_shape(contours, closed, source=name, holes=holes, parents=parents,
                           paints=[drawn[d].paint for d in owner], labels=[drawn[d].label for d in owner],
                           warnings=notes, checked=True)

@@ -9,6 +9,7 @@ morph at the same time, in the same camera framing.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -179,22 +180,30 @@ def iou(a: np.ndarray, b: np.ndarray) -> float:
     return float((a & b).sum() / max(1, (a | b).sum()))
 
 
+def _render(mn, scene_class, folder) -> tuple[list[np.ndarray], object]:
+    """The frames of the movie manim writes for the scene at its lowest quality, and the config used."""
+    with mn.tempconfig({"quality": "low_quality", "media_dir": str(folder), "disable_caching": True,
+                        "verbosity": "ERROR", "progress_bar": "none"}):
+        scene = scene_class()
+        scene.render()
+        return _movie_frames(scene.renderer.file_writer.movie_file_path), mn.config.copy()
+
+
 def test_manim_renders_the_frames_shapemorph_draws(mn, sm, tmp_path):
     played = {}
 
-    class Morphing(mn.Scene):
-        def construct(self):
-            a, b = ring_and_square(mn).set_color(mn.WHITE), star_and_disc(mn).set_color(mn.WHITE)
-            self.add(a)
-            played["anim"] = anim = sm.MorphTransform(a, b, run_time=2)  # the default rate: smooth
-            self.play(anim)
+    def scene(animation):
+        class Morphing(mn.Scene):
+            def construct(self):
+                a, b = ring_and_square(mn).set_color(mn.WHITE), star_and_disc(mn).set_color(mn.WHITE)
+                self.add(a)
+                played["anim"] = anim = animation(a, b, run_time=2)  # the default rate: smooth
+                self.play(anim)
 
-    with mn.tempconfig({"quality": "low_quality", "media_dir": str(tmp_path), "disable_caching": True,
-                        "verbosity": "ERROR", "progress_bar": "none"}):
-        scene = Morphing()
-        scene.render()
-        cfg = mn.config.copy()
-        frames = _movie_frames(scene.renderer.file_writer.movie_file_path)
+        return Morphing
+
+    plain, _ = _render(mn, scene(mn.Transform), tmp_path / "plain")
+    frames, cfg = _render(mn, scene(sm.MorphTransform), tmp_path / "morph")
     assert (cfg.pixel_width, cfg.pixel_height, cfg.frame_rate) == (854, 480, 15)
     assert len(frames) == 30  # t = k / 30 of the run, k = 0 .. 29
     m = played["anim"].morph
@@ -204,12 +213,26 @@ def test_manim_renders_the_frames_shapemorph_draws(mn, sm, tmp_path):
         ours = _shapemorph_picture(m, t, cfg)
         assert iou(ours, theirs) >= 0.99, (k, iou(ours, theirs))  # 0.998 measured; 0.987 at t + 0.02
         assert ours.sum() > 10_000
+        if k == 15:  # manim's own Transform of the same pair, for scale (0.60 measured)
+            assert iou(ours, plain[k][..., 0] >= 128) < 0.8
     # The shrinking hole is still empty at its centre in the middle frame.
     (hole,) = [c for c, h in zip(m.layout.contours(m(0.5)), m.holes) if h]
     x, y = hole.mean(axis=0)
     column = int(cfg.pixel_width / 2 + x * cfg.pixel_width / cfg.frame_width)
     row = int(cfg.pixel_height / 2 - y * cfg.pixel_height / cfg.frame_height)
     assert not frames[15][row, column, 0] >= 128 and frames[15][row, column + 40, 0] >= 128
+
+
+def test_the_readme_example_renders(mn, tmp_path):
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = re.search(r"### manim\n.*?```python\n(.*?)```", text, re.S).group(1)
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 - the README's own example
+    frames, cfg = _render(mn, namespace["Letters"], tmp_path)
+    assert len(frames) == 2 * 15 + 15  # the morph, then a second's wait
+    yellow = np.array(mn.YELLOW.to_rgb()) * 255
+    last = frames[-1].reshape(-1, 3).astype(float)
+    assert (np.abs(last - yellow).max(axis=1) < 40).sum() > 2_000  # "OB", in yellow, at the end
 
 
 # ---------------------------------------------------------------- without manim

@@ -252,7 +252,7 @@ def _render_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--easing", choices=["linear", "ease-in-out"], default="linear", help="timing of the animation")
     g.add_argument("--loop", choices=["forward", "pingpong"], default="forward", help="play once forward, or forward and back")
     g.add_argument("--animate", action="store_true", help="SVG output: an animated SVG (SMIL) instead of a filmstrip")
-    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "lottie", "frames"],
+    g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "lottie", "dotlottie", "frames"],
                    help="output format (default: from the extension of -o)")
     g.add_argument("--max-frames", type=_positive_int, default=MAX_FRAMES, metavar="N",
                    help=f"refuse to write more frames than this (default: {MAX_FRAMES}); MP4, PNG frames and JSON "
@@ -297,8 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Morph SRC into DST, or through a chain of keys SRC -> DST -> NEXT ... with one "
                                    "vertex set. The output format follows the extension of -o: "
                                    ".json (frames as data), .svg (filmstrip; --animate for SMIL), .gif, .apng/.png, "
-                                   ".mp4, .html (player), .lottie.json (Lottie animation), or a folder ending in / "
-                                   "for PNG frames.")
+                                   ".mp4, .html (player), .lottie.json (Lottie animation), .lottie (the same, "
+                                   "zipped as dotLottie), or a folder ending in / for PNG frames.")
     p.add_argument("src", metavar="SRC", help="source shape file")
     p.add_argument("dst", metavar="DST", help="target shape file")
     p.add_argument("more", metavar="NEXT", nargs="*", help="further key shapes: the morph runs SRC -> DST -> NEXT ...")

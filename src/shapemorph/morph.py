@@ -696,7 +696,7 @@ class Morph:
 
         ``.json`` (frames as data), ``.svg`` (filmstrip; ``animate=True``:
         SMIL), ``.gif``, ``.apng``/``.png``, ``.mp4``, ``.html`` (player),
-        ``.lottie.json`` or a folder ending in ``/`` (PNG frames).  The
+        ``.lottie.json``, ``.lottie`` (dotLottie) or a folder ending in ``/`` (PNG frames).  The
         options are those of ``shapemorph morph``, by the same names
         (:func:`~shapemorph.io.save.save_morph`): ``frames``, ``duration``,
         ``fmt`` (``--to``), ``animate``, ``easing``, ``loop``, ``size``,

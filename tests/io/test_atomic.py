@@ -75,7 +75,7 @@ def _writers():
     """(name, write(path)) for every writer of the package."""
     from shapemorph.io.html_writer import write_html
     from shapemorph.io.json_writer import write_json
-    from shapemorph.io.lottie_writer import write_lottie
+    from shapemorph.io.lottie_writer import write_dotlottie, write_lottie
     from shapemorph.io.raster_writer import write_apng, write_gif
     from shapemorph.io.svg_writer import write_animated_svg, write_svg_filmstrip
     from shapemorph.io.video_writer import write_mp4
@@ -97,6 +97,7 @@ def _writers():
         "m.mp4": frames_writer(write_mp4),
         "m.html": frames_writer(write_html),
         "m.lottie.json": frames_writer(write_lottie),
+        "m.lottie": frames_writer(write_dotlottie),
         "fig.png": lambda path: features_figure(path, sq, np.array([0, 2])),
     }
 

@@ -13,6 +13,7 @@ import io
 import json
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,15 @@ import pytest
 import shapemorph
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.colour import as_rgba
-from shapemorph.io.lottie_writer import SAMPLES_PER_FRAME, TOLERANCE_PX, select_keyframes, write_lottie
+from shapemorph.io.lottie_writer import (
+    DOTLOTTIE_ANIMATION,
+    SAMPLES_PER_FRAME,
+    TOLERANCE_PX,
+    select_keyframes,
+    write_dotlottie,
+    write_lottie,
+)
+from shapemorph.io.writers import output_format, write_frames
 from shapemorph.io.raster import render_frame
 from shapemorph.io.render import RenderOptions, frame_time_at
 from shapemorph.io.style import plan
@@ -198,6 +207,60 @@ def test_cli_writes_lottie_by_extension_and_by_name(tmp_path):
         assert fill["c"]["k"][:3] == pytest.approx([1.0, 0x88 / 255, 0.0], abs=1e-4)
         keys = lottie_keyframes(paths_of(doc)[0]["ks"])
         assert keys[0]["s"] == keys[-1]["s"]  # ping-pong, odd frame count: back at the source
+
+
+# ---------------------------------------------------------------- dotLottie (.lottie)
+
+
+def dotlottie_animation(path: Path) -> bytes:
+    """The animation a dotLottie file holds, found as players find it: through its manifest."""
+    with zipfile.ZipFile(path) as zf:
+        assert zf.testzip() is None
+        manifest = json.loads(zf.read("manifest.json"))
+        assert manifest["version"] == "2" and manifest["generator"] == "shapemorph"
+        (entry,) = manifest["animations"]
+        assert sorted(zf.namelist()) == ["animations/" + entry["id"] + ".json", "manifest.json"]
+        assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in zf.infolist())
+        return zf.read(f"animations/{entry['id']}.json")
+
+
+def test_dotlottie_holds_the_lottie_json_document(tmp_path):
+    m = ring_and_dot_to_two_discs()
+    options = dict(frames=21, fps=12, easing="ease-in-out", fill="#ff8800", background="#000080")
+    plain = m.save(tmp_path / "m.lottie.json", **options).read_bytes()
+    zipped = m.save(tmp_path / "m.lottie", **options)
+    assert dotlottie_animation(zipped) == plain
+    assert json.loads(plain)["op"] == 21
+    assert m.save(tmp_path / "again.lottie", **options).read_bytes() == zipped.read_bytes()  # no dates, no noise
+    assert zipped.stat().st_size < len(plain)
+
+
+def test_dotlottie_from_given_frames_and_by_format_name(tmp_path):
+    m = star_to_heart()
+    ts = np.linspace(0.0, 1.0, 6)
+    write_lottie(tmp_path / "f.lottie.json", m.shapes(ts), ts)
+    write_dotlottie(tmp_path / "f.lottie", m.shapes(ts), ts)
+    assert dotlottie_animation(tmp_path / "f.lottie") == (tmp_path / "f.lottie.json").read_bytes()
+    write_frames(tmp_path / "g.zip", m.shapes(ts), ts, fmt="dotlottie")
+    assert dotlottie_animation(tmp_path / "g.zip") == (tmp_path / "f.lottie.json").read_bytes()
+    assert (output_format("a.lottie"), output_format("a.LOTTIE"), output_format("a.lottie.json")) == (
+        "dotlottie", "dotlottie", "lottie")
+    assert DOTLOTTIE_ANIMATION == "shapemorph"
+
+
+def test_cli_writes_dotlottie_by_extension_and_by_name(tmp_path):
+    star, heart = shapemorph.examples.example_path("star"), shapemorph.examples.example_path("heart")
+    common = ["--frames", "15", "--fps", "10", "--fill", "tomato"]
+    outputs = {}
+    for out, extra in (("a.lottie", []), ("b.bin", ["--to", "dotlottie"]), ("c.lottie.json", [])):
+        proc = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", star, heart, "-o", str(tmp_path / out),
+                               *common, *extra], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        outputs[out] = tmp_path / out
+    assert dotlottie_animation(outputs["a.lottie"]) == outputs["c.lottie.json"].read_bytes()
+    assert outputs["b.bin"].read_bytes() == outputs["a.lottie"].read_bytes()
+    proc = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", "--help"], capture_output=True, text=True)
+    assert ".lottie (the same, zipped as dotLottie)" in " ".join(proc.stdout.split())
 
 
 # ---------------------------------------------------------------- lottie-web in Chromium

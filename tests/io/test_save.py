@@ -31,7 +31,7 @@ def cli(*args: str) -> subprocess.CompletedProcess:
 @pytest.mark.parametrize(("name", "magic"), [("m.json", b"{"), ("m.svg", b"<?xml"), ("m.gif", b"GIF89a"),
                                              ("m.apng", b"\x89PNG"), ("m.png", b"\x89PNG"),
                                              ("m.mp4", b"ftyp"), ("m.html", b"<!DOCTYPE html>"),
-                                             ("m.lottie.json", b'{"v":')])
+                                             ("m.lottie.json", b'{"v":'), ("m.lottie", b"PK\x03\x04")])
 def test_format_from_the_extension(star_heart, tmp_path, name, magic):
     pytest.importorskip("PIL")
     if name.endswith(".mp4"):

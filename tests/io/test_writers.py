@@ -33,7 +33,8 @@ SMALL = RenderOptions(size=(32, 24))
 
 
 def test_supported_outputs_pinned():
-    assert SUPPORTED_OUTPUTS == (".apng", ".gif", ".html", ".json", ".lottie.json", ".mp4", ".png", ".svg", "folder/")
+    assert SUPPORTED_OUTPUTS == (".apng", ".gif", ".html", ".json", ".lottie", ".lottie.json", ".mp4", ".png", ".svg",
+                                 "folder/")
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import errno
 import json
+import zipfile
 import os
 import random
 import resource
@@ -79,6 +80,9 @@ def check_complete(output: Path, n_frames: int, context: object = None) -> None:
                 im.load()
     elif name.endswith(".lottie.json"):
         assert json.loads(output.read_text())["op"] == n_frames
+    elif name.endswith(".lottie"):
+        with zipfile.ZipFile(output) as zf:
+            assert json.loads(zf.read("animations/shapemorph.json"))["op"] == n_frames
     elif name.endswith(".json"):
         assert len(json.loads(output.read_text())["frames"]) == n_frames
     elif name.endswith(".svg"):
@@ -109,6 +113,7 @@ SIGNAL_CASES = [
     ("m.svg", 200, []),
     ("m.json", 800, []),
     ("m.lottie.json", 200, []),
+    ("m.lottie", 200, []),
     ("frames", 40, ["--size", "96x96"]),
     ("m.apng", 60, ["--size", "160x160"]),
 ]

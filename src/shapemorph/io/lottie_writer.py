@@ -1,4 +1,4 @@
-"""Lottie output (``.lottie.json``): one shape layer whose paths are keyframed with the in-betweens baked in.
+"""Lottie output (``.lottie.json``, or zipped as dotLottie ``.lottie``): one shape layer, paths keyframed.
 
 Lottie players blend each path vertex by vertex, linearly, between
 keyframes.  shapemorph's in-betweens are not linear in the vertices, so the
@@ -19,12 +19,18 @@ layer with one group per drawing layer of :mod:`~shapemorph.io.style`
 output; open curves in groups with a stroke only); a second shape layer
 beneath for an opaque background.  Colours and widths that change are
 keyframed at the same times.
+
+A ``.lottie`` file is the same animation in a dotLottie 2.0 container: a
+zip holding ``manifest.json`` (the one animation's id and the generator)
+and ``animations/shapemorph.json``, the ``.lottie.json`` document byte for
+byte; the zip's entries carry a fixed date, so equal morphs give equal files.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -38,14 +44,18 @@ from shapemorph.io.render import RenderOptions, frame_time_at
 from shapemorph.io.style import Plan, Style, layer_style, plan
 from shapemorph.shape import Shape
 
-__all__ = ["SAMPLES_PER_FRAME", "TOLERANCE_PX", "lottie_document", "select_keyframes", "write_lottie",
-           "write_morph_lottie"]
+__all__ = ["DOTLOTTIE_ANIMATION", "SAMPLES_PER_FRAME", "TOLERANCE_PX", "lottie_document", "select_keyframes",
+           "write_dotlottie", "write_lottie", "write_morph_lottie"]
 
 #: Largest distance, in output pixels, between a player's linear blend of two keyframes and a true frame.
 TOLERANCE_PX = 0.5
 #: True frames sampled per frame interval when keyframes are chosen from a morph.
 SAMPLES_PER_FRAME = 4
 _DIGITS = 3  # decimals of pixel coordinates in the file
+
+#: The animation's id in a dotLottie file (``animations/<id>.json``).
+DOTLOTTIE_ANIMATION = "shapemorph"
+_ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # the earliest date a zip entry holds: equal morphs, equal files
 
 _LINEAR_OUT = {"x": 0, "y": 0}
 _LINEAR_IN = {"x": 1, "y": 1}
@@ -223,11 +233,24 @@ def lottie_document(samples: Sequence[Shape], positions: ArrayLike, n_frames: in
             "w": int(width), "h": int(height), "ddd": 0, "assets": [], "layers": layers}
 
 
-def _write(path: str | os.PathLike[str], document: dict) -> Path:
+def _json_text(document: dict) -> str:
+    return json.dumps(document, separators=(",", ":"), allow_nan=False) + "\n"
+
+
+def _write(path: str | os.PathLike[str], document: dict, zipped: bool = False) -> Path:
+    """Write the document as ``.lottie.json``, or ``zipped`` in a dotLottie container."""
     with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(document, fh, separators=(",", ":"), allow_nan=False)
-            fh.write("\n")
+        if not zipped:
+            with open(tmp, "w", encoding="utf-8") as fh:
+                fh.write(_json_text(document))
+        else:
+            manifest = {"version": "2", "generator": "shapemorph", "animations": [{"id": DOTLOTTIE_ANIMATION}]}
+            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+                for name, text in (("manifest.json", _json_text(manifest)),
+                                   (f"animations/{DOTLOTTIE_ANIMATION}.json", _json_text(document))):
+                    entry = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
+                    entry.external_attr = 0o644 << 16  # rw-r--r-- once unpacked
+                    zf.writestr(entry, text, compress_type=zipfile.ZIP_DEFLATED)
     return Path(path)
 
 
@@ -262,11 +285,27 @@ def write_lottie(
     -------
     Path
     """
+    return _write_frames(path, shapes, ts, options, progress, zipped=False)
+
+
+def write_dotlottie(
+    path: str | os.PathLike[str],
+    shapes: Sequence[Shape],
+    ts: ArrayLike,
+    *,
+    options: RenderOptions = RenderOptions(),
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Write given frames as :func:`write_lottie` does, in a dotLottie container (``.lottie``)."""
+    return _write_frames(path, shapes, ts, options, progress, zipped=True)
+
+
+def _write_frames(path, shapes, ts, options: RenderOptions, progress, *, zipped: bool) -> Path:
     check_output_path(path)
     frames = list(shapes)
     drawing = plan(frames, ts, options)
     n = drawing.scan.n_frames
-    _write(path, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options))
+    _write(path, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options), zipped)
     if progress is not None:
         progress(n, n)
     return Path(path)
@@ -282,13 +321,15 @@ def write_morph_lottie(
     options: RenderOptions = RenderOptions(),
     tol: float = TOLERANCE_PX,
     progress: Callable[[int, int], None] | None = None,
+    zipped: bool = False,
 ) -> Path:
     """Write a morph as a Lottie animation of ``n_frames`` frames at ``options.fps``.
 
     The morph is sampled :data:`SAMPLES_PER_FRAME` times per frame interval
     (times from :func:`~shapemorph.io.render.frame_time_at`, so easing and
     ping-pong are baked in) and keyframes are chosen among the samples by
-    :func:`select_keyframes` with tolerance ``tol`` pixels.
+    :func:`select_keyframes` with tolerance ``tol`` pixels.  ``zipped``:
+    in a dotLottie container (``.lottie``).
 
     Returns
     -------
@@ -300,7 +341,7 @@ def write_morph_lottie(
     ts = frame_time_at(positions, n, easing, loop)
     samples = morph.shapes(ts)
     drawing = plan(samples, ts, options)
-    _write(path, lottie_document(samples, positions, n, drawing, options, tol=tol))
+    _write(path, lottie_document(samples, positions, n, drawing, options, tol=tol), zipped)
     if progress is not None:
         progress(n, n)
     return Path(path)

@@ -142,7 +142,7 @@ def save_morph(
     path : str or path-like
         ``.json`` (frames as data), ``.svg`` (a filmstrip, or animated with
         ``animate``), ``.gif``, ``.apng``/``.png``, ``.mp4``, ``.html``,
-        ``.lottie.json``, or a folder ending in ``/`` for PNG frames.
+        ``.lottie.json``, ``.lottie`` (dotLottie), or a folder ending in ``/`` for PNG frames.
     frames : int, optional
         Frames, both ends included (default 11 for JSON and SVG filmstrips,
         else 50).
@@ -186,7 +186,7 @@ def save_morph(
     if n > max_frames:
         raise ValueError(f"{n} frames is more than the limit of {max_frames} frames; "
                          "use fewer frames or raise the limit (--max-frames)")
-    held = n * (SAMPLES_PER_FRAME if kind == "lottie" else 1)  # Lottie samples between frames too
+    held = n * (SAMPLES_PER_FRAME if kind in ("lottie", "dotlottie") else 1)  # Lottie samples between frames too
     if kind not in STREAMED and held * morph.n_vertices > MAX_FRAME_VERTICES:
         raise InputFileError(f"{path}: {held} frames of {morph.n_vertices} vertices is more than "
                              f"{MAX_FRAME_VERTICES} vertices in all, which {kind} output holds at once; "
@@ -203,7 +203,8 @@ def save_morph(
         else:
             write_morph_json(path, morph, ts)
         return Path(path)
-    if kind == "lottie":
-        return write_morph_lottie(path, morph, n, easing=easing, loop=loop, options=options, progress=progress)
+    if kind in ("lottie", "dotlottie"):
+        return write_morph_lottie(path, morph, n, easing=easing, loop=loop, options=options, progress=progress,
+                                  zipped=kind == "dotlottie")
     return write_frames(path, MorphFrames(morph, ts), ts, fmt=fmt, options=options, animate=animate,
                         progress=progress)

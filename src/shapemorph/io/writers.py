@@ -30,13 +30,14 @@ WRITERS: dict[str, str] = {
     "mp4": "shapemorph.io.video_writer:write_mp4",
     "html": "shapemorph.io.html_writer:write_html",
     "lottie": "shapemorph.io.lottie_writer:write_lottie",
+    "dotlottie": "shapemorph.io.lottie_writer:write_dotlottie",
 }
 
 #: Everything ``-o`` accepts, for messages and help text.  ``".json"`` is
 #: written by the caller (it stores the morph, not frames); ``"folder/"``
 #: stands for a folder of PNG frames (a path ending in ``/`` or an existing folder).
 SUPPORTED_OUTPUTS: tuple[str, ...] = (
-    ".apng", ".gif", ".html", ".json", ".lottie.json", ".mp4", ".png", ".svg", "folder/",
+    ".apng", ".gif", ".html", ".json", ".lottie", ".lottie.json", ".mp4", ".png", ".svg", "folder/",
 )
 
 # Format name -> extensions that select it.
@@ -47,6 +48,7 @@ _FORMATS: dict[str, tuple[str, ...]] = {
     "mp4": (".mp4",),
     "html": (".html", ".htm"),
     "lottie": (".lottie.json",),
+    "dotlottie": (".lottie",),
     "frames": (),
 }
 _ALIASES = {"png": "apng", "folder": "frames", "png-frames": "frames", "htm": "html", "lottie.json": "lottie"}
@@ -62,7 +64,8 @@ def _supported() -> str:
 
 
 def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
-    """The output format for ``path``: ``"svg"``, ``"gif"``, ``"apng"``, ``"mp4"``, ``"html"``, ``"lottie"`` or ``"frames"``.
+    """The output format for ``path``: ``"svg"``, ``"gif"``, ``"apng"``, ``"mp4"``, ``"html"``, ``"lottie"``,
+    ``"dotlottie"`` or ``"frames"``.
 
     Parameters
     ----------
@@ -120,7 +123,8 @@ def write_frames(
     ``.svg`` gives a filmstrip, or SMIL-animated paths with ``animate=True``
     (``animate`` does not affect the other formats, which always animate);
     ``.gif``; ``.apng`` or ``.png`` (APNG); ``.mp4``; ``.html`` (player);
-    ``.lottie.json`` (Lottie animation); a path ending in ``/`` or an
+    ``.lottie.json`` (Lottie animation); ``.lottie`` (the same, zipped as
+    dotLottie); a path ending in ``/`` or an
     existing folder: ``frame_0000.png``, ...  Every output is written
     atomically: on failure nothing at ``path`` changes.  Closed parts are
     filled with the nonzero rule, open curves stroked; colours follow

@@ -25,7 +25,7 @@ al. 1993 on each whole contour) use the same correspondence.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -47,6 +47,7 @@ from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.straight import StraightPaths
 from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
 from shapemorph.geometry.intersect import contours_cross
+from shapemorph import measures
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.params import MatchParams, match_params
@@ -545,14 +546,8 @@ class Morph:
         shapemorph.measures.MorphReport
             :func:`shapemorph.measures.format_report` prints it as a table.
         """
-        from shapemorph import measures
-
         ts = np.linspace(0.0, 1.0, 41) if ts is None else checked_times(ts)
-        lay = self.layout
-        layout = measures.contour_layout(
-            self.n_vertices, [(lay.splits[k], lay.splits[k + 1]) for k in range(lay.n_contours)],
-            closed=list(lay.closed), parents=list(lay.parents),
-        )
+        layout = self._measure_layout()
         mesh = {}
         if self._frame is not None and self._mesh.triangles.size:
             mesh = dict(mesh_frames=self._frame(ts), triangles=self._mesh.triangles)
@@ -575,8 +570,27 @@ class Morph:
             self._untangle = 1.0
         if self._untangle is None:
             probe = np.linspace(0.0, 1.0, UNTANGLE_PROBES + 2)[1:-1]
-            self._untangle = least_untangling_weight(self._straight(probe), lambda: self._evaluate(probe), self._crosses)
+            self._untangle = least_untangling_weight(
+                self._straight(probe), lambda: self._evaluate(probe), self._crosses, self._turning_excess(probe)
+            )
         return self._untangle
+
+    def _measure_layout(self) -> "measures.ContourLayout":
+        """The contour layout in the form :mod:`shapemorph.measures` takes."""
+        lay = self.layout
+        return measures.contour_layout(
+            self.n_vertices, [(lay.splits[k], lay.splits[k + 1]) for k in range(lay.n_contours)],
+            closed=list(lay.closed), parents=list(lay.parents),
+        )
+
+    def _turning_excess(self, probe: np.ndarray) -> Callable[[np.ndarray], float]:
+        """The largest relative turning excess of in-between frames at ``probe`` over the ends' blend."""
+        layout = self._measure_layout()
+        ts = np.concatenate([[0.0], probe, [1.0]])
+        P, Q = (e[None] for e in self._ends)
+        return lambda frames: float(
+            measures.turning_excess(np.concatenate([P, frames, Q]), ts, layout)[1:-1].max()
+        )
 
     def _is_pose(self) -> bool:
         """Whether the two ends read as one figure in two poses (see :func:`reads_as_poses`)."""

@@ -25,7 +25,7 @@ al. 1993 on each whole contour) use the same correspondence.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -39,14 +39,16 @@ from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour, area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
-from shapemorph.interpolate.appear import group_frames, unmatched_groups
+from shapemorph.interpolate.apart import frame_tangles, members_meet
+from shapemorph.interpolate.appear import (
+    HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, unmatched_groups,
+)
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
 from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
 from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.straight import StraightPaths
 from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
-from shapemorph.geometry.intersect import contours_cross
 from shapemorph import measures
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.size import area_moments, size_factors
@@ -359,6 +361,8 @@ class Morph:
         closed = self.layout.closed
         self._hierarchy: tuple | None = None
         self._untangle: float | None = None
+        self._haste: int | None = None
+        self._group_rows_cache: list[GroupRows] | None = None
         self._straight_paths: StraightPaths | None = None
         self._slice_of: dict[int, slice] = {}
         self._features: dict[int, FeatureInterpolator] = {}
@@ -523,10 +527,8 @@ class Morph:
             Rows ``layout.splits[c]:layout.splits[c + 1]`` are contour c.
         """
         ts = checked_times(ts)
-        if self.method == "straight":
-            straight = self._straight(ts)
-            w = self.untangle_weight
-            out = straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+        if self.method in ("straight", "hierarchical"):
+            out = placed_groups(self._shown(ts), ts, self._group_rows, self.haste_power)
         else:
             out = self._evaluate(ts)
         out[ts == 0.0] = self._ends[0]
@@ -570,10 +572,59 @@ class Morph:
             self._untangle = 1.0
         if self._untangle is None:
             probe = np.linspace(0.0, 1.0, UNTANGLE_PROBES + 2)[1:-1]
+            # Judged with the groups hastened as the straight paths alone need.
+            rows = self._group_rows
+            p = self._least_haste(self._straight(probe), probe) if self._groups else 1
             self._untangle = least_untangling_weight(
-                self._straight(probe), lambda: self._evaluate(probe), self._crosses, self._turning_excess(probe)
+                placed_groups(self._straight(probe), probe, rows, p),
+                lambda: placed_groups(self._evaluate(probe), probe, rows, p),
+                self._crosses,
             )
         return self._untangle
+
+    @property
+    def haste_power(self) -> int:
+        """How early contours with no partner close (open): their size goes as ``(1 - t) ** p`` (``t ** p``).
+
+        The least of 1, 2, 4, 8 with the fewest frames (of 63 probed) in which
+        such a contour meets another or leaves its parent: a vanishing hole
+        that would poke out through its parent closes early instead.  Judged
+        on the frames as shown (for the default method, the straight paths
+        blended by :attr:`untangle_weight`).  1 for the baselines and where
+        every contour has a partner.
+        """
+        if self._haste is None:
+            self._haste = 1
+            if self._groups and self.method in ("straight", "hierarchical"):
+                # The untangling probes first; densely only where they find a group meeting something.
+                for n in (UNTANGLE_PROBES, HASTE_PROBES):
+                    probe = np.linspace(0.0, 1.0, n + 2)[1:-1]
+                    self._haste = self._least_haste(self._shown(probe), probe)
+                    if self._haste == 1:
+                        break
+        return self._haste
+
+    def _shown(self, ts: np.ndarray) -> np.ndarray:
+        """The frames as shown, before the groups are placed and the exact ends put in."""
+        if self.method != "straight":
+            return self._evaluate(ts)
+        straight, w = self._straight(ts), self.untangle_weight
+        return straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+
+    def _groups_cross(self, frame: np.ndarray) -> bool:
+        """Whether a contour with no partner meets another one, or leaves its parent, in this frame."""
+        lay = self.layout
+        return members_meet(frame, lay.splits, lay.closed, lay.parents, [k for g in self._groups for k in g.members])
+
+    def _least_haste(self, frames: np.ndarray, ts: np.ndarray) -> int:
+        return least_haste(frames, ts, self._group_rows, self._groups_cross)
+
+    @property
+    def _group_rows(self) -> list[GroupRows]:
+        """Frame rows of each contour group with no partner, with what carries it (computed once)."""
+        if self._group_rows_cache is None:
+            self._group_rows_cache = group_rows(self._groups, self.layout.splits, self.layout.parents, self._ends)
+        return self._group_rows_cache
 
     def _measure_layout(self) -> "measures.ContourLayout":
         """The contour layout in the form :mod:`shapemorph.measures` takes."""
@@ -581,15 +632,6 @@ class Morph:
         return measures.contour_layout(
             self.n_vertices, [(lay.splits[k], lay.splits[k + 1]) for k in range(lay.n_contours)],
             closed=list(lay.closed), parents=list(lay.parents),
-        )
-
-    def _turning_excess(self, probe: np.ndarray) -> Callable[[np.ndarray], float]:
-        """The largest relative turning excess of in-between frames at ``probe`` over the ends' blend."""
-        layout = self._measure_layout()
-        ts = np.concatenate([[0.0], probe, [1.0]])
-        P, Q = (e[None] for e in self._ends)
-        return lambda frames: float(
-            measures.turning_excess(np.concatenate([P, frames, Q]), ts, layout)[1:-1].max()
         )
 
     def _is_pose(self) -> bool:
@@ -603,10 +645,8 @@ class Morph:
         return self._straight_paths(ts)
 
     def _crosses(self, frame: np.ndarray) -> bool:
-        """Whether any contour of a frame crosses itself or another one."""
-        splits = self.layout.splits
-        parts = [frame[splits[k] : splits[k + 1]] for k in range(self.n_contours)]
-        return contours_cross(parts, list(self.layout.closed))
+        """Whether any contour of a frame crosses itself or another one, or a hole is out of its parent."""
+        return frame_tangles(frame, self.layout.splits, self.layout.closed, self.layout.parents)
 
     def _evaluate(self, ts: np.ndarray) -> np.ndarray:
         """Frames in the inputs' units, before the exact ends are put in."""

@@ -167,34 +167,3 @@ def test_least_untangling_weight_takes_the_smallest_weight_that_removes_the_fold
     never = lambda f: True  # noqa: E731
     assert least_untangling_weight(straight, tangled, never) == 0.0  # no weight helps: the straight paths
 
-
-def test_kinks_rank_after_crossings_and_take_the_least_weight_that_removes_them():
-    from shapemorph.interpolate.untangle import least_untangling_weight
-
-    straight, other = np.zeros((5, 3, 2)), np.ones((5, 3, 2))
-    never = lambda f: False  # noqa: E731
-    # The turning excess falls as the blend weight (the first coordinate) grows: 0.3 straight, 0 at the other frames.
-    excess = lambda frames: float(0.3 * (1.0 - frames[0, 0, 0]))  # noqa: E731
-    assert least_untangling_weight(straight, lambda: other, never, excess) == 0.75  # 0.075 <= 0.1 < 0.15
-    assert least_untangling_weight(straight, lambda: other, never) == 0.0  # kinks not looked for
-    # Fewer crossings beat no kinks: crossing while the weight is below 0.6, the kinks go only at 1.
-    crosses = lambda f: bool(f[0, 0] < 0.6)  # noqa: E731
-    late = lambda frames: float(0.3 * (frames[0, 0, 0] < 1.0))  # noqa: E731
-    assert least_untangling_weight(straight, lambda: other, crosses, late) == 1.0
-    always = lambda frames: 1.0  # noqa: E731
-    assert least_untangling_weight(straight, lambda: other, crosses, always) == 0.75  # no weight removes the kink
-
-
-def test_the_default_blends_out_kinks_that_neither_end_has():
-    P, Q = _real("icon_leaf_mdi__icon_leaf_tabler")
-    m = shapemorph.morph(P, Q)
-    straight = shapemorph.morph(P, Q)
-    straight._untangle = 0.0
-    ts = np.linspace(0, 1, 41)
-    before = shapemorph.measures.turning_overshoot(straight.frames(ts), ts)
-    after = shapemorph.measures.turning_overshoot(m.frames(ts), ts)
-    assert before > 0.3  # the straight paths kink where the leaf's slit closes ...
-    assert m.untangle_weight > 0.0 and after < 0.15  # ... the default does not
-    F = m.frames([0.0, 1.0])
-    np.testing.assert_array_equal(F[0], m.source)
-    np.testing.assert_array_equal(F[1], m.target)

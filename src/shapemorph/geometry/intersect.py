@@ -26,6 +26,7 @@ __all__ = [
     "CrossingCheckTooCostly",
     "Crossings",
     "contours_cross",
+    "meets_others",
     "crosses_itself",
     "find_crossings",
     "self_crossing",
@@ -133,6 +134,44 @@ def contours_cross(
         return True
     for i, j in edges.candidates(chunk_pairs):
         if edges.meetings(i, j, first_hit=True)[0].size:
+            return True
+    return False
+
+
+def meets_others(
+    contours: Sequence[ArrayLike],
+    closed: Sequence[bool],
+    subjects: Sequence[int],
+    *,
+    chunk_pairs: int = 1_000_000,
+) -> bool:
+    """Whether a subject polyline crosses, touches or overlaps another polyline (whatever each does to itself).
+
+    Parameters
+    ----------
+    contours : sequence of (N_k, 2) array_like
+        As for :func:`contours_cross`.
+    closed : sequence of bool
+        Whether each is closed.
+    subjects : sequence of int
+        The polylines whose meetings with the others count.
+    chunk_pairs : int, optional
+        Largest number of edge pairs tested at once.
+
+    Returns
+    -------
+    bool
+    """
+    arrays = [np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in contours]
+    edges = _Edges(arrays, [bool(c) for c in closed])
+    if edges.m == 0:
+        return False
+    subject = np.zeros(len(arrays), dtype=bool)
+    subject[list(subjects)] = True
+    for i, j in edges.candidates(chunk_pairs):
+        oi, oj = edges.owner[i], edges.owner[j]
+        keep = (oi != oj) & (subject[oi] | subject[oj])
+        if keep.any() and edges.meetings(i[keep], j[keep], first_hit=True)[0].size:
             return True
     return False
 

@@ -2,8 +2,7 @@
 
 Straight vertex paths (:mod:`shapemorph.interpolate.straight`) are what
 viewers prefer between two different outlines, but they can fold an outline
-(a limb sweeping across the body, a hole crossing its parent), kink it
-where its detail differs (a cusp or curl that neither end has) and they
+(a limb sweeping across the body, a hole crossing its parent) and they
 shorten the limbs of one figure in two poses.  The frame hierarchy does
 neither; these rules say how much of it a morph takes.
 """
@@ -18,62 +17,44 @@ __all__ = ["UNTANGLE_PROBES", "least_untangling_weight", "reads_as_poses"]
 
 UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked for folds
 _UNTANGLE_STEPS = 4  # blend weights tried: 1/4, 1/2, 3/4, 1
-_KINK_EXCESS = 0.1  # turning beyond the blend of the ends' (relative) that reads as a kink
 _POSE_STRETCH = float(np.log(1.5))  # median stretch of the triangles below which parts keep their shape ...
 _POSE_SPREAD_DEG = 15.0  # ... and the spread of their rotations above which they turn about joints
 
 
 def least_untangling_weight(
-    straight: np.ndarray,
-    tangled: Callable[[], np.ndarray],
-    crosses: Callable[[np.ndarray], bool],
-    excess: Callable[[np.ndarray], float] | None = None,
+    straight: np.ndarray, tangled: Callable[[], np.ndarray], crosses: Callable[[np.ndarray], bool]
 ) -> float:
-    """The least blend weight towards the other frames that leaves the fewest crossings and no kinks.
-
-    Weights 0, 1/4, ... 1 are ranked by the number of probe frames that
-    cross, then by whether any of them kinks (turns more than a tenth beyond
-    the blend of the ends' turning: a cusp or curl that neither end has),
-    then by size.
+    """The least blend weight towards the other frames that leaves the fewest crossing frames.
 
     Parameters
     ----------
     straight : (T, M, 2) ndarray
         The straight paths at the probe times.
     tangled : callable
-        Returns the other (fold-free, kink-free) frames at the same times;
-        called only if a straight frame crosses or kinks.
+        Returns the other (fold-free) frames at the same times; called only
+        if a straight frame crosses.
     crosses : callable
         Whether one frame has an outline crossing itself or another.
-    excess : callable, optional
-        The largest relative turning excess over a stack of probe frames;
-        without it kinks are not looked for.
 
     Returns
     -------
     float
-        0 where the straight frames neither cross nor kink.
+        0 where no straight frame crosses, else the least of 1/4 ... 1 with
+        the fewest crossing frames (ties to the smaller weight).
     """
-    def kinked(frames: np.ndarray) -> bool:
-        return excess is not None and excess(frames) > _KINK_EXCESS
-
     best, best_count = 0.0, sum(crosses(f) for f in straight)
-    best_kinked = kinked(straight)
-    if best_count == 0 and not best_kinked:
+    if best_count == 0:
         return 0.0
     other = tangled()
     for w in np.linspace(0.0, 1.0, _UNTANGLE_STEPS + 1)[1:]:
-        blend = straight + w * (other - straight)
         count = 0
-        for f in blend:  # counted only while it can still beat the best
-            count += crosses(f)
-            if count > best_count or (count == best_count and not best_kinked):
+        for f, g in zip(straight, other):  # counted only while it can still beat the best
+            count += crosses(f + w * (g - f))
+            if count >= best_count:
                 break
-        else:
-            is_kinked = kinked(blend)
-            if (count, is_kinked) < (best_count, best_kinked):
-                best, best_count, best_kinked = float(w), count, is_kinked
-        if best_count == 0 and not best_kinked:
+        if count < best_count:
+            best, best_count = float(w), count
+        if count == 0:
             break
     return best
 

@@ -166,3 +166,4 @@ def test_least_untangling_weight_takes_the_smallest_weight_that_removes_the_fold
     assert len(calls) == 1  # ... and the other frames are not even computed
     never = lambda f: True  # noqa: E731
     assert least_untangling_weight(straight, tangled, never) == 0.0  # no weight helps: the straight paths
+

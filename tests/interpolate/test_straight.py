@@ -167,3 +167,18 @@ def test_least_untangling_weight_takes_the_smallest_weight_that_removes_the_fold
     never = lambda f: True  # noqa: E731
     assert least_untangling_weight(straight, tangled, never) == 0.0  # no weight helps: the straight paths
 
+
+
+def test_triangles_turned_inside_out_are_not_one_figure_in_two_poses():
+    from shapemorph.interpolate.untangle import reads_as_poses
+
+    # Separate triangles, each turned rigidly by its own angle (a spread of rotations): poses.
+    base = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    angles = np.radians([-40.0, -20.0, 0.0, 20.0, 40.0, 60.0])
+    P = np.vstack([base + [3.0 * k, 0.0] for k in range(angles.size)])
+    Q = np.vstack([base @ _rot(np.degrees(a)).T + [3.0 * k, 0.0] for k, a in enumerate(angles)])
+    tri = np.arange(P.shape[0]).reshape(-1, 3)
+    assert reads_as_poses(P, Q, tri)
+    flipped = Q.copy()
+    flipped[0:3] = base * [-1.0, 1.0]  # one of six triangles mirrored: turned inside out
+    assert not reads_as_poses(P, flipped, tri)

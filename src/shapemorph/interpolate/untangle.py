@@ -19,6 +19,7 @@ UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked
 _UNTANGLE_STEPS = 4  # blend weights tried: 1/4, 1/2, 3/4, 1
 _POSE_STRETCH = float(np.log(1.5))  # median stretch of the triangles below which parts keep their shape ...
 _POSE_SPREAD_DEG = 15.0  # ... and the spread of their rotations above which they turn about joints
+_POSE_TURNED_OVER = 0.01  # share of the area in triangles turned inside out beyond which they are not
 
 
 def least_untangling_weight(
@@ -65,7 +66,8 @@ def reads_as_poses(P: np.ndarray, Q: np.ndarray, triangles: np.ndarray) -> bool:
     Over the triangles (weighted by source area), the median stretch
     ``log(s1 / s2)`` of each triangle's map from source to target is below
     log 1.5 and the circular spread of their rotations exceeds 15 degrees:
-    limbs swung about joints.  Two different outlines stretch most
+    limbs swung about joints; and no more than 1% of the area is in
+    triangles that turn inside out, which no part of one figure does.  Two different outlines stretch most
     triangles; one shape at another size or angle turns them all alike.
     """
     tri = np.asarray(triangles)
@@ -79,9 +81,11 @@ def reads_as_poses(P: np.ndarray, Q: np.ndarray, triangles: np.ndarray) -> bool:
     if not ok.any():
         return False
     A = M_Q[ok] @ np.linalg.inv(M_P[ok])
+    w = np.abs(det[ok])
+    if w[np.linalg.det(A) < 0.0].sum() > _POSE_TURNED_OVER * w.sum():
+        return False  # parts that must turn inside out are not one figure's
     sv = np.linalg.svd(A, compute_uv=False)
     stretch = np.log(sv[:, 0] / np.maximum(sv[:, 1], np.finfo(np.float64).tiny))
-    w = np.abs(det[ok])
     order = np.argsort(stretch)
     median = stretch[order][min(int(np.searchsorted(np.cumsum(w[order]), 0.5 * w.sum())), order.size - 1)]
     turn = np.exp(1j * np.arctan2(A[:, 1, 0] - A[:, 0, 1], A[:, 0, 0] + A[:, 1, 1]))

@@ -95,13 +95,18 @@ def resolve_input(spec: str, base: str) -> str:
 
     A font glyph ``FONT.ttf:A`` is resolved by its file part when that file
     exists beside ``base``; a spec that is neither (a system font such as
-    ``DejaVu Sans:B``) is left as it is.
+    ``DejaVu Sans:B``) is left as it is, and so is the name of a bundled
+    example (``star``) when ``base`` holds no file of that name.
     """
+    from shapemorph.examples import EXAMPLES
+
     if os.path.isabs(spec):
         return spec
     candidate = os.path.join(base, spec)
     if os.path.exists(candidate):
         return candidate
+    if spec in EXAMPLES:
+        return spec
     head, sep, glyph = spec.rpartition(":")
     if sep:
         if head and os.path.isfile(os.path.join(base, head)):

@@ -47,8 +47,12 @@ def _stat(path: str) -> list | None:
 
 
 def _input_file(spec: str) -> str:
-    """The file behind an input spec: the spec itself, or the font file of ``FONT.ttf:A``."""
+    """The file behind an input spec: the spec itself, the font file of ``FONT.ttf:A``, or a bundled example's."""
+    from shapemorph.examples import EXAMPLES, example_path
+
     if not os.path.exists(spec):
+        if spec in EXAMPLES:
+            return example_path(spec)
         head, sep, _ = spec.rpartition(":")
         if sep and head and os.path.isfile(head):
             return head

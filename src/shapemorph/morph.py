@@ -39,6 +39,7 @@ from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour, area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
+from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.appear import group_frames, unmatched_groups
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
@@ -57,7 +58,6 @@ __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morp
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
-_UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
 
 
 @dataclass(frozen=True)
@@ -121,20 +121,8 @@ def _aligned_similarity(corr: Correspondence) -> ShapeSimilarity:
     return ShapeSimilarity.from_complex(*fit) if fit is not None else ShapeSimilarity(1.0, 0.0, (0.0, 0.0))
 
 
-def _unit_exponent(*shapes: Shape) -> int:
-    """``e`` such that the coordinates over ``2**e`` are near unit size; 0 if they already are.
-
-    Squared lengths and areas of shapes near 1e200 or 1e-200 would overflow
-    or underflow; scaling by a power of two is exact, so frames scaled back
-    keep the inputs' coordinates bit for bit.
-    """
-    largest = max(float(np.abs(c).max()) for shape in shapes for c in shape.contours)
-    e = int(np.frexp(largest)[1]) if np.isfinite(largest) and largest > 0.0 else 0
-    return e if abs(e) > _UNIT_EXPONENT else 0
-
-
-def _scaled(shape: Shape, exponent: int) -> Shape:
-    return shape.with_contours([np.ldexp(c, exponent) for c in shape.contours]) if exponent else shape
+def _in_frame(shape: Shape, frame: UnitFrame) -> Shape:
+    return shape if frame.identity else shape.with_contours([frame.to_unit(c) for c in shape.contours])
 
 
 def _blend(a: tuple | None, b: tuple | None, t: float) -> tuple | None:
@@ -217,10 +205,12 @@ class Morph:
         placed = place_pins(source, target, pins)
         if max(source.n_contours, target.n_contours) > 1:
             contour_pairs = merge_contour_pairs(contour_pairs, placed)
-        # Matched at a size where squares and areas stay finite: a power of two, exact.
-        self._exponent = _unit_exponent(source, target)
-        src, tgt = _scaled(placed.source, -self._exponent), _scaled(placed.target, -self._exponent)
-        pin_points = lambda i, j: np.ldexp(placed.points_on(i, j), -self._exponent)  # noqa: E731
+        # Matched near the origin and at a size where squares and areas stay finite (an exact
+        # shift and power of two, undone on every output): results as precise far off as at 0.
+        self._unit_frame = uf = UnitFrame.of(*placed.source.contours, *placed.target.contours)
+        self._exponent = uf.exponent
+        src, tgt = _in_frame(placed.source, uf), _in_frame(placed.target, uf)
+        pin_points = lambda i, j: uf.to_unit(placed.points_on(i, j))  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
             # contours' own correspondence.
@@ -333,7 +323,7 @@ class Morph:
                 rows = slice(splits[k], splits[k + 1])
                 ends[full][rows] = self._own_contours[k]
                 ends[empty][rows] = g.point
-        return tuple(np.ldexp(e, self._exponent) for e in ends) if self._exponent else ends
+        return tuple(self._unit_frame.from_unit(e, out=e) for e in ends)
 
     def _pin_row(self, pin: Pin) -> int:
         """The frame row whose ends are the pin's two points (both are vertices of the aligned contours)."""
@@ -503,8 +493,7 @@ class Morph:
         rows = self.frame_anchors
         if self._frame is not None:
             V = self._frame(ts)
-            out = V[:, : len(rows)] * self._scale + self._centre
-            return np.ldexp(out, self._exponent) if self._exponent else out
+            return self._unit_frame.from_unit(V[:, : len(rows)] * self._scale + self._centre)
         return linear_frames(self._ends[0][rows], self._ends[1][rows], ts)
 
     # -- evaluation ---------------------------------------------------------------
@@ -654,14 +643,12 @@ class Morph:
             _affine_in_place(out, (k_fac * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
         else:
             _affine_in_place(out, self._scale, complex(self._centre[0], self._centre[1]))
-        if self._exponent:
-            np.ldexp(out, self._exponent, out=out)
-        return out
+        return self._unit_frame.from_unit(out, out=out)
 
     def _total_areas(self) -> tuple[float, float]:
         """Signed areas (holes subtracted) of the two ends at unit size."""
         ends = np.stack(self._ends)
-        unit = ((np.ldexp(ends, -self._exponent) if self._exponent else ends) - self._centre) / self._scale
+        unit = (self._unit_frame.to_unit(ends) - self._centre) / self._scale
         splits = self.layout.splits
         total = np.zeros(2)
         for k in range(self.n_contours):

@@ -133,3 +133,17 @@ def test_a_chain_saves_as_json_and_animated_svg(tmp_path, hand_chain):
     assert len({len(f["contours"][0]) for f in doc["frames"]}) == 1
     svg = hand_chain.save(tmp_path / "c.svg", frames=12, animate=True)
     assert "<animate" in Path(svg).read_text()
+
+
+def test_a_chain_json_is_streamed_a_chunk_of_frames_at_a_time_and_matches_the_whole_document(tmp_path, hand_chain,
+                                                                                           monkeypatch):
+    from shapemorph.io import json_writer
+
+    whole = tmp_path / "whole.json"
+    json_writer.write_json(whole, json_writer.chain_document(hand_chain, np.linspace(0, 1, 150)))
+    asked = []
+    frames = type(hand_chain).frames
+    monkeypatch.setattr(type(hand_chain), "frames", lambda self, ts: asked.append(len(ts)) or frames(self, ts))
+    out = hand_chain.save(tmp_path / "streamed.json", frames=150)
+    assert asked == [64, 64, 22]  # never all frames at once
+    assert Path(out).read_bytes() == whole.read_bytes()

@@ -316,10 +316,9 @@ class Chain:
     def save(self, path, **options):
         """Write the chain to ``path`` in the format of its extension (options of
         :func:`~shapemorph.io.save.save_morph`); returns the path written."""
-        from shapemorph.io.json_writer import chain_document
         from shapemorph.io.save import save_morph
 
-        return save_morph(self, path, document=lambda ts: chain_document(self, ts), **options)
+        return save_morph(self, path, **options)  # JSON: chain_document, streamed
 
     def __repr__(self) -> str:
         return f"Chain(keys={len(self.keys)}, timing={self.timing!r}, contours={self.n_contours}, vertices={self.n_vertices})"

@@ -128,13 +128,14 @@ def _dumps(value, path) -> str:
 
 
 def write_morph_json(path: str | os.PathLike[str], morph, ts: np.ndarray, *, chunk: int = 64) -> None:
-    """Write :func:`morph_document` atomically, computing and writing ``chunk`` frames at a time.
+    """Write :func:`morph_document` (or, for a keyframe chain, :func:`chain_document`) atomically,
+    computing and writing ``chunk`` frames at a time.
 
     The file is the same as ``write_json(path, morph_document(morph, ts))``;
     memory stays bounded however many frames there are.
     """
     ts = np.asarray(ts, dtype=np.float64).reshape(-1)
-    rest = _dumps(_morph_fields(morph), path)
+    rest = _dumps(_chain_fields(morph) if hasattr(morph, "segments") else _morph_fields(morph), path)
     with atomic_path(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write('{"frames":[')

@@ -163,7 +163,7 @@ def save_morph(
     document : callable, optional
         ``document(ts) -> dict``: the JSON document at times ``ts``, written
         at once (default: :func:`~shapemorph.io.json_writer.morph_document`,
-        streamed; a keyframe chain passes its own).
+        or ``chain_document`` for a keyframe chain, streamed).
 
     Returns
     -------

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
-from shapemorph.geometry.contour import Contour, as_contour, orientation, signed_area
+from shapemorph.geometry.contour import Contour, as_contour, orientations, signed_area
 
 __all__ = ["FILL_RULES", "Paint", "Shape", "as_shape"]
 
@@ -208,9 +208,9 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _oriented(contour: Contour, hole: bool) -> tuple[np.ndarray, np.ndarray]:
+def _oriented(contour: Contour, hole: bool, sign: float) -> tuple[np.ndarray, np.ndarray]:
     pts, idx = contour.points, contour.input_index
-    if contour.closed and (orientation(pts) > 0) == hole:
+    if contour.closed and (sign > 0) == hole:
         pts, idx = pts[::-1], idx[::-1]
     return _read_only(np.ascontiguousarray(pts, dtype=np.float64).copy()), _read_only(np.ascontiguousarray(idx))
 
@@ -324,7 +324,8 @@ def as_shape(
     paint_list = tuple(paints) if paints is not None else (Paint(),) * len(valid)
     if len(paint_list) != len(valid):
         raise InvalidShapeError(f"{name}: {len(paint_list)} paints for {len(valid)} contours")
-    oriented = [_oriented(c, h) for c, h in zip(valid, hole_flags)]
+    signs = dict(zip(ring, orientations([valid[k].points for k in ring])))
+    oriented = [_oriented(c, h, signs.get(k, 0.0)) for k, (c, h) in enumerate(zip(valid, hole_flags))]
     return Shape(
         contours=tuple(p for p, _ in oriented),
         holes=tuple(hole_flags),

@@ -15,7 +15,8 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "area_centroid", "as_contour", "bounding_box", "orientation", "signed_area"]
+__all__ = ["Contour", "area_centroid", "as_contour", "as_contours", "bounding_box", "orientation", "orientations",
+           "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -234,3 +235,104 @@ def as_contour(
     arr.setflags(write=False)
     index.setflags(write=False)
     return Contour(arr, bool(closed), index)
+
+
+# -- many small contours at once ------------------------------------------------------------
+# A drawing of 100,000 small elements: per-contour numpy calls would dominate reading it, so the
+# checks and orientations run over all contours in one pass.  Every contour the pass cannot
+# settle beyond doubt (a repeated point to drop, a near-collinear or near-flat one, anything
+# unusual) goes through the one-contour function, so the results are the same.
+def _segments(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All points stacked, the start of each contour's rows, and the contour of each row."""
+    sizes = np.array([len(a) for a in arrays], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    pts = np.concatenate(arrays) if arrays else np.zeros((0, 2))
+    return pts, starts, np.repeat(np.arange(len(arrays)), sizes)
+
+
+def _unit_areas(pts: np.ndarray, starts: np.ndarray, owner: np.ndarray) -> np.ndarray:
+    """:func:`_unit_area` of every contour (closed polygons at unit extent), in one pass."""
+    lo = np.column_stack([np.minimum.reduceat(pts[:, 0], starts), np.minimum.reduceat(pts[:, 1], starts)])
+    hi = np.column_stack([np.maximum.reduceat(pts[:, 0], starts), np.maximum.reduceat(pts[:, 1], starts)])
+    centre = 0.5 * lo + 0.5 * hi
+    rel = pts - centre[owner]
+    extent = np.maximum(np.maximum.reduceat(np.abs(rel[:, 0]), starts), np.maximum.reduceat(np.abs(rel[:, 1]), starts))
+    rel /= np.where(extent > 0, extent, 1.0)[owner][:, None]
+    nxt = np.arange(1, len(pts) + 1)
+    ends = np.append(starts[1:], len(pts)) - 1
+    nxt[ends] = starts  # the closing edge
+    cross = rel[:, 0] * rel[nxt, 1] - rel[nxt, 0] * rel[:, 1]
+    return 0.5 * np.add.reduceat(cross, starts)
+
+
+def orientations(contours: list[np.ndarray]) -> np.ndarray:
+    """:func:`orientation` of each closed polygon (+1, -1 or 0), for many at once."""
+    arrays = [np.asarray(c, dtype=np.float64) for c in contours]
+    if not arrays:
+        return np.zeros(0)
+    if min(len(a) for a in arrays) == 0:
+        return np.array([orientation(a) for a in arrays])
+    area = _unit_areas(*_segments(arrays))
+    out = np.sign(area)
+    # Areas at the level of rounding: the one-contour function decides.
+    for k in np.flatnonzero(~(np.abs(area) > 1e-9)):
+        out[k] = orientation(arrays[k])
+    return out
+
+
+def as_contours(
+    items: list[ArrayLike | Contour],
+    closed: list[bool],
+    *,
+    names: list[str],
+) -> list[Contour | InvalidShapeError]:
+    """:func:`as_contour` (``orient=False``) of many contours at once: each Contour, or the error it raised.
+
+    Plain ``(N, 2)`` float arrays of small contours are checked together;
+    everything else (a Contour, a list, a contour the joint checks cannot
+    settle) goes through :func:`as_contour` itself.
+    """
+    out: list = [None] * len(items)
+    fast = [k for k, c in enumerate(items) if isinstance(c, np.ndarray) and c.ndim == 2 and c.shape[1:] == (2,)
+            and c.dtype == np.float64 and len(c) >= 3 and len(c) <= 64]
+    if len(fast) > 16:
+        arrays = [items[k] for k in fast]
+        pts, starts, owner = _segments(arrays)
+        ends = np.append(starts[1:], len(pts)) - 1
+        finite = np.logical_and.reduceat(np.isfinite(pts).all(axis=1), starts)
+        with np.errstate(invalid="ignore", over="ignore"):
+            scale = np.maximum.reduceat(np.abs(pts).max(axis=1), starts)
+            lo = np.column_stack([np.minimum.reduceat(pts[:, 0], starts), np.minimum.reduceat(pts[:, 1], starts)])
+            hi = np.column_stack([np.maximum.reduceat(pts[:, 0], starts), np.maximum.reduceat(pts[:, 1], starts)])
+            extent = (hi - lo).max(axis=1)
+            tol = np.maximum(extent, scale * 1e-15) * 1e-12
+            step = np.abs(np.diff(pts, axis=0, append=pts[-1:])).max(axis=1)
+            step[ends] = np.inf  # no step from one contour into the next
+            steps_ok = np.logical_and.reduceat(step > tol[owner], starts)
+            closing = np.abs(pts[ends] - pts[starts]).max(axis=1)
+            mean = np.column_stack([np.add.reduceat(pts[:, 0], starts), np.add.reduceat(pts[:, 1], starts)])
+            mean /= np.diff(np.append(starts, len(pts)))[:, None]
+            c = (pts - mean[owner]) / np.where(extent > 0, extent, 1.0)[owner][:, None]
+            sxx = np.add.reduceat(c[:, 0] * c[:, 0], starts)
+            syy = np.add.reduceat(c[:, 1] * c[:, 1], starts)
+            sxy = np.add.reduceat(c[:, 0] * c[:, 1], starts)
+            half = 0.5 * (sxx + syy)
+            root = np.sqrt(np.maximum(0.25 * (sxx - syy) ** 2 + sxy * sxy, 0.0))
+            flat_ok = half - root > 1e-12 * (half + root)  # far from collinear (eigenvalues of the scatter)
+            ok = finite & (scale <= _MAX_COORDINATE) & (extent >= _MIN_EXTENT) & (extent > 0) & steps_ok
+        flags = np.array([bool(closed[k]) for k in fast])
+        ok &= (flat_ok & (closing > tol)) | ~flags
+        for pos in np.flatnonzero(ok):
+            k = fast[pos]
+            arr = np.array(items[k], dtype=np.float64)
+            index = np.arange(len(arr))
+            arr.setflags(write=False)
+            index.setflags(write=False)
+            out[k] = Contour(arr, bool(flags[pos]), index)
+    for k, c in enumerate(items):
+        if out[k] is None:
+            try:
+                out[k] = as_contour(c, closed=bool(closed[k]), orient=False, name=names[k])
+            except InvalidShapeError as exc:
+                out[k] = exc
+    return out

@@ -89,8 +89,10 @@ class EllipticalArc:
 def line_cubics(points: np.ndarray) -> np.ndarray:
     """Cubic Béziers ``(K, 4, 2)`` for the polyline through ``(K + 1, 2)`` points."""
     p0, p1 = points[:-1], points[1:]
-    d = p1 - p0
-    return np.stack([p0, p0 + d / 3.0, p1 - d / 3.0, p1], axis=1)
+    third = (p1 - p0) / 3.0
+    out = np.empty((len(p0), 4, 2))
+    out[:, 0], out[:, 1], out[:, 2], out[:, 3] = p0, p0 + third, p1 - third, p1
+    return out
 
 
 def quadratic_cubics(quads: np.ndarray) -> np.ndarray:
@@ -141,8 +143,23 @@ def _sample_cubics(cubics: np.ndarray, tolerance: float, starts: np.ndarray, clo
 
 def _drop_repeats(polylines: list[np.ndarray], closed: list[bool], eps: float) -> list[np.ndarray]:
     """The polylines without consecutive repeated points (nor, if closed, a last point repeating the first)."""
+    sizes = np.array([len(p) for p in polylines], dtype=np.int64)
+    todo = np.ones(len(polylines), dtype=bool)
+    if len(polylines) > 16 and sizes.min() >= 2:
+        # All at once; only the polylines that repeat a point go through the loop below.
+        pts = np.concatenate(polylines)
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+        ends = starts + sizes - 1
+        repeat = np.zeros(len(pts), dtype=bool)
+        repeat[1:] = ~(np.abs(np.diff(pts, axis=0)).max(axis=1) > eps)
+        repeat[starts] = False
+        todo = np.logical_or.reduceat(repeat, starts)
+        todo |= np.array(closed, dtype=bool) & (np.abs(pts[ends] - pts[starts]).max(axis=1) <= eps)
     out = []
-    for points, is_closed in zip(polylines, closed):
+    for points, is_closed, again in zip(polylines, closed, todo):
+        if not again:
+            out.append(points)
+            continue
         if len(points) >= 2:
             keep = np.empty(len(points), dtype=bool)
             keep[0] = True
@@ -240,7 +257,8 @@ def _flatten_chains(chains: list[tuple[list[Any], bool]], tolerance: float) -> l
     blocks, lengths, flags = [], [], []
     for pieces, is_closed in chains:
         # A quarter of the budget for fitting arcs with cubics, the rest for chords.
-        cubics = _as_cubics(pieces, 0.25 * tolerance)
+        one = len(pieces) == 1 and isinstance(pieces[0], np.ndarray)
+        cubics = pieces[0] if one else _as_cubics(pieces, 0.25 * tolerance)
         if len(cubics) and is_closed and np.any(cubics[-1, 3] != cubics[0, 0]):
             cubics = np.concatenate([cubics, line_cubics(np.stack([cubics[-1, 3], cubics[0, 0]]))])
         blocks.append(cubics)

@@ -227,30 +227,29 @@ class _Edges:
         pts = np.concatenate([c for _, c, _ in kept]) if kept else np.zeros((0, 2))
         scale = float(np.max(np.abs(pts))) if pts.size else 0.0
         self.exponent = int(np.frexp(scale)[1]) if np.isfinite(scale) and scale > 0 else 0
-        a_parts, b_parts, nxt_parts, fold_parts, owner = [], [], [], [], []
-        m = 0
-        for index, c, is_closed in kept:
-            c = np.ldexp(c, -self.exponent)
-            a, b = (c, np.roll(c, -1, axis=0)) if is_closed else (c[:-1], c[1:])
-            k = a.shape[0]
-            # The next edge along the polyline; an open polyline ending where it starts is a
-            # loop, so its end edges meet like neighbours.
-            nxt = np.arange(m + 1, m + k + 1)
-            nxt[-1] = m if is_closed or bool(np.all(c[0] == c[-1])) else -1
-            first = np.arange(m, m + k) if is_closed else np.arange(m, m + k - 1)
-            fold_parts.append((first, nxt[first - m]))
-            a_parts.append(a)
-            b_parts.append(b)
-            nxt_parts.append(nxt)
-            owner.append(np.full(k, index))
-            m += k
-        self.m = m
-        empty = np.zeros((0, 2))
-        self.a = np.concatenate(a_parts) if a_parts else empty
-        self.b = np.concatenate(b_parts) if b_parts else empty
-        self.nxt = np.concatenate(nxt_parts) if nxt_parts else np.zeros(0, np.intp)
-        self.owner = np.concatenate(owner) if owner else np.zeros(0, np.intp)
-        self._fold_pairs = fold_parts
+        # Every polyline's edges at once (a drawing may hold 100,000 small contours).
+        sizes = np.array([c.shape[0] for _, c, _ in kept], dtype=np.int64)
+        is_closed = np.array([f for _, _, f in kept], dtype=bool)
+        unit = np.ldexp(pts, -self.exponent)
+        starts = np.cumsum(sizes) - sizes
+        count = sizes - ~is_closed  # edges of each polyline
+        self.m = m = int(count.sum())
+        first_edge = np.cumsum(count) - count
+        of = np.repeat(np.arange(len(kept)), count)
+        j = np.arange(m) - first_edge[of]
+        self.a = unit[starts[of] + j]
+        self.b = unit[starts[of] + (j + 1) % np.maximum(sizes[of], 1)]
+        # The next edge along the polyline; an open polyline ending where it starts is a
+        # loop, so its end edges meet like neighbours.
+        last = first_edge + count - 1
+        loop = is_closed | (unit[starts] == unit[starts + sizes - 1]).all(axis=1) if len(kept) else is_closed
+        self.nxt = np.arange(1, m + 1)
+        self.nxt[last] = np.where(loop, first_edge, -1)
+        turning = np.ones(m, dtype=bool)
+        turning[last[~is_closed]] = False  # an open polyline's last edge has no next
+        first = np.flatnonzero(turning)
+        self.owner = np.array([k for k, _, _ in kept], dtype=np.int64)[of] if len(kept) else np.zeros(0, np.intp)
+        self._fold_pairs = [(first, self.nxt[first])] if m else []
         self.lo, self.hi = np.minimum(self.a, self.b), np.maximum(self.a, self.b)
         self._sweep: tuple[np.ndarray, np.ndarray] | None = None
 

@@ -109,19 +109,16 @@ def check_crossings(
         If a closed contour crosses itself (naming where) and ``repair`` is
         False, or it cannot be repaired.
     """
-    from shapemorph.geometry.contour import as_contour
+    from shapemorph.geometry.contour import as_contours
     from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings, self_crossing
     from shapemorph.geometry.uncross import split_self_crossing
 
     def what(k: int) -> str:
         return labels[k] if labels is not None else ("the outline" if len(contours) == 1 else f"contour {k}")
 
-    valid: list = []
-    for k, (c, is_closed) in enumerate(zip(contours, closed)):
-        try:
-            valid.append(as_contour(c, closed=bool(is_closed), orient=False, name=f"{source}: {what(k)}"))
-        except InvalidShapeError:
-            valid.append(c)  # reported where it is validated
+    checked = as_contours(list(contours), list(closed), names=[f"{source}: {what(k)}" for k in range(len(contours))])
+    # A contour that is not usable is passed on as it is: reported where it is validated.
+    valid: list = [v if not isinstance(v, InvalidShapeError) else c for c, v in zip(contours, checked)]
     checkable = [k for k, v in enumerate(valid) if closed[k] and not isinstance(v, np.ndarray)]
     flagged = self_crossing([valid[k].points for k in checkable], True) if checkable else np.zeros(0, bool)
     crossing = {checkable[pos] for pos in np.flatnonzero(flagged)}

@@ -213,6 +213,7 @@ class _Walker:
         self._computed: dict[tuple[int, int], tuple[dict[str, str], dict | None]] = {}
         self._transforms: dict[int, np.ndarray | None] = {}
         self._geometry: dict[tuple[int, tuple[float, float]], object] = {}
+        self._paints: dict[tuple, tuple] = {}
         self.count = 0
         self.drawn: list[Drawn] = []
 
@@ -355,16 +356,11 @@ class _Walker:
         if geometry is None or not geometry[0]:
             return
         subpaths, closed = geometry
-        current = rgba_or(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
-        fill = resolve_paint(style["fill"], current, self.doc.ids, self.note)
-        stroke = resolve_paint(style["stroke"], current, self.doc.ids, self.note)
-        fill_alpha = 0.0 if fill is None or tag == "line" else fill[3] * opacity(style["fill-opacity"]) * alpha
-        stroke_alpha = 0.0 if stroke is None else stroke[3] * opacity(style["stroke-opacity"]) * alpha
+        fill, stroke, fill_alpha, stroke_alpha, width = self._paint(style, alpha, ref, tag == "line")
         linear, offset = ctm[:2, :2], ctm[:2, 2]
         with np.errstate(all="ignore"):  # huge transforms: refused below as not finite
             scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
-        width = parse_length(style["stroke-width"], math.hypot(*ref) / math.sqrt(2), 1.0)
-        width = max(width, 0.0) * scale if math.isfinite(scale) else 0.0
+        width = width * scale if math.isfinite(scale) else 0.0
         if stroke_alpha <= 0.0 or width <= 0.0:
             stroke_alpha, width = 0.0, 0.0
         if fill_alpha <= 0.0 and stroke_alpha <= 0.0:
@@ -386,6 +382,24 @@ class _Walker:
         rule = style["fill-rule"].strip().lower()
         self.drawn.append(Drawn(node, name, pieces, closed, "evenodd" if rule == "evenodd" else "nonzero",
                                 filled, paint))
+
+    def _paint(self, style: dict[str, str], alpha: float, ref: tuple[float, float], line: bool) -> tuple:
+        """Fill and stroke colours, their alphas and the stroke width before the transform's scale.
+
+        One look-up per distinct style: a drawing of many elements painted alike resolves it once.
+        """
+        key = (style["color"], style["fill"], style["stroke"], style["fill-opacity"], style["stroke-opacity"],
+               style["stroke-width"], alpha, ref, line)
+        hit = self._paints.get(key)
+        if hit is None:
+            current = rgba_or(parse_color(style["color"]), (0.0, 0.0, 0.0, 1.0))
+            fill = resolve_paint(style["fill"], current, self.doc.ids, self.note)
+            stroke = resolve_paint(style["stroke"], current, self.doc.ids, self.note)
+            fill_alpha = 0.0 if fill is None or line else fill[3] * opacity(style["fill-opacity"]) * alpha
+            stroke_alpha = 0.0 if stroke is None else stroke[3] * opacity(style["stroke-opacity"]) * alpha
+            width = parse_length(style["stroke-width"], math.hypot(*ref) / math.sqrt(2), 1.0)
+            hit = self._paints[key] = (fill, stroke, fill_alpha, stroke_alpha, max(width, 0.0))
+        return hit
 
     def geometry(self, node: Node, ref: tuple[float, float]):
         tag = node.tag

@@ -214,8 +214,10 @@ class _Walker:
         self._transforms: dict[int, np.ndarray | None] = {}
         self._geometry: dict[tuple[int, tuple[float, float]], object] = {}
         self._paints: dict[tuple, tuple] = {}
+        self._scales: dict[int, tuple] = {}
         self.count = 0
         self.drawn: list[Drawn] = []
+        self._frames: list[np.ndarray] = []  # the transform of each drawn element
 
     def note(self, message: str) -> None:
         self.notes.setdefault(f"{self.name}: {message}", None)
@@ -314,6 +316,7 @@ class _Walker:
                 children = node.children if tag != "switch" else node.children[:1]
                 for child in reversed(children):
                     stack.append(_Visit(child, ctm, style, alpha, ref, v.chain, False, v.via))
+        self._map_all()
         return self.drawn
 
     def use(self, node: Node, ctm, style, alpha, ref, chain, stack) -> None:
@@ -357,9 +360,7 @@ class _Walker:
             return
         subpaths, closed = geometry
         fill, stroke, fill_alpha, stroke_alpha, width = self._paint(style, alpha, ref, tag == "line")
-        linear, offset = ctm[:2, :2], ctm[:2, 2]
-        with np.errstate(all="ignore"):  # huge transforms: refused below as not finite
-            scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
+        scale = self._scale_of(ctm)
         width = width * scale if math.isfinite(scale) else 0.0
         if stroke_alpha <= 0.0 or width <= 0.0:
             stroke_alpha, width = 0.0, 0.0
@@ -368,20 +369,58 @@ class _Walker:
         filled = fill_alpha > 0.0
         if filled or tag in _CLOSED_SHAPES:
             closed = [True] * len(closed)
-        with np.errstate(all="ignore"):
-            pieces = [_mapped(s, linear, offset) for s in subpaths]
-        for s in pieces:
-            for p in s:
-                arrays = (p.center, p.u, p.v) if isinstance(p, EllipticalArc) else (p,)
-                if not all(np.isfinite(a).all() for a in arrays):
-                    raise InputFileError(f"{self.name}: element {name} has coordinates that are not finite "
-                                         "(after its transforms)")
         base_fill = fill if fill is not None else stroke or (0.0, 0.0, 0.0, 1.0)
         base_stroke = stroke if stroke is not None else base_fill
         paint = Paint(fill=(*base_fill[:3], fill_alpha), stroke=(*base_stroke[:3], stroke_alpha), stroke_width=width)
         rule = style["fill-rule"].strip().lower()
-        self.drawn.append(Drawn(node, name, pieces, closed, "evenodd" if rule == "evenodd" else "nonzero",
+        # Mapped into the output frame later, all elements under one transform at once (_map_all).
+        self.drawn.append(Drawn(node, name, subpaths, closed, "evenodd" if rule == "evenodd" else "nonzero",
                                 filled, paint))
+        self._frames.append(ctm)
+
+    def _map_all(self) -> None:
+        """Map every drawn element's subpaths by its transform, and refuse coordinates that end up not finite.
+
+        The straight pieces (cubic arrays) of all elements under one transform are mapped in one product.
+        """
+        groups: dict[int, list[int]] = {}
+        for k, ctm in enumerate(self._frames):
+            groups.setdefault(id(ctm), []).append(k)
+        for members in groups.values():
+            ctm = self._frames[members[0]]
+            linear, offset = ctm[:2, :2], ctm[:2, 2]
+            arrays = [p for k in members for s in self.drawn[k].subpaths for p in s if isinstance(p, np.ndarray)]
+            mapped = iter(())
+            if arrays:
+                flat = np.concatenate([a.reshape(-1, 2) for a in arrays])
+                with np.errstate(all="ignore"):
+                    flat = flat @ linear.T + offset
+                cuts = np.cumsum([a.size // 2 for a in arrays])[:-1]
+                mapped = iter([m.reshape(a.shape) for m, a in zip(np.split(flat, cuts), arrays)])
+                finite = np.isfinite(flat).all()
+            else:
+                finite = True
+            for k in members:
+                d = self.drawn[k]
+                with np.errstate(all="ignore"):
+                    d.subpaths = [[p.mapped(linear, offset) if isinstance(p, EllipticalArc) else next(mapped)
+                                   for p in s] for s in d.subpaths]
+                arcs_finite = all(np.isfinite(a).all() for s in d.subpaths for p in s if isinstance(p, EllipticalArc)
+                                  for a in (p.center, p.u, p.v))
+                if not arcs_finite or not finite and not all(np.isfinite(p).all() for s in d.subpaths for p in s
+                                                                if isinstance(p, np.ndarray)):
+                    raise InputFileError(f"{self.name}: element {d.label} has coordinates that are not finite "
+                                         "(after its transforms)")
+
+    def _scale_of(self, ctm: np.ndarray) -> float:
+        """The transform's scale of lengths (once per transform matrix: siblings share theirs)."""
+        hit = self._scales.get(id(ctm))
+        if hit is None or hit[0] is not ctm:
+            linear = ctm[:2, :2]
+            with np.errstate(all="ignore"):  # huge transforms: refused where coordinates are checked
+                scale = math.sqrt(abs(float(linear[0, 0] * linear[1, 1] - linear[0, 1] * linear[1, 0])))
+            hit = self._scales[id(ctm)] = (ctm, scale)  # holding ctm keeps its id unique
+        return hit[1]
 
     def _paint(self, style: dict[str, str], alpha: float, ref: tuple[float, float], line: bool) -> tuple:
         """Fill and stroke colours, their alphas and the stroke width before the transform's scale.
@@ -420,11 +459,3 @@ def _length(node: Node, name: str, reference: float) -> float | None:
     return parse_length(node.attrib.get(name), reference)
 
 
-def _mapped(pieces: list[object], linear: np.ndarray, offset: np.ndarray) -> list[object]:
-    out = []
-    for p in pieces:
-        if isinstance(p, EllipticalArc):
-            out.append(p.mapped(linear, offset))
-        else:
-            out.append(p @ linear.T + offset)
-    return out

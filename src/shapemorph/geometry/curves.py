@@ -254,17 +254,20 @@ def _control_diagonal(chains: list[tuple[list[Any], bool]]) -> float:
 
 def _flatten_chains(chains: list[tuple[list[Any], bool]], tolerance: float) -> list[np.ndarray]:
     """Each chain as a polyline, all sampled at once."""
-    blocks, lengths, flags = [], [], []
-    for pieces, is_closed in chains:
-        # A quarter of the budget for fitting arcs with cubics, the rest for chords.
-        one = len(pieces) == 1 and isinstance(pieces[0], np.ndarray)
-        cubics = pieces[0] if one else _as_cubics(pieces, 0.25 * tolerance)
-        if len(cubics) and is_closed and np.any(cubics[-1, 3] != cubics[0, 0]):
-            cubics = np.concatenate([cubics, line_cubics(np.stack([cubics[-1, 3], cubics[0, 0]]))])
-        blocks.append(cubics)
-        lengths.append(len(cubics))
-        flags.append(is_closed)
-    lengths = np.array(lengths)
+    # A quarter of the budget for fitting arcs with cubics, the rest for chords.
+    blocks = [pieces[0] if len(pieces) == 1 and isinstance(pieces[0], np.ndarray)
+              else _as_cubics(pieces, 0.25 * tolerance) for pieces, _ in chains]
+    flags = [is_closed for _, is_closed in chains]
+    lengths = np.array([len(b) for b in blocks], dtype=np.int64)
+    # A closed chain that does not end where it starts gets a straight closing edge (all checked at once).
+    ring = [k for k in np.flatnonzero(lengths > 0) if flags[k]]
+    if ring:
+        firsts = np.array([blocks[k][0, 0] for k in ring])
+        lasts = np.array([blocks[k][-1, 3] for k in ring])
+        for pos in np.flatnonzero((lasts != firsts).any(axis=1)):
+            k = ring[pos]
+            blocks[k] = np.concatenate([blocks[k], line_cubics(np.stack([lasts[pos], firsts[pos]]))])
+            lengths[k] += 1
     present = lengths > 0
     out = [np.zeros((0, 2)) for _ in chains]
     if not present.any():

@@ -21,6 +21,11 @@ one-part case):
 
 The baselines ``"linear"`` (vertex-wise) and ``"intrinsic"`` (Sederberg et
 al. 1993 on each whole contour) use the same correspondence.
+
+Why this module is long: it holds :class:`Morph`, the one object a user
+keeps, whose set-up joins the steps above and whose ``frames`` chooses
+between them; each step's algorithm lives in its own module, and what stays
+here is the bookkeeping of rows, units and lazily built parts that they share.
 """
 
 from __future__ import annotations

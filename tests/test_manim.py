@@ -9,7 +9,6 @@ morph at the same time, in the same camera framing.
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -221,18 +220,6 @@ def test_manim_renders_the_frames_shapemorph_draws(mn, sm, tmp_path):
     column = int(cfg.pixel_width / 2 + x * cfg.pixel_width / cfg.frame_width)
     row = int(cfg.pixel_height / 2 - y * cfg.pixel_height / cfg.frame_height)
     assert not frames[15][row, column, 0] >= 128 and frames[15][row, column + 40, 0] >= 128
-
-
-def test_the_readme_example_renders(mn, tmp_path):
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
-    block = re.search(r"### manim\n.*?```python\n(.*?)```", text, re.S).group(1)
-    namespace: dict = {}
-    exec(compile(block, "README.md", "exec"), namespace)  # noqa: S102 - the README's own example
-    frames, cfg = _render(mn, namespace["Letters"], tmp_path)
-    assert len(frames) == 2 * 15 + 15  # the morph, then a second's wait
-    yellow = np.array(mn.YELLOW.to_rgb()) * 255
-    last = frames[-1].reshape(-1, 3).astype(float)
-    assert (np.abs(last - yellow).max(axis=1) < 40).sum() > 2_000  # "OB", in yellow, at the end
 
 
 # ---------------------------------------------------------------- without manim

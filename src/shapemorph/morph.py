@@ -31,19 +31,18 @@ here is the bookkeeping of rows, units and lazily built parts that they share.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph import measures
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
-from shapemorph.correspond.align import align_vertices
-from shapemorph.errors import MatchingError
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
-from shapemorph.geometry.arclength import cumulative_length
+from shapemorph.errors import MatchingError
 from shapemorph.geometry.contour import Contour, area_centroid
-from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
@@ -51,13 +50,13 @@ from shapemorph.interpolate.appear import (
 )
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
-from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
+from shapemorph.interpolate.frame import FramePart, build_frame
+from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
+from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.interpolate.straight import StraightPaths
 from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
-from shapemorph import measures
-from shapemorph.interpolate.intrinsic import FeatureInterpolator
-from shapemorph.interpolate.size import area_moments, size_factors
+from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
 
@@ -66,45 +65,6 @@ __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morp
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
-
-
-@dataclass(frozen=True)
-class FrameLayout:
-    """How the rows of a frame split into contours.
-
-    Attributes
-    ----------
-    splits : tuple of int
-        Contour ``c`` is rows ``splits[c]:splits[c + 1]`` of every frame.
-    closed, holes : tuple of bool
-        Per contour.
-    parents : tuple of int
-        The outer contour (output index) of each hole; -1 otherwise.
-    """
-
-    splits: tuple[int, ...]
-    closed: tuple[bool, ...]
-    holes: tuple[bool, ...]
-    parents: tuple[int, ...]
-
-    @property
-    def n_contours(self) -> int:
-        """Contours per frame."""
-        return len(self.closed)
-
-    def contours(self, frame: np.ndarray) -> list[np.ndarray]:
-        """The contours of one ``(M, 2)`` frame (views)."""
-        return [frame[a:b] for a, b in zip(self.splits[:-1], self.splits[1:])]
-
-
-def checked_times(ts: ArrayLike) -> np.ndarray:
-    """Times as a ``(T,)`` float64 array; ValueError unless one-dimensional and within [0, 1]."""
-    ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
-    if ts.ndim != 1:
-        raise ValueError("ts must be a one-dimensional sequence of times")
-    if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
-        raise ValueError("times must lie in [0, 1]")
-    return ts
 
 
 def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex | np.ndarray) -> None:
@@ -117,16 +77,6 @@ def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex 
     out.reshape(out.shape[0], -1)[...] *= scale
     z = out.view(np.complex128)[..., 0]
     z += shift
-
-
-def _aligned_similarity(corr: Correspondence) -> ShapeSimilarity:
-    """The least-squares similarity of the aligned source onto the aligned target, by arc length."""
-    al = corr.alignment
-    s = cumulative_length(al.source, corr.closed)
-    weight = np.diff(s) if corr.closed else np.append(np.diff(s), 0.0)
-    weight = 0.5 * (weight + np.roll(weight, 1))
-    fit = fit_similarity(al.source.view(np.complex128)[:, 0], al.target.view(np.complex128)[:, 0], weight)
-    return ShapeSimilarity.from_complex(*fit) if fit is not None else ShapeSimilarity(1.0, 0.0, (0.0, 0.0))
 
 
 def _in_frame(shape: Shape, frame: UnitFrame) -> Shape:
@@ -224,14 +174,18 @@ class Morph:
             # contours' own correspondence.
             corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
-            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), _aligned_similarity(corr))
+            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), aligned_similarity(corr))
             self._sides = sides = cc.index_pairs
         else:
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
-            self.correspondences = tuple(self._match(src, tgt, params, pin_points))
-        holes, parents, closed = self._nesting(src, tgt)
-        self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
+            self.correspondences = tuple(match_pairs(src, tgt, sides, cc.similarity, params, pin_points))
+        holes, parents, closed = nesting(src, tgt, sides)
+        spacing = None
+        if len(sides) > 1 and frame_spacing_rel is not None:
+            spacing = (frame_spacing_rel * self.source_shape.diagonal * 2.0 ** -self._exponent,
+                       frame_spacing_rel * self.target_shape.diagonal * 2.0 ** -self._exponent)
+        self._aligned, self._matched = aligned_parts(self.correspondences, spacing, max_feature_rel)
         centres = [None if i >= 0 and j >= 0 else
                    (area_centroid if closed[k] else lambda c: c.mean(axis=0))(self._own(k, src, tgt))
                    for k, (i, j) in enumerate(sides)]
@@ -256,64 +210,6 @@ class Morph:
     def _own(self, k: int, src: Shape, tgt: Shape) -> np.ndarray:
         i, j = self._sides[k]
         return src.contours[i] if i >= 0 else tgt.contours[j]
-
-    def _nesting(self, src: Shape, tgt: Shape) -> tuple[tuple[bool, ...], tuple[int, ...], tuple[bool, ...]]:
-        out_of = ({i: k for k, (i, _) in enumerate(self._sides) if i >= 0},
-                  {j: k for k, (_, j) in enumerate(self._sides) if j >= 0})
-        holes, parents, closed = [], [], []
-        for i, j in self._sides:
-            shape, idx, lookup = (src, i, out_of[0]) if i >= 0 else (tgt, j, out_of[1])
-            holes.append(shape.holes[idx])
-            parents.append(lookup[shape.parents[idx]] if shape.holes[idx] else -1)
-            closed.append(shape.closed[idx])
-        return tuple(holes), tuple(parents), tuple(closed)
-
-    def _match(self, src: Shape, tgt: Shape, params: MatchParams, pin_points) -> list[Correspondence | None]:
-        """Feature correspondence of each contour pair, against the target brought back by the
-        whole-shape similarity, so that the matcher's least-rotation reading of a symmetric
-        part (a dot, a round counter) is the least rotation relative to the whole shape."""
-        sim = self.contours.similarity
-        out = []
-        for i, j in self._sides:
-            if i < 0 or j < 0:
-                out.append(None)
-                continue
-            P, Q = src.contour(i), tgt.contour(j)
-            if src.holes[i]:  # matched as counter-clockwise copies, turned back afterwards
-                P = Contour(P.points[::-1], True, P.input_index[::-1])
-                Q = Contour(Q.points[::-1], True, Q.input_index[::-1])
-            pq = pin_points(i, j)
-            pq[:, 1] = sim.inverse(pq[:, 1])
-            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params, pins=pq)
-            # Aligned again on the target itself: chord-length fractions do not change under a
-            # similarity, and the aligned target then holds its input vertices bit for bit.
-            out.append(replace(corr, target=Q, alignment=align_vertices(P.points, Q.points, corr.pairs,
-                                                                         closed=P.closed)))
-        return out
-
-    def _aligned_parts(self, max_rel: float | None, spacing_rel: float | None):
-        """Aligned contours and frame vertices of each pair, as the frame uses them."""
-        several = len(self._sides) > 1
-        spacing = None
-        if several and spacing_rel is not None:
-            spacing = (spacing_rel * self.source_shape.diagonal * 2.0 ** -self._exponent,
-                       spacing_rel * self.target_shape.diagonal * 2.0 ** -self._exponent)
-        parts = {}
-        self._matched: dict[int, np.ndarray] = {}
-        for k, corr in enumerate(self.correspondences):
-            if corr is None:
-                continue
-            al = corr.alignment
-            s, t, anchors = al.source, al.target, al.anchors
-            self._matched[k] = anchors
-            if spacing is not None:
-                s, t, anchors, origin = refine_edges(s, t, anchors, corr.closed, spacing)
-                self._matched[k] = np.flatnonzero(origin >= 0)[al.anchors]
-            anchors = frame_vertices(s, t, anchors, corr.closed, max_rel)
-            for a in (s, t, anchors):
-                a.setflags(write=False)
-            parts[k] = (s, t, anchors)
-        return parts
 
     def _exact_ends(self) -> tuple[np.ndarray, np.ndarray]:
         """The frames at t = 0 and 1 in the inputs' units: the aligned contours, points where none."""
@@ -529,7 +425,7 @@ class Morph:
         out[ts == 1.0] = self._ends[1]
         return out
 
-    def report(self, ts: ArrayLike | None = None) -> "MorphReport":
+    def report(self, ts: ArrayLike | None = None) -> "measures.MorphReport":
         """In-between measures of this morph: spin, turning overshoot, crossings, folds, jerk.
 
         Parameters

@@ -264,7 +264,7 @@ def test_batch_commands_on_the_manifest_of_the_readme(tmp_path):
 
 
 def _local_scheduler(tmp_path: Path) -> str:
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401 - the test extra holds it (shapemorph[dask])
     scheduler_file = tmp_path / "scheduler.json"
     procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                "--port", "0", "--dashboard-address", ":0", "--scheduler-file", str(scheduler_file)],
@@ -296,7 +296,7 @@ def _stop_started_processes():
 
 
 def test_batch_from_python(tmp_path, monkeypatch):
-    pytest.importorskip("distributed")
+    import distributed  # noqa: F401 - the test extra holds it (shapemorph[dask])
     (tmp_path / "manifest.csv").write_text(block("Many morphs", 0).text)
     ns = exec_block(block("Many morphs", 2).text, tmp_path, monkeypatch)
     try:

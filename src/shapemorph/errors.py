@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
+from types import ModuleType
+
 __all__ = [
     "InputFileError",
     "InputLimitError",
@@ -11,6 +14,7 @@ __all__ = [
     "ShapemorphError",
     "ShapemorphWarning",
     "VertexLimitError",
+    "import_optional",
 ]
 
 
@@ -44,6 +48,15 @@ class MissingDependencyError(ShapemorphError, ImportError):
         )
         self.package = package
         self.extra = extra
+
+
+def import_optional(module: str, package: str, extra: str, purpose: str) -> ModuleType:
+    """``module`` imported, or a :class:`MissingDependencyError` naming ``package`` and its ``extra``."""
+    try:
+        importlib.import_module(module.partition(".")[0])  # a package blocked in sys.modules blocks its modules
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependencyError(package, extra, purpose) from exc
 
 
 class InputLimitError(InputFileError):

@@ -15,14 +15,13 @@ from __future__ import annotations
 
 import html
 import json
-import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.io.atomic import atomic_path, check_output_path
+from shapemorph.io.frame_writer import Progress, frame_writer
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Style, layer_style, plan
 from shapemorph.shape import Shape
@@ -294,15 +293,9 @@ def player_iframe(page: str, options: RenderOptions) -> str:
             f'srcdoc="{html.escape(page, quote=True)}"></iframe>')
 
 
-def write_html(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write one self-contained HTML page that plays the morph.
+def _encode_html(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                 progress: Progress | None) -> None:
+    """Write one self-contained HTML page that plays the morph (:func:`player_html`).
 
     The page holds an inline ``<svg>`` whose ``<g id="shape">`` shows the
     current frame, one ``<path class="layer">`` per layer (closed parts
@@ -313,29 +306,10 @@ def write_html(
     and a loop select ``#loop`` (forward or ping-pong).  If ``ts`` rises and
     then falls (a ping-pong sequence from
     :func:`~shapemorph.io.render.frame_times`), only the rising sweep is
-    stored and the player starts in ping-pong mode.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame (shown next to the slider).
-    options : RenderOptions, optional
-        ``size``, ``fps`` (playback at speed 1), colours, widths,
-        ``background`` and ``margin_rel`` are used.
-    progress : callable, optional
-        ``progress(done, total)`` after each encoded frame.
-
-    Returns
-    -------
-    Path
-        The written file.
+    stored and the player starts in ping-pong mode.  ``options.fps`` is the
+    playback rate at speed 1.
     """
-    check_output_path(path)
-    page = player_html(shapes, ts, options, progress=progress)
-    with atomic_path(path) as tmp:
-        tmp.write_text(page, encoding="utf-8")
-    return Path(path)
+    tmp.write_text(player_html(shapes, ts, options, progress=progress), encoding="utf-8")
+
+
+write_html = frame_writer(_encode_html)

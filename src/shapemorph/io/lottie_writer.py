@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path, check_output_path
 from shapemorph.io.colour import as_rgba
+from shapemorph.io.frame_writer import Progress, frame_writer
 from shapemorph.io.render import RenderOptions, frame_time_at
 from shapemorph.io.style import Plan, Style, layer_style, plan
 from shapemorph.shape import Shape
@@ -223,53 +224,30 @@ def lottie_document(samples: Sequence[Shape], positions: ArrayLike, n_frames: in
             "w": int(width), "h": int(height), "ddd": 0, "assets": [], "layers": layers}
 
 
-def _write(path: str | os.PathLike[str], document: dict) -> Path:
-    with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            json.dump(document, fh, separators=(",", ":"), allow_nan=False)
-            fh.write("\n")
-    return Path(path)
+def _dump(tmp: Path, document: dict) -> None:
+    with open(tmp, "w", encoding="utf-8") as fh:
+        json.dump(document, fh, separators=(",", ":"), allow_nan=False)
+        fh.write("\n")
 
 
-def write_lottie(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write given frames as a Lottie animation, one frame per ``1 / fps`` seconds.
+def _encode_lottie(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                   progress: Progress | None) -> None:
+    """Write given frames as a Lottie animation (``.lottie.json``), one frame per ``1 / fps`` seconds.
 
     The frames are the true frames: keyframes are the fewest of them whose
     blend reproduces all others within :data:`TOLERANCE_PX`.  A morph is
     better written by :func:`write_morph_lottie`, which samples between
     frames too.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file (``.lottie.json``).
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order, with fixed vertex counts.
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` once the file is written.
-
-    Returns
-    -------
-    Path
     """
-    check_output_path(path)
     frames = list(shapes)
     drawing = plan(frames, ts, options)
     n = drawing.scan.n_frames
-    _write(path, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options))
+    _dump(tmp, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options))
     if progress is not None:
         progress(n, n)
-    return Path(path)
+
+
+write_lottie = frame_writer(_encode_lottie)
 
 
 def write_morph_lottie(
@@ -300,7 +278,8 @@ def write_morph_lottie(
     ts = frame_time_at(positions, n, easing, loop)
     samples = morph.shapes(ts)
     drawing = plan(samples, ts, options)
-    _write(path, lottie_document(samples, positions, n, drawing, options, tol=tol))
+    with atomic_path(path) as tmp:
+        _dump(tmp, lottie_document(samples, positions, n, drawing, options, tol=tol))
     if progress is not None:
         progress(n, n)
     return Path(path)

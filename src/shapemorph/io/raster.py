@@ -8,11 +8,12 @@ joins and caps, composited in drawing order over the background.
 from __future__ import annotations
 
 import dataclasses
+from types import ModuleType
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from shapemorph.errors import MissingDependencyError
+from shapemorph.errors import import_optional
 from shapemorph.io.colour import as_rgba
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Plan, layer_contours, layer_style, plan
@@ -26,12 +27,9 @@ __all__ = ["render_frame", "render_frames"]
 _SUBSCANLINES = 16
 
 
-def _import_pil():  # noqa: ANN202 - returns a module
-    try:
-        from PIL import Image
-    except ImportError as exc:
-        raise MissingDependencyError("pillow", "raster", "Rendering frames to images") from exc
-    return Image
+def import_pil(purpose: str = "Rendering frames to images", extra: str = "raster") -> ModuleType:
+    """Pillow's ``PIL.Image``, or a one-line error naming the extra that brings it."""
+    return import_optional("PIL.Image", "pillow", extra, purpose)
 
 
 def _polygon_edges(polygons: Sequence[np.ndarray]) -> np.ndarray:
@@ -150,7 +148,7 @@ def render_frame(
     PIL.Image.Image
         Mode ``"RGBA"``, size ``drawing.view.size``.
     """
-    Image = _import_pil()
+    Image = import_pil()
     view = drawing.view
     width, height = view.size
     bg = as_rgba(background or options.background, name="background", allow_transparent=True)

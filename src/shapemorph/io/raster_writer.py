@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import re
 import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -12,8 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph.errors import ShapemorphWarning
-from shapemorph.io.atomic import atomic_folder, atomic_path, check_output_folder, check_output_path
-from shapemorph.io.raster import _import_pil, render_frame
+from shapemorph.io.frame_writer import Progress, frame_writer
+from shapemorph.io.raster import import_pil, render_frame
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Plan, plan
 from shapemorph.shape import Shape
@@ -27,7 +26,7 @@ _GIF_TRANSPARENT_INDEX = 255
 
 def _planned(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions) -> Plan:
     drawing = plan(shapes, ts, options)
-    _import_pil()
+    import_pil()
     return drawing
 
 
@@ -90,14 +89,8 @@ def _to_gif_frames(images: Iterable, transparent: bool) -> list:  # PIL images i
     return out
 
 
-def write_gif(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
+def _encode_gif(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                progress: Progress | None) -> None:
     """Write a looping animated GIF.
 
     Frame delays come from ``options.fps`` in GIF's 10 ms ticks, rounded on
@@ -107,37 +100,18 @@ def write_gif(
     identical frames into one with the summed delay, so a file can hold fewer
     frames than given while playing for the same time.
 
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each rendered frame.
-
-    Returns
-    -------
-    Path
-        The written file.
-
     Warns
     -----
-    UserWarning
+    ShapemorphWarning
         If ``options.fps > 50``: browsers slow GIF delays under 20 ms down to 100 ms.
     """
     if options.fps > 50:
         warnings.warn(
             f"fps={options.fps:g}: GIF delays under 20 ms are played at 100 ms by most browsers",
             ShapemorphWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
-    check_output_path(path)
-    drawing = _planned(shapes, ts, options)
-    gif_frames = _to_gif_frames(_rendered(shapes, drawing, options, progress), options.transparent)
+    gif_frames = _to_gif_frames(_rendered(shapes, _planned(shapes, ts, options), options, progress), options.transparent)
     durations = _durations_ms(len(gif_frames), options.fps, 10.0)
     save = {
         "save_all": True,
@@ -148,60 +122,36 @@ def write_gif(
     }
     if options.transparent:
         save.update(transparency=_GIF_TRANSPARENT_INDEX, disposal=2)
-    with atomic_path(path) as tmp:
-        gif_frames[0].save(tmp, format="GIF", **save)
-    return Path(path)
+    gif_frames[0].save(tmp, format="GIF", **save)
 
 
-def write_apng(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write a looping animated PNG (APNG) with full alpha.
+def _encode_apng(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                 progress: Progress | None) -> None:
+    """Write a looping animated PNG (APNG, ``.apng`` or ``.png``) with full alpha.
 
     Viewers without APNG support show the first frame.  As with GIF, Pillow
     merges consecutive identical frames and sums their delays.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file (``.apng`` or ``.png``).
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each rendered frame.
-
-    Returns
-    -------
-    Path
-        The written file.
     """
-    check_output_path(path)
-    drawing = _planned(shapes, ts, options)
+    images = list(_rendered(shapes, _planned(shapes, ts, options), options, progress))
     from PIL import PngImagePlugin
-    images = list(_rendered(shapes, drawing, options, progress))
+
     durations = [float(d) for d in _durations_ms(len(images), options.fps, 1.0)]
-    with atomic_path(path) as tmp:
-        images[0].save(
-            tmp,
-            format="PNG",
-            save_all=True,
-            append_images=images[1:],
-            duration=durations if len(images) > 1 else durations[0],
-            loop=0,
-            default_image=False,
-            # Each frame replaces its region outright, so transparent pixels stay transparent.
-            disposal=PngImagePlugin.Disposal.OP_NONE,
-            blend=PngImagePlugin.Blend.OP_SOURCE,
-        )
-    return Path(path)
+    images[0].save(
+        tmp,
+        format="PNG",
+        save_all=True,
+        append_images=images[1:],
+        duration=durations if len(images) > 1 else durations[0],
+        loop=0,
+        default_image=False,
+        # Each frame replaces its region outright, so transparent pixels stay transparent.
+        disposal=PngImagePlugin.Disposal.OP_NONE,
+        blend=PngImagePlugin.Blend.OP_SOURCE,
+    )
+
+
+write_gif = frame_writer(_encode_gif)
+write_apng = frame_writer(_encode_apng)
 
 
 _FRAME_NAME = re.compile(r"frame_\d{4,}\.png")
@@ -212,39 +162,15 @@ def is_frame_file(name: str) -> bool:
     return _FRAME_NAME.fullmatch(name) is not None
 
 
-def write_png_frames(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
+def _encode_png_frames(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                       progress: Progress | None) -> None:
     """Write one RGBA PNG per frame, ``frame_0000.png``, ``frame_0001.png``, ...
 
     Frames are rendered one at a time into a fresh hidden sibling folder,
     which then replaces ``path`` as a whole (see
     :func:`~shapemorph.io.atomic.atomic_folder`): readers see the old frames
     or all the new ones.  An existing folder may hold only
-    ``frame_NNNN.png`` files, since it is replaced.  An error or Ctrl-C
-    leaves ``path`` as it was.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output folder; its parent must exist.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each rendered frame.
-
-    Returns
-    -------
-    Path
-        The folder.
+    ``frame_NNNN.png`` files, since it is replaced; its parent must exist.
 
     Raises
     ------
@@ -252,10 +178,10 @@ def write_png_frames(
         If ``path`` is an existing file, a folder holding other files, or its
         parent folder is missing or not writable.
     """
-    target = check_output_folder(path, is_frame_file)
     drawing = _planned(shapes, ts, options)
     digits = max(4, len(str(drawing.scan.n_frames - 1)))
-    with atomic_folder(target, is_frame_file) as tmp:
-        for i, image in enumerate(_rendered(shapes, drawing, options, progress)):
-            image.save(tmp / f"frame_{i:0{digits}d}.png", format="PNG")
-    return target
+    for i, image in enumerate(_rendered(shapes, drawing, options, progress)):
+        image.save(tmp / f"frame_{i:0{digits}d}.png", format="PNG")
+
+
+write_png_frames = frame_writer(_encode_png_frames, folder_of=is_frame_file)

@@ -8,16 +8,14 @@ wound oppositely), open curves stroked with ``fill="none"``.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from shapemorph.io.atomic import atomic_path, check_output_path
 from shapemorph.io.colour import css_colour
+from shapemorph.io.frame_writer import frame_writer
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Layer, Plan, Style, layer_contours, layer_style, plan
 from shapemorph.io.view import ViewTransform
@@ -141,42 +139,17 @@ def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions
     return "\n".join(lines)
 
 
-def write_svg_filmstrip(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
+def _encode_svg_filmstrip(tmp, shapes, ts, options, progress) -> None:  # noqa: ANN001 - an Encoder
     """Write the frames side by side in a balanced grid (:func:`filmstrip_grid`, at most 8 columns) as one SVG.
 
     Every frame is a ``<g class="frame" id="frame-NNNN">`` with a ``data-t``
     attribute holding one ``<path class="layer" id="frame-NNNN-layer-K">``
     per layer; all frames share one scale, each in a cell of ``options.size``.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each frame.
-
-    Returns
-    -------
-    Path
-        The written file.
     """
-    check_output_path(path)
-    document = filmstrip_svg(shapes, ts, options, progress=progress)
-    with atomic_path(path) as tmp:
-        tmp.write_text(document, encoding="utf-8")
-    return Path(path)
+    tmp.write_text(filmstrip_svg(shapes, ts, options, progress=progress), encoding="utf-8")
+
+
+write_svg_filmstrip = frame_writer(_encode_svg_filmstrip)
 
 
 def _animated_layer(k: int, layer: Layer, values: list[str], styles: list[Style], dur: float, key_times: str) -> list[str]:
@@ -198,14 +171,7 @@ def _animated_layer(k: int, layer: Layer, values: list[str], styles: list[Style]
     return lines
 
 
-def write_animated_svg(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
+def _encode_animated_svg(tmp, shapes, ts, options, progress) -> None:  # noqa: ANN001 - an Encoder
     """Write looping SMIL-animated paths in ``<g id="shape">`` (plays without script).
 
     Each layer's ``<path>`` has its ``d`` animated through the ``T`` frames
@@ -213,25 +179,7 @@ def write_animated_svg(
     interpolates between frames (frames with equal vertex counts have the
     same command structure); colours and widths that change are animated
     too.  One cycle lasts ``(T - 1) / fps`` seconds and repeats indefinitely.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each frame.
-
-    Returns
-    -------
-    Path
-        The written file.
     """
-    check_output_path(path)
     drawing: Plan = plan(shapes, ts, options)
     n = drawing.scan.n_frames
     width, height = options.size
@@ -250,6 +198,7 @@ def write_animated_svg(
     for k, layer in enumerate(drawing.layers):
         lines += _animated_layer(k, layer, values[k], styles[k], dur, key_times)
     lines += ["</g>", "</svg>", ""]
-    with atomic_path(path) as tmp:
-        tmp.write_text("\n".join(lines), encoding="utf-8")
-    return Path(path)
+    tmp.write_text("\n".join(lines), encoding="utf-8")
+
+
+write_animated_svg = frame_writer(_encode_animated_svg)

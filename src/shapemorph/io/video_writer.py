@@ -11,18 +11,17 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import os
 import subprocess
 import tempfile
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from numpy.typing import ArrayLike
 
-from shapemorph.errors import InputFileError, MissingDependencyError, ShapemorphWarning
-from shapemorph.io.atomic import atomic_path, check_output_path
-from shapemorph.io.raster import _import_pil, render_frame
+from shapemorph.errors import ShapemorphWarning, import_optional
+from shapemorph.io.frame_writer import Progress, frame_writer
+from shapemorph.io.raster import import_pil, render_frame
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import plan
 from shapemorph.shape import Shape
@@ -33,45 +32,14 @@ __all__ = ["write_mp4"]
 _CRF = 18
 
 
-def _import_ffmpeg():  # noqa: ANN202 - returns a module
-    try:
-        import imageio_ffmpeg
-    except ImportError as exc:
-        raise MissingDependencyError("imageio-ffmpeg", "video", "Writing MP4 video") from exc
-    return imageio_ffmpeg
-
-
-def write_mp4(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
+def _encode_mp4(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                progress: Progress | None) -> None:
     """Write an H.264 MP4 (yuv420p, plays in browsers and common players).
 
     yuv420p needs even dimensions, so an odd width or height is rounded up by
     one pixel (with a warning).  MP4 has no alpha: a transparent background
     is drawn white (with a warning).  Frames are rendered and encoded one at
     a time, so memory stays bounded however many there are.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file.
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order (may be lazy: it is iterated twice).
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` after each encoded frame.
-
-    Returns
-    -------
-    Path
-        The written file.
 
     Warns
     -----
@@ -83,24 +51,20 @@ def write_mp4(
     MissingDependencyError
         If imageio-ffmpeg or Pillow is missing (extra ``video``).
     """
-    check_output_path(path)
-    imageio_ffmpeg = _import_ffmpeg()
-    try:
-        _import_pil()
-    except MissingDependencyError as exc:
-        raise MissingDependencyError("pillow", "video", "Writing MP4 video") from exc
+    imageio_ffmpeg = import_optional("imageio_ffmpeg", "imageio-ffmpeg", "video", "Writing MP4 video")
+    import_pil("Writing MP4 video", "video")
     width, height = options.size
     even = dataclasses.replace(options, size=(width + width % 2, height + height % 2))
     if even.size != options.size:
         warnings.warn(f"MP4 (yuv420p) needs an even width and height: {width}x{height} is written as "
-                      f"{even.size[0]}x{even.size[1]}; give an even --size to choose", ShapemorphWarning, stacklevel=2)
+                      f"{even.size[0]}x{even.size[1]}; give an even --size to choose", ShapemorphWarning, stacklevel=3)
     if even.transparent:
         warnings.warn("MP4 has no alpha channel: the transparent background is drawn white; "
-                      "use .apng, .png frames or .html to keep transparency", ShapemorphWarning, stacklevel=2)
+                      "use .apng, .png frames or .html to keep transparency", ShapemorphWarning, stacklevel=3)
     drawing = plan(shapes, ts, even)
     background = "white" if even.transparent else None
     total = drawing.scan.n_frames
-    with atomic_path(path) as tmp, tempfile.TemporaryFile() as log:
+    with tempfile.TemporaryFile() as log:
         cmd = [
             imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-nostdin", "-loglevel", "error",
             "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{even.size[0]}x{even.size[1]}",
@@ -132,5 +96,7 @@ def write_mp4(
             log.seek(0)
             lines = [ln.strip() for ln in log.read().decode(errors="replace").splitlines() if ln.strip()]
             reason = lines[-1] if lines else f"exit status {code}"
-            raise InputFileError(f"{path}: cannot be written (the video encoder failed: {reason})")
-    return Path(path)
+            raise OSError(f"the video encoder failed: {reason}")  # the writer names the output
+
+
+write_mp4 = frame_writer(_encode_mp4)

@@ -18,6 +18,7 @@ Outlines that cross themselves
 from __future__ import annotations
 
 import os
+import re
 import stat
 import warnings as _warnings
 from collections.abc import Sequence
@@ -28,10 +29,25 @@ import numpy as np
 from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError, ShapemorphWarning
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "stat_input"]
+__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "stat_input", "with_parameters"]
 
 #: Largest input read, in bytes (200 MiB), from a file or a stream.
 MAX_INPUT_BYTES = 200 * 2**20
+
+
+_SECTION = re.compile(r"\n\s*(Raises|Warns|Notes)\n\s*-+\n")
+
+
+def with_parameters(doc: str | None, parameters: str) -> str:
+    """``doc`` with the numpydoc ``parameters`` (and returns) block put before its Raises/Warns/Notes.
+
+    The readers and writers of several formats share a signature; it is
+    documented once and added to each format's own docstring.
+    """
+    doc = (doc or "").rstrip() + "\n"
+    found = _SECTION.search(doc)
+    cut = found.start() if found else len(doc)
+    return doc[:cut].rstrip() + "\n" + parameters.rstrip() + doc[cut:]
 
 
 def check_input_file(path: str | os.PathLike[str], *, max_bytes: int = MAX_INPUT_BYTES) -> int:

@@ -12,12 +12,12 @@ failure or Ctrl-C leaves ``path`` as it was.
 from __future__ import annotations
 
 import os
-import re
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from numpy.typing import ArrayLike
 
+from shapemorph.io.base import with_parameters
 from shapemorph.io.atomic import atomic_folder, atomic_path, check_output_folder, check_output_path
 from shapemorph.io.render import RenderOptions
 from shapemorph.shape import Shape
@@ -51,17 +51,6 @@ _PARAMETERS = """
     Path
         The written {what}.
 """
-_SECTION = re.compile(r"\n\s*(Warns|Raises|Notes)\n\s*-+\n")
-
-
-def _document(encode: Callable, what: str) -> str:
-    """The encoder's docstring with the writer's parameters inserted before its Warns/Raises/Notes."""
-    doc = (encode.__doc__ or "").rstrip() + "\n"
-    found = _SECTION.search(doc)
-    cut = found.start() if found else len(doc)
-    return doc[:cut].rstrip() + "\n" + _PARAMETERS.format(what=what).rstrip() + doc[cut:]
-
-
 def frame_writer(encode: Encoder, *, folder_of: Callable[[str], bool] | None = None) -> FrameWriter:
     """The writer of a format from its encoder (see the module notes).
 
@@ -102,6 +91,6 @@ def frame_writer(encode: Encoder, *, folder_of: Callable[[str], bool] | None = N
 
     write.__name__ = write.__qualname__ = "write_" + encode.__name__.removeprefix("_encode_")
     write.__module__ = encode.__module__
-    write.__doc__ = _document(encode, "folder" if folder_of is not None else "file")
+    write.__doc__ = with_parameters(encode.__doc__, _PARAMETERS.format(what="folder" if folder_of else "file"))
     return write
 

@@ -37,6 +37,7 @@ import json
 import math
 import re
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +45,7 @@ import numpy as np
 
 from shapemorph.errors import InputFileError, VertexLimitError
 from shapemorph.shape import Shape
-from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape
+from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, with_parameters
 from shapemorph.io.number_scan import count_numbers
 from shapemorph.io.streams import input_name, load_input
 
@@ -58,19 +59,19 @@ _NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 _PRESCAN_BYTES = 1 << 20
 
 
-def _read_text(path: Path | str, data: bytes | None, max_bytes: int, max_vertices: int | None) -> str:
-    raw = load_input(path, data=data, max_bytes=max_bytes)
+def _text(path: str, raw: bytes, max_vertices: int | None) -> str:
+    """The input decoded, refused before decoding if it holds far more numbers than ``max_vertices`` allow."""
     encoding = json.detect_encoding(raw[:4])
     if max_vertices is not None and encoding == "utf-8" and len(raw) > _PRESCAN_BYTES:
         numbers = count_numbers(raw)
         if numbers > 2 * max_vertices:
-            raise VertexLimitError(input_name(path), numbers // 2, int(max_vertices),
+            raise VertexLimitError(path, numbers // 2, int(max_vertices),
                                    what=f"holds {numbers} numbers, so up to {numbers // 2} vertices")
     try:
         text = raw.decode("utf-8-sig" if encoding == "utf-8" else encoding)
     except UnicodeDecodeError as exc:
         raise InputFileError(
-            f"{input_name(path)}: is not {encoding.upper().replace('-SIG', '')} text (undecodable byte at "
+            f"{path}: is not {encoding.upper().replace('-SIG', '')} text (undecodable byte at "
             f"offset {exc.start}); save it as UTF-8"
         ) from None
     return text.lstrip("\ufeff")
@@ -126,7 +127,12 @@ def _flags(path: str, doc: dict, key: str, n: int, default: bool | None) -> list
     )
 
 
-_OPTIONS_DOC = """    data : bytes, optional
+_PARAMETERS = """
+    Parameters
+    ----------
+    path : str or Path
+        The input file.
+    data : bytes, optional
         The input's bytes, when they do not come from ``path`` (which then only names it).
     max_bytes : int, optional
         Largest input read.
@@ -134,27 +140,40 @@ _OPTIONS_DOC = """    data : bytes, optional
         Refuse, before parsing, an input that holds more vertices (see the module docstring).
     repair : bool, optional
         Split closed contours that cross themselves into loops that do not,
-        instead of refusing them."""
-
-
-def read_json(
-    path: str | Path,
-    *,
-    data: bytes | None = None,
-    max_bytes: int = MAX_INPUT_BYTES,
-    max_vertices: int | None = None,
-    repair: bool = False,
-) -> Shape:
-    """Read ``{"contours": [...]}`` or a bare ``[[x, y], ...]`` JSON file.
-
-    Parameters
-    ----------
-    path : str or Path
-{options}
+        instead of refusing them.
 
     Returns
     -------
     Shape
+"""
+
+#: ``parse(name, raw, max_vertices) -> (contours, closed, holes or None)``.
+_Parser = Callable[[str, bytes, "int | None"], tuple[list[np.ndarray], list[bool], "list[bool] | None"]]
+
+
+def _points_reader(parse: _Parser) -> Callable[..., Shape]:
+    """The reader of one point-list format from its parser (named ``_parse_FORMAT``, documented as the reader)."""
+
+    def read(
+        path: str | Path,
+        *,
+        data: bytes | None = None,
+        max_bytes: int = MAX_INPUT_BYTES,
+        max_vertices: int | None = None,
+        repair: bool = False,
+    ) -> Shape:
+        name = input_name(path)
+        # The bytes go to the parser alone, which lets go of them once parsed.
+        contours, closed, holes = parse(name, load_input(path, data=data, max_bytes=max_bytes), max_vertices)
+        return assemble_shape(contours, closed, source=name, holes=holes, repair=repair)
+
+    read.__name__ = read.__qualname__ = "read_" + parse.__name__.removeprefix("_parse_")
+    read.__doc__ = with_parameters(parse.__doc__, _PARAMETERS)
+    return read
+
+
+def _parse_json(path: str, raw: bytes, max_vertices: int | None):  # noqa: ANN202 - see _Parser
+    """Read ``{"contours": [...]}`` or a bare ``[[x, y], ...]`` JSON file.
 
     Raises
     ------
@@ -162,8 +181,8 @@ def read_json(
         If the file cannot be read, is not JSON, or does not have the
         structure described in the module docstring.
     """
-    text = _read_text(path, data, max_bytes, max_vertices)
-    path = input_name(path)
+    text = _text(path, raw, max_vertices)
+    del raw
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -197,8 +216,7 @@ def read_json(
         contours.append(_contour_from_json(path, k, raw_contours[k]))
         raw_contours[k] = None  # the lists go as soon as their array exists
     closed = _flags(path, doc, "closed", len(contours), True)
-    holes = _flags(path, doc, "holes", len(contours), None)
-    return assemble_shape(contours, closed, source=path, holes=holes, repair=repair)
+    return contours, closed, _flags(path, doc, "holes", len(contours), None)
 
 
 def _parse_field(path: str, lineno: int, field: str) -> float | None:
@@ -214,24 +232,8 @@ def _parse_field(path: str, lineno: int, field: str) -> float | None:
     return value
 
 
-def read_csv(
-    path: str | Path,
-    *,
-    data: bytes | None = None,
-    max_bytes: int = MAX_INPUT_BYTES,
-    max_vertices: int | None = None,
-    repair: bool = False,
-) -> Shape:
+def _parse_csv(path: str, raw: bytes, max_vertices: int | None):  # noqa: ANN202 - see _Parser
     """Read one closed contour from a two-column ``x, y`` text file.
-
-    Parameters
-    ----------
-    path : str or Path
-{options}
-
-    Returns
-    -------
-    Shape
 
     Raises
     ------
@@ -239,12 +241,11 @@ def read_csv(
         If a line does not hold exactly two numbers (apart from one header
         line before the first point) or there is no point.
     """
-    text = _read_text(path, data, max_bytes, max_vertices)
-    path = input_name(path)
+    text = _text(path, raw, max_vertices)
     points = _csv_fast(text)
     if points is None:
         points = _csv_lines(path, text)
-    return assemble_shape([points], [True], source=path, repair=repair)
+    return [points], [True], None
 
 
 _CSV_NUMBER = re.compile(r"[ \t]*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?[ \t]*([,;\t ])?")
@@ -305,24 +306,8 @@ def _csv_lines(path: str, text: str) -> np.ndarray:
     return np.array(rows, dtype=np.float64)
 
 
-def read_npy(
-    path: str | Path,
-    *,
-    data: bytes | None = None,
-    max_bytes: int = MAX_INPUT_BYTES,
-    max_vertices: int | None = None,
-    repair: bool = False,
-) -> Shape:
+def _parse_npy(path: str, raw: bytes, max_vertices: int | None):  # noqa: ANN202 - see _Parser
     """Read an ``(N, 2)`` or ``(K, N, 2)`` array of closed contours.
-
-    Parameters
-    ----------
-    path : str or Path
-{options}
-
-    Returns
-    -------
-    Shape
 
     Raises
     ------
@@ -330,8 +315,6 @@ def read_npy(
         If the file is not a ``.npy`` array of that shape with integer or
         float values, is truncated, or holds NaN or infinity.
     """
-    raw = load_input(path, data=data, max_bytes=max_bytes)
-    path = input_name(path)
     fmt = np.lib.format
     f = io.BytesIO(raw)
     try:
@@ -375,9 +358,9 @@ def read_npy(
             raise InputFileError(
                 f"{path}: contour {k} point {int(np.argmax(bad))} is not finite (NaN or infinity)"
             )
-    contours = [np.ascontiguousarray(c) for c in stack]
-    return assemble_shape(contours, [True] * len(contours), source=path, repair=repair)
+    return [np.ascontiguousarray(c) for c in stack], [True] * len(stack), None
 
 
-for _reader in (read_json, read_csv, read_npy):
-    _reader.__doc__ = _reader.__doc__.replace("{options}", _OPTIONS_DOC)
+read_json = _points_reader(_parse_json)
+read_csv = _points_reader(_parse_csv)
+read_npy = _points_reader(_parse_npy)

@@ -9,7 +9,7 @@ from arrays, and a morph's frames come back as shapes too.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 
@@ -18,8 +18,10 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.contour import Contour, as_contour, orientation, signed_area
+from shapemorph.geometry.geo import geo_interface, geo_parts, to_shapely
+from shapemorph.geometry.nesting import nest_contours
 
-__all__ = ["FILL_RULES", "Paint", "Shape", "as_shape"]
+__all__ = ["FILL_RULES", "Paint", "Shape", "as_shape", "register_svg_drawing"]
 
 FILL_RULES = ("evenodd", "nonzero")
 
@@ -173,34 +175,42 @@ class Shape:
 
     @property
     def __geo_interface__(self) -> dict:
-        """The shape as a GeoJSON-like geometry (Polygon, MultiPolygon, lines; :mod:`shapemorph.io.geo`)."""
-        from shapemorph.io.geo import geo_interface
-
-        return geo_interface(self)
+        """The shape as a GeoJSON-like geometry (Polygon, MultiPolygon, lines; :mod:`shapemorph.geometry.geo`)."""
+        return geo_interface(self.contours, self.holes, self.parents, self.closed)
 
     @classmethod
-    def from_shapely(cls, geometry, *, name: str = "geometry") -> "Shape":
-        """A shape from a shapely Polygon or MultiPolygon (holes kept), or any ``__geo_interface__`` object."""
-        from shapemorph.io.geo import from_geo
+    def from_shapely(cls, geometry, *, name: str = "geometry") -> "Shape":  # noqa: ANN001 - any geometry
+        """A shape from a shapely Polygon or MultiPolygon (holes kept), or any ``__geo_interface__`` object.
 
-        return from_geo(geometry, name=name)
+        Outer rings become counter-clockwise and holes clockwise (y up),
+        whatever the input's orientation.
+        """
+        return as_shape(**geo_parts(geometry, name=name), name=name)
 
     def to_shapely(self):  # noqa: ANN201 - a shapely geometry, imported lazily
         """The shape as a shapely ``Polygon``/``MultiPolygon`` (holes kept); needs the ``shapely`` extra."""
-        from shapemorph.io.geo import to_shapely
+        return to_shapely(self.__geo_interface__)
 
-        return to_shapely(self)
+    def _repr_svg_(self) -> str | None:
+        """An SVG picture of the shape (Jupyter shows it): filled parts, stroked open curves, own paints.
 
-    def _repr_svg_(self) -> str:
-        """An SVG picture of the shape (Jupyter shows it): filled parts, stroked open curves, own paints."""
-        from shapemorph.io.render import RenderOptions
-        from shapemorph.io.svg_writer import filmstrip_svg
-
-        return filmstrip_svg([self], [0.0], RenderOptions(size=(240, 240), background="transparent"))
+        The drawing is :mod:`shapemorph.io`'s, which registers it here
+        (:func:`register_svg_drawing`), so that the shape does not import its writers.
+        """
+        return None if _SVG_DRAWING is None else _SVG_DRAWING(self)
 
     def __repr__(self) -> str:
         n_h, n_o = sum(self.holes), len(self.open_curves)
         return f"Shape(outer={self.n_contours - n_h - n_o}, holes={n_h}, open={n_o})"
+
+
+_SVG_DRAWING: "Callable[[Shape], str] | None" = None
+
+
+def register_svg_drawing(draw: "Callable[[Shape], str]") -> None:
+    """Make ``draw(shape) -> SVG document`` the picture notebooks show of a shape (``Shape._repr_svg_``)."""
+    global _SVG_DRAWING
+    _SVG_DRAWING = draw
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
@@ -276,8 +286,6 @@ def as_shape(
     ValueError
         If ``fill_rule`` is not one of :data:`FILL_RULES`.
     """
-    from shapemorph.geometry.nesting import assign_parents, classify_contours
-
     if isinstance(contours, Shape):
         return contours if pin_points is None else replace(contours, pin_points=_pin_points(pin_points, name))
     if fill_rule not in FILL_RULES:
@@ -293,29 +301,16 @@ def as_shape(
         for k, (c, f) in enumerate(zip(items, flags))
     ]
     flags = [c.closed for c in valid]
-    ring = [k for k, f in enumerate(flags) if f]
     if parents is not None and holes is None:
         raise InvalidShapeError(f"{name}: parents given without hole flags")
-    hole_flags, parent_idx = [False] * len(valid), [-1] * len(valid)
-    if holes is None:
-        if len(ring) > 1:
-            _, h, p = classify_contours([valid[k].points for k in ring], fill_rule)
-            for k, hk, pk in zip(ring, h, p):
-                hole_flags[k], parent_idx[k] = bool(hk), (ring[pk] if hk else -1)
-    else:
-        hole_flags = [bool(h) for h in holes]
-        if len(hole_flags) != len(valid):
-            raise InvalidShapeError(f"{name}: {len(hole_flags)} hole flags for {len(valid)} contours")
-        if any(h and not f for h, f in zip(hole_flags, flags)):
+    if holes is not None:
+        if len(holes) != len(valid):
+            raise InvalidShapeError(f"{name}: {len(holes)} hole flags for {len(valid)} contours")
+        if any(h and not f for h, f in zip(holes, flags)):
             raise InvalidShapeError(f"{name}: an open curve cannot be a hole")
-        if parents is None:
-            found = assign_parents([valid[k].points for k in ring], [hole_flags[k] for k in ring])
-            for k, p in zip(ring, found):
-                parent_idx[k] = ring[p] if p >= 0 else -1
-        else:
-            parent_idx = [int(p) for p in parents]
-            if len(parent_idx) != len(valid):
-                raise InvalidShapeError(f"{name}: {len(parent_idx)} parents for {len(valid)} contours")
+        if parents is not None and len(parents) != len(valid):
+            raise InvalidShapeError(f"{name}: {len(parents)} parents for {len(valid)} contours")
+    hole_flags, parent_idx = nest_contours([c.points for c in valid], flags, holes, parents, fill_rule)
     for k, (h, p) in enumerate(zip(hole_flags, parent_idx)):
         if h and not (0 <= p < len(valid) and not hole_flags[p] and flags[p]):
             raise InvalidShapeError(f"{name}: contour {k} is a hole but no outer contour encloses it")

@@ -23,7 +23,9 @@ import numpy as np
 from shapemorph import native
 from shapemorph.geometry.contour import signed_area
 
-__all__ = ["FILL_RULES", "assign_parents", "classify_contours", "orient_contours", "points_in_polygon", "signed_areas"]
+__all__ = [
+    "FILL_RULES", "assign_parents", "classify_contours", "nest_contours", "orient_contours", "points_in_polygon",
+    "signed_areas"]
 
 FILL_RULES = ("nonzero", "evenodd")
 
@@ -358,3 +360,40 @@ def classify_contours(
     holes = [bool(h) for h in is_hole]
     parents = [int(p) if h else -1 for p, h in zip(parent, holes)]
     return _oriented(contours, signed, holes), holes, parents
+
+
+def nest_contours(
+    contours: Sequence[np.ndarray],
+    closed: Sequence[bool],
+    holes: Sequence[bool] | None = None,
+    parents: Sequence[int] | None = None,
+    fill_rule: str = "evenodd",
+) -> tuple[list[bool], list[int]]:
+    """The hole flags and parents of a shape's contours, from what is known of them.
+
+    Without ``holes`` the closed contours are classified by ``fill_rule``
+    (:func:`classify_contours`); with ``holes`` but no ``parents`` each hole
+    gets its smallest enclosing outer contour (:func:`assign_parents`, -1 if
+    none); with both they are taken as given.  Open curves are never holes.
+
+    Returns
+    -------
+    holes : list of bool
+    parents : list of int
+        Indices into ``contours``; -1 for an outer contour or an open curve.
+    """
+    ring = [k for k, c in enumerate(closed) if c]
+    hole_flags, parent_idx = [False] * len(contours), [-1] * len(contours)
+    if holes is None:
+        if len(ring) > 1:
+            _, ring_holes, ring_parents = classify_contours([contours[k] for k in ring], fill_rule)
+            for k, h, p in zip(ring, ring_holes, ring_parents):
+                hole_flags[k], parent_idx[k] = bool(h), (ring[p] if h else -1)
+        return hole_flags, parent_idx
+    hole_flags = [bool(h) for h in holes]
+    if parents is not None:
+        return hole_flags, [int(p) for p in parents]
+    found = assign_parents([contours[k] for k in ring], [hole_flags[k] for k in ring])
+    for k, p in zip(ring, found):
+        parent_idx[k] = ring[p] if p >= 0 else -1
+    return hole_flags, parent_idx

@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError, ShapemorphWarning
+from shapemorph.geometry.contour import as_contour
+from shapemorph.geometry.nesting import nest_contours
 from shapemorph.shape import Paint, Shape, as_shape
 
 __all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "stat_input", "with_parameters"]
@@ -232,9 +234,6 @@ def assemble_shape(
         collinear...); unusable contours of a shape of several are dropped
         with a warning.
     """
-    from shapemorph.geometry.contour import as_contour
-    from shapemorph.geometry.nesting import assign_parents, classify_contours
-
     warnings = list(warnings)
     if not checked:
         contours, closed, origin, notes = check_crossings(
@@ -270,25 +269,15 @@ def assemble_shape(
             holes = [holes[k] for k in usable]
         paints = None if paints is None else [paints[k] for k in usable]
     closed = [v.closed for v in valid]
-    ring = [k for k, c in enumerate(closed) if c]
-    hole_flags, parent_idx = [False] * len(valid), [-1] * len(valid)
-    if holes is None:
-        if len(ring) > 1:
-            _, ring_holes, ring_parents = classify_contours([valid[k].points for k in ring], fill_rule)
-            for k, h, p in zip(ring, ring_holes, ring_parents):
-                hole_flags[k], parent_idx[k] = bool(h), (ring[p] if h else -1)
-    else:
+    if holes is not None:
         for k, (h, c) in enumerate(zip(holes, closed)):
             if h and not c:
                 raise InputFileError(f"{source}: contour {k} is marked as a hole but is not closed")
-        hole_flags = [bool(h) for h in holes]
-        if parents is None:
-            found = assign_parents([valid[k].points for k in ring], [hole_flags[k] for k in ring])
-            for k, p in zip(ring, found):
-                parent_idx[k] = ring[p] if p >= 0 else -1
-        else:
-            parent_idx = [int(p) if h else -1 for p, h in zip(parents, hole_flags)]
-        for k in ring:
+        if parents is not None:
+            parents = [int(p) if h else -1 for p, h in zip(parents, holes)]
+    hole_flags, parent_idx = nest_contours([v.points for v in valid], closed, holes, parents, fill_rule)
+    if holes is not None:
+        for k in range(len(valid)):
             if hole_flags[k] and parent_idx[k] < 0:
                 raise InputFileError(
                     f"{source}: contour {k} is marked as a hole but lies inside no outer contour")

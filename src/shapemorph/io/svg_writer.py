@@ -19,7 +19,7 @@ from shapemorph.io.frame_writer import frame_writer
 from shapemorph.io.render import RenderOptions
 from shapemorph.io.style import Layer, Plan, Style, layer_contours, layer_style, plan
 from shapemorph.io.view import ViewTransform
-from shapemorph.shape import Shape
+from shapemorph.shape import Shape, register_svg_drawing
 
 __all__ = ["filmstrip_grid", "filmstrip_svg", "path_data", "style_attributes", "svg_header", "write_animated_svg",
            "write_svg_filmstrip"]
@@ -137,6 +137,14 @@ def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions
             progress(i + 1, n)
     lines += ["</g>", "</svg>", ""]
     return "\n".join(lines)
+
+
+def _thumbnail(shape: Shape) -> str:
+    """The picture of one shape a notebook shows (``Shape._repr_svg_``)."""
+    return filmstrip_svg([shape], [0.0], RenderOptions(size=(240, 240), background="transparent"))
+
+
+register_svg_drawing(_thumbnail)
 
 
 def _encode_svg_filmstrip(tmp, shapes, ts, options, progress) -> None:  # noqa: ANN001 - an Encoder

@@ -1,4 +1,4 @@
-"""Tests for shapemorph.io.geo: __geo_interface__, Shape.from_shapely and Shape.to_shapely."""
+"""Tests for shapemorph.geometry.geo: __geo_interface__, Shape.from_shapely and Shape.to_shapely."""
 
 from __future__ import annotations
 

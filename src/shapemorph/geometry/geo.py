@@ -1,5 +1,9 @@
 """Shapes as geometry objects: the ``__geo_interface__`` mapping, and shapely's Polygon and MultiPolygon.
 
+The functions work on a shape's parts (its contours with their hole, parent
+and closed flags), so that :class:`~shapemorph.shape.Shape` builds on them
+without this module knowing the class.
+
 The mapping follows GeoJSON (RFC 7946) geometry objects: each outer contour
 with its holes is a polygon (exterior counter-clockwise, holes clockwise, the
 first point repeated at the end of every ring); a shape of one part is a
@@ -12,14 +16,14 @@ shapely; :func:`to_shapely` needs the ``shapely`` extra.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from shapemorph.errors import InvalidShapeError, MissingDependencyError
-from shapemorph.shape import Shape, as_shape
+from shapemorph.errors import InvalidShapeError, import_optional
 
-__all__ = ["from_geo", "geo_interface", "to_shapely"]
+__all__ = ["geo_interface", "geo_parts", "to_shapely"]
 
 
 def _ring(points: np.ndarray, hole: bool) -> list[list[float]]:
@@ -31,15 +35,13 @@ def _ring(points: np.ndarray, hole: bool) -> list[list[float]]:
     return np.vstack([points, points[:1]]).tolist()
 
 
-def _polygons(shape: Shape) -> list[list[list[list[float]]]]:
-    return [[_ring(shape.contours[k], False)] + [_ring(shape.contours[h], True) for h in shape.holes_of(k)]
-            for k in shape.outers]
-
-
-def geo_interface(shape: Shape) -> dict[str, Any]:
-    """The GeoJSON-like geometry mapping of ``shape`` (see the module notes)."""
-    polygons = _polygons(shape)
-    lines = [shape.contours[k].tolist() for k in shape.open_curves]
+def geo_interface(
+    contours: Sequence[np.ndarray], holes: Sequence[bool], parents: Sequence[int], closed: Sequence[bool]
+) -> dict[str, Any]:
+    """The GeoJSON-like geometry mapping of a shape's parts (see the module notes)."""
+    polygons = [[_ring(contours[k], False)] + [_ring(contours[h], True) for h, p in enumerate(parents) if p == k]
+                for k in range(len(contours)) if closed[k] and not holes[k]]
+    lines = [contours[k].tolist() for k in range(len(contours)) if not closed[k]]
     parts = []
     if polygons:
         parts.append({"type": "Polygon", "coordinates": polygons[0]} if len(polygons) == 1
@@ -90,8 +92,8 @@ def _collect(geometry: dict, contours: list, holes: list, parents: list, closed:
             holes.append(r > 0), parents.append(outer if r > 0 else -1), closed.append(True)
 
 
-def from_geo(geometry: Any, *, name: str = "geometry") -> Shape:
-    """A :class:`~shapemorph.shape.Shape` from a shapely geometry or anything with ``__geo_interface__``.
+def geo_parts(geometry: Any, *, name: str = "geometry") -> dict[str, list]:
+    """The parts of a shapely geometry, or of anything with ``__geo_interface__``, for :func:`~shapemorph.shape.as_shape`.
 
     Parameters
     ----------
@@ -104,39 +106,31 @@ def from_geo(geometry: Any, *, name: str = "geometry") -> Shape:
 
     Returns
     -------
-    Shape
-        Outer rings counter-clockwise, holes clockwise (y up), whatever the
-        input's orientation; the closing point of each ring dropped.
+    dict
+        ``contours`` (the closing point of each ring dropped), ``closed``,
+        ``holes`` and ``parents``, one per ring or line.
 
     Raises
     ------
     InvalidShapeError
-        On an empty geometry, an unsupported type, or rings that are not
-        valid contours.
+        On an empty geometry or an unsupported type.
     """
     mapping = geometry.__geo_interface__ if hasattr(geometry, "__geo_interface__") else geometry
     if not isinstance(mapping, dict):
         raise InvalidShapeError(f"{name}: expected a geometry with __geo_interface__, got {type(geometry).__name__}")
-    contours: list = []
-    holes: list = []
-    parents: list = []
-    closed: list = []
-    _collect(mapping, contours, holes, parents, closed)
-    if not contours:
+    parts: dict[str, list] = {"contours": [], "holes": [], "parents": [], "closed": []}
+    _collect(mapping, parts["contours"], parts["holes"], parts["parents"], parts["closed"])
+    if not parts["contours"]:
         raise InvalidShapeError(f"{name}: the geometry is empty")
-    return as_shape(contours, closed=closed, holes=holes, parents=parents, name=name)
+    return parts
 
 
-def to_shapely(shape: Shape) -> Any:
-    """``shape`` as a shapely geometry: ``Polygon``, ``MultiPolygon``, lines, or a ``GeometryCollection``.
+def to_shapely(mapping: dict[str, Any]) -> Any:
+    """A :func:`geo_interface` mapping as a shapely geometry: ``Polygon``, ``MultiPolygon``, lines, or a collection.
 
     Raises
     ------
     MissingDependencyError
         If shapely is not installed (extra ``shapely``).
     """
-    try:
-        import shapely.geometry
-    except ImportError as exc:
-        raise MissingDependencyError("shapely", "shapely", "Converting shapes to shapely") from exc
-    return shapely.geometry.shape(geo_interface(shape))
+    return import_optional("shapely.geometry", "shapely", "shapely", "Converting shapes to shapely").shape(mapping)

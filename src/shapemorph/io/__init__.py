@@ -10,18 +10,24 @@ the aligned pair (``shapemorph align``).  Every output is written
 atomically (:mod:`~shapemorph.io.atomic`).
 """
 
-from shapemorph.io.aligned_writer import write_aligned
+from shapemorph.io.aligned_writer import check_aligned_output, write_aligned
 from shapemorph.io.atomic import check_output_path
+from shapemorph.io.base import MAX_INPUT_BYTES
 from shapemorph.io.json_writer import match_document, morph_document, write_json
-from shapemorph.io.readers import FORMATS, format_for_path, read
+from shapemorph.io.readers import FORMATS, MAX_ELEMENTS, MAX_PIXELS, format_for_path, read
 from shapemorph.io.render import RenderOptions, frame_times
-from shapemorph.io.save import check_output, save_format, save_morph
+from shapemorph.io.save import MAX_FRAMES, check_output, save_format, save_morph
 from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
 
 __all__ = [
     "FORMATS",
+    "MAX_ELEMENTS",
+    "MAX_FRAMES",
+    "MAX_INPUT_BYTES",
+    "MAX_PIXELS",
     "SUPPORTED_OUTPUTS",
     "RenderOptions",
+    "check_aligned_output",
     "check_output",
     "check_output_path",
     "format_for_path",

@@ -1,0 +1,95 @@
+"""Command-line front end: ``shapemorph features | match | morph | batch | align | studio | demo``.
+
+One module per command, each a thin layer over the public library API:
+``add_parser`` declares its options (the shared groups are in
+:mod:`~shapemorph.cli.options`, their value parsers in
+:mod:`~shapemorph.cli.arguments`) and ``run`` does the work through
+:mod:`~shapemorph.cli.session`.  Library errors become one line on stderr
+and exit code 1; usage errors exit with 2 (argparse); success is 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from shapemorph.cli import align, batch, demo, features, match, morph, studio
+from shapemorph.cli.session import (EXIT_FAILURE, EXIT_USAGE, Failure, Reporter, UsageError, check_outputs_early,
+                                    one_line)
+from shapemorph.errors import ShapemorphError
+from shapemorph.interrupts import EXIT_TERMINATED, Terminated, interruption_in_c_call, signals_as_interrupts
+
+__all__ = ["build_parser", "main"]
+
+# In the order ``--help`` lists them.
+_COMMANDS = {"features": features.run, "match": match.run, "morph": morph.run, "batch": batch.run,
+             "align": align.run, "studio": studio.run, "demo": demo.run}
+_MODULES = (features, match, morph, batch, align, studio, demo)
+_SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for documentation and tests)."""
+    parser = argparse.ArgumentParser(
+        prog="shapemorph",
+        description="Morph one 2D shape into another: automatic feature matching and hierarchical interpolation.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    _SUBPARSERS.clear()
+    for module in _MODULES:
+        module.add_parser(sub)
+    _SUBPARSERS.update(sub.choices)
+    return parser
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("shapemorph")
+    except Exception:  # pragma: no cover - not installed
+        return "unknown"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    reporter = Reporter(getattr(args, "quiet", False))
+    try:
+        with signals_as_interrupts():
+            check_outputs_early(args)
+            return _COMMANDS[args.command](args, reporter)
+    except UsageError as exc:
+        _SUBPARSERS.get(args.command, parser).print_usage(sys.stderr)
+        print(f"shapemorph {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except (ShapemorphError, Failure) as exc:
+        print(f"shapemorph: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_FAILURE
+    except OSError as exc:
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        print(f"shapemorph: error: {where}{exc.strerror or one_line(exc)}", file=sys.stderr)
+        return EXIT_FAILURE
+    except Terminated:
+        print("shapemorph: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    except KeyboardInterrupt:
+        print("shapemorph: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, MemoryError, RecursionError) as exc:
+        print(f"shapemorph: error: {one_line(exc) or type(exc).__name__}", file=sys.stderr)
+        return EXIT_FAILURE
+    except Exception as exc:  # last resort: never a traceback from the CLI
+        stopped = interruption_in_c_call(exc)
+        if stopped is not None:
+            print(f"shapemorph: {stopped}", file=sys.stderr)
+            return EXIT_TERMINATED if stopped == "terminated" else 130
+        if os.environ.get("SHAPEMORPH_DEBUG"):
+            raise
+        print(f"shapemorph: internal error: {type(exc).__name__}: {one_line(exc)} "
+              "(set SHAPEMORPH_DEBUG=1 for details)", file=sys.stderr)
+        return EXIT_FAILURE

@@ -1,0 +1,7 @@
+"""``python -m shapemorph.cli``: the command line."""
+
+import sys
+
+from shapemorph.cli import main
+
+sys.exit(main())

@@ -1,0 +1,46 @@
+"""``shapemorph match``: the correspondence of two shapes, as JSON (and a figure)."""
+
+from __future__ import annotations
+
+import argparse
+
+import shapemorph
+import shapemorph.io
+from shapemorph import viz
+from shapemorph.cli import options as opt
+from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, call_reporting, check_figure, emit_json, match_options,
+                                    one_contour, pins_by_segment, read_shape)
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
+    """Add the command and its options to ``sub``."""
+    p = sub.add_parser("match", help="match feature points of two shapes and align their vertices",
+                       description="Match two shapes and write the correspondence as JSON.")
+    p.add_argument("src", metavar="SRC", help="source shape file")
+    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("-o", "--output", metavar="OUT.json", help="write the JSON here instead of standard output")
+    p.add_argument("--figure", metavar="OUT.png", help="also draw both shapes with their matched feature points")
+    opt.input_options(p)
+    opt.matching_options(p)
+    opt.pin_options(p, chain=False)
+    opt.common_options(p)
+    return p
+
+
+def run(args: argparse.Namespace, reporter: Reporter) -> int:
+    """Match two shapes and write the correspondence as JSON."""
+    check_figure(args.figure)
+    src = one_contour(read_shape(args.src, args, reporter), reporter)
+    dst = one_contour(read_shape(args.dst, args, reporter), reporter)
+    if src.closed != dst.closed:
+        raise Failure(f"{args.src} and {args.dst}: one is an open curve and the other closed; both must be the same kind")
+    pins = pins_by_segment(args, 1).get(0)
+    corr = call_reporting(reporter, shapemorph.match_features, src, dst, pins=pins, **match_options(args))
+    emit_json(args.output, shapemorph.io.match_document(corr), reporter)
+    if args.figure:
+        viz.match_figure(args.figure, src.points, dst.points, corr.source_features, corr.target_features,
+                         corr.pairs, closed=src.closed)
+        reporter.info(f"wrote {args.figure}")
+    return EXIT_OK

@@ -1,7 +1,7 @@
 """Command-line front end: ``shapemorph features | match | morph | batch | align | studio | demo``.
 
 One module per command, each a thin layer over the public library API:
-``add_parser`` declares its options (the shared groups are in
+its ``NAME``, ``HELP`` and ``DESCRIPTION``, ``add_options`` declaring its options (the shared groups are in
 :mod:`~shapemorph.cli.options`, their value parsers in
 :mod:`~shapemorph.cli.arguments`) and ``run`` does the work through
 :mod:`~shapemorph.cli.session`.  Library errors become one line on stderr
@@ -40,7 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     _SUBPARSERS.clear()
     for module in _MODULES:
-        module.add_parser(sub)
+        module.add_options(sub.add_parser(module.NAME, help=module.HELP, description=module.DESCRIPTION))
     _SUBPARSERS.update(sub.choices)
     return parser
 

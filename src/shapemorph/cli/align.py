@@ -10,19 +10,21 @@ from shapemorph.cli import options as opt
 from shapemorph.cli.morph import check_inputs, contour_pairs_of
 from shapemorph.cli.session import EXIT_OK, Reporter, call_reporting, match_options, pins_by_segment, read_shape
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "align"
+HELP = "write both shapes resampled so that vertex k of one matches vertex k of the other"
+DESCRIPTION = """\
+Match SRC and DST as morph does and write both outlines on common vertices (contour by contour the
+same vertex counts, vertex k of SRC becoming vertex k of DST), ready for any tool that blends paths
+vertex by vertex, such as CSS d: path() transitions. -o .svg: the two paths side by side (ids
+source-K and target-K, the same commands); -o .json: their coordinates and path data.
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("align", help="write both shapes resampled so that vertex k of one matches vertex k of the other",
-                       description="Match SRC and DST as morph does and write both outlines on common vertices "
-                                   "(contour by contour the same vertex counts, vertex k of SRC becoming vertex k "
-                                   "of DST), ready for any tool that blends paths vertex by vertex, such as CSS "
-                                   "d: path() transitions. -o .svg: the two paths side by side (ids source-K and "
-                                   "target-K, the same commands); -o .json: their coordinates and path data.")
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
+    opt.two_inputs(p)
     p.add_argument("-o", "--output", metavar="OUT.svg|OUT.json", required=True, help="output file")
     opt.pair_options(p)
     opt.input_options(p)
@@ -30,7 +32,6 @@ def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers
     opt.pin_options(p, chain=False)
     opt.picture_options(p.add_argument_group("drawing (SVG)"))
     opt.common_options(p)
-    return p
 
 
 def run(args: argparse.Namespace, reporter: Reporter) -> int:

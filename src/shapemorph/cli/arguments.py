@@ -10,14 +10,23 @@ __all__ = ["contour_pairs", "count", "key_times", "number", "open_unit", "pin", 
            "weights"]
 
 
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
+def _whole_number(minimum: int, bound: str):  # noqa: ANN202 - an argparse type
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {value}")
+        return value
+
+    return parse
+
+
+#: A whole number of at least 1 (counts of frames, vertices, contours...).
+positive_int = _whole_number(1, "at least 1")
+#: A whole number of at least 0 (worker counts, where 0 means none).
+count = _whole_number(0, "0 or more")
 
 
 def number(low: float | None = None, high: float | None = None, *, strict_low: bool = False):
@@ -48,16 +57,6 @@ def weights(text: str) -> tuple[float, float, float]:
     if sum(values) == 0:
         raise argparse.ArgumentTypeError("the weights must not all be zero")
     return values  # type: ignore[return-value]
-
-
-def count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be 0 or more, got {value}")
-    return value
 
 
 def open_unit(text: str) -> float:

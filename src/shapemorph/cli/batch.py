@@ -11,15 +11,19 @@ from shapemorph.cli import arguments as arg
 from shapemorph.cli import options as opt
 from shapemorph.cli.session import EXIT_FAILURE, EXIT_OK, Reporter
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "batch"
+HELP = "morph every job of a manifest, on all local cores or a Dask cluster"
+DESCRIPTION = """\
+Run one morph per row of MANIFEST, each writing its output under OUTDIR. A rerun skips the jobs
+whose output is complete and up to date; a job that fails is reported in one line and the others go
+on. Exit code 1 if any job failed.
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("batch", help="morph every job of a manifest, on all local cores or a Dask cluster",
-                       description="Run one morph per row of MANIFEST, each writing its output under OUTDIR. "
-                                   "A rerun skips the jobs whose output is complete and up to date; a job that fails "
-                                   "is reported in one line and the others go on. Exit code 1 if any job failed.")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
     p.add_argument("manifest", metavar="MANIFEST",
                    help="CSV with a header row naming at least source,target,output, or JSON Lines (.jsonl) of "
                         "objects with source and target (or inputs, a list of keyframes) and output; every further "
@@ -41,7 +45,6 @@ def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers
                    help="where the report of the run goes: .csv, or .jsonl for JSON Lines "
                         "(default: OUTDIR/batch-report.csv)")
     opt.common_options(p)
-    return p
 
 
 class BatchScreen:

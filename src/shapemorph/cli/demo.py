@@ -12,20 +12,23 @@ from shapemorph.cli import options as opt
 from shapemorph.cli.morph import save
 from shapemorph.cli.session import EXIT_OK, Reporter
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "demo"
+HELP = "morph the bundled example shapes and write a filmstrip"
+DESCRIPTION = """\
+Morph the bundled figure with its arms down into the same figure with its arms raised, and write the
+result (an SVG filmstrip by default).
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("demo", help="morph the bundled example shapes and write a filmstrip",
-                       description="Morph the bundled figure with its arms down into the same figure with its arms raised, "
-                                   "and write the result (an SVG filmstrip by default).")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
     p.add_argument("-o", "--output", metavar="OUT", default="shapemorph-demo.svg",
                    help="output file (default: shapemorph-demo.svg in the current folder)")
     p.add_argument("--frames", type=arg.positive_int, default=None, metavar="N", help="number of frames")
     opt.render_options(p)
     opt.common_options(p)
-    return p
 
 
 def run(args: argparse.Namespace, reporter: Reporter) -> int:

@@ -10,20 +10,23 @@ from shapemorph import viz
 from shapemorph.cli import options as opt
 from shapemorph.cli.session import EXIT_OK, Reporter, check_figure, emit_json, one_contour, read_shape
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "features"
+HELP = "detect the feature points of one shape"
+DESCRIPTION = """\
+Detect high-curvature feature points (IPAN99) and print them as JSON.
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("features", help="detect the feature points of one shape",
-                       description="Detect high-curvature feature points (IPAN99) and print them as JSON.")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
     p.add_argument("src", metavar="SRC", help="shape file (JSON, CSV, NPY, SVG, image, or FONT:GLYPH)")
     p.add_argument("-o", "--output", metavar="OUT.json", help="write the JSON here instead of standard output")
     p.add_argument("--figure", metavar="OUT.png", help="also draw the shape with numbered feature points (PNG/SVG/PDF)")
     opt.input_options(p)
     opt.detection_options(p)
     opt.common_options(p)
-    return p
 
 
 def run(args: argparse.Namespace, reporter: Reporter) -> int:

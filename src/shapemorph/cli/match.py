@@ -11,22 +11,24 @@ from shapemorph.cli import options as opt
 from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, call_reporting, check_figure, emit_json, match_options,
                                     one_contour, pins_by_segment, read_shape)
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "match"
+HELP = "match feature points of two shapes and align their vertices"
+DESCRIPTION = """\
+Match two shapes and write the correspondence as JSON.
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("match", help="match feature points of two shapes and align their vertices",
-                       description="Match two shapes and write the correspondence as JSON.")
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
+    opt.two_inputs(p)
     p.add_argument("-o", "--output", metavar="OUT.json", help="write the JSON here instead of standard output")
     p.add_argument("--figure", metavar="OUT.png", help="also draw both shapes with their matched feature points")
     opt.input_options(p)
     opt.matching_options(p)
     opt.pin_options(p, chain=False)
     opt.common_options(p)
-    return p
 
 
 def run(args: argparse.Namespace, reporter: Reporter) -> int:

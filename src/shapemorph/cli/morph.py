@@ -17,20 +17,23 @@ from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, UsageError, call
                                     match_options, pins_by_segment, read_shape, report_warnings, warn_crossing)
 from shapemorph.measures import format_report
 
-__all__ = ["MAX_BUFFERED_PIXELS", "add_parser", "check_inputs", "contour_pairs_of", "frame_figure", "render_settings", "run",
+__all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of", "frame_figure", "render_settings", "run",
            "save"]
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("morph", help="morph one shape into another (or through several) and write the frames",
-                       description="Morph SRC into DST, or through a chain of keys SRC -> DST -> NEXT ... with one "
-                                   "vertex set. The output format follows the extension of -o: "
-                                   ".json (frames as data), .svg (filmstrip; --animate for SMIL), .gif, .apng/.png, "
-                                   ".mp4, .html (player), .lottie.json (Lottie animation), or a folder ending in / "
-                                   "for PNG frames.")
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+NAME = "morph"
+HELP = "morph one shape into another (or through several) and write the frames"
+DESCRIPTION = """\
+Morph SRC into DST, or through a chain of keys SRC -> DST -> NEXT ... with one vertex set. The
+output format follows the extension of -o: .json (frames as data), .svg (filmstrip; --animate for
+SMIL), .gif, .apng/.png, .mp4, .html (player), .lottie.json (Lottie animation), or a folder ending
+in / for PNG frames.
+"""
+
+
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
+    opt.two_inputs(p)
     p.add_argument("more", metavar="NEXT", nargs="*", help="further key shapes: the morph runs SRC -> DST -> NEXT ...")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=arg.positive_int, default=None, metavar="N",
@@ -68,7 +71,6 @@ def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers
     opt.pin_options(p, chain=True)
     opt.render_options(p)
     opt.common_options(p)
-    return p
 
 
 MAX_BUFFERED_PIXELS = 2**28  # pixels of the frames a GIF or APNG is assembled from in memory (~10 bytes each)

@@ -9,7 +9,7 @@ from shapemorph.cli import arguments as arg
 
 __all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES", "common_options",
            "detection_options", "input_options", "matching_options", "pair_options", "picture_options", "pin_options",
-           "render_options"]
+           "render_options", "two_inputs"]
 
 DEFAULT_MAX_VERTICES = 200_000
 # Contours per input when every contour is morphed: pairing them costs time growing with
@@ -130,6 +130,12 @@ def pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-contours", type=arg.positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
                    help=f"refuse to morph every contour of inputs with more contours than this "
                         f"(default: {DEFAULT_MAX_CONTOURS})")
+
+
+def two_inputs(p: argparse.ArgumentParser) -> None:
+    """The source and target shape of a command on two shapes."""
+    p.add_argument("src", metavar="SRC", help="source shape file")
+    p.add_argument("dst", metavar="DST", help="target shape file")
 
 
 def common_options(p: argparse.ArgumentParser) -> None:

@@ -8,25 +8,27 @@ from pathlib import Path
 from shapemorph.cli import options as opt
 from shapemorph.cli.session import EXIT_OK, Failure, Reporter, call_reporting, pins_by_segment, read_shape
 
-__all__ = ["add_parser", "run"]
+__all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "run"]
+
+NAME = "studio"
+HELP = "an interactive page to pin points, tune the matching and export"
+DESCRIPTION = """\
+Serve a local page (on 127.0.0.1 only) that shows SRC and DST with their feature points and
+correspondence: click a point on each shape to pin them together, click a pin to remove it, change
+the matching, scrub and play the morph, and export it in any format 'morph' writes. Stop with
+Ctrl-C.
+"""
 
 
-def add_parser(sub) -> argparse.ArgumentParser:  # noqa: ANN001 - the subparsers action
-    """Add the command and its options to ``sub``."""
-    p = sub.add_parser("studio", help="an interactive page to pin points, tune the matching and export",
-                       description="Serve a local page (on 127.0.0.1 only) that shows SRC and DST with their feature "
-                                   "points and correspondence: click a point on each shape to pin them together, "
-                                   "click a pin to remove it, change the matching, scrub and play the morph, and "
-                                   "export it in any format 'morph' writes. Stop with Ctrl-C.")
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+def add_options(p: argparse.ArgumentParser) -> None:
+    """The options of the command."""
+    opt.two_inputs(p)
     p.add_argument("--port", type=int, default=0, metavar="N", help="port to listen on (default: any free port)")
     p.add_argument("--no-browser", action="store_true", help="print the address instead of opening a browser")
     p.add_argument("--out-dir", default=".", metavar="DIR", help="folder exports are written to (default: here)")
     opt.input_options(p)
     opt.pin_options(p, chain=False)
     opt.common_options(p)
-    return p
 
 
 def run(args: argparse.Namespace, reporter: Reporter) -> int:

@@ -1,4 +1,4 @@
-"""Tests for shapemorph.viz.figures: files written, pixels where they belong."""
+"""Tests for shapemorph.viz: files written, pixels where they belong."""
 
 from __future__ import annotations
 
@@ -20,7 +20,8 @@ from shapemorph.viz import (  # noqa: E402
     frame_figure,
     match_figure,
 )
-from shapemorph.viz import figures as F  # noqa: E402
+from shapemorph.viz import canvas as F  # noqa: E402
+from shapemorph.viz import drawing as D  # noqa: E402
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 
@@ -153,19 +154,19 @@ def test_features_golden_square(tmp_path):
     assert np.abs(a - b).mean() < 1e-3
 
     ax = fig.axes[0]
-    red = np.asarray(to_rgb(F._FEATURE))
-    for corner in F._data_to_pixel(ax, SQUARE):
+    red = np.asarray(to_rgb(D.FEATURE))
+    for corner in F.data_to_pixel(ax, SQUARE):
         assert np.abs(_pixel(a, corner) - red).max() < 0.05
     # Edges are outline-coloured, the interior is background.
-    mids = F._data_to_pixel(ax, 0.5 * (SQUARE + np.roll(SQUARE, -1, axis=0)))
+    mids = F.data_to_pixel(ax, 0.5 * (SQUARE + np.roll(SQUARE, -1, axis=0)))
     for mid in mids:
         c, r = np.round(mid).astype(int)
         patch = a[r - 2:r + 3, c - 2:c + 3]
         assert patch.min() < 0.5  # the dark outline passes here
         assert np.abs(patch - red).max(axis=-1).min() > 0.3
-    assert np.allclose(_pixel(a, F._data_to_pixel(ax, [[0.5, 0.5]])[0]), 1.0)
+    assert np.allclose(_pixel(a, F.data_to_pixel(ax, [[0.5, 0.5]])[0]), 1.0)
     # The square is drawn at equal scale.
-    px = F._data_to_pixel(ax, SQUARE)
+    px = F.data_to_pixel(ax, SQUARE)
     assert abs(np.ptp(px[:, 0]) - np.ptp(px[:, 1])) < 0.5
 
 
@@ -184,16 +185,16 @@ def test_match_pair_line_colour_present(tmp_path):
     match_figure(tmp_path / "b.png", SQUARE, target, pairs=np.zeros((0, 2), int), **kw)
     ax = fig.axes[0]
     line = ax.lines[2]  # after the two outlines
-    assert line.get_color() == F._pair_colour(0)
+    assert line.get_color() == D.pair_colour(0)
     ends = line.get_xydata()
-    c, r = np.round(F._data_to_pixel(ax, ends.mean(axis=0, keepdims=True))[0]).astype(int)
+    c, r = np.round(F.data_to_pixel(ax, ends.mean(axis=0, keepdims=True))[0]).astype(int)
     for name, expect in (("a", True), ("b", False)):
-        cov = _coverage(_rgb(tmp_path / f"{name}.png"), F._pair_colour(0))[r - 3:r + 4, c - 3:c + 4]
+        cov = _coverage(_rgb(tmp_path / f"{name}.png"), D.pair_colour(0))[r - 3:r + 4, c - 3:c + 4]
         assert bool(np.nanmax(cov, initial=0.0) > 0.5) is expect
     # Both ends carry a filled marker of the pair colour.
     img = _rgb(tmp_path / "a.png")
-    for end in F._data_to_pixel(ax, ends):
-        assert np.abs(_pixel(img, end) - to_rgb(F._pair_colour(0))).max() < 0.05
+    for end in F.data_to_pixel(ax, ends):
+        assert np.abs(_pixel(img, end) - to_rgb(D.pair_colour(0))).max() < 0.05
 
 
 def test_match_numbers_and_unmatched(tmp_path):
@@ -204,8 +205,8 @@ def test_match_numbers_and_unmatched(tmp_path):
     )
     texts = fig.axes[0].texts
     bold = [(t.get_text(), t.get_color()) for t in texts if t.get_fontweight() == "bold"]
-    assert bold == [("0", F._pair_colour(0)), ("1", F._pair_colour(1))] * 2
-    grey = sorted(t.get_text() for t in texts if t.get_color() == F._UNMATCHED)
+    assert bold == [("0", D.pair_colour(0)), ("1", D.pair_colour(1))] * 2
+    grey = sorted(t.get_text() for t in texts if t.get_color() == D.UNMATCHED)
     assert grey == ["1", "3"]  # positions of source vertices 6 and 18 in source_idx
     # Same height after scaling, target to the right with a gap.
     src_line, tgt_line = fig.axes[0].lines[:2]
@@ -234,8 +235,8 @@ def test_frame_figure_local_frame_and_triangles(tmp_path):
         assert np.allclose(dist, np.hypot(*(part[:, None] - part[None]).transpose(2, 0, 1)))
 
     img = _rgb(tmp_path / "a.png")
-    blue = _coverage(img, F._TRIANGLE) > 0.5
-    red = _coverage(img, F._FRAME) > 0.5
+    blue = _coverage(img, D.TRIANGLE) > 0.5
+    red = _coverage(img, D.FRAME) > 0.5
     h = img.shape[0]
 
     def count(mask, ax):
@@ -271,7 +272,7 @@ def _ring_pixels(path, contours, holes=None, t=0.0):
     fig = filmstrip_figure(path, [contours], np.array([t]), holes=holes)
     img = _rgb(path)
     ax = fig.axes[0]
-    centre, body = F._data_to_pixel(ax, [[0.0, 0.0], [0.0, 0.7]])
+    centre, body = F.data_to_pixel(ax, [[0.0, 0.0], [0.0, 0.7]])
     return _pixel(img, centre), _pixel(img, body)
 
 
@@ -279,15 +280,15 @@ def test_filmstrip_hole_is_empty(tmp_path):
     ring = [_circle(1.0), _circle(0.4, ccw=False)]
     centre, body = _ring_pixels(tmp_path / "a.png", ring)
     assert np.allclose(centre, 1.0)
-    assert np.abs(body - to_rgb(F._SOURCE)).max() < 0.02
+    assert np.abs(body - to_rgb(D.SOURCE)).max() < 0.02
     # The same test sees a filled centre when the hole runs the wrong way ...
     wrong = [_circle(1.0), _circle(0.4)]
     centre, _ = _ring_pixels(tmp_path / "b.png", wrong)
-    assert np.abs(centre - to_rgb(F._SOURCE)).max() < 0.02
+    assert np.abs(centre - to_rgb(D.SOURCE)).max() < 0.02
     # ... unless the hole flags reorient it.
     centre, body = _ring_pixels(tmp_path / "c.png", wrong, holes=[False, True], t=1.0)
     assert np.allclose(centre, 1.0)
-    assert np.abs(body - to_rgb(F._TARGET)).max() < 0.02
+    assert np.abs(body - to_rgb(D.TARGET)).max() < 0.02
 
 
 def test_filmstrip_grid_common_scale_and_labels(tmp_path):
@@ -297,12 +298,12 @@ def test_filmstrip_grid_common_scale_and_labels(tmp_path):
     assert a1.get_position().y0 == pytest.approx(a0.get_position().y0)
     assert a2.get_position().x0 == pytest.approx(a0.get_position().x0)
     assert a2.get_position().y0 < a0.get_position().y0
-    radius_px = [np.ptp(F._data_to_pixel(a, f)[:, 0]) / 2 for a, f in zip(fig.axes, frames)]
+    radius_px = [np.ptp(F.data_to_pixel(a, f)[:, 0]) / 2 for a, f in zip(fig.axes, frames)]
     assert np.allclose(np.array(radius_px) / radius_px[0], [1.0, 2.0, 3.0], rtol=1e-6)
     assert [a.texts[0].get_text() for a in fig.axes] == ["t = 0.00", "t = 0.50", "t = 1.00"]
     # The middle frame is tinted half way.
     colour = fig.axes[1].patches[0].get_facecolor()[:3]
-    half = 0.5 * (np.asarray(to_rgb(F._SOURCE)) + to_rgb(F._TARGET))
+    half = 0.5 * (np.asarray(to_rgb(D.SOURCE)) + to_rgb(D.TARGET))
     assert np.allclose(colour, half)
 
 
@@ -369,7 +370,7 @@ def test_missing_matplotlib(monkeypatch, tmp_path):
     # The module itself imports without matplotlib ...
     module = importlib.reload(F)
     with pytest.raises(MissingDependencyError, match=r"shapemorph\[figures\]") as info:
-        module._import_matplotlib()
+        module.import_matplotlib()
     assert isinstance(info.value, ImportError)
     assert info.value.package == "matplotlib" and info.value.extra == "figures"
     # ... and every figure fails with the error before writing anything.

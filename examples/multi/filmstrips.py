@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import shapemorph
-from shapemorph.viz.figures import filmstrip_figure
+from shapemorph.viz import filmstrip_figure
 
 HERE = Path(__file__).resolve().parent
 BENCH = HERE.parents[1] / "benchmarks" / "data" / "real"

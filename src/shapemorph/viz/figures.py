@@ -40,7 +40,7 @@ def features_figure(
     Returns
     -------
     matplotlib.figure.Figure
-        The saved figure (one axes, ``fig.axes[0]``).
+        The saved figure: one axes, ``fig.axes[0]``, the shape in it.
 
     Raises
     ------
@@ -99,7 +99,7 @@ def match_figure(
     Returns
     -------
     matplotlib.figure.Figure
-        The saved figure (one axes, ``fig.axes[0]``).
+        The saved figure: one axes, ``fig.axes[0]``, both shapes side by side.
 
     Raises
     ------

@@ -82,23 +82,19 @@ class InputLimitError(InputFileError):
         self.limit = limit
 
 
-class VertexLimitError(InputFileError):
-    """A file holding more vertices than the caller allows.
+class VertexLimitError(InputLimitError):
+    """A file holding more vertices than the caller allows (the ``max_vertices`` limit).
 
     Attributes
     ----------
-    source : str
-        The file as named by the user.
+    source, what, limit
+        As for :class:`InputLimitError`; ``option`` is ``"max_vertices"``.
     count : int
         The vertices found; if ``in_path_data``, a lower bound on the points
         of one path in the file, counted before it is parsed (whichever
         shape is then read).
-    limit : int
-        The largest number allowed.
     in_path_data : bool
         Whether ``count`` was read from the raw path data of an SVG file.
-    what : str
-        What was found, as a phrase (``"has 300000 vertices"``).
     """
 
     def __init__(
@@ -106,9 +102,7 @@ class VertexLimitError(InputFileError):
     ) -> None:
         if what is None:
             what = f"a path in it has at least {count} points" if in_path_data else f"has {count} vertices"
-        super().__init__(f"{source}: {what}, more than the max_vertices limit of {limit}")
-        self.what = what
-        self.source = source
+        InputFileError.__init__(self, f"{source}: {what}, more than the max_vertices limit of {limit}")
+        self.source, self.what, self.option, self.limit = source, what, "max_vertices", limit
         self.count = count
-        self.limit = limit
         self.in_path_data = in_path_data

@@ -15,6 +15,7 @@ import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, replace
+from typing import Any
 
 from shapemorph.batch.jobs import REPORT_NAME, Job, JobError, JobResult, RowError, as_job
 from shapemorph.batch.ledger import input_stats, is_up_to_date
@@ -296,20 +297,12 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
 
 
 def run(
-    jobs: Iterable[Job | RowError | Mapping] | str | os.PathLike[str],
-    outdir: str | os.PathLike[str],
-    *,
-    workers: int | None = None,
-    client=None,
-    force: bool = False,
-    progress: Callable[[Tally], None] | None = None,
-    total: int | None = None,
-    report: str | os.PathLike[str] | None = None,
+    jobs: Iterable[Job | RowError | Mapping] | str | os.PathLike[str], outdir: str | os.PathLike[str], **options: Any
 ) -> list[JobResult]:
     """Run a batch of morphs and return every job's :class:`JobResult` (in the order they finished).
 
-    The same as ``list(iter_run(...))``; see :func:`iter_run`.  For very
-    long batches prefer :func:`iter_run`, which holds no list of results.
+    The same as ``list(iter_run(jobs, outdir, **options))``, with the
+    options of :func:`iter_run`.  For very long batches prefer
+    :func:`iter_run`, which holds no list of results.
     """
-    return list(iter_run(jobs, outdir, workers=workers, client=client, force=force, progress=progress, total=total,
-                         report=report))
+    return list(iter_run(jobs, outdir, **options))

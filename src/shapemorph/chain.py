@@ -363,14 +363,15 @@ def sequence(
     Returns
     -------
     Chain
+        Its frames at times 0 to 1 pass through every key at its key time.
 
     Examples
     --------
-    >>> import numpy as np, shapemorph
-    >>> sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
-    >>> c = shapemorph.sequence([sq, 2 * sq, sq + 3], key_times=[0, 0.3, 1])
-    >>> c.frames(np.linspace(0, 1, 5)).shape[0]
-    5
+    >>> import shapemorph
+    >>> down, up = (shapemorph.example_shape(f"person_arms_{arms}") for arms in ("down", "up"))
+    >>> wave = shapemorph.sequence([down, up, down], key_times=[0, 0.3, 1])
+    >>> [shape.n_contours for shape in wave.shapes([0.0, 0.3, 1.0])]
+    [1, 1, 1]
     """
     shapes = [as_shape(k, closed=closed, name=f"key {n}") for n, k in enumerate(keys)]
     return Chain(shapes, key_times=key_times, timing=timing, pins=pins, contour_pairs=contour_pairs, **options)

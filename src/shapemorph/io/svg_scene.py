@@ -19,6 +19,10 @@ The tree is walked in document (painting) order without recursion, so
   skipped, text and images are left out with a note;
 - fill and stroke become a :class:`~shapemorph.shape.Paint`
   (:mod:`~shapemorph.io.svg_paint`).
+
+The module is a little over 400 lines on purpose: the walk, ``<use>``
+expansion and the pin lookup (:func:`pin_points`) share one walker and its
+frame logic, which a split would have to export.
 """
 
 from __future__ import annotations

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import shapemorph
 from shapemorph.cli import main
 from shapemorph.examples import example_path, example_shape
 
@@ -63,6 +64,14 @@ def test_morph_methods_and_svg_filmstrip(tmp_path, method):
 
     root = ET.parse(out).getroot()
     assert root.tag.endswith("svg")
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    frames = root.findall(".//s:g[@class='frame']", ns)
+    np.testing.assert_allclose([float(g.get("data-t")) for g in frames], np.linspace(0, 1, 11), atol=1e-6)
+    assert all(len(g.findall("s:path", ns)) == 1 for g in frames)
+    # The same file as the API writes for that method: the option reaches the morph.
+    api = tmp_path / "api.svg"
+    shapemorph.morph(example_shape("star"), example_shape("heart"), method=method).save(api)
+    assert out.read_bytes() == api.read_bytes()
 
 
 def test_demo_prints_where_it_wrote(tmp_path):
@@ -148,10 +157,20 @@ def test_existing_output_untouched_on_failure(tmp_path):
 
 
 def test_help_documents_every_option():
-    code, stdout, _ = run("morph", "--help")
-    assert code == 0
-    for opt in ["--frames", "--method", "--matcher", "--weights", "--smooth", "--alpha-max", "--dmin", "--figure"]:
-        assert opt in stdout
+    import argparse
+
+    from shapemorph.cli import build_parser
+
+    parser = build_parser()
+    (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    assert list(commands.choices) == ["features", "match", "morph", "batch", "align", "studio", "demo"]
+    for name, sub in commands.choices.items():
+        code, stdout, _ = run(name, "--help")
+        assert code == 0 and stdout == sub.format_help(), name
+        for action in sub._actions:
+            assert action.help and action.help != argparse.SUPPRESS, (name, action.dest)
+            for flag in action.option_strings:
+                assert flag in stdout, (name, flag)
 
 
 def test_size_correction_option(tmp_path):

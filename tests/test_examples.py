@@ -8,14 +8,20 @@ import numpy as np
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+SCRIPTS = sorted(EXAMPLES.rglob("*.py"))
 
 
-@pytest.mark.parametrize("script", sorted(EXAMPLES.glob("*.py")), ids=lambda p: p.name)
-def test_example_script_runs(script, tmp_path, monkeypatch):
-    out = tmp_path / "out.png"
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: str(p.relative_to(EXAMPLES)))
+def test_example_script_runs(script, tmp_path, monkeypatch, capsys):
+    writes_folder = script.parent != EXAMPLES  # the scripts in sub-folders draw a folder of pictures
+    out = tmp_path / ("pictures" if writes_folder else "out.png")
     monkeypatch.setattr(sys, "argv", [str(script), str(out)])
     runpy.run_path(str(script), run_name="__main__")
-    assert out.exists() and out.stat().st_size > 1000
+    pictures = sorted(out.glob("*.png")) if writes_folder else [out]
+    assert pictures and all(p.exists() and p.stat().st_size > 1000 for p in pictures)
+    if writes_folder:  # every picture the checkout shows is drawn again, none skipped for missing data
+        assert [p.name for p in pictures] == sorted(p.name for p in script.parent.glob("*.png"))
+        assert "skipped" not in capsys.readouterr().out
 
 
 def test_bundled_figure_keeps_its_arm_length_while_linear_shrinks_it():
@@ -33,8 +39,6 @@ def test_bundled_figure_keeps_its_arm_length_while_linear_shrinks_it():
     assert np.ptp(hier(0.5)[:, 0]) > 1.3 * width0
     assert np.ptp(lin(0.5)[:, 0]) < np.ptp(hier(0.5)[:, 0]) * 0.85
 
-
-SCRIPTS = sorted(EXAMPLES.rglob("*.py"))
 
 
 def _tree_digest(folder: Path) -> dict[str, bytes]:

@@ -36,20 +36,35 @@ def test_public_api_is_pinned():
     assert {"morph", "Morph", "match_features", "detect_features", "feature_similarity", "align_vertices"} <= set(
         shapemorph.__all__
     )
+    missing = [name for name in shapemorph.__all__ if not hasattr(shapemorph, name)]
+    assert not missing, missing
+    assert shapemorph.morph_shapes is shapemorph.morph and shapemorph.ShapeMorph is shapemorph.Morph
 
 
-@pytest.mark.parametrize("method", METHODS)
-def test_ends_are_exact(method):
+def distance_to_outline(points, outline):
+    """Distance of each point to the closed polygon ``outline``."""
+    a, b = outline, np.roll(outline, -1, axis=0)
+    ab, ap = b - a, points[:, None] - a[None]
+    u = np.clip((ap * ab).sum(-1) / (ab * ab).sum(-1), 0.0, 1.0)
+    return np.linalg.norm(ap - u[..., None] * ab, axis=2).min(axis=1)
+
+
+@pytest.mark.parametrize("method", [*METHODS, "straight"])
+def test_ends_are_the_inputs(method):
     P = shapemorph.example_shape("star")
     Q = shapemorph.example_shape("heart") * 3 + [5, 1]
     m = shapemorph.morph(P, Q, method=method)
     f = m.frames([0.0, 0.5, 1.0])
-    tol = 1e-9 * diag(m.target)
-    np.testing.assert_allclose(f[0], m.source, atol=tol)
-    np.testing.assert_allclose(f[-1], m.target, atol=tol)
+    tol = 1e-9 * diag(Q)
     assert np.isfinite(f).all()
-    np.testing.assert_allclose(m(0.0), m.source, atol=tol)
-    np.testing.assert_allclose(m(1.0), m.target, atol=tol)
+    for end, given in ((f[0], P), (f[-1], Q)):
+        # Every vertex of the input is a vertex of the end frame, and the end frame adds only points on its outline.
+        assert np.linalg.norm(end[:, None] - given[None], axis=2).min(axis=0).max() <= tol
+        assert distance_to_outline(end, given).max() <= tol
+    np.testing.assert_allclose(m(0.0), f[0], atol=tol)
+    np.testing.assert_allclose(m(1.0), f[-1], atol=tol)
+    halfway = np.abs(f[1] - 0.5 * (f[0] + f[-1])).max()
+    assert halfway <= tol if method == "linear" else halfway > 1e-3 * diag(Q)  # the method reaches the frames
 
 
 @pytest.mark.parametrize("method", METHODS)

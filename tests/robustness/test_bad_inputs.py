@@ -20,6 +20,7 @@ import base64
 import gzip
 import json
 import os
+import re
 import socket
 import struct
 import threading
@@ -867,8 +868,23 @@ def test_bad_input(kind, tmp_path, capsys, monkeypatch, listener):
         assert all(np.isfinite(f).all() for f in frames)
 
 
-def test_the_suite_covers_at_least_forty_kinds():
-    assert len(CASES) >= 40
+GARBAGE_BY_EXTENSION = (".json", ".csv", ".npy", ".svg", ".png", ".ttf")
+
+
+def test_every_input_format_refuses_garbage_in_one_line(tmp_path, capsys):
+    """Each registered reader (one extension of each format) refuses bytes that are no such file, naming it."""
+    import shapemorph
+    import shapemorph.io
+
+    assert {shapemorph.io.format_for_path(f"x{ext}") for ext in GARBAGE_BY_EXTENSION} == set(shapemorph.io.FORMATS)
+    for ext in GARBAGE_BY_EXTENSION:
+        bad = tmp_path / f"garbage{ext}"
+        bad.write_bytes(b"\x00\x01garbage\xff" * 10)
+        with pytest.raises(shapemorph.InputFileError, match=re.escape(str(bad))):
+            shapemorph.read(bad)
+        code, stdout, lines, _ = run_cli(capsys, ["features", bad])
+        assert code == 1 and not stdout and len(lines) == 1, lines
+        assert lines[0].startswith(f"shapemorph: error: {bad}: "), lines
 
 
 def test_a_real_run_prints_one_line(tmp_path):

@@ -77,7 +77,11 @@ def test_morph_methods_and_svg_filmstrip(tmp_path, method):
 def test_demo_prints_where_it_wrote(tmp_path):
     out = tmp_path / "demo.svg"
     code, stdout, _ = run("demo", "-o", out)
-    assert code == 0 and str(out) in stdout and out.exists()
+    assert code == 0 and str(out) in stdout
+    # A filmstrip of 9 frames of the bundled figure raising its arms, as the API draws it.
+    api = tmp_path / "api.svg"
+    shapemorph.morph(example_shape("person_arms_down"), example_shape("person_arms_up")).save(api, frames=9)
+    assert out.read_bytes() == api.read_bytes() and out.read_text().count('class="frame"') == 9
 
 
 def test_features_command(tmp_path):

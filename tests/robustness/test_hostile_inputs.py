@@ -381,11 +381,22 @@ def test_hostile_input(kind, tmp_path, capsys, monkeypatch, listener):
     harness.test_bad_input(kind, tmp_path, capsys, monkeypatch, listener)
 
 
-def test_reading_cases_are_many_and_grouped_by_kind():
-    assert set(KINDS) == {"size", "images", "structure", "geometry", "streams", "encodings"}
-    assert all(len(names) >= 4 for names in KINDS.values())
-    reading = [k for k in harness.CASES if not k.startswith(("output", "frames", "figure", "raster_output"))]
-    assert len(MINE) >= 40 and len(reading) >= 100
+@pytest.mark.parametrize("kind", KINDS["encodings"])
+def test_the_api_reads_or_refuses_an_encoding_as_the_cli_does(kind, tmp_path, monkeypatch, listener):
+    """The CLI is a thin layer: ``shapemorph.read`` accepts the same inputs and refuses the others in the same words."""
+    import shapemorph
+
+    build, code, _, _ = harness.CASES[kind]
+    argv, named = build(harness.Env(tmp_path, listener[0], monkeypatch))
+    if code == 0:
+        shape = shapemorph.read(argv[1])
+        assert shape.n_contours == 1 and np.isfinite(shape.contours[0]).all()
+        if argv[1].suffix in (".csv", ".json"):  # the star, whatever its encoding
+            np.testing.assert_allclose(np.sort(shape.contours[0], axis=0), np.sort(STAR, axis=0))
+    else:
+        with pytest.raises(shapemorph.InputFileError) as err:
+            shapemorph.read(argv[1])
+        assert str(named) in str(err.value)  # the words the CLI prints
 
 
 @pytest.mark.parametrize("offset", [1e6, 1e9])

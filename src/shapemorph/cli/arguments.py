@@ -30,6 +30,7 @@ count = _whole_number(0, "0 or more")
 
 
 def number(low: float | None = None, high: float | None = None, *, strict_low: bool = False):
+    """A parser of finite numbers in ``[low, high]`` (``(low, high]`` with ``strict_low``)."""
     def parse(text: str) -> float:
         try:
             value = float(text)
@@ -47,6 +48,7 @@ def number(low: float | None = None, high: float | None = None, *, strict_low: b
 
 
 def weights(text: str) -> tuple[float, float, float]:
+    """``WV,WR,WS``: three non-negative matching weights, not all zero."""
     parts = text.split(",")
     try:
         values = tuple(float(p) for p in parts)
@@ -60,6 +62,7 @@ def weights(text: str) -> tuple[float, float, float]:
 
 
 def open_unit(text: str) -> float:
+    """A number strictly between 0 and 1."""
     value = number(0.0, 1.0, strict_low=True)(text)
     if value >= 1.0:
         raise argparse.ArgumentTypeError(f"must be < 1, got {value:g}")
@@ -67,12 +70,14 @@ def open_unit(text: str) -> float:
 
 
 def smooth(text: str) -> str | float:
+    """``auto`` or a positive smoothing sigma."""
     if text == "auto":
         return "auto"
     return number(0.0, strict_low=True)(text)
 
 
 def size(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` in pixels, each from 1 to 16384."""
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
@@ -83,6 +88,7 @@ def size(text: str) -> tuple[int, int]:
 
 
 def contour_pairs(text: str) -> list[tuple[int, int]]:
+    """``I:J,...``: source contour I becomes target contour J (-1: no partner)."""
     pairs = []
     for item in text.split(","):
         try:
@@ -114,6 +120,7 @@ def pin(text: str) -> tuple[int | None, tuple[tuple[float, float], tuple[float, 
 
 
 def key_times(text: str) -> list[float]:
+    """Comma-separated key times."""
     try:
         return [float(v) for v in text.split(",")]
     except ValueError:

@@ -1,4 +1,7 @@
-"""``shapemorph morph``: one morph (or a chain) written in any output format, with its figures; what ``align`` and ``demo`` share with it."""
+"""``shapemorph morph``: one morph (or a chain) written in any output format, with its figures.
+
+Also what ``align`` and ``demo`` share with it: the input checks and the saving.
+"""
 
 from __future__ import annotations
 
@@ -17,8 +20,8 @@ from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, UsageError, call
                                     match_options, pins_by_segment, read_shape, report_warnings, warn_crossing)
 from shapemorph.measures import format_report
 
-__all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of", "frame_figure", "render_settings", "run",
-           "save"]
+__all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of",
+           "frame_figure", "render_settings", "run", "save"]
 
 
 NAME = "morph"

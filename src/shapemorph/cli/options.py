@@ -1,4 +1,4 @@
-"""The option groups the commands share (input, feature points, matching, pins, pictures, rendering), and their limits."""
+"""The option groups the commands share (input, feature points, matching, pins, pictures, rendering)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import argparse
 import shapemorph.io
 from shapemorph.cli import arguments as arg
 
-__all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES", "common_options",
-           "detection_options", "input_options", "matching_options", "pair_options", "picture_options", "pin_options",
-           "render_options", "two_inputs"]
+__all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES",
+           "common_options", "detection_options", "input_options", "matching_options", "pair_options",
+           "picture_options", "pin_options", "render_options", "two_inputs"]
 
 DEFAULT_MAX_VERTICES = 200_000
 # Contours per input when every contour is morphed: pairing them costs time growing with
@@ -23,6 +23,7 @@ LIMIT_FLAGS = {"max_bytes": "--max-input-mb", "max_pixels": "--max-pixels", "max
 
 
 def pin_options(p: argparse.ArgumentParser, chain: bool) -> None:
+    """``--pin`` and ``--pins`` (with segments in a chain)."""
     g = p.add_argument_group("pins (points that must correspond)")
     seg = " In a chain, SEG@X0,Y0:X1,Y1 pins segment SEG (0: the first two shapes; default 0)." if chain else ""
     g.add_argument("--pin", dest="pin", type=arg.pin, action="append", default=[], metavar="X0,Y0:X1,Y1",
@@ -36,6 +37,7 @@ def pin_options(p: argparse.ArgumentParser, chain: bool) -> None:
 
 
 def input_options(p: argparse.ArgumentParser) -> None:
+    """How inputs are read, and the limits on them."""
     g = p.add_argument_group("input")
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
                    help="input format (default: from the file extension)")
@@ -68,6 +70,7 @@ def input_options(p: argparse.ArgumentParser) -> None:
 
 
 def detection_options(p: argparse.ArgumentParser) -> None:
+    """The IPAN99 feature-point settings."""
     g = p.add_argument_group("feature points (IPAN99)")
     g.add_argument("--alpha-max", type=arg.number(0.0, 180.0, strict_low=True), default=165.0, metavar="DEG",
                    help="largest opening angle of a corner, degrees (default: 165)")
@@ -80,6 +83,7 @@ def detection_options(p: argparse.ArgumentParser) -> None:
 
 
 def matching_options(p: argparse.ArgumentParser) -> None:
+    """The feature points and the correspondence settings."""
     detection_options(p)
     g = p.add_argument_group("correspondence")
     g.add_argument("--matcher", choices=["default", "paper"], default="default",
@@ -108,6 +112,7 @@ def picture_options(g) -> None:  # noqa: ANN001 - an argument group
 
 
 def render_options(p: argparse.ArgumentParser) -> None:
+    """Pictures, timing and format of the frames written."""
     g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
     picture_options(g)
     g.add_argument("--fps", type=arg.number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
@@ -124,6 +129,7 @@ def render_options(p: argparse.ArgumentParser) -> None:
 
 
 def pair_options(p: argparse.ArgumentParser) -> None:
+    """How the contours of shapes of several contours pair, and how many are allowed."""
     p.add_argument("--contour-pairs", type=arg.contour_pairs, metavar="I:J,...",
                    help="shapes of several contours: source contour I becomes target contour J "
                         "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
@@ -139,5 +145,6 @@ def two_inputs(p: argparse.ArgumentParser) -> None:
 
 
 def common_options(p: argparse.ArgumentParser) -> None:
+    """``--quiet``, which every command takes."""
     p.add_argument("-q", "--quiet", action="store_true", help="no progress or warnings on standard error")
 

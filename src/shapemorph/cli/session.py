@@ -20,9 +20,9 @@ from shapemorph.cli.options import DEFAULT_MAX_VERTICES, LIMIT_DEFAULTS, LIMIT_F
 from shapemorph.errors import InputLimitError, VertexLimitError
 from shapemorph.geometry import crosses_itself
 
-__all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "Failure", "Reporter", "UsageError", "call_reporting", "check_figure", "check_outputs_early", "emit_json",
-           "match_options", "one_contour", "one_line", "pins_by_segment", "read_shape", "report_warnings",
-           "warn_crossing"]
+__all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "Failure", "Reporter", "UsageError", "call_reporting",
+           "check_figure", "check_outputs_early", "emit_json", "match_options", "one_contour", "one_line",
+           "pins_by_segment", "read_shape", "report_warnings", "warn_crossing"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
@@ -94,7 +94,8 @@ def read_shape(spec: str, args, reporter: Reporter) -> shapemorph.Shape:
     return shape
 
 
-def report_warnings(caught, reporter: Reporter) -> None:
+def report_warnings(caught, reporter: Reporter) -> None:  # noqa: ANN001 - recorded warnings
+    """Each recorded warning once, as one line."""
     for message in dict.fromkeys(" ".join(str(w.message).split()) for w in caught):
         reporter.warn(message)
 
@@ -118,7 +119,8 @@ def warn_crossing(shape: shapemorph.Shape, reporter: Reporter) -> None:
         reporter.warn(f"{shape.name}: {what} itself; the morph may fold")
 
 
-def match_options(args) -> dict:
+def match_options(args) -> dict:  # noqa: ANN001 - the parsed arguments
+    """The matching keywords of :func:`shapemorph.morph` the options give."""
     return {"weights": args.weights, "matcher": args.matcher, "alpha_max_deg": args.alpha_max,
             "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth,
             "rotation": args.rotation}
@@ -177,6 +179,7 @@ def call_reporting(reporter: Reporter, fn, *args, **kwargs):
 
 
 def emit_json(path: str | None, doc: dict, reporter: Reporter) -> None:
+    """Write ``doc`` to ``path`` atomically, or as one line on standard output without a path."""
     if path:
         shapemorph.io.write_json(path, doc)
         reporter.info(f"wrote {path}")
@@ -203,6 +206,7 @@ def check_outputs_early(args) -> None:
 
 
 def check_figure(figure: str | None) -> None:
+    """Refuse a figure path whose extension matplotlib is not asked to write."""
     if figure:
         if Path(figure).suffix.lower() not in (".pdf", ".png", ".svg"):
             raise Failure(f"{figure}: unsupported figure format {Path(figure).suffix or '(no extension)'!r}; "
@@ -210,4 +214,5 @@ def check_figure(figure: str | None) -> None:
 
 
 def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line."""
     return " ".join(str(exc).split())

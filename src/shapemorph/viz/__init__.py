@@ -15,9 +15,4 @@ from shapemorph.viz.figures import features_figure, match_figure
 from shapemorph.viz.filmstrip import filmstrip_figure
 from shapemorph.viz.frame_figure import frame_figure
 
-__all__ = [
-    "features_figure",
-    "filmstrip_figure",
-    "frame_figure",
-    "match_figure",
-]
+__all__ = ["features_figure", "filmstrip_figure", "frame_figure", "match_figure"]

@@ -85,6 +85,7 @@ def output_format(path: str | os.PathLike[str] | None) -> str | None:
 
 
 def new_figure(width_in: float, height_in: float) -> Figure:
+    """A white figure of that size in inches on the Agg canvas."""
     Figure, FigureCanvasAgg, _, _ = import_matplotlib()
     fig = Figure(figsize=(width_in, height_in), dpi=DPI, facecolor="white")
     FigureCanvasAgg(fig)
@@ -92,6 +93,7 @@ def new_figure(width_in: float, height_in: float) -> Figure:
 
 
 def save(fig: Figure, path: str | os.PathLike[str] | None, fmt: str | None) -> None:
+    """Save ``fig`` atomically to ``path`` (nothing without a path), without creation dates."""
     if path is None:
         return
     # Drop creation dates so that repeated renders give the same file.
@@ -109,6 +111,7 @@ def add_axes(fig: Figure, left_in: float, bottom_in: float, w_in: float, h_in: f
 
 
 def axes_size_in(ax: Axes) -> tuple[float, float]:
+    """The width and height of ``ax`` in inches."""
     box = ax.get_position()
     return box.width * ax.figure.get_figwidth(), box.height * ax.figure.get_figheight()
 

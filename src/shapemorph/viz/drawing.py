@@ -1,4 +1,4 @@
-"""What the figures draw with: input checks (copies guard the caller), the palette, outlines, numbered points, layouts."""
+"""What the figures draw with: input checks (copies guard the caller), palette, outlines, labels, layouts."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ from shapemorph.geometry.contour import orientation
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
-__all__ = ["FEATURE", "FRAME", "LABEL_OFFSET_PT", "OUTLINE", "PAIR_COLOURS", "SOURCE", "TARGET", "TRIANGLE", "UNMATCHED",
-           "as_indices", "as_pairs", "as_points", "closed_line", "cyclic_range", "draw_numbered", "draw_outline",
-           "label_directions", "pair_colour", "side_by_side", "side_by_side_size", "to_local_frame"]
+__all__ = ["FEATURE", "FRAME", "LABEL_OFFSET_PT", "OUTLINE", "PAIR_COLOURS", "SOURCE", "TARGET", "TRIANGLE",
+           "UNMATCHED", "as_indices", "as_pairs", "as_points", "closed_line", "cyclic_range", "draw_numbered",
+           "draw_outline", "label_directions", "pair_colour", "side_by_side", "side_by_side_size", "to_local_frame"]
 
 OUTLINE = "#333333"
 FEATURE = "#d62728"
@@ -40,6 +40,7 @@ LABEL_OFFSET_PT = 10.0
 
 
 def as_points(points: Any, name: str, closed: bool) -> np.ndarray:
+    """A finite ``(N, 2)`` float copy of ``points`` (at least 3 points closed, 2 open)."""
     try:
         arr = np.array(points, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -55,6 +56,7 @@ def as_points(points: Any, name: str, closed: bool) -> np.ndarray:
 
 
 def as_indices(idx: Any, n: int, name: str) -> np.ndarray:
+    """Integer vertex indices in ``[0, n)`` as a 1-D copy."""
     arr = np.array(idx)
     if arr.size == 0:
         return np.zeros(0, dtype=np.intp)
@@ -68,6 +70,7 @@ def as_indices(idx: Any, n: int, name: str) -> np.ndarray:
 
 
 def as_pairs(pairs: Any, n_src: int, n_tgt: int) -> np.ndarray:
+    """A ``(K, 2)`` array of source and target vertex indices."""
     arr = np.array(pairs)
     if arr.size == 0:
         return np.zeros((0, 2), dtype=np.intp)
@@ -83,6 +86,7 @@ def as_pairs(pairs: Any, n_src: int, n_tgt: int) -> np.ndarray:
 
 
 def closed_line(points: np.ndarray, closed: bool) -> np.ndarray:
+    """The points with the first repeated at the end if closed, for plotting."""
     return np.vstack([points, points[:1]]) if closed else points
 
 
@@ -115,6 +119,7 @@ def label_directions(points: np.ndarray, idx: np.ndarray, closed: bool) -> np.nd
 
 
 def draw_outline(ax: Axes, points: np.ndarray, closed: bool, **kw: Any) -> None:
+    """The contour as a line in the outline colour (``kw`` overrides the style)."""
     line = closed_line(points, closed)
     style = {"color": OUTLINE, "lw": 1.2, "zorder": 1} | kw
     ax.plot(line[:, 0], line[:, 1], solid_joinstyle="round", **style)
@@ -174,6 +179,7 @@ def side_by_side_size(src: np.ndarray, tgt: np.ndarray, height_in: float) -> flo
 
 
 def pair_colour(k: int) -> str:
+    """The colour of matched pair ``k``."""
     return PAIR_COLOURS[k % len(PAIR_COLOURS)]
 
 

@@ -25,7 +25,8 @@ from xml.parsers import expat
 from shapemorph.errors import InputFileError, InputLimitError
 from shapemorph.io.base import MAX_INPUT_BYTES
 
-__all__ = ["MAX_ELEMENTS", "Document", "Node", "decode_document", "inflate", "load_document", "parse_document"]
+__all__ = ["MAX_ELEMENTS", "SHAPES", "Document", "Node", "decode_document", "drawn_size", "inflate", "load_document",
+           "parse_document"]
 
 #: Most elements read from one file, and most element instances a drawing may
 #: expand to through ``<use>``: it bounds the time (about 10 s) and memory (about 0.3 GB).
@@ -211,3 +212,45 @@ def load_document(
 ) -> Document:
     """Inflate, decode and parse the bytes of an SVG file."""
     return parse_document(name, decode_document(name, inflate(name, data, max_bytes)), max_elements=max_elements)
+
+
+#: The SVG elements that draw a shape.
+SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
+_SKIPPED = frozenset({"defs", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient", "filter",
+                      "style", "script", "title", "desc", "metadata", "foreignObject", "text", "image"})
+
+
+def drawn_size(doc: Document, roots: list[Node]) -> int:
+    """How many elements walking ``roots`` would visit, each ``<use>`` copy counted: an upper bound.
+
+    Computed over the tree and its ``<use>`` references once (a use of a
+    cycle counts 1), so a file whose uses would expand into billions of
+    elements is measured in time linear in its size.
+    """
+    size: dict[int, int] = {}
+    active: set[int] = set()
+    for root in roots:
+        stack: list[tuple[Node, bool]] = [(root, False)]
+        while stack:
+            node, done = stack.pop()
+            key = id(node)
+            if key in size:
+                continue
+            below = _below(doc, node)
+            if done:
+                active.discard(key)
+                size[key] = 1 + sum(size.get(id(n), 1) for n in below)  # a cycle's member counts 1
+                continue
+            active.add(key)
+            stack.append((node, True))
+            stack.extend((n, False) for n in below if id(n) not in size and id(n) not in active)
+    return sum(size[id(r)] for r in roots)
+
+
+def _below(doc: Document, node: Node) -> list[Node]:
+    if node.tag == "use":
+        target = doc.ids.get(node.attrib.get("href", "").strip().lstrip("#"))
+        return [target] if target is not None and node.attrib.get("href", "").strip().startswith("#") else []
+    if node.tag is None or node.tag in _SKIPPED or node.tag in SHAPES:
+        return []
+    return node.children

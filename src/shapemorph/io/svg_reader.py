@@ -60,8 +60,8 @@ from shapemorph.geometry.nesting import classify_contours
 from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, check_crossings
 from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
-from shapemorph.io.svg_document import MAX_ELEMENTS, Document, Node, decode_document, inflate, parse_document
-from shapemorph.io.svg_scene import SHAPES, Drawn, pin_points, walk
+from shapemorph.io.svg_document import MAX_ELEMENTS, SHAPES, Document, Node, decode_document, inflate, parse_document
+from shapemorph.io.svg_scene import Drawn, pin_points, walk
 from shapemorph.shape import Shape
 
 __all__ = ["MAX_ELEMENTS", "min_path_vertices", "read_svg"]

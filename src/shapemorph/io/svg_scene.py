@@ -20,9 +20,9 @@ The tree is walked in document (painting) order without recursion, so
 - fill and stroke become a :class:`~shapemorph.shape.Paint`
   (:mod:`~shapemorph.io.svg_paint`).
 
-The module is a little over 400 lines on purpose: the walk, ``<use>``
-expansion and the pin lookup (:func:`pin_points`) share one walker and its
-frame logic, which a split would have to export.
+The root's frame is :func:`~shapemorph.io.svg_units.root_frame`; the
+element count that bounds a walk before it starts is
+:func:`~shapemorph.io.svg_document.drawn_size`.
 """
 
 from __future__ import annotations
@@ -35,16 +35,15 @@ import numpy as np
 from shapemorph.errors import InputFileError, InputLimitError
 from shapemorph.geometry.curves import EllipticalArc
 from shapemorph.io.svg_color import parse_color
-from shapemorph.io.svg_document import Document, Node
+from shapemorph.io.svg_document import SHAPES, Document, Node, drawn_size
 from shapemorph.io.svg_paint import opacity, resolve_paint, rgba_or
 from shapemorph.io.svg_path import PathDataError, basic_shape, parse_path, parse_points, points_shape
 from shapemorph.io.svg_style import StyleSheet, computed_style, parse_stylesheet
-from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, viewbox_transform
+from shapemorph.io.svg_units import parse_length, parse_transform, parse_viewbox, root_frame, viewbox_transform
 from shapemorph.shape import Paint
 
-__all__ = ["Drawn", "SHAPES", "drawn_size", "label", "pin_points", "walk"]
+__all__ = ["Drawn", "label", "pin_points", "walk"]
 
-SHAPES = frozenset({"path", "rect", "circle", "ellipse", "line", "polyline", "polygon"})
 _CONTAINERS = frozenset({"svg", "g", "a", "switch", "symbol"})
 _LEFT_OUT = {"text": "text", "image": "images", "foreignObject": "foreign objects"}
 _CLOSED_SHAPES = frozenset({"rect", "circle", "ellipse", "polygon"})
@@ -79,74 +78,6 @@ class _Visit:
     chain: tuple[Node, ...]
     forced: bool
     via: str = ""
-
-
-def root_frame(root: Node) -> tuple[np.ndarray, tuple[float, float]]:
-    """The matrix from the root's user units to the output frame (viewport px, y up), and the user-unit size."""
-    vb = parse_viewbox(root.attrib.get("viewBox"))
-
-    def size(name: str, k: int) -> float | None:
-        value = root.attrib.get(name, "").strip()
-        if not value or value.endswith("%"):
-            return None
-        out = parse_length(value)
-        return out if out is not None and out > 0 else None
-
-    w, h = size("width", 2), size("height", 3)
-    if vb is not None:
-        if w is None and h is None:
-            w, h = vb[2], vb[3]
-        elif w is None:
-            w = h * vb[2] / vb[3]
-        elif h is None:
-            h = w * vb[3] / vb[2]
-        matrix = viewbox_transform(vb, 0.0, 0.0, w, h, root.attrib.get("preserveAspectRatio"))
-        ref = (vb[2], vb[3])
-    else:
-        matrix = np.eye(3)
-        ref = (w or 100.0, h or 100.0)
-    flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, h or 0.0], [0.0, 0.0, 1.0]])
-    return flip @ matrix, ref
-
-
-_SKIPPED = frozenset({"defs", "clipPath", "mask", "marker", "pattern", "linearGradient", "radialGradient", "filter",
-                      "style", "script", "title", "desc", "metadata", "foreignObject", "text", "image"})
-
-
-def drawn_size(doc: Document, roots: list[Node]) -> int:
-    """How many elements walking ``roots`` would visit, each ``<use>`` copy counted: an upper bound.
-
-    Computed over the tree and its ``<use>`` references once (a use of a
-    cycle counts 1), so a file whose uses would expand into billions of
-    elements is measured in time linear in its size.
-    """
-    size: dict[int, int] = {}
-    active: set[int] = set()
-    for root in roots:
-        stack: list[tuple[Node, bool]] = [(root, False)]
-        while stack:
-            node, done = stack.pop()
-            key = id(node)
-            if key in size:
-                continue
-            below = _below(doc, node)
-            if done:
-                active.discard(key)
-                size[key] = 1 + sum(size.get(id(n), 1) for n in below)  # a cycle's member counts 1
-                continue
-            active.add(key)
-            stack.append((node, True))
-            stack.extend((n, False) for n in below if id(n) not in size and id(n) not in active)
-    return sum(size[id(r)] for r in roots)
-
-
-def _below(doc: Document, node: Node) -> list[Node]:
-    if node.tag == "use":
-        target = doc.ids.get(node.attrib.get("href", "").strip().lstrip("#"))
-        return [target] if target is not None and node.attrib.get("href", "").strip().startswith("#") else []
-    if node.tag is None or node.tag in _SKIPPED or node.tag in SHAPES:
-        return []
-    return node.children
 
 
 def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | None = None

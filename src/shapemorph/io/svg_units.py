@@ -10,10 +10,14 @@ from __future__ import annotations
 import functools
 import math
 import re
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-__all__ = ["parse_length", "parse_transform", "parse_viewbox", "viewbox_transform"]
+if TYPE_CHECKING:
+    from shapemorph.io.svg_document import Node
+
+__all__ = ["parse_length", "parse_transform", "parse_viewbox", "root_frame", "viewbox_transform"]
 
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 _UNITS = {"": 1.0, "px": 1.0, "pt": 4.0 / 3.0, "pc": 16.0, "mm": 96.0 / 25.4, "cm": 96.0 / 2.54,
@@ -123,3 +127,31 @@ def viewbox_transform(
         sx = sy = s
         tx, ty = x + fx * free_x - vx * s, y + fy * free_y - vy * s
     return np.array([[sx, 0.0, tx], [0.0, sy, ty], [0.0, 0.0, 1.0]])
+
+
+def root_frame(root: Node) -> tuple[np.ndarray, tuple[float, float]]:
+    """The matrix from the root's user units to the output frame (viewport px, y up), and the user-unit size."""
+    vb = parse_viewbox(root.attrib.get("viewBox"))
+
+    def size(name: str, k: int) -> float | None:
+        value = root.attrib.get(name, "").strip()
+        if not value or value.endswith("%"):
+            return None
+        out = parse_length(value)
+        return out if out is not None and out > 0 else None
+
+    w, h = size("width", 2), size("height", 3)
+    if vb is not None:
+        if w is None and h is None:
+            w, h = vb[2], vb[3]
+        elif w is None:
+            w = h * vb[2] / vb[3]
+        elif h is None:
+            h = w * vb[3] / vb[2]
+        matrix = viewbox_transform(vb, 0.0, 0.0, w, h, root.attrib.get("preserveAspectRatio"))
+        ref = (vb[2], vb[3])
+    else:
+        matrix = np.eye(3)
+        ref = (w or 100.0, h or 100.0)
+    flip = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, h or 0.0], [0.0, 0.0, 1.0]])
+    return flip @ matrix, ref

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
+from types import ModuleType
+
 __all__ = [
     "InputFileError",
     "InputLimitError",
@@ -11,6 +14,7 @@ __all__ = [
     "ShapemorphError",
     "ShapemorphWarning",
     "VertexLimitError",
+    "import_optional",
 ]
 
 
@@ -46,6 +50,15 @@ class MissingDependencyError(ShapemorphError, ImportError):
         self.extra = extra
 
 
+def import_optional(module: str, package: str, extra: str, purpose: str) -> ModuleType:
+    """``module`` imported, or a :class:`MissingDependencyError` naming ``package`` and its ``extra``."""
+    try:
+        importlib.import_module(module.partition(".")[0])  # a package blocked in sys.modules blocks its modules
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependencyError(package, extra, purpose) from exc
+
+
 class InputLimitError(InputFileError):
     """An input larger than a limit the caller may raise (bytes, pixels, elements...).
 
@@ -69,23 +82,19 @@ class InputLimitError(InputFileError):
         self.limit = limit
 
 
-class VertexLimitError(InputFileError):
-    """A file holding more vertices than the caller allows.
+class VertexLimitError(InputLimitError):
+    """A file holding more vertices than the caller allows (the ``max_vertices`` limit).
 
     Attributes
     ----------
-    source : str
-        The file as named by the user.
+    source, what, limit
+        As for :class:`InputLimitError`; ``option`` is ``"max_vertices"``.
     count : int
         The vertices found; if ``in_path_data``, a lower bound on the points
         of one path in the file, counted before it is parsed (whichever
         shape is then read).
-    limit : int
-        The largest number allowed.
     in_path_data : bool
         Whether ``count`` was read from the raw path data of an SVG file.
-    what : str
-        What was found, as a phrase (``"has 300000 vertices"``).
     """
 
     def __init__(
@@ -93,9 +102,7 @@ class VertexLimitError(InputFileError):
     ) -> None:
         if what is None:
             what = f"a path in it has at least {count} points" if in_path_data else f"has {count} vertices"
-        super().__init__(f"{source}: {what}, more than the max_vertices limit of {limit}")
-        self.what = what
-        self.source = source
+        InputFileError.__init__(self, f"{source}: {what}, more than the max_vertices limit of {limit}")
+        self.source, self.what, self.option, self.limit = source, what, "max_vertices", limit
         self.count = count
-        self.limit = limit
         self.in_path_data = in_path_data

@@ -40,6 +40,7 @@ from numpy.typing import ArrayLike
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.atomic import atomic_path, check_output_path
 from shapemorph.io.colour import as_rgba
+from shapemorph.io.frame_writer import Progress, frame_writer
 from shapemorph.io.render import RenderOptions, frame_time_at
 from shapemorph.io.style import Plan, Style, layer_style, plan
 from shapemorph.shape import Shape
@@ -237,78 +238,51 @@ def _json_text(document: dict) -> str:
     return json.dumps(document, separators=(",", ":"), allow_nan=False) + "\n"
 
 
-def _write(path: str | os.PathLike[str], document: dict, zipped: bool = False) -> Path:
+def _dump(tmp: Path, document: dict, zipped: bool = False) -> None:
     """Write the document as ``.lottie.json``, or ``zipped`` in a dotLottie container."""
-    with atomic_path(path) as tmp:
-        if not zipped:
-            with open(tmp, "w", encoding="utf-8") as fh:
-                fh.write(_json_text(document))
-        else:
-            manifest = {"version": "2", "generator": "shapemorph", "animations": [{"id": DOTLOTTIE_ANIMATION}]}
-            with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-                for name, text in (("manifest.json", _json_text(manifest)),
-                                   (f"animations/{DOTLOTTIE_ANIMATION}.json", _json_text(document))):
-                    entry = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
-                    entry.external_attr = 0o644 << 16  # rw-r--r-- once unpacked
-                    zf.writestr(entry, text, compress_type=zipfile.ZIP_DEFLATED)
-    return Path(path)
+    if not zipped:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(_json_text(document))
+        return
+    manifest = {"version": "2", "generator": "shapemorph", "animations": [{"id": DOTLOTTIE_ANIMATION}]}
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, text in (("manifest.json", _json_text(manifest)),
+                           (f"animations/{DOTLOTTIE_ANIMATION}.json", _json_text(document))):
+            entry = zipfile.ZipInfo(name, date_time=_ZIP_DATE)
+            entry.external_attr = 0o644 << 16  # rw-r--r-- once unpacked
+            zf.writestr(entry, text, compress_type=zipfile.ZIP_DEFLATED)
 
 
-def write_lottie(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write given frames as a Lottie animation, one frame per ``1 / fps`` seconds.
+def _encode(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+            progress: Progress | None, zipped: bool) -> None:
+    frames = list(shapes)
+    drawing = plan(frames, ts, options)
+    n = drawing.scan.n_frames
+    _dump(tmp, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options), zipped)
+    if progress is not None:
+        progress(n, n)
+
+
+def _encode_lottie(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                   progress: Progress | None) -> None:
+    """Write given frames as a Lottie animation (``.lottie.json``), one frame per ``1 / fps`` seconds.
 
     The frames are the true frames: keyframes are the fewest of them whose
     blend reproduces all others within :data:`TOLERANCE_PX`.  A morph is
     better written by :func:`write_morph_lottie`, which samples between
     frames too.
-
-    Parameters
-    ----------
-    path : str or path-like
-        Output file (``.lottie.json``).
-    shapes : sequence of Shape
-        ``T`` frames, y up, in display order, with fixed vertex counts.
-    ts : (T,) array_like
-        Morph time of each frame.
-    options : RenderOptions, optional
-    progress : callable, optional
-        ``progress(done, total)`` once the file is written.
-
-    Returns
-    -------
-    Path
     """
-    return _write_frames(path, shapes, ts, options, progress, zipped=False)
+    _encode(tmp, shapes, ts, options, progress, zipped=False)
 
 
-def write_dotlottie(
-    path: str | os.PathLike[str],
-    shapes: Sequence[Shape],
-    ts: ArrayLike,
-    *,
-    options: RenderOptions = RenderOptions(),
-    progress: Callable[[int, int], None] | None = None,
-) -> Path:
-    """Write given frames as :func:`write_lottie` does, in a dotLottie container (``.lottie``)."""
-    return _write_frames(path, shapes, ts, options, progress, zipped=True)
+def _encode_dotlottie(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions,
+                      progress: Progress | None) -> None:
+    """Write given frames as the Lottie output does, in a dotLottie container (``.lottie``)."""
+    _encode(tmp, shapes, ts, options, progress, zipped=True)
 
 
-def _write_frames(path, shapes, ts, options: RenderOptions, progress, *, zipped: bool) -> Path:
-    check_output_path(path)
-    frames = list(shapes)
-    drawing = plan(frames, ts, options)
-    n = drawing.scan.n_frames
-    _write(path, lottie_document(frames, np.arange(n, dtype=np.float64), n, drawing, options), zipped)
-    if progress is not None:
-        progress(n, n)
-    return Path(path)
+write_lottie = frame_writer(_encode_lottie)
+write_dotlottie = frame_writer(_encode_dotlottie)
 
 
 def write_morph_lottie(
@@ -341,7 +315,8 @@ def write_morph_lottie(
     ts = frame_time_at(positions, n, easing, loop)
     samples = morph.shapes(ts)
     drawing = plan(samples, ts, options)
-    _write(path, lottie_document(samples, positions, n, drawing, options, tol=tol), zipped)
+    with atomic_path(path) as tmp:
+        _dump(tmp, lottie_document(samples, positions, n, drawing, options, tol=tol), zipped)
     if progress is not None:
         progress(n, n)
     return Path(path)

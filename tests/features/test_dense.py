@@ -34,3 +34,38 @@ def test_dense_star_detections_are_original_vertices_near_the_exact_ones():
     assert len(got) == 10
     # each detection is (one of) the star's vertices, which are kept as the sharpest turns
     assert np.allclose(np.sort(np.abs(P[got]).sum(1)), np.sort(np.abs(star).sum(1)))
+
+
+def _star_outline(n, noise, seed=1):
+    rng = np.random.default_rng(seed)
+    t = np.sort(rng.random(n)) * 2 * np.pi
+    r = (1 + 0.3 * np.cos(5 * t)) * (1 + noise * rng.standard_normal(n))
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def _decimated(P):
+    from shapemorph.features.decimate import arm_run, decimation, edges
+    from shapemorph.features.detect import _detection_curve, _window
+    from shapemorph.geometry.contour import as_contour
+
+    params = DetectionParams()
+    pts = _detection_curve(as_contour(P), params)
+    seg, lengths = edges(pts, True)
+    d_max = _window(lengths, params, 1.0)[1]
+    full = arm_run(pts, True, d_max)
+    keep = decimation(pts, True, params.max_detection_vertices, seg, lengths, d_max)
+    return keep, arm_run(pts[keep], True, d_max), full
+
+
+def test_noisy_dense_outline_is_thinned_until_its_arms_are_short():
+    keep, run, full = _decimated(_star_outline(5000, 0.01))
+    assert full > 300  # the noise crowds every arm window
+    assert 64 <= keep.size < 600
+    assert run < 2 * 64
+    assert np.all(np.diff(keep) > 0) and keep[-1] < 5000
+
+
+def test_smooth_dense_outline_keeps_the_full_budget():
+    keep, run, _ = _decimated(_star_outline(5000, 0.0))
+    assert keep.size >= 3 * 1536 // 4  # the arc-length steps at least: not thinned
+    assert run <= 64

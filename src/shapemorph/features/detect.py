@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph.features.decimate import decimation, edges
 from shapemorph.features.ipan import _ipan_features, ipan_sharpness
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.geometry.normalise import normalise_for_matching
@@ -36,54 +37,6 @@ def _detection_curve(contour: Contour, params: DetectionParams) -> np.ndarray:
     else:
         sigma = float(params.smooth) / extent
     return gaussian_smooth(pts, contour.closed, sigma, int(params.smooth_iterations))
-
-
-def _edges(points: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Edge vectors (the closing edge last if ``closed``) and their lengths."""
-    n = points.shape[0]
-    seg = np.empty((n if closed else n - 1, 2))
-    np.subtract(points[1:], points[:-1], out=seg[: n - 1])
-    if closed:
-        np.subtract(points[0], points[-1], out=seg[n - 1])
-    return seg, np.hypot(seg[:, 0], seg[:, 1])
-
-
-def _decimation(
-    points: np.ndarray, closed: bool, n_max: int | None, seg: np.ndarray, lengths: np.ndarray
-) -> np.ndarray | None:
-    """Vertices to detect on when a contour is denser than ``n_max``, or None for all.
-
-    IPAN's arms span ``d_max = 0.03`` of the perimeter, so on a dense contour
-    each vertex would look at thousands of others (quadratic work).  Detection
-    then runs on the original vertices nearest to ``3/4 n_max`` arc-length
-    steps plus the ``n_max/4`` vertices that turn most, so corners survive;
-    every detection is still an original vertex.  ``d_min`` and ``d_max`` come
-    from the full contour's perimeter.  ``seg`` and ``lengths`` are from
-    :func:`_edges`.
-    """
-    n = points.shape[0]
-    if n_max is None or n <= n_max:
-        return None
-    s = np.zeros(n)
-    np.cumsum(lengths[: n - 1], out=s[1:])
-    total = s[-1] + (float(lengths[-1]) if closed else 0.0)
-    n_uniform = max(3, (3 * n_max) // 4)
-    u = np.arange(n_uniform) * (total / n_uniform if closed else s[-1] / (n_uniform - 1))
-    near = np.clip(np.searchsorted(s, u), 1, n - 1)
-    near = np.where(np.abs(s[near - 1] - u) <= np.abs(s[near] - u), near - 1, near)
-    ex, ey = seg[:, 0], seg[:, 1]
-    if closed:
-        px, py, qx, qy = np.roll(ex, 1), np.roll(ey, 1), ex, ey
-    else:
-        px, py, qx, qy = ex[:-1], ey[:-1], ex[1:], ey[1:]
-    turn = np.abs(np.arctan2(px * qy - py * qx, px * qx + py * qy))
-    if not closed:
-        turn = np.concatenate([[np.pi], turn, [np.pi]])  # keep the endpoints
-    sharp = np.argpartition(-turn, n_max - n_uniform)[: n_max - n_uniform]
-    keep = np.zeros(n, dtype=bool)
-    keep[near] = True
-    keep[sharp] = True
-    return np.flatnonzero(keep)
 
 
 def _window(lengths: np.ndarray, params: DetectionParams, scale: float):
@@ -136,7 +89,7 @@ def feature_sharpness(
         raise ValueError(f"scale must be > 0, got {scale}")
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
-    d_min, d_max = _window(_edges(pts, c.closed)[1], params, float(scale))
+    d_min, d_max = _window(edges(pts, c.closed)[1], params, float(scale))
     return ipan_sharpness(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
 
 
@@ -181,9 +134,9 @@ def detect_features(
     """
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
-    seg, lengths = _edges(pts, c.closed)
+    seg, lengths = edges(pts, c.closed)
     d_min, d_max = _window(lengths, params, 1.0)
-    keep = _decimation(pts, c.closed, params.max_detection_vertices, seg, lengths)
+    keep = decimation(pts, c.closed, params.max_detection_vertices, seg, lengths, d_max)
     if keep is None:
         found = _ipan_features(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
     else:

@@ -55,6 +55,7 @@ import numpy as np
 
 import shapemorph
 from machine import machine_info
+from noise import RADIAL_NOISE, radial_noise
 from peer_runner import PEER_CONFIGS, PeerServer, peers_available
 
 HERE = Path(__file__).resolve().parent
@@ -68,6 +69,9 @@ SHAPEMORPH = "shapemorph (hierarchical)"
 METHODS = ("hierarchical", "intrinsic", "linear")
 ROUNDS = 5  # rounds per size: shapemorph, then every peer, in each
 WARMUP_S = 0.2  # untimed shapemorph runs at the start of a round
+# Input kinds, as suffixes of the row names: smooth outlines, and the same with 1 % radial noise.
+NOISY = ", noisy"
+INPUTS = {"": 0.0, NOISY: RADIAL_NOISE}
 
 
 def blobby_star(n: int, lobes: int, seed: int) -> np.ndarray:
@@ -81,12 +85,17 @@ def blobby_star(n: int, lobes: int, seed: int) -> np.ndarray:
     return np.c_[r * np.cos(t), r * np.sin(t)]
 
 
-def synthetic_pair(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Source (5 lobes, n vertices) and target (7 lobes, 0.95 n, turned 20 degrees, 0.8 the size)."""
+def synthetic_pair(n: int, noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Source (5 lobes, n vertices) and target (7 lobes, 0.95 n, turned 20 degrees, 0.8 the size).
+
+    ``noise`` > 0 adds radial noise of that fraction of the radius (0.01: a traced map or scan).
+    """
     P = 250 + 170 * blobby_star(n, 5, seed=n)
     a = np.deg2rad(20)
     R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
     Q = 250 + 0.8 * 170 * blobby_star(max(8, round(0.95 * n)), 7, seed=n + 1) @ R.T
+    if noise > 0:
+        P, Q = radial_noise(P, noise, seed=n + 2), radial_noise(Q, noise, seed=n + 3)
     return P, Q
 
 
@@ -124,16 +133,16 @@ def _rounds(repeat: int) -> list[int]:
     return [repeat // k + (1 if i < repeat % k else 0) for i in range(k)]
 
 
-def compare_size(n: int, server: PeerServer | None, repeat: int) -> dict[str, dict]:
+def compare_size(n: int, server: PeerServer | None, repeat: int, noise: float = 0.0) -> dict[str, dict]:
     """Set-up and frames/s at one size, shapemorph and the peers in turns.
 
     The ``repeat`` runs are split into rounds; each round warms up and times
     shapemorph (set-up, then 100 frames of each method), then every peer (in
     a Node process that stays up; each job warms up first).  Medians are over
     all rounds, so a slow spell of the shared machine falls on both sides of
-    a ratio rather than on one.
+    a ratio rather than on one.  ``noise``: see :func:`synthetic_pair`.
     """
-    P, Q = synthetic_pair(n)
+    P, Q = synthetic_pair(n, noise)
     morphs = {method: shapemorph.morph(P, Q, method=method) for method in METHODS}
     jobs = [{"label": c.name, "peer": c.peer, "options": c.options(P, Q)} for c in PEER_CONFIGS] if server else []
     # Serialised once: as Python lists the points would be tens of thousands of objects for
@@ -193,11 +202,12 @@ def compare(sizes, use_peers: bool, repeat: int | None) -> dict[str, dict[str, d
     server = PeerServer() if use_peers else None
     try:
         for n in sizes:
-            for name, row in compare_size(n, server, _repeat_for(n, repeat)).items():
-                rows.setdefault(name, {})[str(n)] = row
-            done = "shapemorph and peers" if use_peers else "shapemorph"
-            sm = rows[SHAPEMORPH][str(n)]["setup_ms"]
-            print(f"n = {n}: {done} done (shapemorph set-up {sm:.1f} ms)", file=sys.stderr, flush=True)
+            for kind, noise in INPUTS.items():
+                for name, row in compare_size(n, server, _repeat_for(n, repeat), noise).items():
+                    rows.setdefault(name + kind, {})[str(n)] = row
+                done = "shapemorph and peers" if use_peers else "shapemorph"
+                sm = rows[SHAPEMORPH + kind][str(n)]["setup_ms"]
+                print(f"n = {n}{kind}: {done} done (shapemorph set-up {sm:.1f} ms)", file=sys.stderr, flush=True)
     finally:
         if server is not None:
             server.close()
@@ -253,8 +263,8 @@ def large(sizes, repeat: int) -> dict[str, dict]:
     return out
 
 
-def profile(n: int, top: int = 25) -> str:
-    P, Q = synthetic_pair(n)
+def profile(n: int, top: int = 25, noise: float = 0.0) -> str:
+    P, Q = synthetic_pair(n, noise)
     shapemorph.morph(P, Q)
     pr = cProfile.Profile()
     pr.enable()
@@ -273,23 +283,27 @@ def _fmt_ms(v: float) -> str:
 
 
 def tables(rows: dict[str, dict[str, dict]], sizes) -> str:
+    """The set-up table (smooth / noisy inputs side by side) and the frames/s table (smooth inputs)."""
     head = "| method | " + " | ".join(f"{n:,}" for n in sizes) + " |"
     sep = "|---|" + "---|" * len(sizes)
-    setup = ["Set-up, ms (median; lower is better), by vertices:", "", head, sep]
+    setup = ["Set-up, ms (median; lower is better), by vertices, smooth / noisy input:", "", head, sep]
     fps = ["Frames per second over 100 frames (higher is better), by vertices:", "", head, sep]
-    for name, per in rows.items():
-        s_cells, f_cells = [], []
-        for n in sizes:
-            r = per.get(str(n))
-            if r is None or "error" in r:
-                s_cells.append("–")
-                f_cells.append("–")
-                continue
-            s_cells.append(_fmt_ms(r["setup_ms"]))
-            f_cells.append(f"{r['frames_per_s']:,.0f} ({round(r['vertices']):,} v)")
+
+    def cell(name, n, fmt):
+        r = rows.get(name, {}).get(str(n))
+        return "–" if r is None or "error" in r else fmt(r)
+
+    for name in rows:
+        if name.endswith(NOISY):
+            continue
         if not name.startswith("shapemorph (") or name == SHAPEMORPH:
-            setup.append(f"| {name} | " + " | ".join(s_cells) + " |")
-        fps.append(f"| {name} | " + " | ".join(f_cells) + " |")
+            cells = [
+                cell(name, n, lambda r: _fmt_ms(r["setup_ms"])) + " / " + cell(name + NOISY, n, lambda r: _fmt_ms(r["setup_ms"]))
+                for n in sizes
+            ]
+            setup.append(f"| {name} | " + " | ".join(cells) + " |")
+        cells = [cell(name, n, lambda r: f"{r['frames_per_s']:,.0f} ({round(r['vertices']):,} v)") for n in sizes]
+        fps.append(f"| {name} | " + " | ".join(cells) + " |")
     fps.append("")
     fps.append("In brackets: vertices per frame (a library may add points).")
     return "\n".join(setup + [""] + fps)
@@ -339,12 +353,13 @@ def targets(rows, big, grow, sizes, large_sizes) -> list[dict]:
 
     out = []
     n_set, n_fps = (5000, 1000) if 5000 in sizes else (max(sizes), max(sizes))
-    sm_setup = get(SHAPEMORPH, n_set, "setup_ms")
-    for peer in ("flubber", "GSAP MorphSVG"):
-        p = get(peer, n_set, "setup_ms")
-        if sm_setup is not None and p is not None:
-            out.append({"target": f"set-up at {n_set:,} vertices <= 1/10 of {peer}'s", "shapemorph": sm_setup, "peer": p,
-                        "ratio": sm_setup / p, "met": sm_setup <= p / 10})
+    for kind in INPUTS:
+        sm_setup = get(SHAPEMORPH + kind, n_set, "setup_ms")
+        for peer in ("flubber", "GSAP MorphSVG"):
+            p = get(peer + kind, n_set, "setup_ms")
+            if sm_setup is not None and p is not None:
+                out.append({"target": f"set-up at {n_set:,} vertices{' (noisy input)' if kind else ''} <= 1/10 of {peer}'s",
+                            "shapemorph": sm_setup, "peer": p, "ratio": sm_setup / p, "met": sm_setup <= p / 10})
     sm_fps, fl_fps = get(SHAPEMORPH, n_fps, "frames_per_s"), get("flubber", n_fps, "frames_per_s")
     if sm_fps is not None and fl_fps is not None:
         out.append({"target": f"frames/s at {n_fps:,} vertices >= 2x flubber's", "shapemorph": sm_fps, "peer": fl_fps,
@@ -385,13 +400,14 @@ def main(argv=None) -> int:
     ap.add_argument("--no-peers", action="store_true", help="leave the JavaScript peers out")
     ap.add_argument("--repeat", type=int, help="timed runs per measurement (default by size)")
     ap.add_argument("--profile", type=int, metavar="N", help="print a cProfile summary of morph() at n = N and stop")
+    ap.add_argument("--noisy", action="store_true", help="with --profile: the pair with 1%% radial noise")
     ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         print(json.dumps(child(args.child, args.repeat or 1)))
         return 0
     if args.profile:
-        print(profile(args.profile))
+        print(profile(args.profile, noise=INPUTS[NOISY] if args.noisy else 0.0))
         return 0
     use_peers = not args.no_peers
     if use_peers and (why := peers_available()):
@@ -413,7 +429,7 @@ def main(argv=None) -> int:
             "## Speed next to the peers",
             "",
             "Synthetic pairs of n / 0.95 n vertices (blobby stars with 5 and 7 lobes, uneven sampling, "
-            "500-unit canvas), all measured in one run. Set-up: shapemorph's `morph()` (detection, "
+            "500-unit canvas), smooth and with 1 % radial noise (a traced map or scan), all measured in one run. Set-up: shapemorph's `morph()` (detection, "
             "matching, alignment, factorisation) or a peer's interpolator construction. Frames/s: 100 "
             "frames; shapemorph's methods differ only here.",
             "",

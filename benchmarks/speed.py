@@ -3,8 +3,10 @@
 Times feature detection, the similarity/cost table, the dynamic program and
 vertex alignment separately, for pairs of about 60/95, 235/215, 270/270 and
 5,000/5,000 vertices (the sizes of the paper's Table 1, plus a large one),
-then the set-up of a morph (matching + factorisation) and frames per second
-of ``Morph.frames`` for 1,000 frames of a ~1,200-vertex pair.
+smooth and with 1 % radial noise (a traced map or scan), then the set-up of a
+morph (matching + factorisation) of a 5,000-vertex pair, smooth and noisy in
+turns, and frames per second of ``Morph.frames`` for 1,000 frames of a
+~1,200-vertex pair.
 
 Usage::
 
@@ -22,6 +24,7 @@ import time
 
 import numpy as np
 
+from noise import RADIAL_NOISE, radial_noise
 from shapemorph.correspond.align import align_vertices
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.match import match_features
@@ -53,9 +56,16 @@ def median_time(fn, repeat: int) -> float:
     return float(np.median(times))
 
 
-def stage_times(n1: int, n2: int, repeat: int) -> dict:
-    P = as_contour(test_shape(n1, 1))
-    Q = as_contour(test_shape(n2, 2) * 1.3)
+def test_pair(n1: int, n2: int, noise: float, seed: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Two blobby stars (the second 1.3 times the size), with radial ``noise`` if > 0."""
+    P, Q = test_shape(n1, seed), test_shape(n2, seed + 1) * 1.3
+    if noise > 0:
+        P, Q = radial_noise(P, noise, seed + 2), radial_noise(Q, noise, seed + 3)
+    return P, Q
+
+
+def stage_times(n1: int, n2: int, repeat: int, noise: float = 0.0) -> dict:
+    P, Q = (as_contour(X) for X in test_pair(n1, n2, noise))
     params = MatchParams()
     idx1 = detect_features(P, params.detection)
     idx2 = detect_features(Q, params.detection)
@@ -64,6 +74,7 @@ def stage_times(n1: int, n2: int, repeat: int) -> dict:
     corr = match_features(P, Q)
     out = {
         "vertices": [n1, n2],
+        "noise": noise,
         "features": [int(idx1.size), int(idx2.size)],
         "detection_ms": 1e3 * median_time(lambda: (detect_features(P, params.detection), detect_features(Q, params.detection)), repeat),
         "prior_ms": 1e3 * median_time(lambda: global_alignment(Pn, Qn), repeat),
@@ -73,6 +84,21 @@ def stage_times(n1: int, n2: int, repeat: int) -> dict:
         "match_total_ms": 1e3 * median_time(lambda: match_features(P, Q), repeat),
         "match_paper_total_ms": 1e3 * median_time(lambda: match_features(P, Q, matcher="paper"), repeat),
     }
+    return out
+
+
+def setup_smooth_noisy(n: int, repeat: int) -> dict:
+    """``morph()`` set-up of an n / 0.95 n pair, smooth and noisy timed in turns (a ratio in one run)."""
+    pairs = {kind: test_pair(n, int(n * 0.95), noise, seed=3) for kind, noise in (("smooth", 0.0), ("noisy", RADIAL_NOISE))}
+    times: dict[str, list[float]] = {kind: [] for kind in pairs}
+    for _ in range(repeat):
+        for kind, (P, Q) in pairs.items():
+            t0 = time.perf_counter()
+            morph(P, Q)
+            times[kind].append(time.perf_counter() - t0)
+    out = {f"{kind}_ms": 1e3 * float(np.median(t)) for kind, t in times.items()}
+    out["vertices"] = [n, int(n * 0.95)]
+    out["noisy_over_smooth"] = out["noisy_ms"] / out["smooth_ms"]
     return out
 
 
@@ -104,12 +130,13 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     sizes = [(60, 95), (235, 215)] if args.quick else [(60, 95), (235, 215), (270, 270), (5000, 5000)]
     repeat = 2 if args.quick else args.repeat
-    rows = [stage_times(a, b, repeat) for a, b in sizes]
-    print("| vertices | features | detection | prior | cost | DP | align | match (default) | match (paper) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    rows = [stage_times(a, b, repeat, noise) for a, b in sizes for noise in (0.0, RADIAL_NOISE)]
+    print("| vertices | input | features | detection | prior | cost | DP | align | match (default) | match (paper) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(
-            f"| {r['vertices'][0]}/{r['vertices'][1]} | {r['features'][0]}/{r['features'][1]} | "
+            f"| {r['vertices'][0]}/{r['vertices'][1]} | {'noisy' if r['noise'] else 'smooth'} | "
+            f"{r['features'][0]}/{r['features'][1]} | "
             f"{r['detection_ms']:.2f} | {r['prior_ms']:.2f} | {r['cost_ms']:.2f} | {r['dp_ms']:.2f} | "
             f"{r['align_ms']:.2f} | {r['match_total_ms']:.2f} | {r['match_paper_total_ms']:.2f} |"
         )
@@ -119,10 +146,15 @@ def main(argv=None) -> int:
         f"{ms['pairs']} pairs): set-up {ms['setup_ms']:.1f} ms; frames/s over {ms['frames']} frames: "
         + ", ".join(f"{k} {v:,.0f}" for k, v in ms["frames_per_second"].items())
     )
+    sn = setup_smooth_noisy(400 if args.quick else 5000, repeat)
+    print(
+        f"set-up of {sn['vertices'][0]}/{sn['vertices'][1]} vertices, in turns: smooth {sn['smooth_ms']:.1f} ms, "
+        f"noisy {sn['noisy_ms']:.1f} ms ({sn['noisy_over_smooth']:.2f} times the smooth)"
+    )
     print("(times in ms, medians)")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"stages": rows, "morph": ms}, fh, indent=1)
+            json.dump({"stages": rows, "morph": ms, "setup_smooth_noisy": sn}, fh, indent=1)
     return 0
 
 

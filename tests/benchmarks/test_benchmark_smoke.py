@@ -132,6 +132,10 @@ def test_speed_quick(tmp_path):
     proc = _run("speed.py", "--json", str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert out.stat().st_size > 0 and "| vertices |" in proc.stdout
+    doc = json.loads(out.read_text())
+    assert {r["noise"] for r in doc["stages"]} == {0.0, 0.01}
+    sn = doc["setup_smooth_noisy"]
+    assert sn["smooth_ms"] > 0 and abs(sn["noisy_over_smooth"] - sn["noisy_ms"] / sn["smooth_ms"]) < 1e-12
 
 
 def test_batch_speed_quick(tmp_path):
@@ -152,6 +156,12 @@ def test_compare_speed_quick(tmp_path):
     doc = json.loads((tmp_path / "compare_speed.json").read_text())
     sm = doc["rows"]["shapemorph (hierarchical)"]
     assert set(sm) == {"50", "200"} and all(r["setup_ms"] > 0 and r["frames_per_s"] > 0 for r in sm.values())
+    noisy = doc["rows"]["shapemorph (hierarchical), noisy"]
+    assert set(noisy) == {"50", "200"} and all(r["setup_ms"] > 0 for r in noisy.values())
+    # Smooth and noisy set-up side by side in one cell per size.
+    md = (tmp_path / "compare_speed.md").read_text()
+    row = next(r for r in md.splitlines() if r.startswith("| shapemorph (hierarchical) |"))
+    assert row.count(" / ") == 2, row
     assert all("error" not in r and r["peak_rss_mb"] > 0 for r in doc["large"].values())
     if PEERS_INSTALLED:
         assert all("error" not in r for r in doc["rows"]["flubber"].values())

@@ -3,8 +3,10 @@
 ``shapemorph._kernels`` is a C extension built from ``src/kernels`` at install
 time if a compiler is present; it is optional, and every caller keeps a numpy
 path with the same results (bit for bit, except the similarity table and the
-frames, which agree to rounding).  The kernels are plain C functions called through
-:mod:`ctypes`.  Set ``SHAPEMORPH_NATIVE=0`` to use the numpy paths.
+frames, which agree to rounding).  The kernels are plain C functions called
+through :mod:`ctypes`, each looked up with :func:`kernel` by the one function
+of its module that chooses between it and the numpy twin.  Set
+``SHAPEMORPH_NATIVE=0`` to use the numpy paths.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import os
 
 import numpy as np
 
-__all__ = ["available", "library"]
+__all__ = ["available", "kernel", "library"]
 
 # Must equal SM_KERNELS_ABI in src/kernels/kernels.h.
 _ABI = 1
@@ -54,3 +56,18 @@ def library() -> ctypes.CDLL | None:
 def available() -> bool:
     """Whether the compiled kernels are in use."""
     return _LIB is not None
+
+
+def kernel(name: str, restype, argtypes: list) -> ctypes._CFuncPtr | None:
+    """The compiled function ``name`` with its prototype set, or None to use numpy.
+
+    None when the kernels are off or not built, and for a build that lacks
+    ``name`` (an older one).
+    """
+    lib = library()
+    fn = getattr(lib, name, None) if lib is not None else None
+    if fn is not None and fn.argtypes is None:
+        # argtypes last: another thread seeing them set finds restype set too.
+        fn.restype = restype
+        fn.argtypes = argtypes
+    return fn

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from shapemorph.features import ipan, ipan_sharpness, suppress_non_maxima
+from shapemorph.features import arms as arm_module, ipan_sharpness, opening, suppress_non_maxima, walk as walks
 
 
 def _arc_lengths(points, closed):
@@ -254,7 +254,7 @@ def test_no_candidates():
 def _padded_hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
     """The hull test on padded (rows, samples) arrays, as first written: the reference for the unpadded one."""
     k = f_rows.size
-    ux, uy = ipan._ref_dir(walk, np.concatenate([f_rows, b_rows]), d_min)
+    ux, uy = arm_module.ref_dir(walk, np.concatenate([f_rows, b_rows]), d_min)
     fx, fy, bx, by = ux[:k], uy[:k], ux[k:], uy[k:]
     rx, ry = fx + bx, fy + by
     norm = np.hypot(rx, ry)
@@ -262,7 +262,7 @@ def _padded_hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
     rx, ry = np.where(flat, -fy, rx), np.where(flat, fx, ry)
     norm = np.where(flat, 1.0, norm)
     rx, ry = np.tile(rx / norm, 2)[:, None], np.tile(ry / norm, 2)[:, None]
-    vx, vy, mask = ipan._arm_samples(walk, arms, np.concatenate([f_rows, b_rows]), d_min, d_max, h)
+    vx, vy, mask = arm_module.arm_samples(walk, arms, np.concatenate([f_rows, b_rows]), d_min, d_max, h)
     d = np.sqrt(vx * vx + vy * vy)
     den = d + rx * vx + ry * vy
     on_cut = (mask & (den <= 1e-9 * d)).any(axis=1)
@@ -276,8 +276,8 @@ def _padded_hull_alpha(walk, arms, f_rows, b_rows, d_min, d_max, h):
     ok = both & ~on_cut[:k] & ~on_cut[k:] & ((t_lo[k:] > t_hi[:k]) | (t_hi[k:] < t_lo[:k]))
     q = np.flatnonzero(ok)
     c = np.maximum(
-        ipan._cos_angle(vx[q, j_hi[q]], vy[q, j_hi[q]], vx[k + q, j_lo[k + q]], vy[k + q, j_lo[k + q]]),
-        ipan._cos_angle(vx[q, j_lo[q]], vy[q, j_lo[q]], vx[k + q, j_hi[k + q]], vy[k + q, j_hi[k + q]]),
+        opening.cos_angle(vx[q, j_hi[q]], vy[q, j_hi[q]], vx[k + q, j_lo[k + q]], vy[k + q, j_lo[k + q]]),
+        opening.cos_angle(vx[q, j_lo[q]], vy[q, j_lo[q]], vx[k + q, j_hi[k + q]], vy[k + q, j_hi[k + q]]),
     )
     out = np.full(k, np.nan)
     out[q] = np.arccos(c)
@@ -301,14 +301,14 @@ def _hull_cases():
 @pytest.mark.parametrize("budget", [None, 7])
 def test_unpadded_hull_matches_padded_formulation(monkeypatch, budget):
     if budget is not None:  # many small blocks, and rows larger than a block
-        monkeypatch.setattr(ipan, "_SAMPLES", budget)
+        monkeypatch.setattr(opening, "_SAMPLES", budget)
     for points, closed, d_min, d_max in _hull_cases():
-        walk = ipan._make_walk(np.ascontiguousarray(points, dtype=float), closed)
+        walk = walks.make_walk(np.ascontiguousarray(points, dtype=float), closed)
         h = (d_max - d_min) / 6.0
-        arms = ipan._arms(walk, d_min, d_max, h)
+        arms = arm_module.find_arms(walk, d_min, d_max, h)
         f = np.arange(walk.n)
         b = 2 * walk.n - 1 - f
-        got, got_undecided = ipan._hull_alpha(walk, arms, f, b, d_min, d_max, h)
+        got, got_undecided = opening.hull_alpha(walk, arms, f, b, d_min, d_max, h)
         want, want_undecided = _padded_hull_alpha(walk, arms, f, b, d_min, d_max, h)
         np.testing.assert_array_equal(got, want)  # same samples chosen: bit for bit
         np.testing.assert_array_equal(got_undecided, want_undecided)
@@ -324,11 +324,11 @@ def test_first_hit_matches_linear_scan(strict):
         points = _noisy_curve(rng, int(rng.integers(20, 400)), kind)
         if not closed:
             points = points[: points.shape[0] // 2]
-        walk = ipan._make_walk(points, closed)
+        walk = walks.make_walk(points, closed)
         radius = rng.uniform(0.01, 0.6) * _perimeter(points, closed)
         rows = np.arange(walk.pos.size)
         start = walk.pos + rng.integers(1, 4, rows.size)
-        got = ipan._first_hit(walk, rows, start.copy(), radius, strict)
+        got = walks.first_hit(walk, rows, start.copy(), radius, strict)
         for r in rows:
             want = walk.end[r]
             for m in range(start[r], walk.end[r]):

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import shapemorph
-from shapemorph.features import detect_features, feature_sharpness, ipan
+from shapemorph.features import detect_features, feature_sharpness, ipan, ipan_native
 from shapemorph.geometry.contour import as_contour
 from shapemorph.params import DetectionParams
 
@@ -32,9 +32,9 @@ COS_ATOL = 4 * np.finfo(float).eps / 2
 @pytest.fixture
 def kernels(kernels):
     """The shared requirement, plus the IPAN entry points in the loaded library."""
-    if ipan._kernels() is None:
+    if not ipan_native.available():
         pytest.fail("the compiled kernels load but lack the IPAN entry points (a stale build?)")
-    return ipan._kernels()
+    return kernels
 
 
 @pytest.fixture
@@ -257,12 +257,12 @@ def test_numpy_path_when_the_kernel_gives_up(kernels, monkeypatch, numpy_path):
     points = _star(rng, 50)
     args = (points, True, 0.1, 0.2, np.deg2rad(165.0))
     want_sharp, want_found = numpy_path(ipan.ipan_sharpness, *args), numpy_path(ipan._ipan_features, *args)
-    monkeypatch.setattr(ipan, "_native_sharpness", lambda *a: None)
+    monkeypatch.setattr(ipan_native, "sharpness", lambda *a: None)
     np.testing.assert_array_equal(ipan.ipan_sharpness(*args), want_sharp)
     np.testing.assert_array_equal(ipan._ipan_features(*args), want_found)
     monkeypatch.undo()
     monkeypatch.setattr(shapemorph.native, "_LIB", object())
-    assert ipan._kernels() is None
+    assert not ipan_native.available()
     np.testing.assert_array_equal(ipan._ipan_features(*args), want_found)
 
 
@@ -278,6 +278,6 @@ def test_windows_with_astronomically_many_steps_are_not_given_to_the_kernel():
     # d_max a hair above d_min makes h tiny: the kernel's buffers are sized from the
     # number of regular steps, so such windows stay on the numpy path.
     pts = np.c_[np.cos(np.linspace(0, 6, 200)), np.sin(np.linspace(0, 6, 200))]
-    assert ipan._native_ok(pts, False, 0.1, 0.2)
-    assert not ipan._native_ok(pts, False, 1.0, float(np.nextafter(1.0, 2.0)))
-    assert not ipan._native_ok(np.vstack([pts, [[np.nan, 0.0]]]), False, 0.1, 0.2)
+    assert ipan_native.native_ok(pts, False, 0.1, 0.2)
+    assert not ipan_native.native_ok(pts, False, 1.0, float(np.nextafter(1.0, 2.0)))
+    assert not ipan_native.native_ok(np.vstack([pts, [[np.nan, 0.0]]]), False, 0.1, 0.2)

@@ -223,8 +223,10 @@ def test_the_table_dispatches_to_the_kernel(numpy_path, monkeypatch):
     original = similarity._native_moments
 
     def spy(*args):
-        calls.append(args)
-        return original(*args)
+        got = original(*args)
+        if got is not None:  # the kernel answered
+            calls.append(args)
+        return got
 
     monkeypatch.setattr(similarity, "_native_moments", spy)
     rng = np.random.default_rng(700)

@@ -77,14 +77,13 @@ def _native_ok(source, target, pairs, closed) -> bool:
     return bool(np.isfinite(src).all() and np.isfinite(tgt).all())
 
 
-def _align_native(lib, source, target, pairs, closed) -> Alignment | None:
-    """:func:`align_vertices` in one compiled pass; None where it declines (pairs out of order)."""
-    fn = lib.sm_align_vertices
-    if fn.argtypes is None:
-        # argtypes last: another thread seeing them set finds restype set too.
-        i64, f64, idx = ctypes.c_int64, native.F64, native.I64
-        fn.restype = ctypes.c_int64
-        fn.argtypes = [f64, i64, f64, i64, idx, i64, ctypes.c_int32, f64, f64, idx, idx, f64]
+def _align_native(source, target, pairs, closed) -> Alignment | None:
+    """:func:`align_vertices` in one compiled pass; None without the kernel, for input it
+    does not take, or where it declines (pairs out of order)."""
+    i64, f64, idx = ctypes.c_int64, native.F64, native.I64
+    fn = native.kernel("sm_align_vertices", i64, [f64, i64, f64, i64, idx, i64, ctypes.c_int32, f64, f64, idx, idx, f64])
+    if fn is None or not _native_ok(source, target, pairs, closed):
+        return None
     src = np.ascontiguousarray(source, dtype=np.float64)
     tgt = np.ascontiguousarray(target, dtype=np.float64)
     cap = src.shape[0] + tgt.shape[0]
@@ -125,12 +124,7 @@ def align_vertices(
     Alignment
     """
     pairs = np.ascontiguousarray(pairs, dtype=np.int64)
-    lib = native.library()
-    aligned = (
-        _align_native(lib, source, target, pairs, closed)
-        if lib is not None and _native_ok(source, target, pairs, closed)
-        else None
-    )
+    aligned = _align_native(source, target, pairs, closed)
     if aligned is not None:
         return aligned
     order1, g1, pts1 = _feature_params(source, pairs[:, 0], closed)

@@ -89,10 +89,10 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     instead of ``M N``.
     """
     m, n = len(points), len(polygon)
-    lib = native.library()
-    flat = np.ndim(points) == 2 and np.shape(points)[1] == 2 and np.ndim(polygon) == 2 and np.shape(polygon)[1] == 2
-    if lib is not None and flat and (m * n <= _PIP_DIRECT_NATIVE or n < 64):
-        return _in_ring_native(lib, points, polygon)
+    if m * n <= _PIP_DIRECT_NATIVE or n < 64:
+        inside = _in_ring_native(points, polygon)
+        if inside is not None:
+            return inside
     x0, y0 = polygon[:, 0], polygon[:, 1]
     x1, y1 = np.roll(x0, -1), np.roll(y0, -1)
     if m * n <= _PIP_DIRECT or n < 64:
@@ -128,9 +128,9 @@ def _crossings_odd(
     points: np.ndarray, x0: np.ndarray, y0: np.ndarray, x1: np.ndarray, y1: np.ndarray
 ) -> np.ndarray:
     """Whether a rightward ray from each point crosses the edges an odd number of times."""
-    lib = native.library()
-    if lib is not None:
-        return _crossings_odd_native(lib, points, x0, y0, x1, y1)
+    inside = _crossings_odd_native(points, x0, y0, x1, y1)
+    if inside is not None:
+        return inside
     inside = np.zeros(len(points), dtype=bool)
     step = max(1, _PIP_CHUNK // max(1, len(x0)))
     with np.errstate(all="ignore"):  # only degenerate (non-finite) input gets here with NaN
@@ -149,13 +149,12 @@ def _crossings_odd(
 _U8 = np.ctypeslib.ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS")
 
 
-def _crossings_odd_native(lib, points, x0, y0, x1, y1) -> np.ndarray:
-    """:func:`_crossings_odd` in C: the same arithmetic, no (points x edges) temporaries."""
-    fn = lib.sm_crossings_odd
-    if fn.argtypes is None:
-        i64, f64 = ctypes.c_int64, native.F64
-        fn.restype = None
-        fn.argtypes = [f64, f64, i64, f64, f64, f64, f64, i64, _U8]  # last: the attribute tested
+def _crossings_odd_native(points, x0, y0, x1, y1) -> np.ndarray | None:
+    """:func:`_crossings_odd` in C: the same arithmetic, no (points x edges) temporaries; None without it."""
+    i64, f64 = ctypes.c_int64, native.F64
+    fn = native.kernel("sm_crossings_odd", None, [f64, f64, i64, f64, f64, f64, f64, i64, _U8])
+    if fn is None:
+        return None
     pts = np.asarray(points, dtype=np.float64)
     px, py = np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1])
     edges = [np.ascontiguousarray(a, dtype=np.float64) for a in (x0, y0, x1, y1)]
@@ -164,12 +163,14 @@ def _crossings_odd_native(lib, points, x0, y0, x1, y1) -> np.ndarray:
     return out.view(bool)
 
 
-def _in_ring_native(lib, points, polygon) -> np.ndarray:
-    """All edges of the ring tested in C, its vertices read in place."""
-    fn = lib.sm_points_in_ring
-    if fn.argtypes is None:
-        fn.restype = None
-        fn.argtypes = [native.F64, ctypes.c_int64, native.F64, ctypes.c_int64, _U8]  # last: the attribute tested
+def _in_ring_native(points, polygon) -> np.ndarray | None:
+    """All edges of the ring tested in C, its vertices read in place; None without the kernel or for
+    input that is not two (n, 2) arrays."""
+    if not (np.ndim(points) == 2 and np.shape(points)[1] == 2 and np.ndim(polygon) == 2 and np.shape(polygon)[1] == 2):
+        return None
+    fn = native.kernel("sm_points_in_ring", None, [native.F64, ctypes.c_int64, native.F64, ctypes.c_int64, _U8])
+    if fn is None:
+        return None
     pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
     ring = np.ascontiguousarray(polygon, dtype=np.float64)
     out = np.zeros(pts.shape[0], dtype=np.uint8)

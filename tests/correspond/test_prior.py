@@ -59,7 +59,8 @@ def test_open_alignment_fits_rotation():
 
 # --------------------------------------------------------------------------- the orientation rule
 import shapemorph  # noqa: E402
-from shapemorph.correspond.prior import UPRIGHT_CONE_DEG, _alignment_costs, _elastic_distance  # noqa: E402
+from shapemorph.correspond.prior import UPRIGHT_CONE_DEG  # noqa: E402
+from shapemorph.correspond.turn_detail import alignment_costs as _alignment_costs, elastic_distance as _elastic_distance  # noqa: E402
 from shapemorph.correspond.prior import turn_evidence  # noqa: E402
 from shapemorph.errors import InvalidShapeError  # noqa: E402
 from shapemorph.geometry.normalise import normalise_invariant  # noqa: E402

@@ -15,7 +15,8 @@ import pytest
 from shapemorph.correspond import similarity
 from shapemorph.correspond.cost import correspondence_cost, feature_bounds
 from shapemorph.correspond.dp import cyclic_dp
-from shapemorph.correspond.match import _ensure_points, match_features
+from shapemorph.correspond.completion import ensure_points
+from shapemorph.correspond.match import match_features
 from shapemorph.correspond.similarity import _similarity_table, feature_similarity, similarity_table
 from shapemorph.examples import EXAMPLES, example_shape
 from shapemorph.geometry import normalise_for_matching
@@ -313,7 +314,7 @@ def test_paper_matcher_costs_on_the_bundled_shapes(numpy_path, pair):
     got = match_features(example_shape(pair[0]), example_shape(pair[1]), matcher="paper")
     src, tgt = got.source, got.target
     p, q = normalise_for_matching(src.points), normalise_for_matching(tgt.points)
-    idx1, idx2 = _ensure_points(got.source_features, p, True), _ensure_points(got.target_features, q, True)
+    idx1, idx2 = ensure_points(got.source_features, p, True), ensure_points(got.target_features, q, True)
     cost = correspondence_cost(p, idx1, q, idx2)
     want = numpy_path(correspondence_cost, p, idx1, q, idx2)
     np.testing.assert_allclose(cost, want, rtol=RTOL, atol=1e-12)

@@ -195,7 +195,7 @@ def _blob(rng, centre, radius, n):
 
 @pytest.mark.parametrize("rotation", ["auto", "none", "free"])
 def test_shape_term_is_global_alignment_residual_bit_for_bit(rotation):
-    from shapemorph.correspond.contours import _N_SAMPLES, _ccw
+    from shapemorph.correspond.contour_cost import N_SAMPLES as _N_SAMPLES, ccw as _ccw
     from shapemorph.correspond.prior import global_alignment
 
     rng = np.random.default_rng(3)
@@ -247,12 +247,12 @@ def _all_edges_distance(points, rings):
 
 @pytest.mark.parametrize("seed,tree,nearest", [(0, False, 16), (1, True, 16), (2, True, 2), (3, True, 1)])
 def test_distance_to_boundary_equals_the_all_edges_minimum(seed, tree, nearest, monkeypatch):
-    from shapemorph.correspond.contours import _distance_to_boundary, _inside_body
+    from shapemorph.correspond.body_point import _distance_to_boundary, _inside_body
     from shapemorph.geometry.nesting import points_in_polygon
 
     if tree:  # the k-d tree path, with few nearest points so that ball queries are needed too
-        monkeypatch.setattr("shapemorph.correspond.contours._DISTANCE_CHUNK", 0)
-        monkeypatch.setattr("shapemorph.correspond.contours._NEAREST", nearest)
+        monkeypatch.setattr("shapemorph.correspond.body_point._DISTANCE_CHUNK", 0)
+        monkeypatch.setattr("shapemorph.correspond.body_point._NEAREST", nearest)
 
     rng = np.random.default_rng(seed)
     # Very uneven edges: a long straight side next to finely sampled curves.
@@ -312,7 +312,7 @@ def test_a_thousand_contours_match_quickly_and_as_built():
 
 def _point_inside_body_reference(shape, outer, near):
     """The grid search written out over every grid point and every edge."""
-    from shapemorph.correspond.contours import _GRID
+    from shapemorph.correspond.body_point import _GRID
     from shapemorph.geometry.nesting import points_in_polygon
 
     rings = [shape.contours[outer]] + [shape.contours[h] for h in shape.holes_of(outer)]

@@ -37,13 +37,21 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
-from scipy.spatial import cKDTree
 
-from shapemorph.correspond.prior import check_rotation, choose_offsets, cone_projection, global_alignment
-from shapemorph.errors import InvalidShapeError
-from shapemorph.geometry.nesting import points_in_polygon
+from shapemorph.correspond.body_point import body_point_finder, body_rings, point_inside_body
+from shapemorph.correspond.contour_cost import (
+    N_SAMPLES,
+    ContourMatchParams,
+    ccw,
+    centre,
+    contour_cost,
+    contour_features,
+    open_curve_cost,
+    pair_cost,
+)
+from shapemorph.correspond.prior import cone_projection, global_alignment
 from shapemorph.geometry.arclength import resample_uniform
-from shapemorph.geometry.contour import area_centroid, orientation, signed_area
+from shapemorph.geometry.contour import area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
 from shapemorph.shape import Shape
 
@@ -56,55 +64,6 @@ __all__ = [
     "match_contours",
     "point_inside_body",
 ]
-
-_N_SAMPLES = 256  # arc-length samples per contour for the shape similarity
-_GRID = 96  # grid cells per side when searching a point inside a body
-_MAX_BOUNDARY = 512  # boundary vertices used for clearance
-# Contour pairs whose shape similarity is evaluated at once: 2,048 x _N_SAMPLES complex
-# values (8 MiB) per array.
-_PAIR_CHUNK = 2048
-# Clearance: (point, edge) pairs measured all at once below this, else via a k-d tree
-# and the _NEAREST tree points nearest to each point.
-_DISTANCE_CHUNK = 1 << 20
-_NEAREST = 16
-
-
-@dataclass(frozen=True)
-class ContourMatchParams:
-    """Weights of the contour correspondence cost.
-
-    Attributes
-    ----------
-    position_weight : float
-        Weight of the centroid distance (normalised frame: bounding-box
-        diagonal 1).
-    size_weight : float
-        Weight of ``|log(s_i / s_j)|``, ``s`` the square root of the area.
-    shape_weight : float
-        Weight of the shape dissimilarity (global-alignment residual, in [0, 1]).
-    unmatched_cost : float
-        Cost of leaving one contour without a partner (it then vanishes or
-        appears).  A pair costing more than twice this is never made.
-    rotation : {"auto", "none", "free"}
-        Which reading of each contour pair the global alignment takes (see
-        :func:`~shapemorph.correspond.prior.global_alignment`), for the
-        shape term and for the whole-shape similarity; the same setting as
-        :attr:`~shapemorph.params.MatchParams.rotation`.
-    """
-
-    position_weight: float = 1.0
-    size_weight: float = 0.5
-    shape_weight: float = 1.0
-    unmatched_cost: float = 1.0
-    rotation: str = "auto"
-
-    def __post_init__(self) -> None:
-        for name in ("position_weight", "size_weight", "shape_weight"):
-            if not getattr(self, name) >= 0.0:
-                raise InvalidShapeError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if not self.unmatched_cost > 0.0:
-            raise InvalidShapeError(f"unmatched_cost must be positive, got {self.unmatched_cost}")
-        check_rotation(self.rotation)
 
 
 @dataclass(frozen=True)
@@ -157,114 +116,6 @@ class ContourCorrespondence:
         return [(p.source, p.target) for p in self.pairs]
 
 
-# --------------------------------------------------------------------------- geometry
-def _ccw(points: np.ndarray) -> np.ndarray:
-    return points if orientation(points) >= 0 else points[::-1]
-
-
-def _descriptors(shape: Shape) -> tuple[np.ndarray, np.ndarray]:
-    """Normalised centroids ``(n, 2)`` and sizes ``(n,)`` of the contours of a shape."""
-    lo, hi = shape.bounds
-    diag = float(np.hypot(*(hi - lo)))
-    centre = 0.5 * (lo + hi)
-    # In the normalised frame first: areas of a shape near 1e-200 in size would underflow.
-    unit = [(c - centre) / diag for c in shape.contours]
-    cents = np.array([area_centroid(u) for u in unit]).reshape(-1, 2)
-    sizes = np.sqrt(np.maximum([abs(signed_area(u)) for u in unit], 1e-300))
-    return cents, sizes
-
-
-@dataclass(frozen=True)
-class _ContourFeatures:
-    """What the pair cost needs of every contour of one shape, computed once.
-
-    ``spectra`` are the FFTs of the centred complex arc-length samples of each
-    contour (counter-clockwise) and ``energy`` their squared norms, exactly as
-    :func:`~shapemorph.correspond.prior.global_alignment` computes them; None
-    when the shape term is not used.
-    """
-
-    centroids: np.ndarray
-    sizes: np.ndarray
-    spectra: np.ndarray | None
-    energy: np.ndarray | None
-
-
-def _features(shape: Shape, with_shape: bool) -> _ContourFeatures:
-    cents, sizes = _descriptors(shape)
-    if not with_shape:
-        return _ContourFeatures(cents, sizes, None, None)
-    spectra = np.empty((shape.n_contours, _N_SAMPLES), dtype=np.complex128)
-    energy = np.empty(shape.n_contours)
-    # At the shape's unit size, by a power of two (exact, so the residuals are the same
-    # to the bit): squared norms of contours near 1e100 or 1e-100 would overflow or underflow.
-    lo, hi = shape.bounds
-    size = float(np.max(hi - lo))
-    exponent = -int(np.frexp(size)[1]) if np.isfinite(size) and size > 0.0 else 0
-    for k, c in enumerate(shape.contours):  # one resampling per contour, not per pair
-        z = resample_uniform(_ccw(c), True, _N_SAMPLES) @ np.array([1.0, 1.0j])
-        z = np.ldexp(z.real, exponent) + 1j * np.ldexp(z.imag, exponent)
-        z = z - z.mean()
-        energy[k] = float(np.vdot(z, z).real)
-        spectra[k] = np.fft.fft(z)
-    return _ContourFeatures(cents, sizes, spectra, energy)
-
-
-def _alignment_residuals(
-    fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray, rotation: str
-) -> np.ndarray:
-    """``global_alignment(..., rotation=rotation).residual`` of the contour pairs ``(i[k], j[k])``, vectorised.
-
-    The same readings (:func:`~shapemorph.correspond.prior.choose_offsets`)
-    on the same samples, so the values agree bit for bit.
-    """
-    out = np.empty(i.size)
-    for s in range(0, i.size, _PAIR_CHUNK):
-        a, b = i[s : s + _PAIR_CHUNK], j[s : s + _PAIR_CHUNK]
-        _, _, _, residual, _ = choose_offsets(fs.spectra[a], ft.spectra[b], fs.energy[a], ft.energy[b], rotation)
-        out[s : s + _PAIR_CHUNK] = residual
-    return out
-
-
-def _pair_cost(
-    fs: _ContourFeatures, ft: _ContourFeatures, i: np.ndarray, j: np.ndarray, params: ContourMatchParams
-) -> np.ndarray:
-    pos = np.linalg.norm(fs.centroids[i][:, None, :] - ft.centroids[j][None, :, :], axis=-1)
-    size = np.abs(np.log(fs.sizes[i][:, None] / ft.sizes[j][None, :]))
-    shape_term = np.zeros((i.size, j.size))
-    if params.shape_weight > 0.0 and i.size and j.size:
-        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size), params.rotation)
-        shape_term = pairs.reshape(i.size, j.size)
-    return params.position_weight * pos + params.size_weight * size + params.shape_weight * shape_term
-
-
-def contour_cost(
-    source: Shape,
-    target: Shape,
-    source_idx: Sequence[int],
-    target_idx: Sequence[int],
-    params: ContourMatchParams | None = None,
-) -> np.ndarray:
-    """Pair costs between some contours of two shapes.
-
-    Parameters
-    ----------
-    source, target : Shape
-    source_idx, target_idx : sequence of int
-        The contours compared.
-    params : ContourMatchParams, optional
-
-    Returns
-    -------
-    (len(source_idx), len(target_idx)) ndarray
-    """
-    params = params or ContourMatchParams()
-    with_shape = params.shape_weight > 0.0
-    i = np.asarray(source_idx, dtype=np.intp).reshape(-1)
-    j = np.asarray(target_idx, dtype=np.intp).reshape(-1)
-    return _pair_cost(_features(source, with_shape), _features(target, with_shape), i, j, params)
-
-
 def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, float]]:
     """Optimal assignment where each row or column may stay unmatched at ``unmatched_cost``."""
     n, m = cost.shape
@@ -295,14 +146,14 @@ def _fit_similarity(
     # depend on the order of the contours in the files.
     key = {i: tuple(area_centroid(source.contours[i])) for i, _ in pairs}
     for i, j in sorted(pairs, key=lambda p: key[p[0]]):
-        p, q = _ccw(source.contours[i]), _ccw(target.contours[j])
-        g = global_alignment(p, q, n_samples=_N_SAMPLES, rotation=rotation)
-        z = resample_uniform(p, True, _N_SAMPLES) @ np.array([1.0, 1.0j])
-        w = resample_uniform(q, True, _N_SAMPLES, offset=g.offset) @ np.array([1.0, 1.0j])
+        p, q = ccw(source.contours[i]), ccw(target.contours[j])
+        g = global_alignment(p, q, n_samples=N_SAMPLES, rotation=rotation)
+        z = resample_uniform(p, True, N_SAMPLES) @ np.array([1.0, 1.0j])
+        w = resample_uniform(q, True, N_SAMPLES, offset=g.offset) @ np.array([1.0, 1.0j])
         perim = float(np.abs(np.diff(np.append(z, z[0]))).sum())
         zs.append(z)
         ws.append(w)
-        wts.append(np.full(_N_SAMPLES, perim / _N_SAMPLES))
+        wts.append(np.full(N_SAMPLES, perim / N_SAMPLES))
         turned += 0.0 if g.upright else perim
     if zs:
         wt = np.concatenate(wts)
@@ -316,111 +167,6 @@ def _fit_similarity(
     scale = float(np.hypot(*(hi_t - lo_t)) / np.hypot(*(hi_s - lo_s)))
     shift = 0.5 * (lo_t + hi_t) - scale * 0.5 * (lo_s + hi_s)
     return ShapeSimilarity(scale, 0.0, (float(shift[0]), float(shift[1])))
-
-
-def _distance_to_boundary(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
-    """Distance from each point to the nearest edge of any ring.
-
-    Small problems measure every (point, edge) pair.  Larger ones use a k-d
-    tree over points spaced at most ``h`` (the mean edge length) along the
-    edges: the edge of a point's nearest tree point gives an upper bound
-    ``d``, and only edges with a tree point within ``d + h / 2`` can be
-    nearer; only those are measured.  Both give the minimum over all edges,
-    computed with the same arithmetic: about ``M log N`` work instead of ``M N``.
-    """
-    a = np.vstack(rings)
-    b = np.vstack([np.roll(r, -1, axis=0) for r in rings])
-    d = b - a
-    dd = np.maximum((d * d).sum(axis=1), 1e-300)
-    points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-
-    def exact(p: np.ndarray, e: np.ndarray) -> np.ndarray:
-        u = np.clip(((p - a[e]) * d[e]).sum(axis=-1) / dd[e], 0.0, 1.0)
-        return np.linalg.norm(p - (a[e] + u[..., None] * d[e]), axis=-1)
-
-    if len(points) * len(a) <= _DISTANCE_CHUNK:
-        return exact(points[:, None, :], np.arange(len(a))[None, :]).min(axis=1)
-    length = np.sqrt((d * d).sum(axis=1))
-    spacing = max(float(length.sum()) / len(a), 1e-300)
-    per_edge = np.maximum(1, np.ceil(length / spacing)).astype(np.intp)
-    owner = np.repeat(np.arange(len(a)), per_edge)
-    step = np.arange(owner.size) - np.repeat(np.cumsum(per_edge) - per_edge, per_edge)
-    tree = cKDTree(a[owner] + ((step + 0.5) / per_edge[owner])[:, None] * d[owner])
-    k = min(_NEAREST, owner.size)
-    reach, nearest = tree.query(points, k=k)
-    reach, nearest = reach.reshape(len(points), k), nearest.reshape(len(points), k)
-    out = exact(points[:, None, :], owner[nearest]).min(axis=1)
-    extent = float(np.abs(a).max()) + float(np.abs(points).max())
-    radius = (exact(points, owner[nearest[:, 0]]) + 0.5 * spacing) * (1.0 + 1e-9) + 1e-12 * extent
-    # Where the k-th nearest tree point is still within the radius, more edges may be nearer.
-    for i in np.flatnonzero((reach[:, -1] <= radius) & (k < owner.size)):
-        e = owner[np.asarray(tree.query_ball_point(points[i], radius[i]), dtype=np.intp)]
-        out[i] = min(out[i], float(exact(points[i], e).min()))
-    return out
-
-
-def _inside_body(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
-    """Whether each point lies inside ``rings[0]`` and outside every other ring.
-
-    Only points within (a slightly padded) bounding box of a hole are tested
-    against it; outside the box the crossing test cannot find it odd.
-    """
-    inside = points_in_polygon(points, rings[0])
-    for r in rings[1:]:
-        lo, hi = r.min(axis=0), r.max(axis=0)
-        pad = 1e-6 * float(np.max(hi - lo)) + 1e-9 * float(np.abs(r).max())
-        test = inside & np.all((points >= lo - pad) & (points <= hi + pad), axis=1)
-        if test.any():
-            inside[test] = ~points_in_polygon(points[test], r)
-    return inside
-
-
-def _body_rings(shape: Shape, outer: int, holes: Sequence[int]) -> list[np.ndarray]:
-    rings = [shape.contours[outer]] + [shape.contours[h] for h in holes]
-    return [r if len(r) <= _MAX_BOUNDARY else resample_uniform(r, True, _MAX_BOUNDARY) for r in rings]
-
-
-def _body_point_finder(rings: list[np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
-    """A function ``near -> point`` for :func:`point_inside_body` on one body.
-
-    The grid, its inside test and its clearances are computed once, so that
-    many holes shrinking into one body cost one grid between them.
-    """
-    lo, hi = rings[0].min(axis=0), rings[0].max(axis=0)
-    u = (np.arange(_GRID) + 0.5) / _GRID
-    gx, gy = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
-    grid = np.column_stack([gx.ravel(), gy.ravel()])
-    grid = grid[_inside_body(grid, rings)]
-    grid_clearance = _distance_to_boundary(grid, rings) if len(grid) else np.zeros(0)
-
-    def find(near: np.ndarray) -> np.ndarray:
-        near = np.asarray(near, dtype=np.float64)
-        if _inside_body(near[None], rings)[0]:
-            cand = np.vstack([grid, near[None]])
-            clearance = np.append(grid_clearance, _distance_to_boundary(near[None], rings))
-        else:
-            cand, clearance = grid, grid_clearance
-        if cand.shape[0] == 0:  # a sliver thinner than the grid: its vertex mean
-            return rings[0].mean(axis=0)
-        ok = clearance >= 0.5 * clearance.max()
-        if ok[-1] and np.allclose(cand[-1], near):
-            return cand[-1].copy()
-        good = cand[ok]
-        return good[np.argmin(np.linalg.norm(good - near, axis=1))].copy()
-
-    return find
-
-
-def point_inside_body(shape: Shape, outer: int, near: np.ndarray, exclude: Sequence[int] = ()) -> np.ndarray:
-    """A point well inside one body of ``shape``, near ``near``.
-
-    The body is outer contour ``outer`` minus its holes (except those in
-    ``exclude``).  Among grid points whose distance to the body's boundary is
-    at least half the largest such distance, the one nearest to ``near`` is
-    returned; ``near`` itself if it qualifies.
-    """
-    holes = [h for h in shape.holes_of(outer) if h not in exclude]
-    return _body_point_finder(_body_rings(shape, outer, holes))(near)
 
 
 # --------------------------------------------------------------------------- matching
@@ -487,11 +233,11 @@ def match_contours(
     fixed_t = {j for _, j in given}
     pair_of: dict[int, tuple[int, float]] = {i: (j, 0.0) for i, j in given if i >= 0}
     with_shape = params.shape_weight > 0.0
-    feat_s, feat_t = _features(source, with_shape), _features(target, with_shape)
+    feat_s, feat_t = contour_features(source, with_shape), contour_features(target, with_shape)
     holes_s, holes_t = _holes_by_outer(source), _holes_by_outer(target)
 
     def assign(idx_s: list[int], idx_t: list[int]) -> None:
-        cost = _pair_cost(feat_s, feat_t, np.asarray(idx_s, np.intp), np.asarray(idx_t, np.intp), params)
+        cost = pair_cost(feat_s, feat_t, np.asarray(idx_s, np.intp), np.asarray(idx_t, np.intp), params)
         for a, b, c in _assign(cost, params.unmatched_cost):
             pair_of[idx_s[a]] = (idx_t[b], c)
 
@@ -501,7 +247,7 @@ def match_contours(
     free_t = [j for j in target.outers if j not in fixed_t]
     assign(free_s, free_t)
     if free_s and free_t and not any(source.closed[i] and not source.holes[i] for i in pair_of):
-        cost = _pair_cost(feat_s, feat_t, np.asarray(free_s, np.intp), np.asarray(free_t, np.intp), params)
+        cost = pair_cost(feat_s, feat_t, np.asarray(free_s, np.intp), np.asarray(free_t, np.intp), params)
         a, b = np.unravel_index(int(np.argmin(cost)), cost.shape)
         pair_of[free_s[a]] = (free_t[b], float(cost[a, b]))
     outer_match = {i: j for i, (j, _) in pair_of.items() if j >= 0 and not source.holes[i]}
@@ -516,7 +262,7 @@ def match_contours(
     open_s = [i for i in source.open_curves if i not in fixed_s]
     open_t = [j for j in target.open_curves if j not in fixed_t]
     if open_s and open_t:
-        cost = _open_curve_cost(source, target, open_s, open_t, params)
+        cost = open_curve_cost(source, target, open_s, open_t, params)
         for a, b, c in _assign(cost, params.unmatched_cost):
             pair_of[open_s[a]] = (open_t[b], c)
     matched = [(i, j) for i, (j, _) in pair_of.items() if j >= 0]
@@ -528,7 +274,7 @@ def match_contours(
 
     def inside_body(side: str, shape: Shape, outer: int, holes: dict[int, list[int]], near: np.ndarray):
         if (side, outer) not in finders:
-            finders[side, outer] = _body_point_finder(_body_rings(shape, outer, holes.get(outer, ())))
+            finders[side, outer] = body_point_finder(body_rings(shape, outer, holes.get(outer, ())))
         return finders[side, outer](near)
 
     def vanishing_point(shape: Shape, k: int, matched_outer: dict[int, int], other: Shape,
@@ -541,7 +287,7 @@ def match_contours(
             return inside_body(other_side, other, matched_outer[parent], other_holes, near)
         # An outer contour or an open curve, or a hole going with its unmatched outer contour.
         owner = parent if shape.holes[k] else k
-        return to_other(_centre(shape, owner))
+        return to_other(centre(shape, owner))
 
     pairs = []
     for i in range(source.n_contours):
@@ -566,28 +312,3 @@ def _holes_by_outer(shape: Shape) -> dict[int, list[int]]:
         if p >= 0:
             out.setdefault(p, []).append(k)
     return out
-
-
-def _centre(shape: Shape, k: int) -> np.ndarray:
-    """Area centroid of a closed contour, vertex mean of an open curve."""
-    c = shape.contours[k]
-    return area_centroid(c) if shape.closed[k] else c.mean(axis=0)
-
-
-def _open_curve_cost(
-    source: Shape, target: Shape, idx_s: list[int], idx_t: list[int], params: ContourMatchParams
-) -> np.ndarray:
-    """Pair costs of open curves: centroid distance and log length ratio, in each shape's normalised frame."""
-
-    def describe(shape: Shape, idx: list[int]) -> tuple[np.ndarray, np.ndarray]:
-        lo, hi = shape.bounds
-        diag = float(np.hypot(*(hi - lo))) or 1.0
-        centres = np.array([(_centre(shape, k) - 0.5 * (lo + hi)) / diag for k in idx])
-        lengths = np.array([np.linalg.norm(np.diff(shape.contours[k], axis=0), axis=1).sum() / diag for k in idx])
-        return centres, np.maximum(lengths, 1e-300)
-
-    cs, ls = describe(source, idx_s)
-    ct, lt = describe(target, idx_t)
-    pos = np.linalg.norm(cs[:, None, :] - ct[None, :, :], axis=-1)
-    size = np.abs(np.log(ls[:, None] / lt[None, :]))
-    return params.position_weight * pos + params.size_weight * size

@@ -33,9 +33,6 @@ __all__ = [
 ]
 
 N_SAMPLES = 256  # arc-length samples per contour for the shape similarity
-# Contour pairs whose shape similarity is evaluated at once: 2,048 x N_SAMPLES complex
-# values (8 MiB) per array.
-_PAIR_CHUNK = 2048
 
 
 @dataclass(frozen=True)
@@ -77,6 +74,11 @@ class ContourMatchParams:
 
 
 # --------------------------------------------------------------------------- geometry
+# Contour pairs whose shape similarity is evaluated at once: 2,048 x N_SAMPLES complex
+# values (8 MiB) per array.
+_PAIR_CHUNK = 2048
+
+
 def ccw(points: np.ndarray) -> np.ndarray:
     """The closed contour wound counter-clockwise."""
     return points if orientation(points) >= 0 else points[::-1]

@@ -135,26 +135,12 @@ def cyclic_dp(cost: np.ndarray) -> tuple[float, np.ndarray]:
 
 
 def open_dp(cost: np.ndarray) -> tuple[float, np.ndarray]:
-    """Best monotone many-to-one correspondence with pinned endpoints.
+    """Best monotone many-to-one correspondence with pinned endpoints, for open curves.
 
     The path runs from ``(0, 0)`` to ``(N1 - 1, N2 - 1)`` with moves E, S and
-    SE (Sederberg & Greenwood 1992); used for open curves.
-
-    Parameters
-    ----------
-    cost : (N1, N2) array_like
-
-    Returns
-    -------
-    total : float
-        Sum of the node costs along the path.
-    path : (K, 2) ndarray of int
-        The ``(i, j)`` pairs in path order.
-
-    Raises
-    ------
-    InvalidShapeError
-        If ``cost`` is not a non-empty, finite 2-D array.
+    SE (Sederberg & Greenwood 1992).  Takes ``cost`` and returns
+    ``(total, path)`` as :func:`cyclic_dp` does (``path`` from ``(0, 0)``,
+    every pair once); raises :class:`InvalidShapeError` on the same inputs.
     """
     c = _as_cost(cost)
     n1, n2 = c.shape

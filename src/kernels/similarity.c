@@ -420,24 +420,9 @@ enum { N_ARRAYS = 11 };
  *
  * The caller validates the bounds.  Returns 0; 1 if out of memory, 2 if a
  * feature is too long, 3 if a coordinate, a length or its reciprocal is not
- * finite (the numpy path then decides). */
-SM_EXPORT int64_t sm_similarity_moments_masked(const double *pts1, int64_t n1,
-                                               const int64_t *bounds1, int64_t f1,
-                                               const double *pts2, int64_t n2,
-                                               const int64_t *bounds2, int64_t f2, int64_t closed,
-                                               double refine_rel, double degenerate_rel,
-                                               const int8_t *need, double *out);
-
-SM_EXPORT int64_t sm_similarity_moments(const double *pts1, int64_t n1, const int64_t *bounds1,
-                                        int64_t f1, const double *pts2, int64_t n2,
-                                        const int64_t *bounds2, int64_t f2, int64_t closed,
-                                        double refine_rel, double degenerate_rel, double *out) {
-    return sm_similarity_moments_masked(pts1, n1, bounds1, f1, pts2, n2, bounds2, f2, closed,
-                                        refine_rel, degenerate_rel, NULL, out);
-}
-
-/* sm_similarity_moments for the pairs with need[f * F2 + g] != 0 only (need NULL: all);
- * S_zw and E_res of the other pairs are NaN. */
+ * finite (the numpy path then decides).  Only the pairs with
+ * need[f * F2 + g] != 0 are computed (need NULL: all); S_zw and E_res of the
+ * others are NaN. */
 SM_EXPORT int64_t sm_similarity_moments_masked(const double *pts1, int64_t n1,
                                                const int64_t *bounds1, int64_t f1,
                                                const double *pts2, int64_t n2,

@@ -6,7 +6,10 @@ path with the same results (bit for bit, except the similarity table and the
 frames, which agree to rounding).  The kernels are plain C functions called
 through :mod:`ctypes`, each looked up with :func:`kernel` by the one function
 of its module that chooses between it and the numpy twin.  Set
-``SHAPEMORPH_NATIVE=0`` to use the numpy paths.
+``SHAPEMORPH_NATIVE=0`` to use the numpy paths, or
+``SHAPEMORPH_NATIVE_OFF=ipan,align`` to switch off some kernels by the name
+of their C file (:data:`KERNELS`; ``benchmarks/kernel_speed.py`` measures
+each).
 """
 
 from __future__ import annotations
@@ -17,13 +20,41 @@ import os
 
 import numpy as np
 
-__all__ = ["available", "kernel", "library"]
+__all__ = ["KERNELS", "available", "kernel", "library"]
 
 # Must equal SM_KERNELS_ABI in src/kernels/kernels.h.
 _ABI = 1
 
 F64 = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
 I64 = np.ctypeslib.ndpointer(dtype=np.int64, flags="C_CONTIGUOUS")
+
+
+# The kernels by C file (src/kernels/NAME.c), with the prefixes of their entry points.
+KERNELS = {
+    "align": ("sm_align_",),
+    "frames": ("sm_feature_frames",),
+    "intrinsic": ("sm_intrinsic_",),
+    "ipan": ("sm_ipan_",),
+    "nesting": ("sm_crossings_odd", "sm_points_in_ring"),
+    "similarity": ("sm_similarity_",),
+}
+
+
+class _Without:
+    """The loaded library with some kernels hidden (``SHAPEMORPH_NATIVE_OFF``): their callers use numpy."""
+
+    def __init__(self, lib: ctypes.CDLL, prefixes: tuple[str, ...]) -> None:
+        self._lib, self._prefixes = lib, prefixes
+
+    def __getattr__(self, name: str):
+        if name.startswith(self._prefixes):
+            raise AttributeError(name)
+        return getattr(self._lib, name)
+
+
+def _switched_off() -> tuple[str, ...]:
+    names = os.environ.get("SHAPEMORPH_NATIVE_OFF", "").replace(" ", "").split(",")
+    return tuple(p for name in names for p in KERNELS.get(name, ()))
 
 
 def _load() -> ctypes.CDLL | None:
@@ -42,7 +73,8 @@ def _load() -> ctypes.CDLL | None:
             return None
     except (OSError, AttributeError):
         return None
-    return lib
+    off = _switched_off()
+    return _Without(lib, off) if off else lib
 
 
 _LIB = _load()

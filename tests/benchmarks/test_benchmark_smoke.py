@@ -26,6 +26,7 @@ SCRIPTS = {
     "batch_speed.py": "test_batch_speed_quick",
     "compare_speed.py": "test_compare_speed_quick",
     "inbetween.py": "test_inbetween_quick",
+    "kernel_speed.py": "test_kernel_speed_quick",
     "match_quality.py": "test_match_quality_quick",
     "quality.py": "test_quality_quick",
     "read_limits.py": "test_read_limits_quick",
@@ -136,6 +137,20 @@ def test_speed_quick(tmp_path):
     assert {r["noise"] for r in doc["stages"]} == {0.0, 0.01}
     sn = doc["setup_smooth_noisy"]
     assert sn["smooth_ms"] > 0 and abs(sn["noisy_over_smooth"] - sn["noisy_ms"] / sn["smooth_ms"]) < 1e-12
+
+
+def test_kernel_speed_quick(tmp_path):
+    from shapemorph import native
+
+    proc = _run("kernel_speed.py", "--out", str(tmp_path), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((tmp_path / "kernel_speed.json").read_text())
+    configs = {"all on", "all off", *(f"without {k}" for k in native.KERNELS)}
+    assert set(doc["ratios"]) == configs
+    keys = set(doc["all_on_ms"])
+    assert {"set-up 200 smooth", "set-up 200 noisy", "100 frames 200 intrinsic"} <= keys
+    assert all(set(r) == keys and all(v > 0 for v in r.values()) for r in doc["ratios"].values())
+    assert all(v == 1.0 for v in doc["ratios"]["all on"].values())
 
 
 def test_batch_speed_quick(tmp_path):

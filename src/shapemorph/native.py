@@ -33,7 +33,6 @@ I64 = np.ctypeslib.ndpointer(dtype=np.int64, flags="C_CONTIGUOUS")
 KERNELS = {
     "align": ("sm_align_",),
     "frames": ("sm_feature_frames",),
-    "intrinsic": ("sm_intrinsic_",),
     "ipan": ("sm_ipan_",),
     "nesting": ("sm_crossings_odd", "sm_points_in_ring"),
     "similarity": ("sm_similarity_",),

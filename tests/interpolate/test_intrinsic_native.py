@@ -1,10 +1,7 @@
-"""The compiled intrinsic interpolation against the numpy path.
+"""The compiled evaluation of the intrinsic interpolation (``src/kernels/frames.c``) against numpy.
 
-Set-up (``src/kernels/intrinsic.c``): every array it stores must be
-bit-identical (dtype, shape, read-only flag and every bit, signs of zero
-included), and so must the contours ``__call__`` reconstructs from them.
-Evaluation (``src/kernels/frames.c``): the same contours, feature ends and
-area moments to rounding, and the frame vertices exactly.
+The same contours, feature ends and area moments to rounding, and the frame
+vertices exactly, on one (numpy) set-up.
 """
 
 from __future__ import annotations
@@ -22,24 +19,14 @@ from shapemorph.interpolate.size import area_moments
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 CLOSINGS = ("similarity", "paper")
-KERNELS = ("sm_intrinsic_edges", "sm_intrinsic_turns", "sm_intrinsic_blend")
 
 
 @pytest.fixture
-def build(kernels, monkeypatch):
-    """``build(P, Q, anchors, closed, closing)`` -> (compiled, numpy) interpolators."""
-
-    def no_fallback(self, *args):
-        raise AssertionError("the compiled set-up declined")
+def build(kernels):
+    """``build(P, Q, anchors, closed, closing)`` -> the interpolator (the kernels required)."""
 
     def run(P, Q, anchors, closed=True, closing="similarity"):
-        with monkeypatch.context() as m:
-            m.setattr(FeatureInterpolator, "_edge_arrays", no_fallback)
-            got = FeatureInterpolator(P, Q, anchors, closed, closing=closing)
-        with monkeypatch.context() as m:
-            m.setattr(shapemorph.native, "_LIB", None)
-            want = FeatureInterpolator(P, Q, anchors, closed, closing=closing)
-        return got, want
+        return FeatureInterpolator(P, Q, anchors, closed, closing=closing)
 
     return run
 
@@ -51,15 +38,6 @@ def _assert_bits_equal(got: np.ndarray, want: np.ndarray, name: str) -> None:
     np.testing.assert_array_equal(
         np.ascontiguousarray(got).view(np.uint8), np.ascontiguousarray(want).view(np.uint8), err_msg=name
     )
-
-
-def _assert_same(got: FeatureInterpolator, want: FeatureInterpolator) -> None:
-    assert sorted(vars(got)) == sorted(vars(want))
-    for name, value in vars(want).items():
-        if isinstance(value, np.ndarray):
-            _assert_bits_equal(getattr(got, name), value, name)
-        else:
-            assert getattr(got, name) == value, name
 
 
 def _frame_sets(P: np.ndarray, Q: np.ndarray, anchors: np.ndarray, closed: bool, rng: np.random.Generator):
@@ -78,11 +56,9 @@ def _frame_sets(P: np.ndarray, Q: np.ndarray, anchors: np.ndarray, closed: bool,
 
 def _check(build, P, Q, anchors, closed, closing, rng=None) -> None:
     anchors = np.asarray(anchors, dtype=np.int64)
-    got, want = build(P, Q, anchors, closed, closing)
-    _assert_same(got, want)
+    got = build(P, Q, anchors, closed, closing)
     rng = np.random.default_rng(0) if rng is None else rng
     for ts, frames in _frame_sets(np.asarray(P, float), np.asarray(Q, float), anchors, closed, rng):
-        _assert_bits_equal(got(ts, frames), want(ts, frames), "contours")
         _check_frames_kernel(got, ts, frames, anchors)
 
 
@@ -273,23 +249,11 @@ class _Declining:
         return run
 
 
-@pytest.mark.parametrize("declining", KERNELS)
-def test_declining_kernel_falls_back_to_numpy(build, kernels, monkeypatch, declining):
-    """A kernel that declines after writing part of its output leaves no trace."""
-    rng = np.random.default_rng(11)
-    P, Q = _contour(rng, 80), _contour(rng, 80)
-    anchors = np.array([5, 30, 61])
-    got, want = build(P, Q, anchors)  # also sets the kernels' prototypes
-    monkeypatch.setattr(shapemorph.native, "_LIB", _Declining(kernels, declining))
-    _assert_same(FeatureInterpolator(P, Q, anchors), want)
-    _assert_same(got, want)
-
-
 @pytest.mark.parametrize("times", ["grid", "uneven"])
 def test_frames_kernel_over_many_frames(build, times):
     """Past the rows where directions are evaluated directly (every 32nd), and without a time grid."""
     src, tgt, fa = _benchmark_pair(1000)
-    got, _ = build(src, tgt, fa, True, "similarity")
+    got = build(src, tgt, fa, True, "similarity")
     if times == "grid":
         ts = np.linspace(0.0, 1.0, 100)
     else:
@@ -317,7 +281,7 @@ def test_declining_frames_kernel_falls_back_to_numpy(build, kernels, monkeypatch
     rng = np.random.default_rng(13)
     P, Q = _contour(rng, 80), _contour(rng, 80)
     anchors = np.array([5, 30, 61])
-    fe, _ = build(P, Q, anchors)
+    fe = build(P, Q, anchors)
     ts = np.linspace(0.0, 1.0, 9)
     frames = linear_frames(P[anchors], Q[anchors], ts)
     assert fe.evaluate_with_areas(ts, frames)[2] is not None  # the kernel runs (and has its prototype)

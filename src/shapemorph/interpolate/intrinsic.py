@@ -16,11 +16,11 @@ closing, one running sum along that axis places all vertices; for evenly
 spaced t the edge directions come from complex products (angle addition)
 rather than a cos and a sin per (t, edge).
 
-The per-edge set-up runs in compiled passes (``src/kernels/intrinsic.c``)
-where the kernels are built, with the same results bit for bit.  So does the
-evaluation with the default closing (``src/kernels/frames.c``): one pass per
-frame instead of a dozen over (T, E) arrays, the same results to rounding,
-and each feature starting exactly on its frame vertex.
+Where the kernels are built, the evaluation with the default closing runs
+in compiled code (``src/kernels/frames.c``): one pass per frame instead of a
+dozen over (T, E) arrays, the same results to rounding, and each feature
+starting exactly on its frame vertex.  (The per-edge set-up had a kernel
+too; ``benchmarks/kernel_speed.py`` found it no faster than numpy.)
 """
 
 from __future__ import annotations
@@ -292,10 +292,7 @@ class FeatureInterpolator:
         self._counts = np.diff(np.append(starts, n_edges))
         self._ia, self._ib = ia, ib
 
-        lib = native.library()
-        arrays = self._edge_arrays_native(lib, P, Q, anchors) if lib is not None else None
-        if arrays is None:
-            arrays = self._edge_arrays(P, Q, anchors)
+        arrays = self._edge_arrays(P, Q, anchors)
         (self._seg, self._L1, self._dL, self._arc1, self._darc, self._w_tweak, self._inc1, self._dinc,
          self._beta1, self._dbeta) = arrays
         for arr in (self._beta1, self._dbeta, self._L1, self._dL, self._arc1, self._darc, self._w_tweak,
@@ -335,47 +332,6 @@ class FeatureInterpolator:
         inc1 = np.where((arc1 > 0)[seg], L1 / np.where(arc1 > 0, arc1, 1.0)[seg], 1.0 / counts[seg])
         inc2 = np.where((arc2 > 0)[seg], L2 / np.where(arc2 > 0, arc2, 1.0)[seg], 1.0 / counts[seg])
         return seg, L1, L2 - L1, arc1, arc2 - arc1, w_tweak, inc1, inc2 - inc1, beta1, dbeta
-
-    def _edge_arrays_native(
-        self, lib: ctypes.CDLL, P: np.ndarray, Q: np.ndarray, anchors: np.ndarray
-    ) -> tuple[np.ndarray, ...] | None:
-        """:meth:`_edge_arrays` in three compiled passes; None where the kernel declines.
-
-        numpy computes the lengths and the turning angles between the passes:
-        its complex abs and arctan2 are CPU-specific SIMD code (a fused
-        multiply-add, SVML on AVX-512) that libm does not reproduce bit for bit.
-        """
-        if getattr(lib, "sm_intrinsic_edges", None) is None:
-            return None  # a build that predates these kernels
-        if lib.sm_intrinsic_edges.argtypes is None:
-            i64, i32, f64, idx = ctypes.c_int64, ctypes.c_int32, native.F64, native.I64
-            for fn in (lib.sm_intrinsic_edges, lib.sm_intrinsic_turns, lib.sm_intrinsic_blend):
-                fn.restype = ctypes.c_int64
-            lib.sm_intrinsic_turns.argtypes = [f64, f64, i64, i64, i32, f64, f64, f64, idx, i64, i64]
-            lib.sm_intrinsic_blend.argtypes = [f64, f64, idx, i64, i64]
-            # Last: the attribute tested above, so another thread finds the rest set.
-            lib.sm_intrinsic_edges.argtypes = [f64, f64, i64, i64, i32, f64]
-        starts, n, a0, closed = self._starts, self._n, self._a0, int(self.closed)
-        n_edges, n_feat = n if closed else n - 1, starts.shape[0]
-        # One block, no scratch (large temporaries cost page faults): rows L1, L2 -> dL,
-        # then the edge vectors -> the turning vectors' y and x rows (contiguous: a twice
-        # as fast arctan2 as on complex) -> w_tweak, inc1, dinc, beta1, and the turning
-        # angles -> dbeta, seg (as int64).
-        block = np.empty((8, n_edges))
-        edges = block[2:6]
-        if lib.sm_intrinsic_edges(P, Q, n, a0, closed, edges):
-            return None
-        lengths = np.abs(edges.reshape(2, -1).view(np.complex128), out=block[:2])
-        arcs = np.add.reduceat(lengths, starts, axis=1)
-        zP, zQ = P.view(np.complex128)[:, 0], Q.view(np.complex128)[:, 0]
-        axes = np.ascontiguousarray(self._set_axes(np.stack([zP[anchors], zQ[anchors]]), arcs))
-        if lib.sm_intrinsic_turns(P, Q, n, a0, closed, block, axes.view(np.float64), arcs, starts, n_edges, n_feat):
-            return None
-        np.arctan2(block[2:4], block[4:6], out=block[6:])
-        if lib.sm_intrinsic_blend(block, arcs, starts, n_edges, n_feat):
-            return None
-        L1, dL, w_tweak, inc1, dinc, beta1, dbeta = block[:7]
-        return block[7].view(np.int64), L1, dL, arcs[0], arcs[1] - arcs[0], w_tweak, inc1, dinc, beta1, dbeta
 
     def _set_axes(self, frame: np.ndarray, arcs: np.ndarray) -> np.ndarray:
         """Set the features' degenerate flags and frame axes; return their (2, F) unit x axes.

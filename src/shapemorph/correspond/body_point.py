@@ -84,6 +84,7 @@ def _inside_body(points: np.ndarray, rings: list[np.ndarray]) -> np.ndarray:
 
 
 def body_rings(shape: Shape, outer: int, holes: Sequence[int]) -> list[np.ndarray]:
+    """The outline and holes of a body, each at most ``_MAX_BOUNDARY`` vertices."""
     rings = [shape.contours[outer]] + [shape.contours[h] for h in holes]
     return [r if len(r) <= _MAX_BOUNDARY else resample_uniform(r, True, _MAX_BOUNDARY) for r in rings]
 

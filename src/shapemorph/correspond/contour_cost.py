@@ -113,6 +113,7 @@ class ContourFeatures:
 
 
 def contour_features(shape: Shape, with_shape: bool) -> ContourFeatures:
+    """What :func:`pair_cost` needs of every contour of ``shape`` (spectra only ``with_shape``)."""
     cents, sizes = _descriptors(shape)
     if not with_shape:
         return ContourFeatures(cents, sizes, None, None)
@@ -151,6 +152,7 @@ def _alignment_residuals(
 def pair_cost(
     fs: ContourFeatures, ft: ContourFeatures, i: np.ndarray, j: np.ndarray, params: ContourMatchParams
 ) -> np.ndarray:
+    """Costs ``(len(i), len(j))`` of pairing source contours ``i`` with target contours ``j``."""
     pos = np.linalg.norm(fs.centroids[i][:, None, :] - ft.centroids[j][None, :, :], axis=-1)
     size = np.abs(np.log(fs.sizes[i][:, None] / ft.sizes[j][None, :]))
     shape_term = np.zeros((i.size, j.size))

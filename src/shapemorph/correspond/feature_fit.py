@@ -115,6 +115,7 @@ def fit_terms(theta: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 def fit_angle(a: np.ndarray) -> np.ndarray:
+    """The fit's rotation ``arg a`` in ``(-pi, pi]``."""
     theta = np.angle(a)
     # np.angle gives -pi for a negative real with a -0.0 imaginary part.
     return np.where(theta <= -np.pi, np.pi, theta)

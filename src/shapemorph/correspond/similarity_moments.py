@@ -68,6 +68,7 @@ def checked(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -> 
 
 
 def features(points: np.ndarray, bounds: np.ndarray, closed: bool, name: str) -> Features:
+    """The features ``bounds`` of one contour, validated and concatenated knot by knot."""
     pts, b = checked(points, bounds, closed, name)
     n = pts.shape[0]
     start = b[:, 0].astype(np.intp)

@@ -41,6 +41,7 @@ class Arms:
 
 
 def find_arms(walk: Walk, d_min: float, d_max: float, h: float) -> Arms:
+    """Where the admissible samples of every row's arm are; ``h`` is the grid step."""
     rows = np.arange(walk.pos.size)
     pos, end = walk.pos, walk.end
     s0 = walk.s[pos]

@@ -56,6 +56,7 @@ class Walk:
 
 
 def make_walk(points: np.ndarray, closed: bool) -> Walk:
+    """The :class:`Walk` of an (N, 2) polyline, both directions unrolled."""
     n = points.shape[0]
     blocks = np.stack([points, points[::-1]])
     ext = np.concatenate([blocks, blocks, blocks[:, :1]], axis=1) if closed else blocks

@@ -125,6 +125,7 @@ def contour_layout(
 
 
 def as_layout(layout: ContourLayout | None, n_vertices: int) -> ContourLayout:
+    """``layout``, or one closed contour, checked against the frames' row count."""
     if layout is None:
         return contour_layout(n_vertices)
     if layout.n_vertices != n_vertices:
@@ -133,6 +134,7 @@ def as_layout(layout: ContourLayout | None, n_vertices: int) -> ContourLayout:
 
 
 def as_frames(frames: ArrayLike) -> np.ndarray:
+    """``frames`` as a finite (T, M, 2) float array."""
     F = np.asarray(frames, dtype=np.float64)
     if F.ndim != 3 or F.shape[2] != 2 or F.shape[0] < 1 or F.shape[1] < 1:
         raise InvalidShapeError(f"frames must be a (T, M, 2) array, got shape {F.shape}")
@@ -149,11 +151,13 @@ def as_ragged(frames: ArrayLike) -> np.ndarray | list[np.ndarray]:
 
 
 def no_layout(layout: ContourLayout | None) -> None:
+    """Refuse a layout for frames whose vertex count changes."""
     if layout is not None:
         raise InvalidShapeError("frames whose vertex count changes must be one closed contour each (no layout)")
 
 
 def as_times(ts: ArrayLike, n_frames: int) -> np.ndarray:
+    """``ts`` as increasing finite times, one per frame."""
     t = np.asarray(ts, dtype=np.float64)
     if t.shape != (n_frames,) or not np.all(np.isfinite(t)):
         raise InvalidShapeError(f"ts must be {n_frames} finite times, got shape {t.shape}")

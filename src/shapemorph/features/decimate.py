@@ -17,10 +17,12 @@ __all__ = ["decimation", "edges"]
 # Vertices an arm may hold, walking from its vertex to the first one beyond d_max,
 # before the subset is thinned.  A smooth curve at the default budget holds about 45.
 _ARM_VERTICES = 64
-# Vertices whose arms are probed to measure crowding, and the longest run counted.
-_PROBES = 64
-_RUN_CAP = 16 * _ARM_VERTICES
-# The thinned subset keeps at least this many vertices.
+# Vertices whose arms are probed to measure crowding, and the longest run counted
+# (a subset is thinned by at most this over _ARM_VERTICES at a time).
+_PROBES = 16
+_RUN_CAP = 4 * _ARM_VERTICES
+# Thinning steps at most, and the vertices the thinned subset keeps at least.
+_THINNING_STEPS = 3
 _MIN_VERTICES = 64
 
 
@@ -34,23 +36,24 @@ def edges(points: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
     return seg, np.hypot(seg[:, 0], seg[:, 1])
 
 
-def _subset(
-    closed: bool, n_max: int, s: np.ndarray, total: float, seg: np.ndarray
-) -> np.ndarray:
-    """Original vertices nearest to ``3/4 n_max`` arc-length steps plus the ``n_max/4`` that turn most."""
-    n = s.size
-    n_uniform = max(3, (3 * n_max) // 4)
-    u = np.arange(n_uniform) * (total / n_uniform if closed else s[-1] / (n_uniform - 1))
-    near = np.clip(np.searchsorted(s, u), 1, n - 1)
-    near = np.where(np.abs(s[near - 1] - u) <= np.abs(s[near] - u), near - 1, near)
+def _turns(closed: bool, seg: np.ndarray) -> np.ndarray:
+    """Absolute turning angle at every vertex (the endpoints of an open curve: pi, so they stay)."""
     ex, ey = seg[:, 0], seg[:, 1]
     if closed:
         px, py, qx, qy = np.roll(ex, 1), np.roll(ey, 1), ex, ey
     else:
         px, py, qx, qy = ex[:-1], ey[:-1], ex[1:], ey[1:]
     turn = np.abs(np.arctan2(px * qy - py * qx, px * qx + py * qy))
-    if not closed:
-        turn = np.concatenate([[np.pi], turn, [np.pi]])  # keep the endpoints
+    return np.concatenate([[np.pi], turn, [np.pi]]) if not closed else turn
+
+
+def _subset(closed: bool, n_max: int, s: np.ndarray, total: float, turn: np.ndarray) -> np.ndarray:
+    """Original vertices nearest to ``3/4 n_max`` arc-length steps plus the ``n_max/4`` that turn most."""
+    n = s.size
+    n_uniform = max(3, (3 * n_max) // 4)
+    u = np.arange(n_uniform) * (total / n_uniform if closed else s[-1] / (n_uniform - 1))
+    near = np.clip(np.searchsorted(s, u), 1, n - 1)
+    near = np.where(np.abs(s[near - 1] - u) <= np.abs(s[near] - u), near - 1, near)
     keep = np.zeros(n, dtype=bool)
     keep[near] = True
     if n_max > n_uniform:
@@ -85,8 +88,9 @@ def decimation(
 
     The subset is the original vertices nearest to ``3/4 n_max`` arc-length
     steps plus the ``n_max/4`` that turn most, so corners survive.  Where its
-    arms hold more than 64 vertices on average (probed at 64 vertices), the
-    budget shrinks in proportion and the subset is chosen again.  ``seg`` and
+    arms hold more than 64 vertices on average (probed at 16 vertices), the
+    budget shrinks in proportion and the subset is chosen again (up to three
+    times).  ``seg`` and
     ``lengths`` are from :func:`edges`; ``d_max`` is the detection window's.
     """
     n = points.shape[0]
@@ -95,10 +99,12 @@ def decimation(
     s = np.zeros(n)
     np.cumsum(lengths[: n - 1], out=s[1:])
     total = s[-1] + (float(lengths[-1]) if closed else 0.0)
-    keep = _subset(closed, n_max, s, total, seg)
-    run = arm_run(points[keep], closed, d_max)
-    if run > _ARM_VERTICES:
-        smaller = max(_MIN_VERTICES, int(keep.size * _ARM_VERTICES / run))
-        if smaller < keep.size:
-            keep = _subset(closed, smaller, s, total, seg)
+    turn = _turns(closed, seg)
+    keep = _subset(closed, n_max, s, total, turn)
+    for _ in range(_THINNING_STEPS):
+        run = arm_run(points[keep], closed, d_max)
+        smaller = max(_MIN_VERTICES, int(keep.size * _ARM_VERTICES / run)) if run > _ARM_VERTICES else keep.size
+        if smaller >= keep.size:
+            break
+        keep = _subset(closed, smaller, s, total, turn)
     return keep

@@ -59,7 +59,7 @@ def _decimated(P):
 
 def test_noisy_dense_outline_is_thinned_until_its_arms_are_short():
     keep, run, full = _decimated(_star_outline(5000, 0.01))
-    assert full > 300  # the noise crowds every arm window
+    assert full > 3 * 64  # the noise crowds every arm window (the probe counts up to 256)
     assert 64 <= keep.size < 600
     assert run < 2 * 64
     assert np.all(np.diff(keep) > 0) and keep[-1] < 5000

@@ -21,37 +21,42 @@ one-part case):
 
 The baselines ``"linear"`` (vertex-wise) and ``"intrinsic"`` (Sederberg et
 al. 1993 on each whole contour) use the same correspondence.
+
+Why this module is long: it holds :class:`Morph`, the one object a user
+keeps, whose set-up joins the steps above and whose ``frames`` chooses
+between them; each step's algorithm lives in its own module, and what stays
+here is the bookkeeping of rows, units and lazily built parts that they share.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph import measures
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
-from shapemorph.correspond.align import align_vertices
-from shapemorph.errors import MatchingError
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
-from shapemorph.geometry.arclength import cumulative_length
+from shapemorph.errors import MatchingError
 from shapemorph.geometry.contour import Contour, area_centroid
-from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
+from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
     HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, unmatched_groups,
 )
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
-from shapemorph.interpolate.frame import FramePart, build_frame, frame_vertices, refine_edges
+from shapemorph.interpolate.frame import FramePart, build_frame
+from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
+from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.interpolate.straight import StraightPaths
 from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
-from shapemorph import measures
-from shapemorph.interpolate.intrinsic import FeatureInterpolator
-from shapemorph.interpolate.size import area_moments, size_factors
+from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
 
@@ -60,46 +65,6 @@ __all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morp
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
-_UNIT_EXPONENT = 64  # inputs beyond 2**64 (or below 2**-64) in size are matched scaled by a power of two
-
-
-@dataclass(frozen=True)
-class FrameLayout:
-    """How the rows of a frame split into contours.
-
-    Attributes
-    ----------
-    splits : tuple of int
-        Contour ``c`` is rows ``splits[c]:splits[c + 1]`` of every frame.
-    closed, holes : tuple of bool
-        Per contour.
-    parents : tuple of int
-        The outer contour (output index) of each hole; -1 otherwise.
-    """
-
-    splits: tuple[int, ...]
-    closed: tuple[bool, ...]
-    holes: tuple[bool, ...]
-    parents: tuple[int, ...]
-
-    @property
-    def n_contours(self) -> int:
-        """Contours per frame."""
-        return len(self.closed)
-
-    def contours(self, frame: np.ndarray) -> list[np.ndarray]:
-        """The contours of one ``(M, 2)`` frame (views)."""
-        return [frame[a:b] for a, b in zip(self.splits[:-1], self.splits[1:])]
-
-
-def checked_times(ts: ArrayLike) -> np.ndarray:
-    """Times as a ``(T,)`` float64 array; ValueError unless one-dimensional and within [0, 1]."""
-    ts = np.atleast_1d(np.asarray(ts, dtype=np.float64))
-    if ts.ndim != 1:
-        raise ValueError("ts must be a one-dimensional sequence of times")
-    if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
-        raise ValueError("times must lie in [0, 1]")
-    return ts
 
 
 def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex | np.ndarray) -> None:
@@ -114,30 +79,8 @@ def _affine_in_place(out: np.ndarray, scale: float | np.ndarray, shift: complex 
     z += shift
 
 
-def _aligned_similarity(corr: Correspondence) -> ShapeSimilarity:
-    """The least-squares similarity of the aligned source onto the aligned target, by arc length."""
-    al = corr.alignment
-    s = cumulative_length(al.source, corr.closed)
-    weight = np.diff(s) if corr.closed else np.append(np.diff(s), 0.0)
-    weight = 0.5 * (weight + np.roll(weight, 1))
-    fit = fit_similarity(al.source.view(np.complex128)[:, 0], al.target.view(np.complex128)[:, 0], weight)
-    return ShapeSimilarity.from_complex(*fit) if fit is not None else ShapeSimilarity(1.0, 0.0, (0.0, 0.0))
-
-
-def _unit_exponent(*shapes: Shape) -> int:
-    """``e`` such that the coordinates over ``2**e`` are near unit size; 0 if they already are.
-
-    Squared lengths and areas of shapes near 1e200 or 1e-200 would overflow
-    or underflow; scaling by a power of two is exact, so frames scaled back
-    keep the inputs' coordinates bit for bit.
-    """
-    largest = max(float(np.abs(c).max()) for shape in shapes for c in shape.contours)
-    e = int(np.frexp(largest)[1]) if np.isfinite(largest) and largest > 0.0 else 0
-    return e if abs(e) > _UNIT_EXPONENT else 0
-
-
-def _scaled(shape: Shape, exponent: int) -> Shape:
-    return shape.with_contours([np.ldexp(c, exponent) for c in shape.contours]) if exponent else shape
+def _in_frame(shape: Shape, frame: UnitFrame) -> Shape:
+    return shape if frame.identity else shape.with_contours([frame.to_unit(c) for c in shape.contours])
 
 
 def _blend(a: tuple | None, b: tuple | None, t: float) -> tuple | None:
@@ -220,23 +163,29 @@ class Morph:
         placed = place_pins(source, target, pins)
         if max(source.n_contours, target.n_contours) > 1:
             contour_pairs = merge_contour_pairs(contour_pairs, placed)
-        # Matched at a size where squares and areas stay finite: a power of two, exact.
-        self._exponent = _unit_exponent(source, target)
-        src, tgt = _scaled(placed.source, -self._exponent), _scaled(placed.target, -self._exponent)
-        pin_points = lambda i, j: np.ldexp(placed.points_on(i, j), -self._exponent)  # noqa: E731
+        # Matched near the origin and at a size where squares and areas stay finite (an exact
+        # shift and power of two, undone on every output): results as precise far off as at 0.
+        self._unit_frame = uf = UnitFrame.of(*placed.source.contours, *placed.target.contours)
+        self._exponent = uf.exponent
+        src, tgt = _in_frame(placed.source, uf), _in_frame(placed.target, uf)
+        pin_points = lambda i, j: uf.to_unit(placed.points_on(i, j))  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
             # contours' own correspondence.
             corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
-            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), _aligned_similarity(corr))
+            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), aligned_similarity(corr))
             self._sides = sides = cc.index_pairs
         else:
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
-            self.correspondences = tuple(self._match(src, tgt, params, pin_points))
-        holes, parents, closed = self._nesting(src, tgt)
-        self._aligned = self._aligned_parts(max_feature_rel, frame_spacing_rel)
+            self.correspondences = tuple(match_pairs(src, tgt, sides, cc.similarity, params, pin_points))
+        holes, parents, closed = nesting(src, tgt, sides)
+        spacing = None
+        if len(sides) > 1 and frame_spacing_rel is not None:
+            spacing = (frame_spacing_rel * self.source_shape.diagonal * 2.0 ** -self._exponent,
+                       frame_spacing_rel * self.target_shape.diagonal * 2.0 ** -self._exponent)
+        self._aligned, self._matched = aligned_parts(self.correspondences, spacing, max_feature_rel)
         centres = [None if i >= 0 and j >= 0 else
                    (area_centroid if closed[k] else lambda c: c.mean(axis=0))(self._own(k, src, tgt))
                    for k, (i, j) in enumerate(sides)]
@@ -262,64 +211,6 @@ class Morph:
         i, j = self._sides[k]
         return src.contours[i] if i >= 0 else tgt.contours[j]
 
-    def _nesting(self, src: Shape, tgt: Shape) -> tuple[tuple[bool, ...], tuple[int, ...], tuple[bool, ...]]:
-        out_of = ({i: k for k, (i, _) in enumerate(self._sides) if i >= 0},
-                  {j: k for k, (_, j) in enumerate(self._sides) if j >= 0})
-        holes, parents, closed = [], [], []
-        for i, j in self._sides:
-            shape, idx, lookup = (src, i, out_of[0]) if i >= 0 else (tgt, j, out_of[1])
-            holes.append(shape.holes[idx])
-            parents.append(lookup[shape.parents[idx]] if shape.holes[idx] else -1)
-            closed.append(shape.closed[idx])
-        return tuple(holes), tuple(parents), tuple(closed)
-
-    def _match(self, src: Shape, tgt: Shape, params: MatchParams, pin_points) -> list[Correspondence | None]:
-        """Feature correspondence of each contour pair, against the target brought back by the
-        whole-shape similarity, so that the matcher's least-rotation reading of a symmetric
-        part (a dot, a round counter) is the least rotation relative to the whole shape."""
-        sim = self.contours.similarity
-        out = []
-        for i, j in self._sides:
-            if i < 0 or j < 0:
-                out.append(None)
-                continue
-            P, Q = src.contour(i), tgt.contour(j)
-            if src.holes[i]:  # matched as counter-clockwise copies, turned back afterwards
-                P = Contour(P.points[::-1], True, P.input_index[::-1])
-                Q = Contour(Q.points[::-1], True, Q.input_index[::-1])
-            pq = pin_points(i, j)
-            pq[:, 1] = sim.inverse(pq[:, 1])
-            corr = match_features(P, Q.with_points(sim.inverse(Q.points)), params=params, pins=pq)
-            # Aligned again on the target itself: chord-length fractions do not change under a
-            # similarity, and the aligned target then holds its input vertices bit for bit.
-            out.append(replace(corr, target=Q, alignment=align_vertices(P.points, Q.points, corr.pairs,
-                                                                         closed=P.closed)))
-        return out
-
-    def _aligned_parts(self, max_rel: float | None, spacing_rel: float | None):
-        """Aligned contours and frame vertices of each pair, as the frame uses them."""
-        several = len(self._sides) > 1
-        spacing = None
-        if several and spacing_rel is not None:
-            spacing = (spacing_rel * self.source_shape.diagonal * 2.0 ** -self._exponent,
-                       spacing_rel * self.target_shape.diagonal * 2.0 ** -self._exponent)
-        parts = {}
-        self._matched: dict[int, np.ndarray] = {}
-        for k, corr in enumerate(self.correspondences):
-            if corr is None:
-                continue
-            al = corr.alignment
-            s, t, anchors = al.source, al.target, al.anchors
-            self._matched[k] = anchors
-            if spacing is not None:
-                s, t, anchors, origin = refine_edges(s, t, anchors, corr.closed, spacing)
-                self._matched[k] = np.flatnonzero(origin >= 0)[al.anchors]
-            anchors = frame_vertices(s, t, anchors, corr.closed, max_rel)
-            for a in (s, t, anchors):
-                a.setflags(write=False)
-            parts[k] = (s, t, anchors)
-        return parts
-
     def _exact_ends(self) -> tuple[np.ndarray, np.ndarray]:
         """The frames at t = 0 and 1 in the inputs' units: the aligned contours, points where none."""
         ends = (np.empty((self.n_vertices, 2)), np.empty((self.n_vertices, 2)))
@@ -336,7 +227,7 @@ class Morph:
                 rows = slice(splits[k], splits[k + 1])
                 ends[full][rows] = self._own_contours[k]
                 ends[empty][rows] = g.point
-        return tuple(np.ldexp(e, self._exponent) for e in ends) if self._exponent else ends
+        return tuple(self._unit_frame.from_unit(e, out=e) for e in ends)
 
     def _pin_row(self, pin: Pin) -> int:
         """The frame row whose ends are the pin's two points (both are vertices of the aligned contours)."""
@@ -508,8 +399,7 @@ class Morph:
         rows = self.frame_anchors
         if self._frame is not None:
             V = self._frame(ts)
-            out = V[:, : len(rows)] * self._scale + self._centre
-            return np.ldexp(out, self._exponent) if self._exponent else out
+            return self._unit_frame.from_unit(V[:, : len(rows)] * self._scale + self._centre)
         return linear_frames(self._ends[0][rows], self._ends[1][rows], ts)
 
     # -- evaluation ---------------------------------------------------------------
@@ -535,7 +425,7 @@ class Morph:
         out[ts == 1.0] = self._ends[1]
         return out
 
-    def report(self, ts: ArrayLike | None = None) -> "MorphReport":
+    def report(self, ts: ArrayLike | None = None) -> "measures.MorphReport":
         """In-between measures of this morph: spin, turning overshoot, crossings, folds, jerk.
 
         Parameters
@@ -708,14 +598,12 @@ class Morph:
             _affine_in_place(out, (k_fac * self._scale)[:, None], (shift[:, 0] + 1j * shift[:, 1])[:, None])
         else:
             _affine_in_place(out, self._scale, complex(self._centre[0], self._centre[1]))
-        if self._exponent:
-            np.ldexp(out, self._exponent, out=out)
-        return out
+        return self._unit_frame.from_unit(out, out=out)
 
     def _total_areas(self) -> tuple[float, float]:
         """Signed areas (holes subtracted) of the two ends at unit size."""
         ends = np.stack(self._ends)
-        unit = ((np.ldexp(ends, -self._exponent) if self._exponent else ends) - self._centre) / self._scale
+        unit = (self._unit_frame.to_unit(ends) - self._centre) / self._scale
         splits = self.layout.splits
         total = np.zeros(2)
         for k in range(self.n_contours):

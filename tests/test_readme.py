@@ -18,6 +18,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+import zipfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -69,10 +70,12 @@ TESTED = {
     ("Many morphs: `shapemorph batch`", 1): "test_batch_commands_on_the_manifest_of_the_readme",
     ("Many morphs: `shapemorph batch`", 2): "test_batch_from_python",
     ("Lottie", 0): "test_lottie_commands",
+    ("Lottie", 1): "test_dotlottie_command",
     ("Notebooks, shapely and the aligned pair", 0): "test_notebook_block",
     ("Notebooks, shapely and the aligned pair", 1): "test_shapely_block",
     ("Notebooks, shapely and the aligned pair", 2): "test_css_blend_of_the_aligned_pair_in_chromium",
     ("Notebooks, shapely and the aligned pair", 3): "test_align_commands",
+    ("manim", 0): "test_manim_block",
     ("Pins", 0): "test_pin_commands",
     ("Pins", 1): "test_pins_from_python",
     ("Keyframe chains", 0): "test_chain_commands",
@@ -159,6 +162,11 @@ def check_output(path: Path, argv: list[str]) -> None:
     name = path.name
     if name.endswith(".lottie.json"):
         anim = json.loads(path.read_text())
+        assert anim["layers"] and anim["fr"] > 0
+    elif name.endswith(".lottie"):  # dotLottie: the animation its manifest names
+        with zipfile.ZipFile(path) as zf:
+            (entry,) = json.loads(zf.read("manifest.json"))["animations"]
+            anim = json.loads(zf.read(f"animations/{entry['id']}.json"))
         assert anim["layers"] and anim["fr"] > 0
     elif name.endswith(".json"):
         data = json.loads(path.read_text())
@@ -318,6 +326,37 @@ def test_lottie_commands(tmp_path):
     assert len(sized["layers"]) == 2  # the shape and its background
     clear = json.loads((tmp_path / done[1][0][done[1][0].index("-o") + 1]).read_text())
     assert len(clear["layers"]) == 1
+
+
+def test_dotlottie_command(tmp_path):
+    [(argv, _)] = run_block(block("Lottie", 1).text, tmp_path)
+    out = tmp_path / argv[argv.index("-o") + 1]
+    with zipfile.ZipFile(out) as zf:
+        anim = json.loads(zf.read("animations/shapemorph.json"))
+    assert anim["fr"] == 30 and anim["op"] - anim["ip"] == 60  # --fps 30 --duration 2
+
+
+def test_manim_block(tmp_path, monkeypatch, missing):
+    """The manim scene of the README, rendered at manim's lowest quality: the morph, a second's wait, "OB"."""
+    try:
+        import av
+        import manim
+    except ImportError:
+        missing("manim is not installed (Debian: libpango1.0-dev libcairo2-dev pkg-config, "
+                "then pip install '.[manim]')")
+    text = block("manim").text
+    assert text.startswith("# letters.py; render with:  manim -ql letters.py Letters")
+    ns = exec_block(text, tmp_path, monkeypatch)
+    with manim.tempconfig({"quality": "low_quality", "media_dir": str(tmp_path), "disable_caching": True,
+                           "verbosity": "ERROR", "progress_bar": "none"}):
+        scene = ns["Letters"]()
+        scene.render()
+        with av.open(str(scene.renderer.file_writer.movie_file_path)) as movie:
+            frames = [f.to_ndarray(format="rgb24") for f in movie.decode(video=0)]
+    assert len(frames) == 2 * 15 + 15  # two seconds of morph and one of waiting, at 15 frames a second
+    yellow = np.array(manim.YELLOW.to_rgb()) * 255
+    last = frames[-1].reshape(-1, 3).astype(float)
+    assert (np.abs(last - yellow).max(axis=1) < 40).sum() > 2_000  # "OB", in yellow, at the end
 
 
 def test_notebook_block(tmp_path, monkeypatch):

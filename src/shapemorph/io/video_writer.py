@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import signal
 import subprocess
 import tempfile
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 from numpy.typing import ArrayLike
@@ -73,9 +74,11 @@ def _encode_mp4(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: Rend
             # The temporary name ends in ".part", so ffmpeg is told the container.
             "-movflags", "+faststart", "-f", "mp4", str(tmp),
         ]
-        proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log,
-                                start_new_session=True)
+        proc = None
         try:
+            with _interrupts_held():  # an interrupt while ffmpeg starts would leave it writing the file
+                proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log,
+                                        start_new_session=True)
             try:
                 for i, shape in enumerate(shapes):
                     image = render_frame(shape, drawing, even, background=background)
@@ -89,14 +92,35 @@ def _encode_mp4(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: Rend
                     proc.stdin.close()
             code = proc.wait()
         except BaseException:
-            proc.kill()
-            proc.wait()  # so nothing writes the file after it is removed
+            if proc is not None:
+                proc.kill()
+                proc.wait()  # so nothing writes the file after it is removed
             raise
         if code != 0:
             log.seek(0)
             lines = [ln.strip() for ln in log.read().decode(errors="replace").splitlines() if ln.strip()]
             reason = lines[-1] if lines else f"exit status {code}"
             raise OSError(f"the video encoder failed: {reason}")  # the writer names the output
+
+
+@contextlib.contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM held back for the block, delivered as it ends (where the platform allows).
+
+    Starting a process is not atomic: an interrupt between its fork and the
+    return of its handle would leave ffmpeg running in its own session,
+    writing the temporary file after the clean-up removed it.
+    """
+    held = {signal.SIGINT, signal.SIGTERM}
+    try:
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    except (AttributeError, OSError, ValueError):
+        previous = None
+    try:
+        yield
+    finally:
+        if previous is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 write_mp4 = frame_writer(_encode_mp4)

@@ -10,6 +10,10 @@ same vertices, and vertex k is one point throughout, so one animated path
 holds the whole chain.  A contour that vanishes in one segment stays a point
 after it; one that appears waits as a point before it.
 
+Far off the origin (or far from unit size) every segment works in one exact
+unit frame of all the keys (:mod:`~shapemorph.chain_frame`), so that a chain
+there gets the vertices and frames it gets at the origin.
+
 Timing.  Key ``k`` is reached at ``key_times[k]``.  With ``timing="smooth"``
 (default) the motion runs through the inner keys with continuous velocity:
 each segment's frames get a cubic Hermite correction, zero at both of its
@@ -27,7 +31,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph.chain_frame import unit_key, unit_pins, world_pin
 from shapemorph.geometry.refinement import compose_params, refined_params, rows_at
+from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.morph import FrameLayout, Morph, checked_times, morph
 from shapemorph.shape import Paint, Shape, as_shape
 
@@ -101,7 +107,12 @@ class Chain:
     key_times : ndarray
     timing : str
     segments : tuple of Morph
-        Segment k morphs key k (as segment k - 1 ends) into key k + 1.
+        Segment k morphs key k (as segment k - 1 ends) into key k + 1, in
+        the coordinates of ``unit_frame``.
+    unit_frame : UnitFrame
+        The exact shift and power-of-two scale the segments work in (the
+        identity for keys of ordinary size near the origin); frames and pins
+        are in the keys' own coordinates.
     layout : FrameLayout
     pins : tuple of (int, Pin)
         Each segment's pins, with ``row`` the chain row that holds them.
@@ -118,23 +129,26 @@ class Chain:
         self.key_times = _key_times(key_times, len(keys))
         self.key_times.setflags(write=False)
         seg_pins, seg_pairs = _per_segment(pins, n_seg, "pins"), _per_segment(contour_pairs, n_seg, "contour_pairs")
-        segments, origins, landed, source = [], [], [], keys[0]
+        self.unit_frame = uf = UnitFrame.of(*(c for key in keys for c in key.contours))
+        units = [unit_key(key, uf) for key in keys]
+        seg_pins = [unit_pins(p, uf) for p in seg_pins]
+        segments, origins, landed, source = [], [], [], units[0]
         file_index = list(range(keys[0].n_contours))  # file contour of each contour of the segment's source
         for s in range(n_seg):
             pairs = seg_pairs[s]
             if pairs is not None and s > 0:
                 where = {j: n for n, j in enumerate(file_index)}
                 pairs = [(where.get(i, -2) if i >= 0 else -1, j) for i, j in pairs]
-            m = morph(source, keys[s + 1], pins=seg_pins[s], contour_pairs=pairs, **options)
+            m = morph(source, units[s + 1], pins=seg_pins[s], contour_pairs=pairs, **options)
             segments.append(m)
             origins.append(file_index)
-            source, kept = _landing(m, keys[s + 1], keys[s + 1].pin_points)
+            source, kept = _landing(m, units[s + 1], units[s + 1].pin_points)
             landed.append(kept)
             file_index = [m.contour_pairs[k][1] for k in kept]
         self.segments = tuple(segments)
         self._kept = tuple(landed)  # per segment: its contour of each contour of the next key
         self._placements, self.layout, self._paints = self._place()
-        self.pins = tuple((s, replace(p, row=self._chain_row(s, p.row),
+        self.pins = tuple((s, replace(world_pin(p, uf), row=self._chain_row(s, p.row),
                                       source_contour=origins[s][p.source_contour]))
                           for s, m in enumerate(self.segments) for p in m.pins)
         self._velocities = self._key_velocities() if timing == "smooth" else None
@@ -292,7 +306,7 @@ class Chain:
                 start, end = self._velocities[s]
                 F += t * (1.0 - t) ** 2 * start + t * t * (t - 1.0) * end
             out[sel] = F
-        return out
+        return self.unit_frame.from_unit(out, out=out)
 
     def __call__(self, t: float) -> np.ndarray:
         """One frame, ``(M, 2)``."""

@@ -51,3 +51,80 @@ def test_the_unit_frame_is_the_identity_for_ordinary_shapes_and_exact_far_off():
     np.testing.assert_array_equal(frame.from_unit(unit), far)
     huge = UnitFrame.of(STAR * 2.0**100 + 2.0**120)
     assert huge.exponent > 0 and np.abs(huge.to_unit(STAR * 2.0**100 + 2.0**120)).max() < 4
+
+
+OFFSETS = (np.array([1e9, 1e9]), np.array([1e12, -1e12]), np.array([-3e12, -3e12]), np.array([-3e12, 5.0]))
+
+
+@pytest.mark.parametrize("timing", ["smooth", "hold"])
+def test_chain_at_offsets_up_to_1e12_agrees_with_the_chain_at_the_origin(timing):
+    # The segment after the first starts on the previous segment's aligned target, whose inserted
+    # vertices far off hold only the last bits of their coordinates: unless the whole chain works
+    # in one exact unit frame they no longer merge with the next key's vertices.
+    keys, ts = [STAR, HEART, STAR[::-1] * 0.75, HEART], np.linspace(0.0, 1.0, 13)
+    near = shapemorph.sequence(keys, timing=timing)
+    ref = near.frames(ts)
+    for offset in OFFSETS:
+        far = shapemorph.sequence([k + offset for k in keys], timing=timing)
+        assert [m.n_vertices for m in far.segments] == [m.n_vertices for m in near.segments]
+        frames = far.frames(ts)
+        assert frames.shape == ref.shape and np.isfinite(frames).all()
+        assert np.abs(frames - offset - ref).max() <= 1e-6 * SIZE
+        for t, key in zip(far.key_times, keys):  # every key's own vertices, bit for bit
+            assert {tuple(p) for p in key + offset} <= {tuple(p) for p in far(t)}
+
+
+def test_chain_pins_far_off_the_origin_hold_their_points():
+    pins = {0: [((0, 500), (0, -450))], 1: [((0, -450), (0, 500))]}
+    near = shapemorph.sequence([STAR, HEART, STAR], pins=pins)
+    offset = np.array([1e12, -3e12])
+    far_pins = {s: [(np.add(p, offset), np.add(q, offset)) for p, q in v] for s, v in pins.items()}
+    far = shapemorph.sequence([STAR + offset, HEART + offset, STAR + offset], pins=far_pins)
+    assert far.n_vertices == near.n_vertices
+    for (s, pin), (_, ref) in zip(far.pins, near.pins):
+        assert pin.row == ref.row
+        np.testing.assert_array_equal(np.subtract(pin.given_source, offset), ref.given_source)
+        t0, t1 = far.key_times[s], far.key_times[s + 1]
+        np.testing.assert_array_equal(far.frames([t0, t1])[:, pin.row], [pin.source, pin.target])
+        np.testing.assert_allclose(np.subtract(pin.source, offset), ref.source, atol=1e-6 * SIZE)
+    # The chain's own pins (Pin objects, in the keys' coordinates) given again pin the same rows.
+    again = shapemorph.sequence([STAR + offset, HEART + offset, STAR + offset],
+                                pins={s: [p for t, p in far.pins if t == s] for s in (0, 1)})
+    assert [p.row for _, p in again.pins] == [p.row for _, p in far.pins]
+    assert [(p.source, p.target) for _, p in again.pins] == [(p.source, p.target) for _, p in far.pins]
+
+
+def _frames(doc):
+    return np.array([np.concatenate([np.array(c) for c in f["contours"]]) for f in doc["frames"]])
+
+
+def test_commands_far_off_the_origin_write_what_they_write_at_the_origin(tmp_path):
+    # morph (a chain, pinned by coordinates), batch (a chain and a pair) and align, at 0 and at 1e12.
+    import json
+
+    from shapemorph.cli import main
+
+    docs = {}
+    for name, off in (("near", 0.0), ("far", 1e12)):
+        d = tmp_path / name
+        d.mkdir()
+        for key, pts in (("star", STAR), ("heart", HEART)):
+            (d / f"{key}.json").write_text(json.dumps((pts + off).tolist()))
+        keys = [d / "star.json", d / "heart.json", d / "star.json"]
+        pin = f"1@{off:.0f},{off - 450:.0f}:{off:.0f},{off + 500:.0f}"
+        assert main(["morph", *map(str, keys), "-o", str(d / "chain.json"), "--frames", "9", "--pin", pin, "-q"]) == 0
+        rows = [{"inputs": ["star.json", "heart.json", "star.json"], "output": "chain.json", "frames": 9},
+                {"source": "star.json", "target": "heart.json", "output": "pair.json", "frames": 9}]
+        (d / "m.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+        assert main(["batch", str(d / "m.jsonl"), "-o", str(d / "out"), "--workers", "0", "-q"]) == 0
+        assert main(["align", str(keys[0]), str(keys[1]), "-o", str(d / "aligned.json"), "-q"]) == 0
+        aligned = json.loads((d / "aligned.json").read_text())
+        docs[name] = {"chain": _frames(json.loads((d / "chain.json").read_text())),
+                      "batch chain": _frames(json.loads((d / "out" / "chain.json").read_text())),
+                      "batch pair": _frames(json.loads((d / "out" / "pair.json").read_text())),
+                      "align": np.array([np.concatenate([np.array(c) for c in aligned[s]["contours"]])
+                                         for s in ("source", "target")])}
+    for what, ref in docs["near"].items():
+        far = docs["far"][what]
+        assert far.shape == ref.shape, what
+        assert np.abs(far - 1e12 - ref).max() <= 1e-6 * SIZE, what

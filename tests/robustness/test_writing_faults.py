@@ -177,6 +177,57 @@ def test_a_signal_at_a_random_moment_never_leaves_a_part(tmp_path, case):
         assert leftovers(folder) == [], (proc.returncode, stderr)
 
 
+# An interrupt where the writer's own clean-up cannot run: CPython checks for signals on entering
+# any function, so a Ctrl-C can be raised at the first line of the with statement's __exit__ (the
+# block done, nothing committed), or as __enter__ returns.  The writer's generator is then left
+# suspended, its temporary file on disk; here its traceback is kept (as a debugger or an error
+# report would) where no collection reaches it, so only the writers' own bookkeeping can remove it.
+_UNCOLLECTED_INTERRUPT = r"""
+import gc, sys
+from pathlib import Path
+from shapemorph.io.atomic import atomic_folder, atomic_path
+
+kind, where, out = sys.argv[1], sys.argv[2], Path(sys.argv[3])
+writer = atomic_path(out) if kind == "file" else atomic_folder(out, lambda name: name == "frame_0000.png")
+
+def interrupt(frame, event, arg):
+    if frame.f_code.co_name == where and frame.f_locals.get("self") is writer:
+        if (event, where) in (("call", "__exit__"), ("return", "__enter__")):
+            sys.settrace(None)
+            raise KeyboardInterrupt
+        return interrupt
+    return None
+
+sys.settrace(interrupt)
+try:
+    with writer as tmp:
+        sys.settrace(None)
+        if kind == "file":
+            tmp.write_bytes(b"new")
+        else:
+            (tmp / "frame_0000.png").write_bytes(b"new")
+        sys.settrace(interrupt)
+except KeyboardInterrupt as exc:
+    kept = [exc]
+    kept.append(kept)  # a cycle
+    del exc
+    gc.freeze()  # never collected, not even as the interpreter ends
+    print("interrupted")
+"""
+
+
+@pytest.mark.parametrize("where", ["__exit__", "__enter__"])
+@pytest.mark.parametrize("kind", ["file", "folder"])
+def test_an_interrupt_that_skips_the_writers_clean_up_still_leaves_no_part(tmp_path, kind, where):
+    output = tmp_path / ("m.apng" if kind == "file" else "frames")
+    make_old(output)
+    proc = subprocess.run([sys.executable, "-c", _UNCOLLECTED_INTERRUPT, kind, where, str(output)],
+                          env=environment(), capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip() == "interrupted", proc.stderr
+    assert is_old(output)
+    assert leftovers(tmp_path) == []
+
+
 # ---------------------------------------------------------------- a file size limit
 
 

@@ -8,10 +8,21 @@ then renamed into place, or swapped with the old folder in one step
 (``renameat2(RENAME_EXCHANGE)`` where Linux has it) before the old one is
 removed.  On any exception, including ``KeyboardInterrupt``, the temporary
 file or folder is removed and the target is left as it was.
+
+A Ctrl-C can also land where no clean-up of the block runs: at the very
+start of the ``with`` statement's ``__exit__`` (CPython checks for signals
+on entering a function) or as ``__enter__`` returns.  The writer's generator
+then cleans up only once it is collected, which a saved traceback (a
+debugger, an error report) or a reference cycle can put off past the end of
+the process.  So every temporary output is also listed while it is written,
+and those still listed when the interpreter exits are removed then
+(:func:`atexit`); only an uncatchable end (SIGKILL, a power cut) leaves one,
+for :func:`leftovers` to find.
 """
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import ctypes.util
@@ -28,6 +39,26 @@ __all__ = ["atomic_folder", "atomic_path", "cannot_write", "check_output_folder"
 
 _TEMP_SUFFIX = ".part"
 _TEMP_TOKEN_BYTES = 6  # random part of a temporary name: 12 hex digits
+
+
+# Temporary outputs being written, each with the process writing it (a forked child inherits the list).
+_PENDING: dict[Path, int] = {}
+
+
+def _remove_pending() -> None:
+    """Remove this process's temporary outputs whose writers never finished nor cleaned up (at exit)."""
+    me = os.getpid()
+    for tmp, pid in list(_PENDING.items()):
+        if pid == me:
+            if tmp.is_dir() and not tmp.is_symlink():
+                shutil.rmtree(tmp, ignore_errors=True)
+            else:
+                with contextlib.suppress(OSError):
+                    tmp.unlink()
+            _PENDING.pop(tmp, None)
+
+
+atexit.register(_remove_pending)
 
 
 def cannot_write(target: str | os.PathLike[str], exc: OSError) -> InputFileError:
@@ -143,6 +174,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     """
     target = check_output_path(path)
     tmp = _temp_name(target)
+    _PENDING[tmp] = os.getpid()
     try:
         try:
             os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # 0o666 & ~umask
@@ -159,6 +191,8 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         with contextlib.suppress(OSError):
             tmp.unlink()
         raise
+    finally:
+        _PENDING.pop(tmp, None)
 
 
 def _exchange_function() -> Callable[[Path, Path], bool] | None:
@@ -232,6 +266,7 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Callable[[str], boo
     """
     target = check_output_folder(path, replaceable)
     tmp = _temp_name(target)
+    _PENDING[tmp] = os.getpid()
     old: Path | None = None
     try:
         try:
@@ -253,3 +288,4 @@ def atomic_folder(path: str | os.PathLike[str], replaceable: Callable[[str], boo
     finally:
         if old is not None:
             _remove_tree(old)
+        _PENDING.pop(tmp, None)

@@ -243,7 +243,9 @@ def drawn_size(doc: Document, roots: list[Node]) -> int:
                 continue
             active.add(key)
             stack.append((node, True))
-            stack.extend((n, False) for n in below if id(n) not in size and id(n) not in active)
+            # Elements with nothing below (shapes, most of a drawing) count 1 where they are summed.
+            stack.extend((n, False) for n in below
+                         if (n.children or n.tag == "use") and id(n) not in size and id(n) not in active)
     return sum(size[id(r)] for r in roots)
 
 

@@ -9,6 +9,7 @@ the colour given after it, else to no paint, as browsers do.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 
@@ -74,6 +75,7 @@ def rgba_or(parsed, default: RGBA | None) -> RGBA | None:
     return parsed if isinstance(parsed, tuple) else default
 
 
+@functools.lru_cache(maxsize=256)  # once per distinct text: every element of a drawing asks
 def opacity(value: str) -> float:
     """An opacity value (number or percentage) clamped to [0, 1]; 1 if unusable."""
     text = value.strip()

@@ -311,13 +311,14 @@ def basic_shape(tag: str, get) -> Subpaths | None:
         rx, ry = (rx if rx is not None else ry) or 0.0, (ry if ry is not None else rx) or 0.0
         rx, ry = min(rx, w / 2), min(ry, h / 2)
         if rx == 0 or ry == 0:
-            # As line_cubics(corners), in plain floats (a drawing may hold 100,000 rectangles).
+            # As line_cubics(corners), in plain floats (a drawing may hold 100,000 rectangles),
+            # made into one array from a flat list (a nested one costs numpy several times more).
             corners = [(x, y), (x + w, y), (x + w, y + h), (x, y + h), (x, y)]
-            cubics = []
+            flat: list[float] = []
             for (x0, y0), (x1, y1) in zip(corners, corners[1:]):
                 tx, ty = (x1 - x0) / 3.0, (y1 - y0) / 3.0
-                cubics.append(((x0, y0), (x0 + tx, y0 + ty), (x1 - tx, y1 - ty), (x1, y1)))
-            return [[np.array(cubics, dtype=np.float64)]], [True]
+                flat += (x0, y0, x0 + tx, y0 + ty, x1 - tx, y1 - ty, x1, y1)
+            return [[np.array(flat, dtype=np.float64).reshape(4, 4, 2)]], [True]
         return parse_path(f"M{x + rx!r},{y!r} H{x + w - rx!r} A{rx!r},{ry!r} 0 0 1 {x + w!r},{y + ry!r} "
                           f"V{y + h - ry!r} A{rx!r},{ry!r} 0 0 1 {x + w - rx!r},{y + h!r} H{x + rx!r} "
                           f"A{rx!r},{ry!r} 0 0 1 {x!r},{y + h - ry!r} V{y + ry!r} "

@@ -145,7 +145,7 @@ class _Walker:
     def __init__(self, doc: Document, name: str, sheet: StyleSheet, max_elements: int, notes: dict) -> None:
         self.doc, self.name, self.sheet, self.max_elements, self.notes = doc, name, sheet, max_elements, notes
         self._declared: dict[int, dict[str, str]] = {}
-        self._computed: dict[tuple[int, int], tuple[dict[str, str], dict | None]] = {}
+        self._computed: dict[tuple[int, tuple], tuple[dict[str, str], dict | None]] = {}
         self._transforms: dict[int, np.ndarray | None] = {}
         self._geometry: dict[tuple[int, tuple[float, float]], object] = {}
         self._paints: dict[tuple, tuple] = {}
@@ -158,14 +158,15 @@ class _Walker:
         self.notes.setdefault(f"{self.name}: {message}", None)
 
     def style(self, node: Node, parent: dict[str, str] | None) -> dict[str, str]:
-        """The computed style, one shared dict per element and parent style (``<use>`` copies reuse it)."""
-        key = (id(node), id(parent))
-        hit = self._computed.get(key)
-        if hit is not None:
-            return hit[0]
+        """The computed style, one shared dict per parent style and declared properties (siblings
+        styled alike and ``<use>`` copies reuse it)."""
         declared = self._declared.get(id(node))
         if declared is None:
             declared = self._declared[id(node)] = self.sheet.declared(node)
+        key = (id(parent), tuple(declared.items()))
+        hit = self._computed.get(key)
+        if hit is not None:
+            return hit[0]
         style = computed_style(declared, parent)
         self._computed[key] = (style, parent)  # the parent kept alive: its id stays unique
         return style
@@ -330,22 +331,28 @@ class _Walker:
                 flat = np.concatenate([a.reshape(-1, 2) for a in arrays])
                 with np.errstate(all="ignore"):
                     flat = flat @ linear.T + offset
-                cuts = np.cumsum([a.size // 2 for a in arrays])[:-1]
-                mapped = iter([m.reshape(a.shape) for m, a in zip(np.split(flat, cuts), arrays)])
-                finite = np.isfinite(flat).all()
+                ends = np.cumsum([a.size // 2 for a in arrays]).tolist()
+                mapped = iter([flat[lo:hi].reshape(a.shape) for lo, hi, a in zip([0] + ends, ends, arrays)])
+                finite = bool(np.isfinite(flat).all())
             else:
                 finite = True
-            for k in members:
-                d = self.drawn[k]
-                with np.errstate(all="ignore"):
-                    d.subpaths = [[p.mapped(linear, offset) if isinstance(p, EllipticalArc) else next(mapped)
-                                   for p in s] for s in d.subpaths]
-                arcs_finite = all(np.isfinite(a).all() for s in d.subpaths for p in s if isinstance(p, EllipticalArc)
-                                  for a in (p.center, p.u, p.v))
-                if not arcs_finite or not finite and not all(np.isfinite(p).all() for s in d.subpaths for p in s
-                                                                if isinstance(p, np.ndarray)):
-                    raise InputFileError(f"{self.name}: element {d.label} has coordinates that are not finite "
-                                         "(after its transforms)")
+            with np.errstate(all="ignore"):
+                for k in members:
+                    d = self.drawn[k]
+                    arcs = any(isinstance(p, EllipticalArc) for s in d.subpaths for p in s)
+                    if not arcs:  # straight pieces only: their mapped arrays in order
+                        d.subpaths = [[next(mapped) for _ in s] for s in d.subpaths]
+                        if finite:
+                            continue
+                    else:
+                        d.subpaths = [[p.mapped(linear, offset) if isinstance(p, EllipticalArc) else next(mapped)
+                                       for p in s] for s in d.subpaths]
+                    arcs_finite = all(np.isfinite(a).all() for s in d.subpaths for p in s
+                                      if isinstance(p, EllipticalArc) for a in (p.center, p.u, p.v))
+                    if not arcs_finite or not finite and not all(np.isfinite(p).all() for s in d.subpaths
+                                                                    for p in s if isinstance(p, np.ndarray)):
+                        raise InputFileError(f"{self.name}: element {d.label} has coordinates that are not "
+                                             "finite (after its transforms)")
 
     def _scale_of(self, ctm: np.ndarray) -> float:
         """The transform's scale of lengths (once per transform matrix: siblings share theirs)."""
@@ -382,10 +389,11 @@ class _Walker:
         if tag in ("polyline", "polygon"):
             return points_shape(parse_points(node.attrib.get("points", "")), tag == "polygon")
         diag = math.hypot(*ref) / math.sqrt(2)
+        references = {"x": ref[0], "y": ref[1]}
+        attrib = node.attrib
 
-        def get(attr: str, axis: str) -> float | None:
-            value = parse_length(node.attrib.get(attr), {"x": ref[0], "y": ref[1]}.get(axis, diag))
-            return value if value is None or math.isfinite(value) else None
+        def get(attr: str, axis: str) -> float | None:  # None where absent, malformed or not finite
+            return parse_length(attrib.get(attr), references.get(axis, diag))
 
         return basic_shape(tag, get)
 

@@ -67,6 +67,22 @@ def png_declaring_a_huge_canvas(env):
     return _morph(p, env), f"{p}: is 100000x100000 pixels, more than --max-pixels 89478485 allows"
 
 
+@case("images", 1, slow_s=3.0)
+def jpeg_declaring_a_huge_canvas(env):
+    # A real 16 x 16 JPEG whose frame header (SOF0) is made to declare 60,000 x 60,000 pixels.
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.zeros((16, 16), np.uint8)).save(buf, format="JPEG")
+    data = bytearray(buf.getvalue())
+    sof = data.index(b"\xff\xc0")
+    data[sof + 5:sof + 9] = struct.pack(">HH", 60_000, 60_000)
+    p = env.file("bomb.jpg", bytes(data))
+    return _morph(p, env), f"{p}: is 60000x60000 pixels, more than --max-pixels 89478485 allows"
+
+
 @case("images", 1)
 def image_over_a_lowered_pixel_limit(env):
     p = harness._png(env, "small.png", np.pad(np.zeros((20, 20), np.uint8), 20, constant_values=255))
@@ -147,6 +163,36 @@ def npy_header_promising_ten_million_vertices(env):
     np.lib.format.write_array_header_1_0(buf, header)
     p = env.file("ten_million.npy", buf.getvalue() + b"\x00" * 64)
     return _morph(p, env), f"{p}: has 10000000 vertices, more than --max-vertices 200000"
+
+
+@case("size", 0, slow_s=10.0)
+def font_of_3000_glyphs_one_glyph_read(env):
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    n = 3000
+    fb = FontBuilder(1000, isTTF=True)
+    names = [".notdef"] + [f"g{k}" for k in range(n)]
+    fb.setupGlyphOrder(names)
+    fb.setupCharacterMap({0x4E00 + k: f"g{k}" for k in range(n)})
+    outlines = {".notdef": TTGlyphPen(None).glyph()}
+    for k in range(n):
+        pen = TTGlyphPen(None)
+        pen.moveTo((100, 0))
+        for xy in [(100, 700 + k % 50), (600, 700), (600, 0)]:
+            pen.lineTo(xy)
+        pen.closePath()
+        outlines[f"g{k}"] = pen.glyph()
+    fb.setupGlyf(outlines)
+    fb.setupHorizontalMetrics({name: (700, 0 if name == ".notdef" else 100) for name in names})
+    fb.setupHorizontalHeader(ascent=800, descent=-200)
+    fb.setupNameTable({"familyName": "Many Glyphs", "styleName": "Regular"})
+    fb.setupOS2()
+    fb.setupPost()
+    p = env.tmp / "many.ttf"
+    fb.save(str(p))
+    spec = f"{p}:U+{0x4E00 + 1234:04X}"
+    return _morph(spec, env), spec
 
 
 @case("size", 0)

@@ -42,7 +42,7 @@ from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.errors import MatchingError
-from shapemorph.geometry.contour import Contour, area_centroid
+from shapemorph.geometry.contour import Contour, area_centroid, shape_centroid
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
@@ -531,7 +531,9 @@ class Morph:
 
     def _straight(self, ts: np.ndarray) -> np.ndarray:
         if self._straight_paths is None:
-            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad)
+            lay = self.layout
+            centres = tuple(shape_centroid(e, lay.splits, lay.closed, lay.holes) for e in self._ends)
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres)
         return self._straight_paths(ts)
 
     def _crosses(self, frame: np.ndarray) -> bool:

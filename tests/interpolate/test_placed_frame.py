@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from shapemorph.geometry.contour import area_centroid
 from shapemorph.geometry.similarity import rms_radius
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
@@ -50,8 +51,10 @@ def test_a_turned_scaled_copy_turns_rigidly_and_steadily(deg):
     ts = np.linspace(0, 1, 11)
     F = _frame(P, Q, np.radians(deg))(ts)
     for t, f in zip(ts, F):
-        # Every frame is the source turned by t * deg, scaled by (1 - t) + 2.5 t, on the line of centroids.
-        want = ((1 - t) + 2.5 * t) * (P - P.mean(0)) @ _rot(t * deg).T + (1 - t) * P.mean(0) + t * Q.mean(0)
+        # Every frame is the source turned by t * deg and scaled by (1 - t) + 2.5 t about its area
+        # centroid, which runs straight from the source's to the target's.
+        g, h = area_centroid(P), area_centroid(Q)
+        want = ((1 - t) + 2.5 * t) * (P - g) @ _rot(t * deg).T + (1 - t) * g + t * h
         np.testing.assert_allclose(f, want, atol=1e-9)
 
 

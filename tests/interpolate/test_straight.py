@@ -10,6 +10,7 @@ import pytest
 
 import shapemorph
 from shapemorph.geometry.intersect import contours_cross
+from shapemorph.geometry.contour import area_centroid
 from shapemorph.geometry.similarity import rms_radius
 from shapemorph.interpolate.straight import StraightPaths
 
@@ -54,8 +55,26 @@ def test_a_turned_scaled_copy_turns_as_one_piece(deg):
     s = StraightPaths(P, Q, reference_rad=np.radians(deg))
     assert np.degrees(s.turn_rad) == pytest.approx(deg)
     for t in np.linspace(0, 1, 7):
+        # Turned by t * deg and scaled by (1 - t) + 3 t about the point it pivots on (the vertex mean by default).
         want = ((1 - t) + 3.0 * t) * (P - P.mean(0)) @ _rot(t * deg).T + (1 - t) * P.mean(0) + t * Q.mean(0)
         np.testing.assert_allclose(s(t), want, atol=1e-9)
+
+
+@pytest.mark.parametrize("deg", [45.0, -160.0])
+def test_a_turned_copy_pivots_on_its_area_centroid_however_it_is_sampled(deg):
+    # A square sampled densely on one side: its vertex mean lies off its centre, its area centroid does not.
+    side = np.linspace(0.0, 1.0, 40, endpoint=False)
+    P = np.concatenate([np.column_stack([side, 0 * side]), [[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]])
+    Q = 3.0 * P @ _rot(deg).T + [5.0, -2.0]
+    g, h = area_centroid(P), area_centroid(Q)
+    np.testing.assert_allclose(g, [0.5, 0.5], atol=1e-12)
+    s = StraightPaths(P, Q, reference_rad=np.radians(deg), centres=(g, h))
+    assert np.degrees(s.turn_rad) == pytest.approx(deg)
+    for t in np.linspace(0, 1, 7):
+        want = ((1 - t) + 3.0 * t) * (P - g) @ _rot(t * deg).T + (1 - t) * g + t * h
+        np.testing.assert_allclose(s(t), want, atol=1e-9)
+        # The square's centre runs straight, whatever the sampling.
+        np.testing.assert_allclose(area_centroid(s(t)), (1 - t) * g + t * h, atol=1e-9)
 
 
 def test_size_grows_linearly():
@@ -106,8 +125,9 @@ def test_no_blend_where_nothing_folds():
     m = shapemorph.morph(P, Q)
     assert m.untangle_weight == 0.0
     ts = np.linspace(0, 1, 9)
+    g = area_centroid(m.source), area_centroid(m.target)
     np.testing.assert_allclose(m.frames(ts), StraightPaths(m.source, m.target,
-                               m.contours.similarity.rotation_rad)(ts), atol=1e-12)
+                               m.contours.similarity.rotation_rad, g)(ts), atol=1e-12)
 
 
 def test_report_measures_the_morph():
@@ -182,3 +202,18 @@ def test_triangles_turned_inside_out_are_not_one_figure_in_two_poses():
     flipped = Q.copy()
     flipped[0:3] = base * [-1.0, 1.0]  # one of six triangles mirrored: turned inside out
     assert not reads_as_poses(P, flipped, tri)
+
+
+def test_a_copy_twelve_times_larger_grows_about_its_area_centroid():
+    # The default morph of a turned copy twelve times larger: every frame is the source turned by
+    # t * 40 degrees and scaled by 1 + 11 t about its area centroid, which runs straight across.
+    from shapemorph.examples import example_shape
+
+    P = example_shape("heart")
+    Q = 12.0 * P @ _rot(40.0).T + [30.0, -5.0]
+    m = shapemorph.morph(P, Q)
+    ts = np.linspace(0, 1, 9)
+    g, h = area_centroid(m.source), area_centroid(m.target)
+    for t, f in zip(ts, m.frames(ts)):
+        want = (1.0 + 11.0 * t) * (m.source - g) @ _rot(40.0 * t).T + (1 - t) * g + t * h
+        np.testing.assert_allclose(f, want, atol=1e-9 * 12.0)

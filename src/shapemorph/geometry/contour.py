@@ -8,6 +8,8 @@ first point and run counter-clockwise.  Validation happens once, in
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,8 +17,8 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "area_centroid", "as_contour", "as_contours", "bounding_box", "orientation", "orientations",
-           "signed_area"]
+__all__ = ["Contour", "area_centroid", "area_centroids", "as_contour", "as_contours", "bounding_box", "orientation", "orientations",
+           "shape_centroid", "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -75,16 +77,56 @@ def orientation(points: np.ndarray) -> float:
     return float(np.sign(_unit_area(points)[0]))
 
 
+def area_centroids(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Area centroids ``(T, 2)`` and signed areas ``(T,)`` of the closed polygons ``(T, N, 2)``.
+
+    A polygon with no area gets its vertex mean.  Unlike the vertex mean,
+    the area centroid does not move when an outline is sampled more densely
+    on one side.  Computed at unit size, so that coordinates near 1e-300 or
+    1e300 neither underflow nor overflow (the areas returned may).
+    """
+    mean = points.mean(axis=-2)
+    d = points - mean[..., None, :]
+    m = np.max(np.abs(d), axis=(-2, -1))
+    m = np.where((m > 0.0) & np.isfinite(m), m, 1.0)
+    x, y = np.moveaxis(d / m[..., None, None], -1, 0)
+    x1, y1 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
+    cross = x * y1 - x1 * y
+    a = cross.sum(axis=-1)
+    flat = ~(np.abs(a) > 1e-12 * np.sum(x * x + y * y, axis=-1))
+    safe = np.where(flat, 1.0, 3.0 * a)
+    offset = np.stack([((x + x1) * cross).sum(axis=-1), ((y + y1) * cross).sum(axis=-1)], axis=-1) / safe[..., None]
+    return mean + np.where(flat[..., None], 0.0, offset * m[..., None]), 0.5 * a * m * m
+
+
 def area_centroid(points: np.ndarray) -> np.ndarray:
     """Area centroid ``(2,)`` of the closed polygon through ``points`` (the vertex mean if it has no area)."""
-    x, y = (points - points.mean(axis=0)).T
-    x1, y1 = np.roll(x, -1), np.roll(y, -1)
-    cross = x * y1 - x1 * y
-    a = cross.sum()
-    if abs(a) <= 1e-12 * float(np.sum(x * x + y * y)):
-        return points.mean(axis=0)
-    return points.mean(axis=0) + np.array([((x + x1) * cross).sum(), ((y + y1) * cross).sum()]) / (3.0 * a)
+    return area_centroids(np.asarray(points, dtype=np.float64)[None])[0][0]
 
+
+def shape_centroid(points: np.ndarray, splits: Sequence[int], closed: Sequence[bool], holes: Sequence[bool]) -> np.ndarray:
+    """Area centroid ``(2,)`` of a shape whose contour c is ``points[splits[c]:splits[c + 1]]``.
+
+    Holes count negatively and open curves not at all; a shape with no area
+    gets the vertex mean of all its points.
+    """
+    mean = points.mean(axis=0)
+    extent = float(np.max(np.abs(points - mean))) if points.size else 0.0
+    if not (extent > 0.0 and np.isfinite(extent)):
+        return mean
+    unit = (points - mean) / extent
+    total, moment = 0.0, np.zeros(2)
+    for c in range(len(splits) - 1):
+        rows = unit[splits[c] : splits[c + 1]]
+        if not closed[c] or rows.shape[0] < 3:
+            continue
+        centre, area = area_centroids(rows[None])
+        weight = -abs(float(area[0])) if holes[c] else abs(float(area[0]))
+        total += weight
+        moment += weight * centre[0]
+    if not abs(total) > 1e-12:
+        return mean
+    return mean + extent * (moment / total)
 
 
 @dataclass(frozen=True, eq=False)

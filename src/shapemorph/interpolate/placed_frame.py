@@ -6,8 +6,8 @@ and straight runs that both ends have and never folds a triangle, because
 there are none.  Where it sits is decided apart from its shape: the chain
 turns steadily by ``t Phi``, ``Phi`` being its least-squares rotation from
 source to target (taken within half a turn of the whole shape's rotation),
-and its size (root mean square radius) is the linear blend of the ends', and
-its centroid follows the as-rigid-as-possible mesh, which keeps holes
+and its size (root mean square radius) is the linear blend of the ends',
+both about its area centroid, which follows the as-rigid-as-possible mesh, which keeps holes
 and parts where they belong relative to each other.  An intrinsic blend
 alone would orient the polygon by its first edge, and a mesh alone turns
 each triangle by its own rotation: on two different outlines drawn upright
@@ -21,6 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from shapemorph.geometry.contour import area_centroids
 from shapemorph.geometry.similarity import rms_radius
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator
@@ -80,7 +81,7 @@ class PlacedFrame:
             # Blended at one size, then scaled steadily: two ends of different sizes would
             # otherwise give the larger one's proportions almost at once.
             q_same = Q[a:b].mean(axis=0) + (Q[a:b] - Q[a:b].mean(axis=0)) / k
-            self._parts.append((a, b, IntrinsicContourInterpolator(P[a:b], q_same, closed), zp, phi, k, r_p))
+            self._parts.append((a, b, closed, IntrinsicContourInterpolator(P[a:b], q_same, closed), zp, phi, k, r_p))
             covered[a:b] = True
         # One closed chain over every vertex: its centroid moves linearly, no mesh needed.
         self._alone = bool(covered.all()) and len(self._parts) == 1
@@ -100,22 +101,35 @@ class PlacedFrame:
         t, scalar = as_times(ts)
         if self._alone:
             out = np.empty((t.shape[0],) + self._P.shape)
-            centres = ((1.0 - t)[:, None] * self._P.mean(axis=0) + t[:, None] * self._Q.mean(axis=0))[:, None, :]
+            closed = self._parts[0][2]
+            ends = np.stack([self._P, self._Q])
+            cp, cq = area_centroids(ends)[0] if closed else ends.mean(axis=1)
+            centres = ((1.0 - t)[:, None] * cp + t[:, None] * cq) @ np.array([1.0, 1.0j])
         else:
             out = self.mesh(t)
             centres = None
-        for a, b, shape, zp, phi, k, r_p in self._parts:
+        for a, b, closed, shape, zp, phi, k, r_p in self._parts:
             f = shape(t) @ np.array([1.0, 1.0j])
-            centre = f.mean(axis=1, keepdims=True)
-            f = f - centre
+            d = f - f.mean(axis=1, keepdims=True)
             # The chain's own rotation from the source, continued from t * phi.
-            own = t * phi + wrap(np.angle(f @ np.conj(zp)) - t * phi)
+            own = t * phi + wrap(np.angle(d @ np.conj(zp)) - t * phi)
             # Sized exactly: its root mean square radius is the blend of the ends'.
             size = (1.0 - t) * r_p + t * r_p * k
-            radius = np.sqrt(np.mean(np.abs(f / r_p) ** 2, axis=1)) * r_p
-            f = f * (np.exp(1j * (t * phi - own)) * size / np.where(radius > 0.0, radius, 1.0))[:, None]
-            c = centres if centres is not None else out[:, a:b].mean(axis=1, keepdims=True)
-            c = c[..., 0] + 1j * c[..., 1] if c.ndim == 3 else c
-            out[:, a:b] = np.stack([(f + c).real, (f + c).imag], axis=-1)
+            radius = np.sqrt(np.mean(np.abs(d / r_p) ** 2, axis=1)) * r_p
+            factor = np.exp(1j * (t * phi - own)) * size / np.where(radius > 0.0, radius, 1.0)
+            # Turned and scaled about its area centroid (the vertex mean of an open chain),
+            # which sits where the mesh's chain has its own.
+            f = (f - _pivots(f, closed)) * factor[:, None]
+            c = centres if centres is not None else _pivots(out[:, a:b] @ np.array([1.0, 1.0j]), closed)[:, 0]
+            f += c[:, None]
+            out[:, a:b] = np.stack([f.real, f.imag], axis=-1)
         out = snap_ends(out, t, self._P, self._Q)
         return out[0] if scalar else out
+
+
+def _pivots(z: np.ndarray, closed: bool) -> np.ndarray:
+    """``(T, 1)`` area centroids of the closed chains ``z`` (complex ``(T, n)``), vertex means of open ones."""
+    if not closed:
+        return z.mean(axis=1, keepdims=True)
+    c = area_centroids(np.stack([z.real, z.imag], axis=-1))[0]
+    return (c[:, 0] + 1j * c[:, 1])[:, None]

@@ -7,9 +7,11 @@ grows steadily from one size to the other:
     F(t) = c(t) + s(t) R(t Phi) [(1 - t) P~ + t R(-Phi) Q~]
 
 with ``P~``, ``Q~`` the ends centred and brought to unit size (root mean
-square radius), ``s(t)`` the linear blend of the ends' sizes, ``c(t)`` of
-their centroids and ``Phi`` the least-squares rotation between them (taken
-within half a turn of the whole shape's rotation).  Two shapes drawn
+square radius) about their area centroids, ``c(t)`` the linear blend of
+those centroids, ``s(t)`` the linear blend of the ends' sizes and ``Phi`` the
+least-squares rotation between them (taken within half a turn of the whole
+shape's rotation).  Turning about the area centroid rather than the vertex
+mean keeps the motion the same however densely each outline is sampled.  Two shapes drawn
 upright morph with no turn of their own, a turned copy turns as one piece,
 and a small shape becoming a large one changes shape evenly rather than
 taking the large one's proportions at once.  Corners and straight runs that
@@ -36,6 +38,10 @@ class StraightPaths:
         The two ends, vertex k of P matching vertex k of Q.
     reference_rad : float, optional
         The whole shape's rotation; the turn is taken within half a turn of it.
+    centres : pair of (2,) array_like, optional
+        The points of P and Q it turns and scales about, and whose blend it
+        follows (default: the vertex means; :class:`~shapemorph.Morph` gives
+        the shapes' area centroids).
 
     Attributes
     ----------
@@ -50,15 +56,21 @@ class StraightPaths:
     t = 0 and 1 return P and Q exactly.
     """
 
-    def __init__(self, P: ArrayLike, Q: ArrayLike, reference_rad: float = 0.0) -> None:
+    def __init__(
+        self, P: ArrayLike, Q: ArrayLike, reference_rad: float = 0.0, centres: tuple[ArrayLike, ArrayLike] | None = None
+    ) -> None:
         self._P = np.asarray(P, dtype=np.float64)
         self._Q = np.asarray(Q, dtype=np.float64)
-        self._cp, self._cq = self._P.mean(axis=0), self._Q.mean(axis=0)
+        if centres is None:
+            self._cp, self._cq = self._P.mean(axis=0), self._Q.mean(axis=0)
+        else:
+            self._cp, self._cq = (np.asarray(c, dtype=np.float64) for c in centres)
         self._rp, self._rq = rms_radius(self._P), rms_radius(self._Q)
         unit = np.array([1.0, 1.0j])
         zp = (self._P - self._cp) @ unit / (self._rp if self._rp > 0.0 else 1.0)
         zq = (self._Q - self._cq) @ unit / (self._rq if self._rq > 0.0 else 1.0)
-        cross = np.vdot(zp, zq)
+        # The turn is the least-squares rotation, which does not depend on the pivot.
+        cross = np.vdot(zp - zp.mean(), zq - zq.mean())
         turn = float(np.angle(cross)) if abs(cross) > 0.0 else float(reference_rad)
         self.turn_rad = float(reference_rad) + float(wrap(turn - reference_rad))
         self.scale = self._rq / self._rp if self._rp > 0.0 else float("inf")
@@ -69,7 +81,7 @@ class StraightPaths:
         t, scalar = as_times(ts)
         tc = t[:, None]
         z = (1.0 - tc) * self._zp + tc * self._zq
-        z *= np.exp(1j * t * self.turn_rad)[:, None] * ((1.0 - t) * self._rp + t * self._rq)[:, None]
+        z *= (np.exp(1j * t * self.turn_rad) * ((1.0 - t) * self._rp + t * self._rq))[:, None]
         z += ((1.0 - t) * complex(*self._cp) + t * complex(*self._cq))[:, None]
         out = np.stack([z.real, z.imag], axis=-1)
         out[t == 0.0] = self._P

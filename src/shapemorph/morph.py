@@ -174,9 +174,13 @@ class Morph:
             # contours' own correspondence.
             corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
-            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), aligned_similarity(corr))
+            self.contours = cc = ContourCorrespondence(
+                src, tgt, (ContourPair(0, 0),), aligned_similarity(corr, params.rotation)
+            )
             self._sides = sides = cc.index_pairs
         else:
+            if contour_params is None or contour_params.rotation is None:  # one rotation rule for every stage
+                contour_params = replace(contour_params or ContourMatchParams(), rotation=params.rotation)
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
             self.correspondences = tuple(match_pairs(src, tgt, sides, cc.similarity, params, pin_points))
@@ -443,7 +447,7 @@ class Morph:
         mesh = {}
         if self._frame is not None and self._mesh.triangles.size:
             mesh = dict(mesh_frames=self._frame(ts), triangles=self._mesh.triangles)
-        turn = np.degrees(self.contours.similarity.rotation_rad)
+        turn = measures.end_turn_deg(*self._ends, near_deg=np.degrees(self.contours.similarity.rotation_rad))
         return measures.report(self.frames(ts), ts, layout=layout, expected_turn_deg=float(turn), **mesh)
 
     @property

@@ -51,18 +51,25 @@ class ContourMatchParams:
     unmatched_cost : float
         Cost of leaving one contour without a partner (it then vanishes or
         appears).  A pair costing more than twice this is never made.
-    rotation : {"auto", "none", "free"}
+    rotation : {"auto", "none", "free"} or None
         Which reading of each contour pair the global alignment takes (see
         :func:`~shapemorph.correspond.prior.global_alignment`), for the
-        shape term and for the whole-shape similarity; the same setting as
-        :attr:`~shapemorph.params.MatchParams.rotation`.
+        shape term and for the whole-shape similarity.  None (default): the
+        setting :attr:`~shapemorph.params.MatchParams.rotation` of the
+        morph, so that one ``rotation`` holds for every stage; ``"auto"``
+        when the contours are matched on their own.
     """
 
     position_weight: float = 1.0
     size_weight: float = 0.5
     shape_weight: float = 1.0
     unmatched_cost: float = 1.0
-    rotation: str = "auto"
+    rotation: str | None = None
+
+    @property
+    def rotation_mode(self) -> str:
+        """The rotation rule in force: :attr:`rotation`, ``"auto"`` where it is None."""
+        return self.rotation or "auto"
 
     def __post_init__(self) -> None:
         for name in ("position_weight", "size_weight", "shape_weight"):
@@ -70,7 +77,8 @@ class ContourMatchParams:
                 raise InvalidShapeError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not self.unmatched_cost > 0.0:
             raise InvalidShapeError(f"unmatched_cost must be positive, got {self.unmatched_cost}")
-        check_rotation(self.rotation)
+        if self.rotation is not None:
+            check_rotation(self.rotation)
 
 
 # --------------------------------------------------------------------------- geometry
@@ -157,7 +165,7 @@ def pair_cost(
     size = np.abs(np.log(fs.sizes[i][:, None] / ft.sizes[j][None, :]))
     shape_term = np.zeros((i.size, j.size))
     if params.shape_weight > 0.0 and i.size and j.size:
-        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size), params.rotation)
+        pairs = _alignment_residuals(fs, ft, np.repeat(i, j.size), np.tile(j, i.size), params.rotation_mode)
         shape_term = pairs.reshape(i.size, j.size)
     return params.position_weight * pos + params.size_weight * size + params.shape_weight * shape_term
 

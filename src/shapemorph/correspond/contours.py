@@ -12,7 +12,7 @@ scaled so that its bounding box is centred and has diagonal 1), and ``r_ij``
 is the paper's shape similarity on whole contours: the relative residual of
 the similarity fit at the reading the global alignment takes
 (:func:`~shapemorph.correspond.prior.global_alignment` under
-``ContourMatchParams.rotation``; 0 for similar contours, 1 at most).  Every quantity is independent of the order of the
+``ContourMatchParams.rotation``, the morph's ``rotation`` by default; 0 for similar contours, 1 at most).  Every quantity is independent of the order of the
 contours in the file and of their start vertices.  A contour may also stay
 unmatched at ``unmatched_cost``, and then vanishes (or appears) at a point:
 
@@ -27,7 +27,11 @@ unmatched at ``unmatched_cost``, and then vanishes (or appears) at a point:
 The whole-shape similarity is the least-squares similarity between all
 matched contours, sampled uniformly in arc length and put in
 correspondence by their global alignments; with ``rotation="auto"`` it is
-held upright unless the contours that read turned hold most of the length.
+held upright unless the contours that read turned hold most of the length,
+with ``"none"`` always (:func:`~shapemorph.correspond.prior.held_similarity`).
+Contour pairs the user gives say which contour goes where, not that the
+shape turns: two contours that swap places read upright, each of them
+upright, unless ``rotation="free"``.
 """
 
 from __future__ import annotations
@@ -49,7 +53,7 @@ from shapemorph.correspond.contour_cost import (
     open_curve_cost,
     pair_cost,
 )
-from shapemorph.correspond.prior import cone_projection, global_alignment
+from shapemorph.correspond.prior import global_alignment, held_similarity
 from shapemorph.geometry.arclength import resample_uniform
 from shapemorph.geometry.contour import area_centroid
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
@@ -158,9 +162,7 @@ def _fit_similarity(
     if zs:
         wt = np.concatenate(wts)
         upright = rotation == "none" or (rotation == "auto" and turned <= 0.5 * float(wt.sum()))
-        fit = fit_similarity(np.concatenate(zs), np.concatenate(ws), wt)
-        if fit is not None and upright:
-            fit = complex(cone_projection(fit[0])), fit[1]
+        fit = (held_similarity if upright else fit_similarity)(np.concatenate(zs), np.concatenate(ws), wt)
         if fit is not None:
             return ShapeSimilarity.from_complex(*fit)
     (lo_s, hi_s), (lo_t, hi_t) = source.bounds, target.bounds
@@ -227,7 +229,7 @@ def match_contours(
     given = _check_pairs(source, target, contour_pairs or ())
     if source.n_contours == target.n_contours == 1 and source.closed == target.closed and not given:
         # One contour each: they pair, and their similarity is the shape's.
-        sim = _fit_similarity(source, target, [(0, 0)] if source.closed[0] else [], params.rotation)
+        sim = _fit_similarity(source, target, [(0, 0)] if source.closed[0] else [], params.rotation_mode)
         return ContourCorrespondence(source, target, (ContourPair(0, 0),), sim)
     fixed_s = {i for i, _ in given}
     fixed_t = {j for _, j in given}
@@ -266,7 +268,7 @@ def match_contours(
         for a, b, c in _assign(cost, params.unmatched_cost):
             pair_of[open_s[a]] = (open_t[b], c)
     matched = [(i, j) for i, (j, _) in pair_of.items() if j >= 0]
-    sim = _fit_similarity(source, target, [(i, j) for i, j in matched if source.closed[i]], params.rotation)
+    sim = _fit_similarity(source, target, [(i, j) for i, j in matched if source.closed[i]], params.rotation_mode)
     matched_t = {j: i for i, j in matched}
     outer_back = {j: i for i, j in outer_match.items()}
     # One grid per body, however many holes shrink into it.

@@ -55,7 +55,7 @@ from shapemorph.correspond.completion import complete_pairs, cyclic_sorted, ensu
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
 from shapemorph.correspond.pins import place_pins
-from shapemorph.correspond.prior import GlobalAlignment, global_alignment, open_alignment
+from shapemorph.correspond.prior import GlobalAlignment, global_alignment, held_rotation, open_alignment
 from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
 from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
 from shapemorph.features.detect import detect_features, feature_sharpness
@@ -268,7 +268,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     closed = src.closed
     idx1 = _persistent(src, idx1, params)
     idx2 = _persistent(tgt, idx2, params)
-    prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q)
+    prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
     if idx1.size == 0 or idx2.size == 0:
         return np.zeros((0, 2), np.int64), prior, idx1, idx2
     u1 = vertex_params(P, closed)[idx1]
@@ -315,7 +315,7 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
 
         prior = None
     else:
-        prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q)
+        prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
         dev = _param_deviation(vp2[idx2], predict(vp1[idx1]), closed)
         penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
         seg1, seg2 = segment_of(idx1.size, rows, closed), segment_of(idx2.size, cols, closed)
@@ -326,6 +326,8 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
         if closed:
             shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
             theta = float(prior.rotations_rad[int(round(shift / (2 * np.pi) * prior.residuals.size)) % prior.residuals.size])
+            if params.rotation == "none":  # the fit at the pins' offset, held upright
+                theta = float(np.angle(held_rotation(theta)))
         cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=theta, need=need) + penalty
         solve = lambda sub: open_skip_dp(sub, params.skip_cost, params.skip_cost)[1]  # noqa: E731
     kept = segment_pairs(cost, rows, cols, closed, solve)

@@ -15,6 +15,7 @@ import numpy as np
 
 from shapemorph.correspond.align import align_vertices
 from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.prior import check_rotation, held_similarity
 from shapemorph.geometry.arclength import cumulative_length
 from shapemorph.geometry.contour import Contour
 from shapemorph.geometry.similarity import ShapeSimilarity, fit_similarity
@@ -27,13 +28,21 @@ __all__ = ["aligned_parts", "aligned_similarity", "match_pairs", "nesting"]
 Sides = Sequence[tuple[int, int]]
 
 
-def aligned_similarity(corr: Correspondence) -> ShapeSimilarity:
-    """The least-squares similarity of the aligned source onto the aligned target, by arc length."""
+def aligned_similarity(corr: Correspondence, rotation: str = "auto") -> ShapeSimilarity:
+    """The least-squares similarity of the aligned source onto the aligned target, by arc length.
+
+    With ``rotation="none"`` its rotation is held within the upright cone
+    (:func:`~shapemorph.correspond.prior.held_similarity`): the reading is
+    upright, and so is the turn the interpolation takes, also where pins or
+    the ends of an open curve make the aligned pair turn a little more.
+    """
     al = corr.alignment
     s = cumulative_length(al.source, corr.closed)
     weight = np.diff(s) if corr.closed else np.append(np.diff(s), 0.0)
     weight = 0.5 * (weight + np.roll(weight, 1))
-    fit = fit_similarity(al.source.view(np.complex128)[:, 0], al.target.view(np.complex128)[:, 0], weight)
+    fit = (held_similarity if check_rotation(rotation) == "none" else fit_similarity)(
+        al.source.view(np.complex128)[:, 0], al.target.view(np.complex128)[:, 0], weight
+    )
     return ShapeSimilarity.from_complex(*fit) if fit is not None else ShapeSimilarity(1.0, 0.0, (0.0, 0.0))
 
 

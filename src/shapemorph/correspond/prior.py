@@ -49,6 +49,8 @@ __all__ = [
     "global_alignment",
     "open_alignment",
     "cone_projection",
+    "held_rotation",
+    "held_similarity",
     "turn_evidence",
 ]
 
@@ -241,6 +243,33 @@ def cone_projection(a: np.ndarray | complex) -> np.ndarray:
     return np.abs(a) * np.cos(_beyond_cone(np.angle(a))) * np.exp(1j * edge)
 
 
+def held_rotation(theta: float) -> complex:
+    """``exp(i theta')``, ``theta'`` the rotation ``theta`` clipped to the upright cone."""
+    return complex(np.exp(1j * np.clip(np.angle(np.exp(1j * theta)), -_CONE_RAD, _CONE_RAD)))
+
+
+def held_similarity(z: np.ndarray, w: np.ndarray, weights: np.ndarray) -> tuple[complex, complex] | None:
+    """``(a, b)``, ``w ~ a z + b``, with the rotation held within the cone; None if the points ``z`` coincide.
+
+    The rotation is the least-squares fit's, clipped to the cone; the scale
+    is the ratio of the weighted RMS radii of ``w`` and ``z`` about their
+    means, and ``b`` maps the weighted mean of ``z`` onto that of ``w``.
+    Why not the least-squares scale at the held rotation: it shrinks with
+    the turn the fit is denied and is 0 beyond a quarter turn, as when the
+    user pairs two contours that swap places (each upright, the arrangement
+    turned): the held similarity would then collapse the shape.
+    """
+    wt = np.asarray(weights, dtype=np.float64)
+    zm, wm = np.average(z, weights=wt), np.average(w, weights=wt)
+    dz, dw = z - zm, w - wm
+    s_zz, s_ww = float(np.sum(wt * np.abs(dz) ** 2)), float(np.sum(wt * np.abs(dw) ** 2))
+    if not s_zz > 0.0:
+        return None
+    c = complex(np.sum(wt * np.conj(dz) * dw))
+    a = np.sqrt(s_ww / s_zz) * (held_rotation(float(np.angle(c))) if c != 0.0 else 1.0)
+    return a, complex(wm - a * zm)
+
+
 def global_alignment(
     source: np.ndarray,
     target: np.ndarray,
@@ -331,8 +360,16 @@ def turn_evidence(source: np.ndarray, target: np.ndarray, *, n_samples: int = 51
     return float(choose_offsets(*spectra, np.array([s_zz]), np.array([s_ww]), "auto", exact=True)[4][0])
 
 
-def open_alignment(source: np.ndarray, target: np.ndarray, *, n_samples: int = 512) -> GlobalAlignment:
-    """Similarity fit between two open curves with their endpoints in correspondence."""
+def open_alignment(
+    source: np.ndarray, target: np.ndarray, *, n_samples: int = 512, rotation: str = "auto"
+) -> GlobalAlignment:
+    """Similarity fit between two open curves with their endpoints in correspondence.
+
+    The ends fix the reading; with ``rotation="none"`` the fit's rotation
+    (from which the orientation term is measured) is held within the cone,
+    at the same scale.
+    """
+    check_rotation(rotation)
     n = int(n_samples)
     z = resample_uniform(source, False, n) @ np.array([1.0, 1.0j])
     w = resample_uniform(target, False, n) @ np.array([1.0, 1.0j])
@@ -347,4 +384,7 @@ def open_alignment(source: np.ndarray, target: np.ndarray, *, n_samples: int = 5
     rotations = np.array([float(np.angle(a))])
     residuals.setflags(write=False)
     rotations.setflags(write=False)
-    return GlobalAlignment(0.0, float(np.angle(a)), float(abs(a)), res, residuals, rotations)
+    if rotation == "none":
+        a = abs(a) * held_rotation(float(np.angle(a)))
+    upright = bool(abs(np.angle(a)) <= _CONE_RAD)
+    return GlobalAlignment(0.0, float(np.angle(a)), float(abs(a)), res, residuals, rotations, upright)

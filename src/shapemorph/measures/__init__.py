@@ -22,13 +22,14 @@ from shapemorph.measures.crossing import crossing_frames, folded_triangles
 from shapemorph.measures.layout import ContourLayout, contour_layout
 from shapemorph.measures.pacing import jerk_ratio, step_ratios
 from shapemorph.measures.report import MorphReport, format_report, report
-from shapemorph.measures.turning import rotation_deg, spin_deg, total_turning, turning_excess, turning_overshoot
+from shapemorph.measures.turning import end_turn_deg, rotation_deg, spin_deg, total_turning, turning_excess, turning_overshoot
 
 __all__ = [
     "ContourLayout",
     "MorphReport",
     "contour_layout",
     "crossing_frames",
+    "end_turn_deg",
     "folded_triangles",
     "format_report",
     "jerk_ratio",

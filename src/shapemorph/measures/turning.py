@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 
 from shapemorph.measures.layout import SAME_POINT_REL, ContourLayout, as_frames, as_layout, as_ragged, as_times, diagonals, no_layout
 
-__all__ = ["rotation_deg", "spin_deg", "total_turning", "turning_excess", "turning_overshoot"]
+__all__ = ["end_turn_deg", "rotation_deg", "spin_deg", "total_turning", "turning_excess", "turning_overshoot"]
 
 
 def rotation_deg(frames: ArrayLike) -> np.ndarray:
@@ -35,6 +35,32 @@ def rotation_deg(frames: ArrayLike) -> np.ndarray:
     cross = (P[:, 0] * C[..., 1] - P[:, 1] * C[..., 0]).sum(axis=1)
     dot = (P[:, 0] * C[..., 0] + P[:, 1] * C[..., 1]).sum(axis=1)
     return np.degrees(np.unwrap(np.arctan2(cross, dot)))
+
+
+def end_turn_deg(first: ArrayLike, last: ArrayLike, *, near_deg: float = 0.0) -> float:
+    """The turn the two ends ask for: the least-squares rotation of ``last`` onto ``first``.
+
+    Measured as :func:`rotation_deg` measures the frames, so a morph that
+    turns no further than its ends has a spin of 0 against it; taken within
+    half a turn of ``near_deg`` (the whole-shape similarity's rotation), which
+    settles ends exactly half a turn apart.  It differs from that rotation
+    where the ends turn by what their correspondence fixes: contours the
+    user pairs across the shape (two that swap places turn the arrangement
+    by half a turn, each upright), pins, the ends of open curves.
+
+    Parameters
+    ----------
+    first, last : (M, 2) array_like
+        The two end frames, vertex k corresponding.
+    near_deg : float, optional
+
+    Returns
+    -------
+    float
+        Degrees, counter-clockwise positive.
+    """
+    turn = float(rotation_deg(np.stack([np.asarray(first, float), np.asarray(last, float)]))[-1])
+    return float(near_deg + (turn - near_deg + 180.0) % 360.0 - 180.0)
 
 
 def spin_deg(frames: ArrayLike, *, expected_turn_deg: float = 0.0) -> float:

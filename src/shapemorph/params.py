@@ -82,8 +82,12 @@ class MatchParams:
         Default matcher: price of leaving one feature point unmatched, in the
         units of the correspondence cost.
     rotation : {"auto", "none", "free"}
-        Default matcher, closed contours: which reading of the pair the
-        global prior takes.  ``"free"`` is rotation-invariant (the best fit
+        Which reading of the pair the global prior takes (default matcher,
+        closed contours; ``matcher="paper"`` has no prior and ignores it),
+        and, in a morph, of the contour pairing and of the whole-shape
+        similarity the interpolation turns by (held within the cone under
+        ``"none"``, also with pins and open curves, whose pinned points and
+        ends still fix where the ends lie).  ``"free"`` is rotation-invariant (the best fit
         at any rotation, the least rotation among the ties of a symmetric
         shape); ``"none"`` never turns the shape by more than
         :data:`~shapemorph.correspond.prior.UPRIGHT_CONE_DEG`; ``"auto"``

@@ -91,9 +91,12 @@ def matching_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--weights", type=arg.weights, default=(1.0, 0.0, 0.0), metavar="WV,WR,WS",
                    help="weights of appearance, orientation and size in the matching cost (default: 1,0,0)")
     g.add_argument("--rotation", choices=["auto", "none", "free"], default="auto",
-                   help="which reading of the target the matching takes: 'auto' (default: upright unless the target "
+                   help="which reading of the target the matching takes, for every contour, for the contour "
+                        "pairing and for the whole shape's turn: 'auto' (default: upright unless the target "
                         "clearly is a turned copy), 'none' (never more than a small turn) or 'free' "
-                        "(rotation-invariant)")
+                        "(rotation-invariant); --contour-pairs say which contour goes where, not that the shape "
+                        "turns; pins and the ends of open curves may still turn the ends; --matcher paper has no "
+                        "reading to choose and ignores it")
 
 
 def picture_options(g) -> None:  # noqa: ANN001 - an argument group

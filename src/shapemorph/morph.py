@@ -56,7 +56,7 @@ from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.interpolate.straight import StraightPaths
-from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
+from shapemorph.interpolate.untangle import limbs_shorten, UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
 from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
@@ -531,9 +531,19 @@ class Morph:
         )
 
     def _is_pose(self) -> bool:
-        """Whether the two ends read as one figure in two poses (see :func:`reads_as_poses`)."""
+        """Whether the two ends read as one figure in two poses whose straight paths would shorten a limb.
+
+        See :func:`reads_as_poses` and :func:`limbs_shorten` (judged on the
+        frame mesh's triangles between frame vertices of contour pairs).
+        """
         mesh = self._mesh
-        return reads_as_poses(mesh.P, mesh.Q, mesh.triangles)
+        if not reads_as_poses(mesh.P, mesh.Q, mesh.triangles):
+            return False
+        rows = self.frame_anchors
+        tri = np.asarray(mesh.triangles)
+        tri = tri[(tri < rows.size).all(axis=1)]
+        middle = self._straight(np.array([0.5]))[0][rows]
+        return limbs_shorten(self._ends[0][rows], self._ends[1][rows], middle, tri)
 
     def _straight(self, ts: np.ndarray) -> np.ndarray:
         if self._straight_paths is None:

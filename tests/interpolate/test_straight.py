@@ -217,3 +217,62 @@ def test_a_copy_twelve_times_larger_grows_about_its_area_centroid():
     for t, f in zip(ts, m.frames(ts)):
         want = (1.0 + 11.0 * t) * (m.source - g) @ _rot(40.0 * t).T + (1 - t) * g + t * h
         np.testing.assert_allclose(f, want, atol=1e-9 * 12.0)
+
+
+def test_a_limb_swung_a_little_keeps_the_straight_paths():
+    # Swung by 20 degrees, the arm would shorten by only cos(10) on straight paths: not worth the
+    # rigid frames, which round and thicken the outline.
+    m = shapemorph.morph(_limb(-10.0), _limb(10.0))
+    assert not m._is_pose() and m.untangle_weight == 0.0
+    tip = int(np.argmax(np.linalg.norm(m.source - [1.0, 1.8], axis=1)))
+    for f in m.frames(np.linspace(0, 1, 9)):
+        assert np.linalg.norm(f[tip] - [1.0, 1.8]) > 0.95 * 1.5
+
+
+def _body_and_limb(limb_deg, limb_width=0.3):
+    """A square body (2 triangles) and a limb hinged at its corner (2 triangles), the limb turned by limb_deg."""
+    body = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    limb = np.array([[2.0, 2.0 - limb_width], [3.5, 2.0 - limb_width], [3.5, 2.0], [2.0, 2.0]])
+    hinge = np.array([2.0, 2.0 - limb_width / 2])
+    turned = (limb - hinge) @ _rot(limb_deg).T + hinge
+    tri = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+    return np.vstack([body, limb]), np.vstack([body, turned]), tri
+
+
+@pytest.mark.parametrize("deg, shortens", [(120.0, True), (90.0, True), (30.0, False), (0.0, False)])
+def test_limbs_shorten_when_straight_paths_cut_a_wide_swing(deg, shortens):
+    from shapemorph.interpolate.untangle import limbs_shorten
+
+    P, Q, tri = _body_and_limb(deg)
+    middle = StraightPaths(P, Q)(0.5)
+    assert limbs_shorten(P, Q, middle, tri) is shortens
+    # A turn of the whole figure is followed by the straight paths' frame: nothing shortens.
+    turned = P @ _rot(120.0).T * 1.5 + [4.0, -1.0]
+    whole = StraightPaths(P, turned, reference_rad=np.radians(120.0))(0.5)
+    assert not limbs_shorten(P, turned, whole, tri)
+
+
+def test_a_sliver_of_a_limb_does_not_make_a_pose():
+    from shapemorph.interpolate.untangle import limbs_shorten
+
+    P, Q, tri = _body_and_limb(90.0, limb_width=0.01)  # 0.2% of the area
+    assert not limbs_shorten(P, Q, StraightPaths(P, Q)(0.5), tri)
+
+
+def test_a_runner_swinging_limbs_moderately_keeps_the_straight_paths_and_its_proportions():
+    # One figure in two poses (limbs swung about the joints), but no limb swung far enough for
+    # straight paths to shorten it: they follow the true in-betweens closely, where the rigid
+    # frames thickened the limbs (1 - IoU 0.11 before).
+    from shapely.geometry import Polygon
+
+    from shapemorph.interpolate.untangle import reads_as_poses
+
+    d = DATA.parent / "artic" / "person_icon_person_running_ph"
+    load = lambda p: np.asarray(json.loads(p.read_text())["contours"][0], float)  # noqa: E731
+    truth = json.loads((d / "truth.json").read_text())
+    m = shapemorph.morph(load(d / "source.json"), load(d / "target.json"))
+    assert reads_as_poses(m._mesh.P, m._mesh.Q, m._mesh.triangles)
+    assert not m._is_pose() and m.untangle_weight == 0.0
+    for f, g in zip(m.frames(np.asarray(truth["t"])), truth["polygons"]):
+        a, b = Polygon(f), Polygon(g)
+        assert 1.0 - a.intersection(b).area / a.union(b).area < 0.06

@@ -13,13 +13,15 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["UNTANGLE_PROBES", "least_untangling_weight", "reads_as_poses"]
+__all__ = ["UNTANGLE_PROBES", "least_untangling_weight", "limbs_shorten", "reads_as_poses"]
 
 UNTANGLE_PROBES = 11  # in-between times at which the straight paths are checked for folds
 _UNTANGLE_STEPS = 4  # blend weights tried: 1/4, 1/2, 3/4, 1
 _POSE_STRETCH = float(np.log(1.5))  # median stretch of the triangles below which parts keep their shape ...
 _POSE_SPREAD_DEG = 15.0  # ... and the spread of their rotations above which they turn about joints
 _POSE_TURNED_OVER = 0.01  # share of the area in triangles turned inside out beyond which they are not
+_SHORTENED = 0.8  # a triangle whose area halfway is below this share of the blend of its ends' has shrunk ...
+_SHORTENED_SHARE = 0.005  # ... and a limb has shortened where more than this share of the area has
 
 
 def least_untangling_weight(
@@ -92,3 +94,31 @@ def reads_as_poses(P: np.ndarray, Q: np.ndarray, triangles: np.ndarray) -> bool:
     mean = abs(np.average(turn, weights=w))
     spread = np.degrees(np.sqrt(-2.0 * np.log(min(max(mean, 1e-300), 1.0))))  # circular standard deviation
     return bool(median < _POSE_STRETCH and spread > _POSE_SPREAD_DEG)
+
+
+def limbs_shorten(P: np.ndarray, Q: np.ndarray, middle: np.ndarray, triangles: np.ndarray) -> bool:
+    """Whether straight paths shorten a part on the way: what makes poses need the rigid frames.
+
+    A part swung by ``theta`` about a joint is shortened halfway by
+    ``cos(theta / 2)`` on straight paths, so its triangles lose area.  True
+    where more than 0.5% of the mesh's area (the blend of the ends' areas) is
+    in triangles whose area halfway, on the straight frame ``middle``, is
+    below 0.8 of that blend (a part swung by more than about 50 degrees).
+    Parts swung less keep their length within a few percent, and straight
+    paths follow them more closely than the rigid frames do.
+    """
+    tri = np.asarray(triangles)
+    if tri.shape[0] == 0:
+        return False
+
+    def areas(X: np.ndarray) -> np.ndarray:
+        a, b, c = X[tri[:, 0]], X[tri[:, 1]], X[tri[:, 2]]
+        return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+    a0, a1, am = areas(P), areas(Q), areas(middle)
+    blend = (0.5 * np.sqrt(np.abs(a0)) + 0.5 * np.sqrt(np.abs(a1))) ** 2
+    total = float(blend.sum())
+    if not total > 0.0:
+        return False
+    shrunk = np.sign(a0) * am < _SHORTENED * blend
+    return bool(blend[shrunk].sum() > _SHORTENED_SHARE * total)

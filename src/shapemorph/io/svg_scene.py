@@ -326,7 +326,7 @@ class _Walker:
             ctm = self._frames[members[0]]
             linear, offset = ctm[:2, :2], ctm[:2, 2]
             arrays = [p for k in members for s in self.drawn[k].subpaths for p in s if isinstance(p, np.ndarray)]
-            mapped = iter(())
+            mapped, finite = iter(()), True
             if arrays:
                 flat = np.concatenate([a.reshape(-1, 2) for a in arrays])
                 with np.errstate(all="ignore"):
@@ -334,19 +334,14 @@ class _Walker:
                 ends = np.cumsum([a.size // 2 for a in arrays]).tolist()
                 mapped = iter([flat[lo:hi].reshape(a.shape) for lo, hi, a in zip([0] + ends, ends, arrays)])
                 finite = bool(np.isfinite(flat).all())
-            else:
-                finite = True
             with np.errstate(all="ignore"):
                 for k in members:
                     d = self.drawn[k]
                     arcs = any(isinstance(p, EllipticalArc) for s in d.subpaths for p in s)
-                    if not arcs:  # straight pieces only: their mapped arrays in order
-                        d.subpaths = [[next(mapped) for _ in s] for s in d.subpaths]
-                        if finite:
-                            continue
-                    else:
-                        d.subpaths = [[p.mapped(linear, offset) if isinstance(p, EllipticalArc) else next(mapped)
-                                       for p in s] for s in d.subpaths]
+                    d.subpaths = [[p.mapped(linear, offset) if arcs and isinstance(p, EllipticalArc) else next(mapped)
+                                   for p in s] for s in d.subpaths]
+                    if finite and not arcs:  # straight pieces only, all finite: nothing to check
+                        continue
                     arcs_finite = all(np.isfinite(a).all() for s in d.subpaths for p in s
                                       if isinstance(p, EllipticalArc) for a in (p.center, p.u, p.v))
                     if not arcs_finite or not finite and not all(np.isfinite(p).all() for s in d.subpaths

@@ -108,19 +108,6 @@ def test_contours_paired_across_the_shape_stay_upright(mode):
     assert np.abs(whole).max() <= abs(end) + 1e-6
 
 
-def test_none_keeps_the_default_frames_of_swapped_contours_upright():
-    """The straight paths' frame of reference turns no more than the reading may, so no contour tumbles."""
-    src, tgt = swapped()
-    m = shapemorph.morph(src, tgt, contour_pairs=[(0, 0), (1, 1)], rotation="none")
-    assert m.method == "straight"
-    _, per = turns(m)
-    for r in per:
-        assert np.abs(r).max() <= CONE
-    F = m.frames(TS)
-    np.testing.assert_array_equal(F[0], m.source)
-    np.testing.assert_array_equal(F[-1], m.target)
-
-
 def test_free_reads_contours_paired_across_the_shape_as_a_half_turn():
     src, tgt = swapped()
     m = shapemorph.morph(src, tgt, contour_pairs=[(0, 0), (1, 1)], rotation="free")

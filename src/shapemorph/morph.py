@@ -37,7 +37,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph import measures
-from shapemorph.correspond.prior import UPRIGHT_CONE_DEG
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
 from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
@@ -169,7 +168,6 @@ class Morph:
         self._unit_frame = uf = UnitFrame.of(*placed.source.contours, *placed.target.contours)
         self._exponent = uf.exponent
         src, tgt = _in_frame(placed.source, uf), _in_frame(placed.target, uf)
-        self._held_upright = params.rotation == "none"
         pin_points = lambda i, j: uf.to_unit(placed.points_on(i, j))  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
@@ -549,9 +547,7 @@ class Morph:
         if self._straight_paths is None:
             lay = self.layout
             centres = tuple(shape_centroid(e, lay.splits, lay.closed, lay.holes) for e in self._ends)
-            # Under rotation="none" the frame of reference turns no more than the reading may.
-            limit = np.deg2rad(UPRIGHT_CONE_DEG) if self._held_upright else None
-            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, limit)
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres)
         return self._straight_paths(ts)
 
     def _crosses(self, frame: np.ndarray) -> bool:

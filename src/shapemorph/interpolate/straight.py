@@ -42,10 +42,6 @@ class StraightPaths:
         The points of P and Q it turns and scales about, and whose blend it
         follows (default: the vertex means; :class:`~shapemorph.Morph` gives
         the shapes' area centroids).
-    max_turn_rad : float, optional
-        If given, the turn is clipped to ``[-max_turn_rad, max_turn_rad]``
-        (``rotation="none"``: the ends are read upright, so the frame must not
-        turn by the vertices' own rotation, as when two contours swap places).
 
     Attributes
     ----------
@@ -61,12 +57,7 @@ class StraightPaths:
     """
 
     def __init__(
-        self,
-        P: ArrayLike,
-        Q: ArrayLike,
-        reference_rad: float = 0.0,
-        centres: tuple[ArrayLike, ArrayLike] | None = None,
-        max_turn_rad: float | None = None,
+        self, P: ArrayLike, Q: ArrayLike, reference_rad: float = 0.0, centres: tuple[ArrayLike, ArrayLike] | None = None
     ) -> None:
         self._P = np.asarray(P, dtype=np.float64)
         self._Q = np.asarray(Q, dtype=np.float64)
@@ -82,8 +73,6 @@ class StraightPaths:
         cross = np.vdot(zp - zp.mean(), zq - zq.mean())
         turn = float(np.angle(cross)) if abs(cross) > 0.0 else float(reference_rad)
         self.turn_rad = float(reference_rad) + float(wrap(turn - reference_rad))
-        if max_turn_rad is not None:
-            self.turn_rad = float(np.clip(self.turn_rad, -max_turn_rad, max_turn_rad))
         self.scale = self._rq / self._rp if self._rp > 0.0 else float("inf")
         self._zp, self._zq = zp, zq * np.exp(-1j * self.turn_rad)
 

@@ -55,7 +55,7 @@ from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.interpolate.straight import StraightPaths
-from shapemorph.interpolate.untangle import limbs_shorten, UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
+from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, limbs_shorten, reads_as_poses
 from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
@@ -545,9 +545,16 @@ class Morph:
 
     def _straight(self, ts: np.ndarray) -> np.ndarray:
         if self._straight_paths is None:
+            # Pivots from the contours present at both ends: one that vanishes (or appears)
+            # would move the pivot of the others.
             lay = self.layout
-            centres = tuple(shape_centroid(e, lay.splits, lay.closed, lay.holes) for e in self._ends)
-            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres)
+            alone = {k for g in self._groups for k in g.members}
+            closed = [c and k not in alone for k, c in enumerate(lay.closed)]
+            centres = tuple(shape_centroid(e, lay.splits, closed, lay.holes) for e in self._ends)
+            fit = np.ones(self.n_vertices, dtype=bool)
+            for k in alone:
+                fit[lay.splits[k] : lay.splits[k + 1]] = False
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, fit)
         return self._straight_paths(ts)
 
     def _crosses(self, frame: np.ndarray) -> bool:

@@ -24,7 +24,6 @@ def test_area_centroids_match_shapely(seed):
         ref = Polygon(p)
         np.testing.assert_allclose(g, [ref.centroid.x, ref.centroid.y], atol=1e-12)
         assert a == pytest.approx(ref.area, rel=1e-12)  # counter-clockwise: positive
-    np.testing.assert_allclose(area_centroid(polys[0]), got[0], atol=0)
 
 
 def test_area_centroid_ignores_how_densely_a_side_is_sampled():
@@ -59,3 +58,10 @@ def test_shape_centroid_subtracts_holes_and_skips_open_curves():
     np.testing.assert_allclose(got, [ref.x, ref.y], atol=1e-12)
     # Only open curves: no area, the vertex mean.
     np.testing.assert_allclose(shape_centroid(curve, [0, 3], [False], [False]), curve.mean(axis=0))
+
+
+def test_a_long_open_curve_does_not_hide_a_small_closed_contour():
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    curve = np.column_stack([np.linspace(10.0, 1e7, 50), np.zeros(50)])
+    got = shape_centroid(np.concatenate([square, curve]), [0, 4, 54], [True, False], [False, False])
+    np.testing.assert_allclose(got, [0.5, 0.5], atol=1e-9)

@@ -276,3 +276,27 @@ def test_a_runner_swinging_limbs_moderately_keeps_the_straight_paths_and_its_pro
     for f, g in zip(m.frames(np.asarray(truth["t"])), truth["polygons"]):
         a, b = Polygon(f), Polygon(g)
         assert 1.0 - a.intersection(b).area / a.union(b).area < 0.06
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-150, 1e150, 1e300])
+def test_a_limb_shortens_at_any_scale(scale):
+    from shapemorph.interpolate.untangle import limbs_shorten
+
+    P, Q, tri = _body_and_limb(90.0)
+    P, Q = P * scale, Q * scale
+    assert limbs_shorten(P, Q, StraightPaths(P, Q)(0.5), tri)
+    m = shapemorph.morph(_limb(-60.0) * scale, _limb(60.0) * scale)
+    assert m._is_pose() and m.untangle_weight == 1.0
+
+
+def test_a_vanishing_hole_does_not_move_the_outline_that_stays():
+    from shapemorph.examples import example_shape
+
+    heart = example_shape("heart")
+    c, r = heart.mean(0), 0.15 * np.ptp(heart, axis=0).max()
+    a = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    hole = c + [0.1 * r, 0.3 * r] + r * np.column_stack([np.cos(a), -np.sin(a)])
+    m = shapemorph.morph([heart, hole], [heart])
+    outer = slice(m.layout.splits[0], m.layout.splits[1])
+    F = m.frames(np.linspace(0, 1, 11))
+    np.testing.assert_allclose(F[:, outer], np.broadcast_to(F[0, outer], F[:, outer].shape), atol=1e-9 * r)

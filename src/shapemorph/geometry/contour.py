@@ -9,7 +9,6 @@ first point and run counter-clockwise.  Validation happens once, in
 from __future__ import annotations
 
 from collections.abc import Sequence
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,8 +16,8 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "area_centroid", "area_centroids", "as_contour", "as_contours", "bounding_box", "orientation", "orientations",
-           "shape_centroid", "signed_area"]
+__all__ = ["Contour", "area_centroid", "area_centroids", "as_contour", "as_contours", "bounding_box", "orientation",
+           "orientations", "shape_centroid", "signed_area"]
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -115,7 +114,7 @@ def shape_centroid(points: np.ndarray, splits: Sequence[int], closed: Sequence[b
     if not (extent > 0.0 and np.isfinite(extent)):
         return mean
     unit = (points - mean) / extent
-    total, moment = 0.0, np.zeros(2)
+    total, moment, gross = 0.0, np.zeros(2), 0.0
     for c in range(len(splits) - 1):
         rows = unit[splits[c] : splits[c + 1]]
         if not closed[c] or rows.shape[0] < 3:
@@ -123,8 +122,9 @@ def shape_centroid(points: np.ndarray, splits: Sequence[int], closed: Sequence[b
         centre, area = area_centroids(rows[None])
         weight = -abs(float(area[0])) if holes[c] else abs(float(area[0]))
         total += weight
+        gross += abs(weight)
         moment += weight * centre[0]
-    if not abs(total) > 1e-12:
+    if not (gross > 0.0 and abs(total) > 1e-12 * gross):
         return mean
     return mean + extent * (moment / total)
 

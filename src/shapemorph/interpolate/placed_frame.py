@@ -6,9 +6,12 @@ and straight runs that both ends have and never folds a triangle, because
 there are none.  Where it sits is decided apart from its shape: the chain
 turns steadily by ``t Phi``, ``Phi`` being its least-squares rotation from
 source to target (taken within half a turn of the whole shape's rotation),
-and its size (root mean square radius) is the linear blend of the ends',
-both about its area centroid, which follows the as-rigid-as-possible mesh, which keeps holes
-and parts where they belong relative to each other.  An intrinsic blend
+and its size (root mean square radius) is the linear blend of the ends'.
+It turns and scales about its area centroid (the vertex mean of an open
+chain).  That point runs straight between the ends when a single closed
+chain makes the whole frame; otherwise it sits where the
+as-rigid-as-possible mesh puts the chain's own, which keeps holes and parts
+where they belong relative to each other.  An intrinsic blend
 alone would orient the polygon by its first edge, and a mesh alone turns
 each triangle by its own rotation: on two different outlines drawn upright
 both read as the shape tumbling on its way.

@@ -6,12 +6,14 @@ grows steadily from one size to the other:
 
     F(t) = c(t) + s(t) R(t Phi) [(1 - t) P~ + t R(-Phi) Q~]
 
-with ``P~``, ``Q~`` the ends centred and brought to unit size (root mean
-square radius) about their area centroids, ``c(t)`` the linear blend of
-those centroids, ``s(t)`` the linear blend of the ends' sizes and ``Phi`` the
-least-squares rotation between them (taken within half a turn of the whole
-shape's rotation).  Turning about the area centroid rather than the vertex
-mean keeps the motion the same however densely each outline is sampled.  Two shapes drawn
+with ``P~``, ``Q~`` the ends centred on their pivots and brought to unit
+size (root mean square radius about the vertex mean), ``c(t)`` the linear
+blend of the pivots, ``s(t)`` the linear blend of the ends' sizes and
+``Phi`` the least-squares rotation between them (taken within half a turn
+of the whole shape's rotation).  :class:`~shapemorph.Morph` pivots on the
+shapes' area centroids, so that a shape turned and scaled as one piece does
+so about its centre, however densely each side of its outline is sampled
+(about the vertex mean it would swing round the densely sampled side).  Two shapes drawn
 upright morph with no turn of their own, a turned copy turns as one piece,
 and a small shape becoming a large one changes shape evenly rather than
 taking the large one's proportions at once.  Corners and straight runs that
@@ -42,6 +44,11 @@ class StraightPaths:
         The points of P and Q it turns and scales about, and whose blend it
         follows (default: the vertex means; :class:`~shapemorph.Morph` gives
         the shapes' area centroids).
+    fit_rows : (M,) array_like of bool, optional
+        The rows that decide the turn, the sizes and the default pivots
+        (default: all); :class:`~shapemorph.Morph` leaves out the contours
+        that vanish or appear, whose collapsed end would shrink and move the
+        rest.
 
     Attributes
     ----------
@@ -57,20 +64,29 @@ class StraightPaths:
     """
 
     def __init__(
-        self, P: ArrayLike, Q: ArrayLike, reference_rad: float = 0.0, centres: tuple[ArrayLike, ArrayLike] | None = None
+        self,
+        P: ArrayLike,
+        Q: ArrayLike,
+        reference_rad: float = 0.0,
+        centres: tuple[ArrayLike, ArrayLike] | None = None,
+        fit_rows: ArrayLike | None = None,
     ) -> None:
         self._P = np.asarray(P, dtype=np.float64)
         self._Q = np.asarray(Q, dtype=np.float64)
+        fit = slice(None) if fit_rows is None else np.asarray(fit_rows, dtype=bool)
+        if not self._P[fit].shape[0]:
+            fit = slice(None)
+        P_fit, Q_fit = self._P[fit], self._Q[fit]
         if centres is None:
-            self._cp, self._cq = self._P.mean(axis=0), self._Q.mean(axis=0)
+            self._cp, self._cq = P_fit.mean(axis=0), Q_fit.mean(axis=0)
         else:
             self._cp, self._cq = (np.asarray(c, dtype=np.float64) for c in centres)
-        self._rp, self._rq = rms_radius(self._P), rms_radius(self._Q)
+        self._rp, self._rq = rms_radius(P_fit), rms_radius(Q_fit)
         unit = np.array([1.0, 1.0j])
         zp = (self._P - self._cp) @ unit / (self._rp if self._rp > 0.0 else 1.0)
         zq = (self._Q - self._cq) @ unit / (self._rq if self._rq > 0.0 else 1.0)
         # The turn is the least-squares rotation, which does not depend on the pivot.
-        cross = np.vdot(zp - zp.mean(), zq - zq.mean())
+        cross = np.vdot(zp[fit] - zp[fit].mean(), zq[fit] - zq[fit].mean())
         turn = float(np.angle(cross)) if abs(cross) > 0.0 else float(reference_rad)
         self.turn_rad = float(reference_rad) + float(wrap(turn - reference_rad))
         self.scale = self._rq / self._rp if self._rp > 0.0 else float("inf")

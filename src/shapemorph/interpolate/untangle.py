@@ -115,10 +115,15 @@ def limbs_shorten(P: np.ndarray, Q: np.ndarray, middle: np.ndarray, triangles: n
         a, b, c = X[tri[:, 0]], X[tri[:, 1]], X[tri[:, 2]]
         return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
-    a0, a1, am = areas(P), areas(Q), areas(middle)
+    # At unit size (areas of coordinates near 1e-300 or 1e300 would underflow or overflow).
+    centre = P.mean(axis=0)
+    size = float(np.max(np.abs(P - centre)))
+    if not (size > 0.0 and np.isfinite(size)):
+        return False
+    a0, a1, am = (areas((X - centre) / size) for X in (P, Q, middle))
     blend = (0.5 * np.sqrt(np.abs(a0)) + 0.5 * np.sqrt(np.abs(a1))) ** 2
     total = float(blend.sum())
     if not total > 0.0:
         return False
-    shrunk = np.sign(a0) * am < _SHORTENED * blend
+    shrunk = np.sign(a0 + a1) * am < _SHORTENED * blend
     return bool(blend[shrunk].sum() > _SHORTENED_SHARE * total)

@@ -38,7 +38,7 @@ def rotation_deg(frames: ArrayLike) -> np.ndarray:
 
 
 def end_turn_deg(first: ArrayLike, last: ArrayLike, *, near_deg: float = 0.0) -> float:
-    """The turn the two ends ask for: the least-squares rotation of ``last`` onto ``first``.
+    """The turn the two ends ask for: the least-squares rotation taking ``first`` onto ``last``.
 
     Measured as :func:`rotation_deg` measures the frames, so a morph that
     turns no further than its ends has a spin of 0 against it; taken within
@@ -53,6 +53,7 @@ def end_turn_deg(first: ArrayLike, last: ArrayLike, *, near_deg: float = 0.0) ->
     first, last : (M, 2) array_like
         The two end frames, vertex k corresponding.
     near_deg : float, optional
+        Degrees; the turn is taken within half a turn of it (default 0).
 
     Returns
     -------

@@ -19,7 +19,10 @@ class DetectionParams:
     alpha_max_deg : float
         Largest opening angle of an admissible triangle, degrees (paper: 165).
     d_min_rel : float
-        Shortest triangle arm as a fraction of the perimeter (paper: 0.015).
+        Shortest triangle arm as a fraction of the perimeter (paper: 0.015);
+        on a noisy outline, of at most 1.25 times its length in chords of
+        half that arm, which noise does not inflate
+        (:mod:`shapemorph.features.window`).
     d_max_ratio : float
         Longest arm as a multiple of the shortest (ALGORITHM A1: 2).
     smooth : None, "auto" or float

@@ -43,26 +43,39 @@ def _star_outline(n, noise, seed=1):
     return np.c_[r * np.cos(t), r * np.sin(t)]
 
 
-def _decimated(P):
+def _decimated(P, widen=1.0):
+    """Decimation of ``P`` for the default window, its arms' ``d_max`` times ``widen``."""
     from shapemorph.features.decimate import arm_run, decimation, edges
-    from shapemorph.features.detect import _detection_curve, _window
+    from shapemorph.features.detect import _detection_curve
+    from shapemorph.features.window import arm_window
     from shapemorph.geometry.contour import as_contour
 
     params = DetectionParams()
     pts = _detection_curve(as_contour(P), params)
     seg, lengths = edges(pts, True)
-    d_max = _window(lengths, params, 1.0)[1]
+    d_max = widen * arm_window(pts, True, lengths, params, 1.0)[1]
     full = arm_run(pts, True, d_max)
     keep = decimation(pts, True, params.max_detection_vertices, seg, lengths, d_max)
     return keep, arm_run(pts[keep], True, d_max), full
 
 
-def test_noisy_dense_outline_is_thinned_until_its_arms_are_short():
-    keep, run, full = _decimated(_star_outline(5000, 0.01))
-    assert full > 3 * 64  # the noise crowds every arm window (the probe counts up to 256)
-    assert 64 <= keep.size < 600
-    assert run < 2 * 64
+def test_crowded_arms_are_thinned_until_they_are_short():
+    # A wide window on a noisy outline: every arm walks past hundreds of vertices.
+    keep, run, full = _decimated(_star_outline(5000, 0.01), widen=3.0)
+    smooth_keep, _, _ = _decimated(_star_outline(5000, 0.0))
+    assert full > 3 * 64  # the probe counts up to 256
+    assert 64 <= keep.size < 0.5 * smooth_keep.size
+    assert run <= 64
     assert np.all(np.diff(keep) > 0) and keep[-1] < 5000
+
+
+def test_noisy_dense_outline_keeps_about_the_smooth_budget():
+    # With the window of its shape (not of its noise) a noisy outline's arms are as short as a smooth one's.
+    keep, run, full = _decimated(_star_outline(5000, 0.01))
+    smooth_keep, smooth_run, smooth_full = _decimated(_star_outline(5000, 0.0))
+    assert full > smooth_full  # the noise lengthens the path inside each disc
+    assert run <= 64 and smooth_run <= 64
+    assert abs(keep.size - smooth_keep.size) < 0.1 * smooth_keep.size
 
 
 def test_smooth_dense_outline_keeps_the_full_budget():

@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike
 
 from shapemorph.features.decimate import decimation, edges
 from shapemorph.features.ipan import _ipan_features, ipan_sharpness
+from shapemorph.features.window import arm_window
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.geometry.normalise import normalise_for_matching
 from shapemorph.geometry.smoothing import gaussian_smooth
@@ -37,12 +38,6 @@ def _detection_curve(contour: Contour, params: DetectionParams) -> np.ndarray:
     else:
         sigma = float(params.smooth) / extent
     return gaussian_smooth(pts, contour.closed, sigma, int(params.smooth_iterations))
-
-
-def _window(lengths: np.ndarray, params: DetectionParams, scale: float):
-    perimeter = float(lengths.sum())
-    d_min = params.d_min_rel * perimeter * scale
-    return d_min, params.d_max_ratio * d_min
 
 
 def feature_sharpness(
@@ -89,7 +84,7 @@ def feature_sharpness(
         raise ValueError(f"scale must be > 0, got {scale}")
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
-    d_min, d_max = _window(edges(pts, c.closed)[1], params, float(scale))
+    d_min, d_max = arm_window(pts, c.closed, edges(pts, c.closed)[1], params, float(scale))
     return ipan_sharpness(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))
 
 
@@ -103,7 +98,10 @@ def detect_features(
 
     ``d_min = d_min_rel * L`` and ``d_max = d_max_ratio * d_min``, with ``L``
     the perimeter of the curve detection runs on (the smoothed copy if
-    ``params.smooth`` is set; ``"auto"`` uses sigma = mean edge length).
+    ``params.smooth`` is set; ``"auto"`` uses sigma = mean edge length),
+    capped so that noise does not inflate it
+    (:func:`~shapemorph.features.window.window_perimeter`: smooth curves keep
+    their plain perimeter).
 
     Parameters
     ----------
@@ -135,7 +133,7 @@ def detect_features(
     c = as_contour(contour, closed=closed)
     pts = _detection_curve(c, params)
     seg, lengths = edges(pts, c.closed)
-    d_min, d_max = _window(lengths, params, 1.0)
+    d_min, d_max = arm_window(pts, c.closed, lengths, params, 1.0)
     keep = decimation(pts, c.closed, params.max_detection_vertices, seg, lengths, d_max)
     if keep is None:
         found = _ipan_features(pts, c.closed, d_min, d_max, np.deg2rad(params.alpha_max_deg))

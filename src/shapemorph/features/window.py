@@ -7,7 +7,8 @@ times the smooth outline's at 1,000 vertices and 100 times at 100,000.  The
 window grows with it until it holds the whole shape, no triangle is
 admissible and nothing is detected.  Measured in chords of half ``d_min`` of
 arc (two per shortest arm: the finest detail the window resolves) the same
-outlines are as long as the smooth one to within 1 %.  The window's
+outlines are as long as the smooth one to within 1 % (a unit circle at 500
+vertices: 4 %).  The window's
 perimeter is the vertex-to-vertex length capped at ``_ROUGHNESS`` times that
 coarse length: on every contour of the public bench sets the ratio is at most
 1.19 (median 1.01), so their windows are the paper's exactly, while a noisy

@@ -37,12 +37,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph import measures
+from shapemorph.correspond.prior import UPRIGHT_CONE_DEG
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
 from shapemorph.correspond.match import Correspondence, match_features
 from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.errors import MatchingError
-from shapemorph.geometry.contour import Contour, area_centroid
+from shapemorph.geometry.contour import Contour, area_centroid, shape_centroid
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
@@ -55,7 +56,7 @@ from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
 from shapemorph.interpolate.size import area_moments, size_factors
 from shapemorph.interpolate.straight import StraightPaths
-from shapemorph.interpolate.untangle import UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
+from shapemorph.interpolate.untangle import limbs_shorten, UNTANGLE_PROBES, least_untangling_weight, reads_as_poses
 from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
@@ -168,15 +169,20 @@ class Morph:
         self._unit_frame = uf = UnitFrame.of(*placed.source.contours, *placed.target.contours)
         self._exponent = uf.exponent
         src, tgt = _in_frame(placed.source, uf), _in_frame(placed.target, uf)
+        self._held_upright = params.rotation == "none"
         pin_points = lambda i, j: uf.to_unit(placed.points_on(i, j))  # noqa: E731
         if src.n_contours == tgt.n_contours == 1 and src.closed == tgt.closed and not contour_pairs:
             # One contour each: nothing to pair, and the whole-shape similarity is fitted on the
             # contours' own correspondence.
             corr = match_features(src.contour(0), tgt.contour(0), params=params, pins=pin_points(0, 0))
             self.correspondences = (corr,)
-            self.contours = cc = ContourCorrespondence(src, tgt, (ContourPair(0, 0),), aligned_similarity(corr))
+            self.contours = cc = ContourCorrespondence(
+                src, tgt, (ContourPair(0, 0),), aligned_similarity(corr, params.rotation)
+            )
             self._sides = sides = cc.index_pairs
         else:
+            if contour_params is None or contour_params.rotation is None:  # one rotation rule for every stage
+                contour_params = replace(contour_params or ContourMatchParams(), rotation=params.rotation)
             self.contours = cc = match_contours(src, tgt, contour_pairs=contour_pairs, params=contour_params)
             self._sides = sides = cc.index_pairs
             self.correspondences = tuple(match_pairs(src, tgt, sides, cc.similarity, params, pin_points))
@@ -443,7 +449,7 @@ class Morph:
         mesh = {}
         if self._frame is not None and self._mesh.triangles.size:
             mesh = dict(mesh_frames=self._frame(ts), triangles=self._mesh.triangles)
-        turn = np.degrees(self.contours.similarity.rotation_rad)
+        turn = measures.end_turn_deg(*self._ends, near_deg=np.degrees(self.contours.similarity.rotation_rad))
         return measures.report(self.frames(ts), ts, layout=layout, expected_turn_deg=float(turn), **mesh)
 
     @property
@@ -525,13 +531,27 @@ class Morph:
         )
 
     def _is_pose(self) -> bool:
-        """Whether the two ends read as one figure in two poses (see :func:`reads_as_poses`)."""
+        """Whether the two ends read as one figure in two poses whose straight paths would shorten a limb.
+
+        See :func:`reads_as_poses` and :func:`limbs_shorten` (judged on the
+        frame mesh's triangles between frame vertices of contour pairs).
+        """
         mesh = self._mesh
-        return reads_as_poses(mesh.P, mesh.Q, mesh.triangles)
+        if not reads_as_poses(mesh.P, mesh.Q, mesh.triangles):
+            return False
+        rows = self.frame_anchors
+        tri = np.asarray(mesh.triangles)
+        tri = tri[(tri < rows.size).all(axis=1)]
+        middle = self._straight(np.array([0.5]))[0][rows]
+        return limbs_shorten(self._ends[0][rows], self._ends[1][rows], middle, tri)
 
     def _straight(self, ts: np.ndarray) -> np.ndarray:
         if self._straight_paths is None:
-            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad)
+            lay = self.layout
+            centres = tuple(shape_centroid(e, lay.splits, lay.closed, lay.holes) for e in self._ends)
+            # Under rotation="none" the frame of reference turns no more than the reading may.
+            limit = np.deg2rad(UPRIGHT_CONE_DEG) if self._held_upright else None
+            self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, limit)
         return self._straight_paths(ts)
 
     def _crosses(self, frame: np.ndarray) -> bool:

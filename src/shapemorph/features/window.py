@@ -11,7 +11,7 @@ outlines are as long as the smooth one to within 1 % (a unit circle at 500
 vertices: 4 %).  The window's
 perimeter is the vertex-to-vertex length capped at ``_ROUGHNESS`` times that
 coarse length: on every contour of the public bench sets the ratio is at most
-1.19 (median 1.01), so their windows are the paper's exactly, while a noisy
+1.17 (median 1.01), so their windows are the paper's exactly, while a noisy
 outline's window is at most 1.25 times its smooth outline's.  The cap is
 continuous: a slightly rougher curve gets a slightly different window.
 """
@@ -32,25 +32,40 @@ _CHORDS_PER_D_MIN = 2
 
 
 def coarse_length(points: np.ndarray, closed: bool, lengths: np.ndarray, chords: int) -> float:
-    """Length of the polygon through ``chords + 1`` equal arc-length steps of the curve, end to end.
+    """``chords`` times the mean chord that spans ``1 / chords`` of the curve's arc length.
 
+    The length of a polygon through ``chords`` equal arc-length steps,
+    averaged over where the steps start (every vertex, weighted by the arc it
+    stands for), so that it does not depend on which vertex is first.
     ``lengths`` are the edge lengths (the closing edge last if ``closed``).
-    The points are interpolated on the polyline, so the result does not
-    depend on how densely it is sampled, only on the shape and on the noise
-    at scales above one step.
+    The chord ends are interpolated on the polyline, so the result depends
+    on the shape and on the noise at scales above one step, not on how
+    densely the curve is sampled.
     """
+    n = points.shape[0]
     s = np.empty(lengths.size + 1)
     s[0] = 0.0
     np.cumsum(lengths, out=s[1:])
-    u = np.linspace(0.0, s[-1], chords + 1)
-    a = np.clip(np.searchsorted(s, u, side="right") - 1, 0, lengths.size - 1)
+    step = s[-1] / chords
+    weight = np.zeros(n)
+    weight[: lengths.size] += 0.5 * lengths
+    weight[1 : lengths.size + 1] += 0.5 * lengths[: n - 1]
+    if closed:
+        weight[0] += 0.5 * lengths[-1]
+        start = np.arange(n)
+        target = s[:n] + step
+        target[target >= s[-1]] -= s[-1]
+    else:
+        start = np.flatnonzero(s[:n] + step <= s[-1])
+        target = s[start] + step
+    a = np.clip(np.searchsorted(s, target, side="right") - 1, 0, lengths.size - 1)
     b = a + 1
     if closed:
-        b[b == points.shape[0]] = 0
-    frac = ((u - s[a]) / lengths[a])[:, None]
-    q = points[a] + frac * (points[b] - points[a])
-    d = np.diff(q, axis=0)
-    return float(np.hypot(d[:, 0], d[:, 1]).sum())
+        b[b == n] = 0
+    frac = ((target - s[a]) / lengths[a])[:, None]
+    d = points[a] + frac * (points[b] - points[a]) - points[start]
+    w = weight[start]
+    return float(chords * (w * np.hypot(d[:, 0], d[:, 1])).sum() / w.sum())
 
 
 def window_perimeter(points: np.ndarray, closed: bool, lengths: np.ndarray, d_min_rel: float) -> float:

@@ -109,3 +109,14 @@ def test_coarse_length_of_an_open_curve_runs_end_to_end():
     line = np.c_[np.linspace(0, 1, 10), np.zeros(10)]
     pts, lengths = _window_parts(line, closed=False)
     assert coarse_length(pts, False, lengths, 5) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_window_does_not_depend_on_the_first_vertex():
+    P = radial_noise(blobby_star(5_000))
+    pts, lengths = _window_parts(P)
+    want = window_perimeter(pts, True, lengths, 0.015)
+    assert want < 0.5 * lengths.sum()  # the cap is what sets it
+    for k in (1, 37, 2_500):
+        rolled = np.roll(pts, -k, axis=0)
+        got = window_perimeter(rolled, True, edges(rolled, True)[1], 0.015)
+        assert got == pytest.approx(want, rel=1e-12)

@@ -393,3 +393,31 @@ def test_a_signal_that_ctypes_wraps_is_still_an_interruption(tmp_path, monkeypat
     monkeypatch.setitem(cli._COMMANDS, "morph", interrupted_c_call)
     assert cli.main(["morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / "m.json")]) == code
     assert capsys.readouterr().err == f"shapemorph: {said}\n"
+
+
+def test_a_signal_while_the_encoder_starts_waits_until_it_has_started():
+    # The kernel hands a process-wide signal to any thread that does not block it (here a waiting
+    # worker, as a numerical library keeps them); its C handler makes the main thread's Python
+    # handler run at once, wherever that thread is.  While ffmpeg starts, it must not: ffmpeg would
+    # be left running, unknown to the clean-up.
+    import threading
+
+    from shapemorph.io.video_writer import _interrupts_held
+
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait, daemon=True)
+    worker.start()
+    inside = []
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with _interrupts_held():
+                os.kill(os.getpid(), signal.SIGINT)
+                for _ in range(1000):  # function calls, where CPython runs pending handlers
+                    inside.append(len(inside))
+                time.sleep(0.05)
+                inside.append("done")
+    finally:
+        stop.set()
+        worker.join()
+    assert inside[-1] == "done"  # the whole block ran; the interrupt came after it
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -105,22 +105,37 @@ def _encode_mp4(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: Rend
 
 @contextlib.contextmanager
 def _interrupts_held() -> Iterator[None]:
-    """Ctrl-C and SIGTERM held back for the block, delivered as it ends (where the platform allows).
+    """Ctrl-C and SIGTERM held back for the block, delivered as it ends (in the main thread).
 
     Starting a process is not atomic: an interrupt between its fork and the
     return of its handle would leave ffmpeg running in its own session,
-    writing the temporary file after the clean-up removed it.
+    writing the temporary file after the clean-up removed it.  Blocking the
+    signals is not enough: the kernel may hand one to another thread (a
+    numerical library's workers), whose C handler still makes the main
+    thread's Python handler run inside ``Popen``.  So the Python handlers
+    themselves are swapped for one that only notes the signal, which is
+    raised again once the block is done.
     """
-    held = {signal.SIGINT, signal.SIGTERM}
+    caught: list[int] = []
+
+    def note(signum, frame) -> None:  # noqa: ANN001 - signal handler
+        caught.append(signum)
+
+    previous: dict | None = {}
     try:
-        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, OSError, ValueError):
+        for s in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(s) is not None:  # None: set outside Python, and could not be put back
+                previous[s] = signal.signal(s, note)
+    except ValueError:  # not the main thread, where no Python handler runs anyway
         previous = None
     try:
         yield
     finally:
         if previous is not None:
-            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+            if caught:
+                signal.raise_signal(caught[0])
 
 
 write_mp4 = frame_writer(_encode_mp4)

@@ -167,30 +167,13 @@ def npy_header_promising_ten_million_vertices(env):
 
 @case("size", 0, slow_s=10.0)
 def font_of_3000_glyphs_one_glyph_read(env):
-    from fontTools.fontBuilder import FontBuilder
-    from fontTools.pens.ttGlyphPen import TTGlyphPen
-
-    n = 3000
-    fb = FontBuilder(1000, isTTF=True)
-    names = [".notdef"] + [f"g{k}" for k in range(n)]
-    fb.setupGlyphOrder(names)
-    fb.setupCharacterMap({0x4E00 + k: f"g{k}" for k in range(n)})
-    outlines = {".notdef": TTGlyphPen(None).glyph()}
-    for k in range(n):
-        pen = TTGlyphPen(None)
-        pen.moveTo((100, 0))
-        for xy in [(100, 700 + k % 50), (600, 700), (600, 0)]:
-            pen.lineTo(xy)
-        pen.closePath()
-        outlines[f"g{k}"] = pen.glyph()
-    fb.setupGlyf(outlines)
-    fb.setupHorizontalMetrics({name: (700, 0 if name == ".notdef" else 100) for name in names})
-    fb.setupHorizontalHeader(ascent=800, descent=-200)
-    fb.setupNameTable({"familyName": "Many Glyphs", "styleName": "Regular"})
-    fb.setupOS2()
-    fb.setupPost()
+    # The same font the benchmark of reading limits measures.
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "read_limits.py"
+    spec = importlib.util.spec_from_file_location("read_limits_for_tests", script)
+    read_limits = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(read_limits)
     p = env.tmp / "many.ttf"
-    fb.save(str(p))
+    read_limits._make_font(p, 3000)
     spec = f"{p}:U+{0x4E00 + 1234:04X}"
     return _morph(spec, env), spec
 

@@ -66,11 +66,11 @@ def test_inside_out_frame_gets_the_largest_factor():
 
 
 def test_blocked_moments_equal_one_block(monkeypatch):
-    import shapemorph.interpolate.size as size
+    import shapemorph.geometry.contour as contour
 
     frames = random_polygons(np.random.default_rng(9), n_frames=23, n_vertices=31)
     whole = area_moments(frames)
-    monkeypatch.setattr(size, "_BLOCK_ELEMENTS", 100)  # 3 frames per block, the last one short
+    monkeypatch.setattr(contour, "_BLOCK_ELEMENTS", 100)  # 3 frames per block, the last one short
     blocked = area_moments(frames)
     for a, b in zip(whole, blocked):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=0)

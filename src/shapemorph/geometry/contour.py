@@ -16,8 +16,10 @@ from numpy.typing import ArrayLike
 
 from shapemorph.errors import InvalidShapeError
 
-__all__ = ["Contour", "area_centroid", "area_centroids", "as_contour", "as_contours", "bounding_box", "orientation",
-           "orientations", "shape_centroid", "signed_area"]
+__all__ = ["Contour", "area_centroid", "area_centroids", "area_moments", "as_contour", "as_contours", "bounding_box",
+           "orientation", "orientations", "shape_centroid", "signed_area"]
+
+_BLOCK_ELEMENTS = 1 << 15  # vertices per block of frames in area_moments
 
 # Coordinates beyond these overflow sums of many points, or come near the subnormal
 # floats that hold fewer digits; inside them the package computes at unit size.
@@ -76,6 +78,37 @@ def orientation(points: np.ndarray) -> float:
     return float(np.sign(_unit_area(points)[0]))
 
 
+def area_moments(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Twice the signed areas ``(T,)`` and first moments ``(T, 2)`` of closed frames ``(T, M, 2)``.
+
+    ``moments / (3 * twice_area)`` is the area centroid; both sum over the
+    contours of a shape (holes running the other way subtract).
+    """
+    n_t, n_v = frames.shape[:2]
+    twice_area = np.empty(n_t)
+    moments = np.empty((n_t, 2))
+    # Blocks of rows with scratch reused: full-size (T, M) temporaries cost more in page
+    # faults (memory handed back to the system after every call) than the arithmetic.
+    rows = max(1, _BLOCK_ELEMENTS // max(1, n_v))
+    cross = np.empty((min(rows, n_t), n_v))
+    spare = np.empty((min(rows, n_t), max(0, n_v - 1)))
+    for lo in range(0, n_t, rows):
+        f = frames[lo : lo + rows]
+        c, e = cross[: f.shape[0]], spare[: f.shape[0]]
+        x, y = f[..., 0], f[..., 1]
+        np.multiply(x[:, :-1], y[:, 1:], out=c[:, :-1])
+        np.multiply(x[:, 1:], y[:, :-1], out=e)
+        c[:, :-1] -= e
+        c[:, -1] = x[:, -1] * y[:, 0] - x[:, 0] * y[:, -1]
+        twice_area[lo : lo + rows] = c.sum(axis=1)
+        # sum_i (p_i + p_{i+1}) cross_i, as batched (1, M) @ (M, 2) products (einsum is slower).
+        m = np.matmul(c[:, None, :], f)[:, 0, :]
+        m += np.matmul(c[:, None, :-1], f[:, 1:])[:, 0, :]
+        m += c[:, -1:] * f[:, 0]
+        moments[lo : lo + rows] = m
+    return twice_area, moments
+
+
 def area_centroids(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Area centroids ``(T, 2)`` and signed areas ``(T,)`` of the closed polygons ``(T, N, 2)``.
 
@@ -88,14 +121,10 @@ def area_centroids(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     d = points - mean[..., None, :]
     m = np.max(np.abs(d), axis=(-2, -1))
     m = np.where((m > 0.0) & np.isfinite(m), m, 1.0)
-    x, y = np.moveaxis(d / m[..., None, None], -1, 0)
-    x1, y1 = np.roll(x, -1, axis=-1), np.roll(y, -1, axis=-1)
-    cross = x * y1 - x1 * y
-    a = cross.sum(axis=-1)
-    flat = ~(np.abs(a) > 1e-12 * np.sum(x * x + y * y, axis=-1))
-    safe = np.where(flat, 1.0, 3.0 * a)
-    offset = np.stack([((x + x1) * cross).sum(axis=-1), ((y + y1) * cross).sum(axis=-1)], axis=-1) / safe[..., None]
-    return mean + np.where(flat[..., None], 0.0, offset * m[..., None]), 0.5 * a * m * m
+    twice, moments = area_moments(np.ascontiguousarray(d / m[..., None, None]))
+    flat = ~(np.abs(twice) > 1e-12 * np.sum((d / m[..., None, None]) ** 2, axis=(-2, -1)))
+    offset = moments / np.where(flat, 1.0, 3.0 * twice)[..., None]
+    return mean + np.where(flat[..., None], 0.0, offset * m[..., None]), 0.5 * twice * m * m
 
 
 def area_centroid(points: np.ndarray) -> np.ndarray:

@@ -442,7 +442,7 @@ class FeatureInterpolator:
             Each feature's reconstructed end point (the next frame vertex,
             up to rounding, where the closing succeeded).
         moments : tuple of (T,) and (T, 2) ndarray, or None
-            :func:`shapemorph.interpolate.size.area_moments` of the contours,
+            :func:`shapemorph.geometry.contour.area_moments` of the contours,
             summed by the compiled kernel while each frame is in cache; None
             where that kernel does not run (then the caller computes them),
             for open contours, or if ``areas`` is False.

@@ -18,41 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shapemorph.geometry.contour import area_moments
+
 __all__ = ["area_moments", "size_correction", "size_factors"]
-
-_BLOCK_ELEMENTS = 1 << 15  # vertices per block of frames in area_moments
-
-
-def area_moments(frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Twice the signed areas ``(T,)`` and first moments ``(T, 2)`` of closed frames ``(T, M, 2)``.
-
-    ``moments / (3 * twice_area)`` is the area centroid; both sum over the
-    contours of a shape (holes running the other way subtract).
-    """
-    n_t, n_v = frames.shape[:2]
-    twice_area = np.empty(n_t)
-    moments = np.empty((n_t, 2))
-    # Blocks of rows with scratch reused: full-size (T, M) temporaries cost more in page
-    # faults (memory handed back to the system after every call) than the arithmetic.
-    rows = max(1, _BLOCK_ELEMENTS // max(1, n_v))
-    cross = np.empty((min(rows, n_t), n_v))
-    spare = np.empty((min(rows, n_t), max(0, n_v - 1)))
-    for lo in range(0, n_t, rows):
-        f = frames[lo : lo + rows]
-        c, e = cross[: f.shape[0]], spare[: f.shape[0]]
-        x, y = f[..., 0], f[..., 1]
-        np.multiply(x[:, :-1], y[:, 1:], out=c[:, :-1])
-        np.multiply(x[:, 1:], y[:, :-1], out=e)
-        c[:, :-1] -= e
-        c[:, -1] = x[:, -1] * y[:, 0] - x[:, 0] * y[:, -1]
-        twice_area[lo : lo + rows] = c.sum(axis=1)
-        # sum_i (p_i + p_{i+1}) cross_i, as batched (1, M) @ (M, 2) products (einsum is slower).
-        m = np.matmul(c[:, None, :], f)[:, 0, :]
-        m += np.matmul(c[:, None, :-1], f[:, 1:])[:, 0, :]
-        m += c[:, -1:] * f[:, 0]
-        moments[lo : lo + rows] = m
-    return twice_area, moments
-
 
 def size_factors(
     twice_area: np.ndarray,

@@ -41,6 +41,17 @@ def test_public_api_is_pinned():
     assert shapemorph.morph_shapes is shapemorph.morph and shapemorph.ShapeMorph is shapemorph.Morph
 
 
+def test_docstring_names_every_method_and_the_default():
+    import inspect
+
+    doc = shapemorph.morph.__doc__
+    default = inspect.signature(shapemorph.morph).parameters["method"].default
+    entry = doc[doc.index("    method :") : doc.index("    closing :")]
+    for name in shapemorph.METHODS:
+        assert f'"{name}"' in entry, name
+    assert f'``"{default}"`` (default)' in entry
+
+
 def distance_to_outline(points, outline):
     """Distance of each point to the closed polygon ``outline``."""
     a, b = outline, np.roll(outline, -1, axis=0)

@@ -713,8 +713,14 @@ def morph(
         One contour, or several (outer contours and holes, found by the
         even-odd rule when not given as a :class:`~shapemorph.shape.Shape`);
         closed ones need not share orientation or start.
-    method : {"hierarchical", "intrinsic", "linear"}, optional
-        Interpolation; the default is Yang & Feng's hierarchical method.
+    method : {"straight", "hierarchical", "intrinsic", "linear"}, optional
+        Interpolation.  ``"straight"`` (default): every vertex travels
+        straight to its counterpart in a frame that turns and grows with the
+        shape, blended towards the hierarchical frames where it would fold or
+        shorten a swinging limb.  ``"hierarchical"``: Yang & Feng's two
+        levels (frame polygon and intrinsic features).  ``"intrinsic"``:
+        Sederberg et al. 1993 on the whole contour.  ``"linear"``: the
+        vertex-wise blend.
     closing : {"similarity", "paper"}, optional
         How the hierarchical method fits each feature onto its frame edge.
     closed : bool, optional

@@ -226,12 +226,15 @@ def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
         (["--method", "hierarchical", "--frame", "rigid"], dict(method="hierarchical", frame="rigid")),
         (["--method", "hierarchical"], dict(method="hierarchical")),
         (["--rotation", "free"], dict(rotation="free")),
+        (["--no-mirror"], dict(mirror=False)),
     ]
     for flags, kw in cases:
         out = tmp_path / "m.json"
         assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "-q", *flags]) == 0
         got = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
         np.testing.assert_allclose(got, shapemorph.morph(S, T, **kw).frames(ts), atol=1e-9)
+    # The star and the heart are both symmetric: --no-mirror makes a difference.
+    assert shapemorph.morph(S, T).n_vertices != shapemorph.morph(S, T, mirror=False).n_vertices
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--rotation", "sideways")[0] == 2
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--frame", "soft")[0] == 2
 

@@ -103,6 +103,12 @@ class MatchParams:
         smooth arcs drop out); None (default) keeps every detection.  With
         skips in the DP, 2.0 gained nothing on the ground-truth pairs and
         doubled the detection time.
+    mirror : bool
+        Default matcher, closed contours: where both outlines are their own
+        mirror image (the source's axis vertical, the target's turned with
+        the global prior), make the matched pairs mirror-symmetric too, so
+        that a symmetric shape does not lean to one side on its way (see
+        :mod:`shapemorph.correspond.mirror`).  Default True.
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
@@ -113,6 +119,7 @@ class MatchParams:
     skip_cost: float = 0.25
     persistence_scale: float | None = None
     rotation: str = "auto"
+    mirror: bool = True
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)
@@ -125,6 +132,8 @@ class MatchParams:
             if not getattr(self, name) > 0.0:
                 raise InvalidShapeError(f"{name} must be positive, got {getattr(self, name)}")
         check_rotation(self.rotation)
+        if not isinstance(self.mirror, bool):
+            raise InvalidShapeError(f"mirror must be True or False, got {self.mirror!r}")
         if not self.prior_weight >= 0.0:
             raise InvalidShapeError(f"prior_weight must be >= 0, got {self.prior_weight}")
         if self.persistence_scale is not None and not self.persistence_scale >= 1.0:

@@ -97,6 +97,10 @@ def matching_options(p: argparse.ArgumentParser) -> None:
                         "(rotation-invariant); --contour-pairs say which contour goes where, not that the shape "
                         "turns; pins and the ends of open curves may still turn the ends; --matcher paper has no "
                         "reading to choose and ignores it")
+    g.add_argument("--no-mirror", dest="mirror", action="store_false",
+                   help="do not make the correspondence of two mirror-symmetric outlines mirror-symmetric too "
+                        "(by default a shape symmetric about its vertical axis morphing into another such shape "
+                        "stays symmetric on the way instead of leaning; --matcher paper never does)")
 
 
 def picture_options(g) -> None:  # noqa: ANN001 - an argument group

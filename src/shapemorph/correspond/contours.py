@@ -40,7 +40,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from shapemorph.correspond.body_point import body_point_finder, body_rings, point_inside_body
 from shapemorph.correspond.contour_cost import (
@@ -131,6 +130,8 @@ def _assign(cost: np.ndarray, unmatched_cost: float) -> list[tuple[int, int, flo
     full[np.arange(n), m + np.arange(n)] = unmatched_cost
     full[n + np.arange(m), np.arange(m)] = unmatched_cost
     full[n:, m:] = 0.0
+    from scipy.optimize import linear_sum_assignment  # scipy.optimize takes half a second to import
+
     rows, cols = linear_sum_assignment(full)
     return [(int(r), int(c), float(cost[r, c])) for r, c in zip(rows, cols) if r < n and c < m]
 

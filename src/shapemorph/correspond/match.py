@@ -26,6 +26,10 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
    (:func:`~shapemorph.correspond.skip_dp.cyclic_skip_dp`) may leave a
    feature point unmatched at ``skip_cost``, so one-to-one pairs come out
    of the optimisation itself rather than from pruning.
+3. **Mirror symmetry kept** (``mirror``, closed contours): where both
+   outlines are their own mirror image, the pairs are averaged with their
+   mirror image (:mod:`~shapemorph.correspond.mirror`), so that the two
+   halves of a symmetric shape do not pair unevenly.
 
 It also normalises each shape by its outline's centroid and largest radius
 (:func:`~shapemorph.geometry.normalise.normalise_invariant`) instead of the
@@ -54,6 +58,7 @@ from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.completion import complete_pairs, cyclic_sorted, ensure_points
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
+from shapemorph.correspond.mirror import mirrored_pairs
 from shapemorph.correspond.pins import place_pins
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment, held_rotation, open_alignment
 from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
@@ -285,7 +290,10 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     else:
         _, kept = open_skip_dp(cost, params.skip_cost, params.skip_cost)
     pairs = np.column_stack([idx1[kept[:, 0]], idx2[kept[:, 1]]]) if kept.size else np.zeros((0, 2), np.int64)
-    return cyclic_sorted(pairs, closed), prior, idx1, idx2
+    pairs = cyclic_sorted(pairs, closed)
+    if closed and params.mirror:
+        pairs = cyclic_sorted(mirrored_pairs(pairs, P, Q, prior.rotation_rad), closed)
+    return pairs, prior, idx1, idx2
 
 
 def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.ndarray):

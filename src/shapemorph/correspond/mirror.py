@@ -1,0 +1,175 @@
+"""Mirror-symmetric shapes keep a mirror-symmetric correspondence.
+
+Icons and glyphs are often drawn symmetric about a vertical axis.  Matched
+feature by feature, the two halves can still pair unevenly (a corner matched
+on one side, skipped on the other), and the morph then leans to one side on
+its way between two symmetric ends.  Where both closed outlines are their
+own mirror image, the matched pairs are averaged with their mirror image, so
+that mirrored points of the source go to mirrored points of the target.
+
+An outline is its own mirror image about the axis through its area centroid
+when the reflection of the point at arc-length parameter ``u`` is the point
+at ``c - u`` for one constant ``c``: the same shape traced the same way, not
+only the same set of points (an icon whose stem joins its cap through a slit
+on one side only is not).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from shapemorph.geometry.arclength import points_at_params, vertex_params
+from shapemorph.geometry.contour import area_centroid
+
+__all__ = ["MIRROR_TOL", "mirror_param", "mirrored_pairs"]
+
+#: Mean distance between the reflected outline and the outline traced backwards from ``c``,
+#: as a fraction of the diagonal, below which an outline is its own mirror image.
+MIRROR_TOL = 0.005
+_SAMPLES = 1024
+_MOMENT_TOL = 0.02  # |product moment| / sqrt(Ixx Iyy) above which an outline cannot be symmetric
+_DISAGREE = 0.25  # the pairs and their mirror image further apart than this (of the outline) read differently
+
+
+def _product_moment(points: np.ndarray, centre: np.ndarray, axis_rad: float) -> float:
+    """Normalised product moment of the polygon's area about ``centre``, in axes along ``axis_rad``.
+
+    Zero for an outline symmetric about the axis through its area centroid at that angle.
+    """
+    d = points - centre
+    scale = max(float(np.abs(d).max()), np.finfo(np.float64).tiny)
+    cos, sin = np.cos(axis_rad) / scale, np.sin(axis_rad) / scale
+    x = d[:, 0] * cos + d[:, 1] * sin
+    y = d[:, 1] * cos - d[:, 0] * sin
+    x1, y1 = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y1 - x1 * y
+    sxx = cross @ (x * x + x * x1 + x1 * x1)  # 12 times the integrals of x^2, y^2, and 24 times x y
+    syy = cross @ (y * y + y * y1 + y1 * y1)
+    sxy = cross @ (x * y1 + 2.0 * x * y + 2.0 * x1 * y1 + x1 * y)
+    denom = 2.0 * np.sqrt(abs(sxx * syy))
+    return float(abs(sxy) / denom) if denom > 0.0 else float("inf")
+
+
+def mirror_param(points: np.ndarray, axis_rad: float = np.pi / 2) -> float | None:
+    """The constant ``c`` with mirror(P(u)) = P(c - u), if the closed outline is its own mirror image.
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+        A closed outline, counter-clockwise.
+    axis_rad : float, optional
+        Direction of the mirror axis, which passes through the area centroid
+        (default: vertical).
+
+    Returns
+    -------
+    float or None
+        ``c`` in [0, 1) (normalised arc length), or None where the reflected
+        outline is further than :data:`MIRROR_TOL` of the diagonal from the
+        outline traced backwards.
+    """
+    P = np.asarray(points, dtype=np.float64)
+    if P.shape[0] < 3:
+        return None
+    centre = area_centroid(P)
+    if _product_moment(P, centre, axis_rad) > _MOMENT_TOL:
+        return None
+    u = np.arange(_SAMPLES) / _SAMPLES
+    D = points_at_params(P, True, u)
+    d = np.array([np.cos(axis_rad), np.sin(axis_rad)])
+    X = D - centre
+    R = centre + 2.0 * (X @ d)[:, None] * d - X  # the samples reflected
+    # Each reflected sample's nearest sample votes for c = u + u'; the peak is c (to a sample),
+    # then refined between samples.
+    nearest = cKDTree(D).query(R)[1]
+    votes = np.bincount(np.rint((u + u[nearest]) * _SAMPLES).astype(np.int64) % _SAMPLES, minlength=_SAMPLES)
+    votes = votes + np.roll(votes, 1) + np.roll(votes, -1)
+    cand = np.argmax(votes) / _SAMPLES + np.linspace(-1.5, 1.5, 31) / _SAMPLES
+    back = points_at_params(P, True, (cand[:, None] - u[None, :]).ravel()).reshape(cand.size, _SAMPLES, 2)
+    err = np.linalg.norm(back - R[None], axis=2).mean(axis=1)
+    best = int(np.argmin(err))
+    diag = float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
+    if not err[best] <= MIRROR_TOL * diag:
+        return None
+    return float(cand[best] % 1.0)
+
+
+def _nearest_vertex(params: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Index of the vertex whose parameter is nearest ``x`` around the loop (``params`` increasing in [0, 1))."""
+    n = params.size
+    hi = np.searchsorted(params, x) % n
+    lo = (hi - 1) % n
+    d_hi = np.abs((params[hi] - x + 0.5) % 1.0 - 0.5)
+    d_lo = np.abs((params[lo] - x + 0.5) % 1.0 - 0.5)
+    return np.where(d_hi <= d_lo, hi, lo)
+
+
+def mirrored_pairs(pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad: float = 0.0) -> np.ndarray:
+    """Matched pairs made mirror-symmetric where both closed outlines are their own mirror image.
+
+    The correspondence (piecewise linear in arc length through the pairs,
+    as the vertex alignment makes it) is averaged with its mirror image
+    ``u -> c_Q - f(c_P - u)``, evaluated at the source vertices nearest the
+    pairs and their mirror images, and each snapped to the nearest target
+    vertex.  The source's axis is vertical, the target's turned by
+    ``rotation_rad`` (the global prior's rotation) or else vertical too.
+
+    Parameters
+    ----------
+    pairs : (K, 2) ndarray of int
+        Vertex pairs in cyclic order along both outlines.
+    P, Q : (N, 2), (M, 2) ndarray
+        Closed outlines.
+    rotation_rad : float, optional
+
+    Returns
+    -------
+    (K', 2) ndarray of int
+        The symmetric pairs in cyclic order, or ``pairs`` unchanged where an
+        outline is not symmetric, the correspondence and its mirror image
+        read the shapes differently, or the snapped pairs lose their order.
+    """
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    if pairs.shape[0] < 2:
+        return pairs
+    c_p = mirror_param(P)
+    if c_p is None:
+        return pairs
+    # The target's axis turned by the prior's rotation, or upright (an upright reading's rotation
+    # is a few degrees, which the axis of a target drawn upright does not share).
+    c_q = mirror_param(Q, np.pi / 2 + rotation_rad)
+    if c_q is None:
+        c_q = mirror_param(Q)
+    if c_q is None:
+        return pairs
+    u_p, u_q = vertex_params(P, True), vertex_params(Q, True)
+    order = np.argsort(u_p[pairs[:, 0]], kind="stable")
+    u, v = u_p[pairs[order, 0]], u_q[pairs[order, 1]]
+    lift = v + np.concatenate([[0.0], np.cumsum(np.diff(v) < 0.0)])
+    if lift[-1] - lift[0] >= 1.0:
+        return pairs  # not in cyclic order along the target
+
+    def f(x: np.ndarray) -> np.ndarray:
+        """The correspondence through the pairs, as an increasing lift (period 1)."""
+        k = np.floor(x - u[0])
+        return np.interp(x - k, np.r_[u, u[0] + 1.0], np.r_[lift, lift[0] + 1.0]) + k
+
+    rows = np.unique(np.concatenate([pairs[:, 0], _nearest_vertex(u_p, (c_p - u) % 1.0)]))
+    x = u_p[rows]
+    a = f(x)
+    b = c_q - f((c_p - x) % 1.0)
+    b = b + np.rint(a - b)
+    if np.abs(a - b).max() > _DISAGREE:
+        return pairs
+    cols = _nearest_vertex(u_q, (0.5 * (a + b)) % 1.0)
+    # Knots close to the axis can snap onto one target vertex: one pair each.
+    keep = np.r_[True, cols[1:] != cols[:-1]] & ((cols != cols[0]) | (np.arange(cols.size) == 0))
+    rows, cols = rows[keep], cols[keep]
+    out = np.column_stack([rows, cols])
+    # Snapping must keep the pairs strictly in order along the target (once round it).
+    w = u_q[cols]
+    steps = (np.roll(w, -1) - w) % 1.0
+    if (steps <= 0.0).any() or abs(steps.sum() - 1.0) > 1e-9:
+        return pairs
+    return out

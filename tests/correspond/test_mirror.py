@@ -1,0 +1,133 @@
+"""Mirror-symmetric outlines keep a mirror-symmetric correspondence (correspond/mirror.py)."""
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph.correspond.mirror import MIRROR_TOL, mirror_param, mirrored_pairs
+from shapemorph.errors import InvalidShapeError
+from shapemorph.geometry.arclength import points_at_params, vertex_params
+from shapemorph.geometry.contour import area_centroid
+
+
+def _subdivide(H, k):
+    """The polyline H with every edge cut into k equal pieces (the same curve, k times the vertices)."""
+    out = [a + s * (b - a) for a, b in zip(H[:-1], H[1:]) for s in np.arange(k) / k]
+    return np.array(out + [H[-1]])
+
+
+def symmetric(right, k_right=1, k_left=3, start=0.13):
+    """A closed outline symmetric about x = 0 from its right half (bottom centre up to top centre),
+    each half sampled at its own density, starting at an arbitrary vertex."""
+    R = np.asarray(right, float)
+    L = R[::-1] * [-1.0, 1.0]
+    P = np.vstack([_subdivide(R, k_right)[:-1], _subdivide(L, k_left)[:-1]])
+    return np.roll(P, -int(start * len(P)), axis=0)
+
+
+def ghost(teeth=3):
+    a = np.linspace(0.0, np.pi / 2, 12)
+    hx = np.linspace(0.0, 1.0, 2 * teeth + 1)
+    hy = np.where(np.arange(2 * teeth + 1) % 2 == 0, -1.0, -0.6)
+    return np.vstack([np.c_[hx, hy], [[1.0, -0.5], [1.0, 0.0]], np.c_[np.cos(a), np.sin(a)][1:]])
+
+
+def crown():
+    return np.array([[0, -1], [0.8, -1], [0.9, -0.2], [1.0, 0.6], [0.6, 0.1], [0.35, 0.8], [0.0, 0.2]], float)
+
+
+def reflect(X, centre, axis_rad=np.pi / 2):
+    d = np.array([np.cos(axis_rad), np.sin(axis_rad)])
+    Y = X - centre
+    return centre + 2.0 * (Y @ d)[:, None] * d - Y
+
+
+def correspondence_asymmetry(P, Q):
+    """Mean distance, over Q's diagonal, from the partner of each source point's mirror image to the
+    mirror image of its partner (aligned outlines P, Q; both symmetric about their vertical axes)."""
+    mP, mQ = reflect(P, area_centroid(P)), reflect(Q, area_centroid(Q))
+    k = np.argmin(np.linalg.norm(P[None] - mP[:, None], axis=2), axis=1)
+    return float(np.linalg.norm(Q[k] - mQ, axis=1).mean() / np.linalg.norm(Q.max(0) - Q.min(0)))
+
+
+@pytest.mark.parametrize("shape", [ghost(3), ghost(2), crown()])
+def test_the_reflection_of_u_is_c_minus_u(shape):
+    P = symmetric(shape)
+    c = mirror_param(P)
+    assert c is not None
+    u = np.random.default_rng(0).random(200)
+    diag = np.linalg.norm(P.max(0) - P.min(0))
+    err = np.linalg.norm(reflect(points_at_params(P, True, u), area_centroid(P)) - points_at_params(P, True, c - u), axis=1)
+    assert err.max() < 2e-3 * diag
+
+
+def test_a_turned_axis_is_found_where_it_is_looked_for():
+    turn = np.radians(37.0)
+    R = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    P = symmetric(crown()) @ R.T
+    assert mirror_param(P, np.pi / 2 + turn) is not None
+    assert mirror_param(P) is None
+
+
+def lopsided_crown():
+    """The crown with its right spike taller than its left."""
+    P = symmetric(crown())
+    P[np.argmin(np.linalg.norm(P - [1.0, 0.6], axis=1))] = [1.0, 0.75]
+    return P
+
+
+def test_outlines_that_are_not_their_own_mirror_image():
+    assert mirror_param(lopsided_crown()) is None
+    # The same region outlined with a slit on one side only: the points nearly mirror each other,
+    # but the outline is not traced the same way from both sides.
+    square = np.array([[0, -1], [1, -1], [1, 1], [0, 1]], float)
+    P = symmetric(square, 1, 1)
+    P = np.roll(P, -int(np.argmin(np.abs(P[:, 0] + 1) + np.abs(P[:, 1]))), axis=0)
+    slit = np.array([[-1.0, 0.0], [-0.2, 0.0], [-0.2, 0.004], [-1.0, 0.004]])
+    assert mirror_param(np.vstack([slit, P[1:]])) is None
+    assert MIRROR_TOL < 0.01
+
+
+def test_mirrored_pairs_pair_mirror_images():
+    P, Q = symmetric(ghost(3), 4, 10, 0.13), symmetric(crown(), 10, 4, 0.61)
+    u_p, u_q = vertex_params(P, True), vertex_params(Q, True)
+    pairs = shapemorph.match_features(P, Q, mirror=False).pairs  # matched one half more than the other
+    out = mirrored_pairs(pairs, P, Q)
+    assert out.shape[0] > pairs.shape[0]
+    c_p, c_q = mirror_param(P), mirror_param(Q)
+    step_p = np.diff(np.r_[u_p, 1.0]).max()
+    step_q = np.diff(np.r_[u_q, 1.0]).max()
+    for i, j in out:
+        # The mirror image of every pair is a pair (to a vertex, where the snapping put them).
+        du = np.abs((u_p[out[:, 0]] - (c_p - u_p[i]) + 0.5) % 1.0 - 0.5)
+        dv = np.abs((u_q[out[:, 1]] - (c_q - u_q[j]) + 0.5) % 1.0 - 0.5)
+        assert ((du <= step_p) & (dv <= step_q)).any(), (i, j)
+    # Still in order along both outlines, each vertex once.
+    w = u_q[out[:, 1]]
+    assert np.all(np.diff(out[:, 0]) > 0) and abs(((np.roll(w, -1) - w) % 1.0).sum() - 1.0) < 1e-9
+
+
+def test_pairs_of_outlines_that_are_not_symmetric_are_kept():
+    P, Q = symmetric(ghost(3)), lopsided_crown()
+    pairs = np.array([[0, 0], [10, 5], [20, 12]])
+    assert np.array_equal(mirrored_pairs(pairs, P, Q), pairs)
+    assert np.array_equal(mirrored_pairs(pairs, Q, P), pairs)
+
+
+@pytest.mark.parametrize("density", [(4, 10), (10, 4), (6, 6)])
+def test_a_morph_of_symmetric_outlines_keeps_the_correspondence_symmetric(density):
+    P, Q = symmetric(ghost(3), *density, 0.13), symmetric(crown(), *density[::-1], 0.61)
+    m, m_free = shapemorph.morph(P, Q), shapemorph.morph(P, Q, mirror=False)
+    # The pairs snap to vertices, so symmetric to about a vertex spacing.
+    got = correspondence_asymmetry(m.source, m.target)
+    assert got < 0.01
+    assert correspondence_asymmetry(m_free.source, m_free.target) > 10 * got
+
+
+def test_the_papers_matcher_and_the_switch_leave_the_pairs_alone():
+    P, Q = symmetric(ghost(3)), symmetric(crown(), 3, 1, 0.61)
+    a = shapemorph.match_features(P, Q, matcher="paper")
+    b = shapemorph.match_features(P, Q, matcher="paper", mirror=False)
+    assert np.array_equal(a.pairs, b.pairs)
+    with pytest.raises(InvalidShapeError, match="mirror"):
+        shapemorph.match_features(P, Q, mirror="yes")

@@ -163,6 +163,24 @@ def test_none_holds_pinned_contours_upright():
     np.testing.assert_allclose(m(1.0)[m.pins[0].row], pin[1])
 
 
+def test_none_with_a_pin_that_asks_for_the_turn():
+    person, up = example_shape("person_arms_down"), example_shape("person_arms_up") @ rot(100).T
+    free = shapemorph.morph(person, up, rotation="free")
+    row = int(free.pairs[3, 0])
+    pin = (tuple(free(0.0)[row]), tuple(free(1.0)[row]))  # where the turned reading puts this point
+    upright = shapemorph.morph(person, up, rotation="none")
+    assert np.linalg.norm(np.subtract(pin[1], upright(1.0)[int(upright.pairs[3, 0])])) > 1.0
+    m = shapemorph.morph(person, up, rotation="none", pins=[pin])
+    # The whole-shape similarity stays upright; the pinned point still goes where it is told, so the
+    # ends turn (by the target's 100 degrees) and the frames turn that far, no further.
+    assert abs(np.rad2deg(m.contours.similarity.rotation_rad)) <= CONE
+    np.testing.assert_allclose(m(0.0)[m.pins[0].row], pin[0])
+    np.testing.assert_allclose(m(1.0)[m.pins[0].row], pin[1])
+    whole, _ = turns(m)
+    assert np.abs(whole).max() == pytest.approx(100.0, abs=3.0)
+    assert m.report(TS).spin_deg == pytest.approx(0.0, abs=1e-6)
+
+
 def test_none_holds_the_similarity_of_an_open_curve_upright():
     t = np.linspace(0.0, 1.0, 60)
     arc = np.column_stack([3.0 * t, 0.6 * np.sin(3.0 * t) + 0.3 * t ** 2])

@@ -7,7 +7,7 @@ its way between two symmetric ends.  Where both closed outlines are their
 own mirror image, the matched pairs are averaged with their mirror image, so
 that mirrored points of the source go to mirrored points of the target.
 
-An outline is its own mirror image about the axis through its area centroid
+An outline is its own mirror image about an axis through its centroid
 when the reflection of the point at arc-length parameter ``u`` is the point
 at ``c - u`` for one constant ``c``: the same shape traced the same way, not
 only the same set of points (an icon whose stem joins its cap through a slit
@@ -17,82 +17,65 @@ on one side only is not).
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from shapemorph.geometry.arclength import points_at_params, vertex_params
-from shapemorph.geometry.contour import area_centroid
 
 __all__ = ["MIRROR_TOL", "mirror_param", "mirrored_pairs"]
 
-#: Mean distance between the reflected outline and the outline traced backwards from ``c``,
-#: as a fraction of the diagonal, below which an outline is its own mirror image.
+#: Root mean square distance between the reflected outline and the outline traced backwards from
+#: ``c``, as a fraction of the diagonal, below which an outline is its own mirror image.
 MIRROR_TOL = 0.005
 _SAMPLES = 1024
-_MOMENT_TOL = 0.02  # |product moment| / sqrt(Ixx Iyy) above which an outline cannot be symmetric
 _DISAGREE = 0.25  # the pairs and their mirror image further apart than this (of the outline) read differently
-
-
-def _product_moment(points: np.ndarray, centre: np.ndarray, axis_rad: float) -> float:
-    """Normalised product moment of the polygon's area about ``centre``, in axes along ``axis_rad``.
-
-    Zero for an outline symmetric about the axis through its area centroid at that angle.
-    """
-    d = points - centre
-    scale = max(float(np.abs(d).max()), np.finfo(np.float64).tiny)
-    cos, sin = np.cos(axis_rad) / scale, np.sin(axis_rad) / scale
-    x = d[:, 0] * cos + d[:, 1] * sin
-    y = d[:, 1] * cos - d[:, 0] * sin
-    x1, y1 = np.roll(x, -1), np.roll(y, -1)
-    cross = x * y1 - x1 * y
-    sxx = cross @ (x * x + x * x1 + x1 * x1)  # 12 times the integrals of x^2, y^2, and 24 times x y
-    syy = cross @ (y * y + y * y1 + y1 * y1)
-    sxy = cross @ (x * y1 + 2.0 * x * y + 2.0 * x1 * y1 + x1 * y)
-    denom = 2.0 * np.sqrt(abs(sxx * syy))
-    return float(abs(sxy) / denom) if denom > 0.0 else float("inf")
 
 
 def mirror_param(points: np.ndarray, axis_rad: float = np.pi / 2) -> float | None:
     """The constant ``c`` with mirror(P(u)) = P(c - u), if the closed outline is its own mirror image.
 
+    With the outline resampled evenly in arc length and written as a Fourier
+    series ``z(u) = sum a_k exp(2 pi i k u)`` (centred, the axis turned
+    upright), the mean square distance between the reflection ``-conj(z(u))``
+    and ``z(c - u)`` is ``sum 2 |a_k|^2 + 2 Re sum a_k^2 exp(2 pi i k c)``:
+    one FFT gives it for every ``c`` at once.
+
     Parameters
     ----------
     points : (N, 2) ndarray
-        A closed outline, counter-clockwise.
+        A closed outline.
     axis_rad : float, optional
-        Direction of the mirror axis, which passes through the area centroid
-        (default: vertical).
+        Direction of the mirror axis, which passes through the outline's
+        centroid (default: vertical).
 
     Returns
     -------
     float or None
-        ``c`` in [0, 1) (normalised arc length), or None where the reflected
-        outline is further than :data:`MIRROR_TOL` of the diagonal from the
-        outline traced backwards.
+        ``c`` in [0, 1) (normalised arc length), or None where the root mean
+        square distance exceeds :data:`MIRROR_TOL` of the diagonal.
     """
     P = np.asarray(points, dtype=np.float64)
     if P.shape[0] < 3:
         return None
-    centre = area_centroid(P)
-    if _product_moment(P, centre, axis_rad) > _MOMENT_TOL:
+    diag = float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
+    if not (diag > 0.0 and np.isfinite(diag)):
         return None
     u = np.arange(_SAMPLES) / _SAMPLES
-    D = points_at_params(P, True, u)
-    d = np.array([np.cos(axis_rad), np.sin(axis_rad)])
-    X = D - centre
-    R = centre + 2.0 * (X @ d)[:, None] * d - X  # the samples reflected
-    # Each reflected sample's nearest sample votes for c = u + u'; the peak is c (to a sample),
-    # then refined between samples.
-    nearest = cKDTree(D).query(R)[1]
-    votes = np.bincount(np.rint((u + u[nearest]) * _SAMPLES).astype(np.int64) % _SAMPLES, minlength=_SAMPLES)
-    votes = votes + np.roll(votes, 1) + np.roll(votes, -1)
-    cand = np.argmax(votes) / _SAMPLES + np.linspace(-1.5, 1.5, 31) / _SAMPLES
-    back = points_at_params(P, True, (cand[:, None] - u[None, :]).ravel()).reshape(cand.size, _SAMPLES, 2)
-    err = np.linalg.norm(back - R[None], axis=2).mean(axis=1)
-    best = int(np.argmin(err))
-    diag = float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
-    if not err[best] <= MIRROR_TOL * diag:
+    z = (points_at_params((P - P.mean(axis=0)) / diag, True, u) @ np.array([1.0, 1.0j])) * np.exp(
+        1j * (np.pi / 2 - axis_rad)
+    )
+    a = np.fft.fft(z - z.mean()) / _SAMPLES
+    energy = 2.0 * float(np.sum(np.abs(a) ** 2))
+    # E(m / S) for every sample m, then a parabola through the least and its neighbours.
+    err = energy + 2.0 * np.real(np.fft.ifft(a * a)) * _SAMPLES
+    m = int(np.argmin(err))
+    lo, mid, hi = err[(m - 1) % _SAMPLES], err[m], err[(m + 1) % _SAMPLES]
+    curve = lo - 2.0 * mid + hi
+    shift = 0.5 * (lo - hi) / curve if curve > 0.0 else 0.0
+    c = (m + float(np.clip(shift, -0.5, 0.5))) / _SAMPLES
+    k = np.fft.fftfreq(_SAMPLES, 1.0 / _SAMPLES)
+    best = energy + 2.0 * float(np.real(np.sum(a * a * np.exp(2j * np.pi * k * c))))
+    if not np.sqrt(max(best, 0.0)) <= MIRROR_TOL:
         return None
-    return float(cand[best] % 1.0)
+    return float(c % 1.0)
 
 
 def _nearest_vertex(params: np.ndarray, x: np.ndarray) -> np.ndarray:

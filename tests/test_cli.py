@@ -244,3 +244,19 @@ def test_report_prints_the_in_between_measures(tmp_path):
     assert code == 0
     for measure in ("spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"):
         assert measure in err
+
+
+def test_each_svg_input_picks_its_own_element(tmp_path):
+    drawing = tmp_path / "two.svg"
+    drawing.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="200" height="100" viewBox="0 0 200 100">'
+                       '<circle id="round" cx="50" cy="50" r="40"/>'
+                       '<rect id="square" x="110" y="10" width="80" height="80"/></svg>', encoding="utf-8")
+    out = tmp_path / "m.json"
+    code, _, err = run("morph", f"{drawing}#round", f"{drawing}#square", "-o", out, "--frames", "3", "-q")
+    assert code == 0, err
+    frames = json.loads(out.read_text())["frames"]
+    first, last = (np.array(frames[k]["contours"][0]) for k in (0, -1))
+    assert len(frames[0]["contours"]) == 1
+    assert first[:, 0].max() < 100 < last[:, 0].min()
+    code, _, err = run("morph", f"{drawing}#round", f"{drawing}#oval", "-o", out, "-q")
+    assert code == 1 and "oval" in err and "Traceback" not in err

@@ -190,3 +190,37 @@ def test_max_vertices_refuses_any_format_with_the_count(tmp_path):
     assert (info.value.count, info.value.limit, info.value.in_path_data) == (5, 4, False)
     with pytest.raises(ValueError, match="max_vertices"):
         read_shape(p, max_vertices=0)
+
+
+# --------------------------------------------------------------------------- FILE.svg#ID
+_TWO = ('<svg xmlns="http://www.w3.org/2000/svg" width="200" height="100" viewBox="0 0 200 100">'
+        '<circle id="round" cx="50" cy="50" r="40"/><rect id="square" x="110" y="10" width="80" height="80"/></svg>')
+
+
+def test_an_svg_path_names_the_elements_to_read_after_a_hash(tmp_path):
+    from shapemorph.io.readers import read
+
+    path = tmp_path / "two.svg"
+    path.write_text(_TWO, encoding="utf-8")
+    whole = read(path)
+    circle = read(f"{path}#round")
+    square = read(f"{path}#square")
+    both = read(f"{path}#round,square")
+    assert whole.n_contours == both.n_contours == 2 and circle.n_contours == square.n_contours == 1
+    assert circle.contours[0][:, 0].max() < 100 < square.contours[0][:, 0].min()
+    # The spec's pick takes precedence over element=, so each input of a morph can have its own.
+    assert np.array_equal(read(f"{path}#square", element="round").contours[0], square.contours[0])
+    assert np.array_equal(read(f"{path}#rect:1").contours[0], square.contours[0])
+    with pytest.raises(InputFileError, match="nothing"):
+        read(f"{path}#nothing")
+
+
+def test_a_file_whose_name_holds_a_hash_is_read_as_it_is(tmp_path):
+    from shapemorph.io.readers import read
+
+    path = tmp_path / "a#round.svg"
+    path.write_text(_TWO, encoding="utf-8")
+    assert read(path).n_contours == 2
+    missing = tmp_path / "none.svg"
+    with pytest.raises(InputFileError, match="none.svg"):
+        read(f"{missing}#round")

@@ -146,6 +146,22 @@ def _split_font_spec(
     return None
 
 
+def _split_svg_spec(spec: str, fmt: str | None) -> tuple[Path, list[str]] | None:
+    """``(svg_file, elements)`` if ``spec`` is ``FILE.svg#ID`` (ids or ``TAG:N``, comma-separated), else None.
+
+    A file whose own name holds the ``#`` is read as it is.
+    """
+    if "#" not in spec or _exists(Path(spec)):
+        return None
+    left, right = spec.rsplit("#", 1)
+    picked = [e.strip() for e in right.split(",") if e.strip()]
+    if not left or not picked or not _exists(Path(left)):
+        return None
+    if (fmt or format_for_path(Path(left))) != "svg":
+        return None
+    return Path(left), picked
+
+
 def read(
     spec: str | os.PathLike[str],
     *,
@@ -176,6 +192,9 @@ def read(
         installed fonts) or ``Family Name:A`` (a system font resolved by
         fontconfig ``fc-match``).  The spec is split on its last ``:`` only
         if the part before it is a font file or a font name fontconfig knows.
+        An SVG file may name the elements to read after a ``#``
+        (``drawing.svg#cat``, ``drawing.svg#path:2,path:3``), which then
+        take precedence over ``element``: each input of a morph its own.
     fmt : {"json", "csv", "npy", "svg", "image", "font"}, optional
         Overrides the format implied by the extension.
     element : str or list of str, optional
@@ -267,6 +286,9 @@ def _read(spec: str, fmt: str | None, options: dict) -> Shape:
         wanted = {k: options[k] for k in ("tolerance", "max_bytes", "repair")}
         return _reader("font")(font_path, glyph_spec, face_index=face_index, source=spec, **wanted)
     path = Path(spec)
+    svg_element = _split_svg_spec(spec, fmt)
+    if svg_element is not None:
+        path, options["element"] = svg_element
     check_input_file(path, max_bytes=options["max_bytes"])
     kind = fmt or format_for_path(path)
     if kind is None:

@@ -260,3 +260,9 @@ def test_each_svg_input_picks_its_own_element(tmp_path):
     assert first[:, 0].max() < 100 < last[:, 0].min()
     code, _, err = run("morph", f"{drawing}#round", f"{drawing}#oval", "-o", out, "-q")
     assert code == 1 and "oval" in err and "Traceback" not in err
+
+
+def test_a_missing_target_names_only_what_is_missing():
+    code, _, err = run("morph", example_path("star"))
+    assert code == 2
+    assert "required: DST, -o/--output" in err and "NEXT" not in err.splitlines()[-1]

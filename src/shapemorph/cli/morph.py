@@ -37,7 +37,7 @@ zipped as dotLottie), or a folder ending in / for PNG frames.
 def add_options(p: argparse.ArgumentParser) -> None:
     """The options of the command."""
     opt.two_inputs(p)
-    p.add_argument("more", metavar="NEXT", nargs="*", help="further key shapes: the morph runs SRC -> DST -> NEXT ...")
+    p.add_argument("more", metavar="NEXT", nargs="*", default=[], help="further key shapes: the morph runs SRC -> DST -> NEXT ...")
     p.add_argument("-o", "--output", metavar="OUT", required=True, help="output file (format from the extension)")
     p.add_argument("--frames", type=arg.positive_int, default=None, metavar="N",
                    help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50; "

@@ -422,3 +422,12 @@ def test_a_long_path_is_refused_before_parsing_whichever_shape_is_read(tmp_path)
     with pytest.raises(VertexLimitError, match="a path in it has at least 4999 points"):
         read_svg(p, max_vertices=1000)
     assert len(read_svg(p, max_vertices=10_000).contours[0]) == 4  # under the limit: the square
+
+
+def test_a_crossing_is_named_in_the_drawings_own_coordinates(tmp_path):
+    # viewBox units at twice the size, y down: the bow's edges cross at (12, 4) of its path data.
+    path = write(tmp_path, '<path id="bow" d="M2 2 L22 6 L22 2 L2 6 Z"/>', head='width="48" height="48" viewBox="0 0 24 24"')
+    with pytest.raises(InputFileError, match=r"'bow' crosses itself at \(12, 4\)"):
+        read_svg(path)
+    with pytest.warns(Warning, match=r"first at \(12, 4\)"):
+        read_svg(path, repair=True)

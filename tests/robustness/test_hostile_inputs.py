@@ -272,7 +272,7 @@ def svg_only_invisible_elements(env):
 @case("geometry", 1)
 def svg_path_crossing_itself(env):
     p = env.file("bow.svg", SVG.format('<path id="bow" d="M0 0 L10 10 L10 0 L0 10 Z"/>'))
-    return _morph(p, env), f"{p}: 'bow' crosses itself at (5, 95)"
+    return _morph(p, env), f"{p}: 'bow' crosses itself at (5, 5)"  # where its path data says, y down
 
 
 @case("geometry", 0, warns="repaired into 2 loop(s) by the evenodd rule")

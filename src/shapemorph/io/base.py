@@ -21,7 +21,7 @@ import os
 import re
 import stat
 import warnings as _warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -104,11 +104,14 @@ def check_crossings(
     fill_rule: str | Sequence[str] = "nonzero",
     repair: bool = False,
     labels: Sequence[str] | None = None,
+    to_file: Callable[[float, float], tuple[float, float]] | None = None,
 ) -> tuple[list, list[bool], list[int], list[str]]:
     """Refuse closed contours that cross themselves, or split them into loops that do not.
 
     ``fill_rule`` (one for all contours, or one each) says which loops of a
-    repaired contour bound its filled region.  All contours are checked in one sweep
+    repaired contour bound its filled region.  ``to_file`` maps a point back
+    to the file's own coordinates for the messages (an SVG's user units,
+    y down).  All contours are checked in one sweep
     (:func:`~shapemorph.geometry.intersect.self_crossing`); only those that
     cross are searched for where.
 
@@ -152,6 +155,8 @@ def check_crossings(
                          f"({exc.pairs} edge pairs to test, more than {exc.limit})")
             found = None
         x, y = found.points[0] if found is not None and len(found) else (float("nan"),) * 2
+        if to_file is not None and found is not None and len(found):
+            x, y = to_file(float(x), float(y))
         if not repair:
             where = ""
             if found is not None and len(found):

@@ -8,7 +8,8 @@ curves and assembles the :class:`~shapemorph.shape.Shape`.
 Frame
     The result is in viewport units (CSS px after ``viewBox`` scaling), y up:
     ``y_up = viewport_height - y_svg``.  Nothing else in the package knows
-    that SVG is y-down.
+    that SVG is y-down; messages that name a place (where an outline crosses
+    itself) give it in the drawing's own coordinates, as its path data does.
 What is read
     By default everything visible the drawing fills: every shape element,
     also inside groups and ``<use>`` copies, in painting order.  A first
@@ -62,6 +63,7 @@ from shapemorph.io.number_scan import min_path_vertices
 from shapemorph.io.streams import input_name, load_input
 from shapemorph.io.svg_document import MAX_ELEMENTS, SHAPES, Document, Node, decode_document, inflate, parse_document
 from shapemorph.io.svg_scene import Drawn, pin_points, walk
+from shapemorph.io.svg_units import root_frame
 from shapemorph.shape import Shape
 
 __all__ = ["MAX_ELEMENTS", "min_path_vertices", "read_svg"]
@@ -148,7 +150,7 @@ def read_svg(
     if n_subpaths > max_elements:
         raise InputLimitError(name, f"has {n_subpaths} subpaths to read", "max_elements", max_elements)
     pins = pin_points(doc, name)
-    shape = _assemble(drawn, name, tol_rel, repair, notes)
+    shape = _assemble(drawn, name, tol_rel, repair, notes, _to_user_units(doc))
     return replace(shape, pin_points=tuple(pins)) if pins else shape
 
 
@@ -217,7 +219,19 @@ def _covers(back: Drawn, others: list[Drawn]) -> bool:
     return bool(np.all(rest[:, :2] >= b[:2]) and np.all(rest[:, 2:] <= b[2:]))
 
 
-def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes: list[str]) -> Shape:
+def _to_user_units(doc: Document):
+    """Maps a point of the output frame back to the drawing's own coordinates (the root's user
+    units, y down), in which messages name places."""
+    base, _ = root_frame(doc.root)
+    try:
+        inverse = np.linalg.inv(base)
+    except np.linalg.LinAlgError:
+        return None
+    return lambda x, y: tuple(float(v) for v in (inverse @ np.array([x, y, 1.0]))[:2])
+
+
+def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes: list[str],
+              to_file=None) -> Shape:
     subpaths = [s for d in drawn for s in d.subpaths]
     flags = [c for d in drawn for c in d.closed]
     owner = [k for k, d in enumerate(drawn) for _ in d.subpaths]
@@ -227,7 +241,8 @@ def _assemble(drawn: list[Drawn], name: str, tol_rel: float, repair: bool, notes
     keep = [j for j, p in enumerate(polys) if len(p)]
     contours, closed, origin, more = check_crossings(
         [polys[j] for j in keep], [flags[j] for j in keep], source=name,
-        fill_rule=[drawn[owner[j]].fill_rule for j in keep], repair=repair, labels=[labels[j] for j in keep])
+        fill_rule=[drawn[owner[j]].fill_rule for j in keep], repair=repair, labels=[labels[j] for j in keep],
+        to_file=to_file)
     notes.extend(more)
     if not contours:
         raise InputFileError(f"{name}: has no drawable geometry")

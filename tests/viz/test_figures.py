@@ -250,6 +250,22 @@ def test_frame_figure_local_frame_and_triangles(tmp_path):
     assert count(red, fig.axes[0]) > 50
 
 
+def test_a_morphs_frame_figure_draws_its_frame_polygons(tmp_path):
+    import shapemorph
+    from shapemorph.viz import morph_frame_figure
+
+    m = shapemorph.morph(shapemorph.read("star"), shapemorph.read("heart"))
+    fig = morph_frame_figure(tmp_path / "m.png", m, n_times=4)
+    assert (tmp_path / "m.png").stat().st_size > 0
+    assert len(fig.axes) == 2 + 4  # the shapes, the local frame, one axes per frame polygon
+    # The last axes draws the target's frame polygon: its vertices are the target's frame vertices.
+    rows = np.sort(m.frame_anchors)
+    drawn = np.vstack([line.get_xydata() for line in fig.axes[-1].lines])
+    for p in m.target[rows]:
+        assert np.min(np.linalg.norm(drawn - p, axis=1)) < 1e-6 * np.ptp(m.target)
+    assert len(morph_frame_figure(m).axes) == 2 + 5 and sorted(tmp_path.iterdir()) == [tmp_path / "m.png"]
+
+
 def test_frame_figure_without_frames(tmp_path):
     fig = frame_figure(tmp_path / "a.svg", SQUARE, SQUARE * 2, np.array([0, 2]))
     assert len(fig.axes) == 2
@@ -385,4 +401,4 @@ def test_public_exports():
 
     assert viz.__all__ == sorted(viz.__all__)
     assert set(viz.__all__) == {"features_figure", "filmstrip_figure", "frame_figure",
-                                "match_figure"}
+                                "match_figure", "morph_frame_figure"}

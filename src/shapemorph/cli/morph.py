@@ -21,7 +21,7 @@ from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, UsageError, call
 from shapemorph.measures import format_report
 
 __all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of",
-           "frame_figure", "render_settings", "run", "save"]
+           "render_settings", "run", "save"]
 
 
 NAME = "morph"
@@ -153,7 +153,7 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
                            contour_pairs=contour_pairs_of(args, src, dst), **options)
     save(m, args, reporter)
     if args.figure:
-        frame_figure(m, args.figure)
+        viz.morph_frame_figure(args.figure, m)
         reporter.info(f"wrote {args.figure}")
     if args.filmstrip:
         ts = np.linspace(0.0, 1.0, 7)
@@ -168,15 +168,3 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
         else:
             print(format_report(m.report()), file=sys.stderr)
     return EXIT_OK
-
-
-def frame_figure(m: shapemorph.Morph, path: str) -> None:
-    """The frame polygons of the morph's main contour pair (the paper's Figs. 5 and 6)."""
-    k = m.main_pair
-    lo, hi = m.layout.splits[k], m.layout.splits[k + 1]
-    rows = m.frame_anchors
-    mine = (rows >= lo) & (rows < hi)
-    polygons = m.frame_polygons(np.linspace(0.0, 1.0, 5))[:, mine]
-    order = np.argsort(rows[mine])
-    viz.frame_figure(path, m.source[lo:hi], m.target[lo:hi], rows[mine][order] - lo, polygons[:, order],
-                     closed=m.layout.closed[k])

@@ -13,6 +13,6 @@ Yang & Feng (2009).
 
 from shapemorph.viz.figures import features_figure, match_figure
 from shapemorph.viz.filmstrip import filmstrip_figure
-from shapemorph.viz.frame_figure import frame_figure
+from shapemorph.viz.frame_figure import frame_figure, morph_frame_figure
 
-__all__ = ["features_figure", "filmstrip_figure", "frame_figure", "match_figure"]
+__all__ = ["features_figure", "filmstrip_figure", "frame_figure", "match_figure", "morph_frame_figure"]

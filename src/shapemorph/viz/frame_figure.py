@@ -13,7 +13,7 @@ from shapemorph.viz.canvas import figure_function
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["frame_figure"]
+__all__ = ["frame_figure", "morph_frame_figure"]
 
 
 @figure_function
@@ -144,3 +144,33 @@ def frame_figure(
             axes[i].text(0.5, -0.02, label, transform=axes[i].transAxes, ha="center",
                          va="top", fontsize=8, clip_on=False)
     return fig
+
+
+@figure_function
+def morph_frame_figure(morph, *, n_times: int = 5, feature: int = 0) -> Figure:
+    """:func:`frame_figure` of a :class:`~shapemorph.Morph`'s main contour pair.
+
+    Parameters
+    ----------
+    morph : Morph
+        With frame polygons (the straight and hierarchical methods).
+    n_times : int, optional
+        Frame polygons drawn, evenly spaced from t = 0 to 1.
+    feature : int, optional
+        As for :func:`frame_figure`.
+
+    Examples
+    --------
+    >>> import shapemorph
+    >>> from shapemorph.viz import morph_frame_figure
+    >>> m = shapemorph.morph(shapemorph.read("star"), shapemorph.read("heart"))
+    >>> fig = morph_frame_figure("frames.png", m)  # doctest: +SKIP
+    """
+    k = morph.main_pair
+    lo, hi = morph.layout.splits[k], morph.layout.splits[k + 1]
+    rows = morph.frame_anchors
+    mine = (rows >= lo) & (rows < hi)
+    polygons = morph.frame_polygons(np.linspace(0.0, 1.0, int(n_times)))[:, mine]
+    order = np.argsort(rows[mine])
+    return frame_figure(morph.source[lo:hi], morph.target[lo:hi], rows[mine][order] - lo, polygons[:, order],
+                        closed=morph.layout.closed[k], feature=feature)

@@ -108,7 +108,8 @@ class MatchParams:
         mirror image (the source's axis vertical, the target's turned with
         the global prior), make the matched pairs mirror-symmetric too, so
         that a symmetric shape does not lean to one side on its way (see
-        :mod:`shapemorph.correspond.mirror`).  Default True.
+        :mod:`shapemorph.correspond.mirror`).  Not with pins, which say
+        themselves which point goes where.  Default True.
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)

@@ -56,3 +56,14 @@ def test_a_folder_of_frames_needs_the_full_record(tmp_path):
     os.makedirs(task.outputs[0])
     assert not is_up_to_date(task, inputs)
     assert record_done(task, inputs) and is_up_to_date(task, inputs)
+
+
+def test_an_svg_element_pick_is_out_of_date_when_its_file_changes(tmp_path):
+    svg = tmp_path / "two.svg"
+    svg.write_text("<svg/>")
+    task = plan(Job((f"{svg}#round", f"{svg}#square"), "o.json", ()), str(tmp_path / "out"), "1")
+    inputs = input_stats(task)
+    assert inputs[0] is not None and inputs[0] == inputs[1]
+    time.sleep(0.01)
+    svg.write_text("<svg>edited</svg>")
+    assert input_stats(task) != inputs

@@ -93,3 +93,12 @@ def test_the_manifest_is_streamed_a_few_jobs_ahead_of_the_workers(tmp_path):
 def test_write_csv_helper_round_trips(tmp_path):
     path = write_csv(tmp_path / "m.csv", rows(FAST[:2], frames=3))
     assert [j.options for j in read_manifest(path)] == [(("frames", "3"),)] * 2
+
+
+def test_an_svg_element_pick_is_taken_relative_to_the_manifest(tmp_path):
+    (tmp_path / "art").mkdir()
+    (tmp_path / "art" / "two.svg").write_text("<svg/>")
+    path = tmp_path / "m.csv"
+    path.write_text("source,target,output\nart/two.svg#round,art/two.svg#path:1,o.json\n", encoding="utf-8")
+    (job,) = read_manifest(path)
+    assert job.inputs == (str(tmp_path / "art" / "two.svg") + "#round", str(tmp_path / "art" / "two.svg") + "#path:1")

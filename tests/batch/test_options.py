@@ -35,6 +35,13 @@ def test_any_keyword_of_morph_or_its_matching_options_passes_by_its_own_name():
     assert s.morph == {"link_weight": 0.5, "matcher": "paper", "skip_cost": 0.3, "max_feature_rel": None}
 
 
+def test_the_mirror_switch_reads_like_the_command_lines_either_way():
+    assert settings([("no-mirror", "yes")]).morph == {"mirror": False}
+    assert settings([("no-mirror", "no")]).morph == {"mirror": True}
+    assert settings([("mirror", "off")]).morph == {"mirror": False}
+    assert settings([("no-mirror", True)]).morph == {"mirror": False}
+
+
 @pytest.mark.parametrize("column, value, words", [
     ("colour", "red", "no option --colour"),
     ("figure", "f.png", "not an option of batch jobs"),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import shapemorph
-from shapemorph.correspond.mirror import MIRROR_TOL, mirror_param, mirrored_pairs
+from shapemorph.correspond.mirror import mirror_param, mirrored_pairs
 from shapemorph.errors import InvalidShapeError
 from shapemorph.geometry.arclength import points_at_params, vertex_params
 from shapemorph.geometry.contour import area_centroid
@@ -85,7 +85,16 @@ def test_outlines_that_are_not_their_own_mirror_image():
     P = np.roll(P, -int(np.argmin(np.abs(P[:, 0] + 1) + np.abs(P[:, 1]))), axis=0)
     slit = np.array([[-1.0, 0.0], [-0.2, 0.0], [-0.2, 0.004], [-1.0, 0.004]])
     assert mirror_param(np.vstack([slit, P[1:]])) is None
-    assert MIRROR_TOL < 0.01
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-6, 1e6, 1e300])
+def test_the_mirror_test_does_not_depend_on_size_or_place(scale):
+    P = symmetric(crown())
+    c = mirror_param(P)
+    with np.errstate(all="raise"):
+        assert mirror_param(P * scale) == pytest.approx(c, abs=1e-9)
+        assert mirror_param(P + 1e12) == pytest.approx(c, abs=1e-4)  # coordinates rounded at 1e12
+    assert mirror_param(lopsided_crown() * scale) is None
 
 
 def test_mirrored_pairs_pair_mirror_images():
@@ -131,3 +140,17 @@ def test_the_papers_matcher_and_the_switch_leave_the_pairs_alone():
     assert np.array_equal(a.pairs, b.pairs)
     with pytest.raises(InvalidShapeError, match="mirror"):
         shapemorph.match_features(P, Q, mirror="yes")
+
+
+def test_a_turned_reading_is_not_mirrored_about_the_upright_axis():
+    # Two outlines symmetric about their vertical axes, read turned by about 39 degrees ("free"): the
+    # target is not symmetric about the turned axis, and the mirror image of that reading about the
+    # upright axes is another reading, not one to average with.
+    P = np.array([[0.4295, 0.1728], [0.3402, 0.2159], [0.1701, 0.3902], [-0.0000, 0.5645], [-0.1134, 0.4483], [-0.2268, 0.3321], [-0.3402, 0.2159], [-0.3998, 0.1872], [-0.4593, 0.1585], [-0.5189, 0.1298], [-0.5938, 0.0327], [-0.6687, -0.0644], [-0.7436, -0.1615], [-0.5897, -0.2064], [-0.4357, -0.2512], [-0.2818, -0.2961], [-0.1879, -0.4057], [-0.0939, -0.5154], [0.0000, -0.6250], [0.1409, -0.4606], [0.2818, -0.2961], [0.5127, -0.2288], [0.7436, -0.1615], [0.6313, -0.0159], [0.5189, 0.1298]])
+    Q = np.array([[0.7581, 0.6143], [0.3790, 0.6277], [-0.0000, 0.6411], [-0.7581, 0.6143], [-0.4912, 0.2876], [-0.8781, 0.2374], [-0.8700, -0.3704], [-0.4925, -0.8237], [0.0000, -0.5198], [0.2462, -0.6717], [0.4925, -0.8237], [0.6813, -0.5971], [0.8700, -0.3704], [0.8741, -0.0665], [0.8781, 0.2374], [0.6847, 0.2625], [0.4912, 0.2876], [0.6246, 0.4510]])
+    assert mirror_param(P) is not None and mirror_param(Q) is not None
+    turned = shapemorph.match_features(P, Q, rotation="free")
+    assert not turned.prior.upright and abs(np.degrees(turned.prior.rotation_rad)) > 30
+    assert np.array_equal(turned.pairs, shapemorph.match_features(P, Q, rotation="free", mirror=False).pairs)
+    # Taken for an upright reading, the same pairs would be averaged with that other reading.
+    assert not np.array_equal(mirrored_pairs(turned.pairs, P, Q, turned.prior.rotation_rad, upright=True), turned.pairs)

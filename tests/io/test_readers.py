@@ -218,9 +218,23 @@ def test_an_svg_path_names_the_elements_to_read_after_a_hash(tmp_path):
 def test_a_file_whose_name_holds_a_hash_is_read_as_it_is(tmp_path):
     from shapemorph.io.readers import read
 
-    path = tmp_path / "a#round.svg"
-    path.write_text(_TWO, encoding="utf-8")
-    assert read(path).n_contours == 2
+    (tmp_path / "two.svg").write_text(_TWO, encoding="utf-8")
+    literal = tmp_path / "two.svg#round"  # a file of that very name, holding both elements
+    literal.write_text(_TWO, encoding="utf-8")
+    assert read(literal, fmt="svg").n_contours == 2
+    assert read(tmp_path / "two.svg#square").n_contours == 1
     missing = tmp_path / "none.svg"
     with pytest.raises(InputFileError, match="none.svg"):
         read(f"{missing}#round")
+
+
+def test_a_hash_after_a_file_that_is_not_an_svg_or_before_nothing_says_so(tmp_path):
+    from shapemorph.io.readers import read
+
+    (tmp_path / "s.json").write_text("[[0, 0], [1, 0], [0, 1]]", encoding="utf-8")
+    (tmp_path / "two.svg").write_text(_TWO, encoding="utf-8")
+    with pytest.raises(InputFileError, match=r"picks elements of an SVG file, and .*s.json is not one"):
+        read(tmp_path / "s.json#round")
+    for spec in ("two.svg#", "two.svg#,"):
+        with pytest.raises(InputFileError, match="no element named after '#'"):
+            read(tmp_path / spec)

@@ -431,3 +431,14 @@ def test_a_crossing_is_named_in_the_drawings_own_coordinates(tmp_path):
         read_svg(path)
     with pytest.warns(Warning, match=r"first at \(12, 4\)"):
         read_svg(path, repair=True)
+
+
+def test_picked_elements_keep_their_own_pins(tmp_path):
+    body = ('<g id="cat"><rect x="10" y="10" width="80" height="80"/><circle id="pin-nose" cx="50" cy="10" r="1"/></g>'
+            '<g id="dog"><polygon points="110,90 190,90 150,10"/><circle id="pin-tip" cx="150" cy="10" r="1"/></g>'
+            '<circle id="pin-free" cx="100" cy="50" r="1"/>')
+    path = write(tmp_path, body)
+    names = lambda shape: sorted(n for n, _ in shape.pin_points)  # noqa: E731
+    assert names(read_svg(path)) == ["pin-free", "pin-nose", "pin-tip"]
+    assert names(read_svg(path, element="cat")) == ["pin-free", "pin-nose"]
+    assert names(read_svg(path, element="dog")) == ["pin-free", "pin-tip"]

@@ -93,8 +93,8 @@ class JobResult:
 def resolve_input(spec: str, base: str) -> str:
     """``spec`` made absolute against the folder ``base``.
 
-    A font glyph ``FONT.ttf:A`` is resolved by its file part when that file
-    exists beside ``base``; a spec that is neither (a system font such as
+    A font glyph ``FONT.ttf:A`` and an SVG's elements ``FILE.svg#ID`` are
+    resolved by their file part when that file exists beside ``base``; a spec that is neither (a system font such as
     ``DejaVu Sans:B``) is left as it is, and so is the name of a bundled
     example (``star``) when ``base`` holds no file of that name.
     """
@@ -107,6 +107,9 @@ def resolve_input(spec: str, base: str) -> str:
         return candidate
     if spec in EXAMPLES:
         return spec
+    head, sep, picked = spec.rpartition("#")  # FILE.svg#ID: the elements of an SVG beside base
+    if sep and head and os.path.isfile(os.path.join(base, head)):
+        return os.path.join(base, head) + "#" + picked
     head, sep, glyph = spec.rpartition(":")
     if sep:
         if head and os.path.isfile(os.path.join(base, head)):

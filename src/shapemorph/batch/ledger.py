@@ -47,15 +47,17 @@ def _stat(path: str) -> list | None:
 
 
 def _input_file(spec: str) -> str:
-    """The file behind an input spec: the spec itself, the font file of ``FONT.ttf:A``, or a bundled example's."""
+    """The file behind an input spec: the spec itself, the font file of ``FONT.ttf:A``, the SVG of
+    ``FILE.svg#ID``, or a bundled example's."""
     from shapemorph.examples import EXAMPLES, example_path
 
     if not os.path.exists(spec):
         if spec in EXAMPLES:
             return example_path(spec)
-        head, sep, _ = spec.rpartition(":")
-        if sep and head and os.path.isfile(head):
-            return head
+        for mark in ("#", ":"):
+            head, sep, _ = spec.rpartition(mark)
+            if sep and head and os.path.isfile(head):
+                return head
     return spec
 
 

@@ -40,6 +40,7 @@ _NAMED = {
     "contour-pairs": ("morph", "contour_pairs", "pairs"), "alpha-max": ("morph", "alpha_max_deg", "number"),
     "dmin": ("morph", "d_min_rel", "number"), "dmax-ratio": ("morph", "d_max_ratio", "number"),
     "smooth": ("morph", "smooth", "smooth"), "matcher": ("morph", "matcher", "text"),
+    "mirror": ("morph", "mirror", "switch"), "no-mirror": ("morph", "mirror", "unswitch"),
     "weights": ("morph", "weights", "numbers"), "pin": ("morph", "pins", "pins"),
     "key-times": ("morph", "key_times", "numbers"), "timing": ("morph", "timing", "text"),
     "frames": ("save", "frames", "whole"), "duration": ("save", "duration", "number"),
@@ -197,7 +198,8 @@ def _text(value) -> str:
     return value
 
 
-_CONVERT = {"text": _text, "number": _number, "whole": _whole, "switch": _switch, "numbers": _numbers,
+_CONVERT = {"text": _text, "number": _number, "whole": _whole, "switch": _switch,
+            "unswitch": lambda value: not _switch(value), "numbers": _numbers,
             "pins": _pins, "pairs": _pairs, "size": _size, "smooth": _smooth, "any": _any}
 
 

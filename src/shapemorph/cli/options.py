@@ -45,7 +45,7 @@ def input_options(p: argparse.ArgumentParser) -> None:
                    help="SVG: read only this element (an id, or TAG:N for the N-th <TAG>, e.g. path:3; a group "
                         "stands for its content); repeat it to pick several (default: everything the drawing fills). "
                         "It applies to every SVG input; to pick elements of one input, name them after a # in "
-                        "its path: drawing.svg#cat or drawing.svg#path:2,path:3")
+                        "its path (drawing.svg#cat or drawing.svg#path:2,path:3), which then takes precedence")
     g.add_argument("--tolerance", type=arg.number(1e-6, 0.1), metavar="REL",
                    help="SVG/font: curve flattening tolerance as a fraction of the shape's diagonal")
     g.add_argument("--threshold", type=arg.open_unit, metavar="LEVEL",

@@ -292,7 +292,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     pairs = np.column_stack([idx1[kept[:, 0]], idx2[kept[:, 1]]]) if kept.size else np.zeros((0, 2), np.int64)
     pairs = cyclic_sorted(pairs, closed)
     if closed and params.mirror:
-        pairs = cyclic_sorted(mirrored_pairs(pairs, P, Q, prior.rotation_rad), closed)
+        pairs = cyclic_sorted(mirrored_pairs(pairs, P, Q, prior.rotation_rad, prior.upright), closed)
     return pairs, prior, idx1, idx2
 
 

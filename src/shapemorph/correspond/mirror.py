@@ -55,11 +55,14 @@ def mirror_param(points: np.ndarray, axis_rad: float = np.pi / 2) -> float | Non
     P = np.asarray(points, dtype=np.float64)
     if P.shape[0] < 3:
         return None
-    diag = float(np.linalg.norm(P.max(axis=0) - P.min(axis=0)))
-    if not (diag > 0.0 and np.isfinite(diag)):
+    span = P.max(axis=0) - P.min(axis=0)
+    big = float(span.max())
+    if not (big > 0.0 and np.isfinite(big)):
         return None
+    # At unit size first (a diagonal of 1e-300 or 1e300 would underflow or overflow).
+    diag = big * float(np.hypot(*(span / big)))
     u = np.arange(_SAMPLES) / _SAMPLES
-    z = (points_at_params((P - P.mean(axis=0)) / diag, True, u) @ np.array([1.0, 1.0j])) * np.exp(
+    z = (points_at_params((P - P.min(axis=0)) / diag, True, u) @ np.array([1.0, 1.0j])) * np.exp(
         1j * (np.pi / 2 - axis_rad)
     )
     a = np.fft.fft(z - z.mean()) / _SAMPLES
@@ -88,7 +91,9 @@ def _nearest_vertex(params: np.ndarray, x: np.ndarray) -> np.ndarray:
     return np.where(d_hi <= d_lo, hi, lo)
 
 
-def mirrored_pairs(pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad: float = 0.0) -> np.ndarray:
+def mirrored_pairs(
+    pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad: float = 0.0, upright: bool = False
+) -> np.ndarray:
     """Matched pairs made mirror-symmetric where both closed outlines are their own mirror image.
 
     The correspondence (piecewise linear in arc length through the pairs,
@@ -96,7 +101,9 @@ def mirrored_pairs(pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad
     ``u -> c_Q - f(c_P - u)``, evaluated at the source vertices nearest the
     pairs and their mirror images, and each snapped to the nearest target
     vertex.  The source's axis is vertical, the target's turned by
-    ``rotation_rad`` (the global prior's rotation) or else vertical too.
+    ``rotation_rad`` (the global prior's rotation), or vertical too where
+    the reading is ``upright`` (turned by a few degrees at most, which the
+    axis of a target drawn upright does not share).
 
     Parameters
     ----------
@@ -105,13 +112,16 @@ def mirrored_pairs(pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad
     P, Q : (N, 2), (M, 2) ndarray
         Closed outlines.
     rotation_rad : float, optional
+    upright : bool, optional
+        Whether the prior took the upright reading.
 
     Returns
     -------
     (K', 2) ndarray of int
-        The symmetric pairs in cyclic order, or ``pairs`` unchanged where an
-        outline is not symmetric, the correspondence and its mirror image
-        read the shapes differently, or the snapped pairs lose their order.
+        The symmetric pairs in cyclic order, or ``pairs`` unchanged where
+        there are fewer than two, an outline is not symmetric, the
+        correspondence and its mirror image read the shapes differently, or
+        the snapped pairs lose their order.
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     if pairs.shape[0] < 2:
@@ -119,10 +129,8 @@ def mirrored_pairs(pairs: np.ndarray, P: np.ndarray, Q: np.ndarray, rotation_rad
     c_p = mirror_param(P)
     if c_p is None:
         return pairs
-    # The target's axis turned by the prior's rotation, or upright (an upright reading's rotation
-    # is a few degrees, which the axis of a target drawn upright does not share).
     c_q = mirror_param(Q, np.pi / 2 + rotation_rad)
-    if c_q is None:
+    if c_q is None and upright:
         c_q = mirror_param(Q)
     if c_q is None:
         return pairs

@@ -150,15 +150,22 @@ def _split_svg_spec(spec: str, fmt: str | None) -> tuple[Path, list[str]] | None
     """``(svg_file, elements)`` if ``spec`` is ``FILE.svg#ID`` (ids or ``TAG:N``, comma-separated), else None.
 
     A file whose own name holds the ``#`` is read as it is.
+
+    Raises
+    ------
+    InputFileError
+        If the part before the ``#`` is a file but not an SVG, or no element follows the ``#``.
     """
     if "#" not in spec or _exists(Path(spec)):
         return None
     left, right = spec.rsplit("#", 1)
-    picked = [e.strip() for e in right.split(",") if e.strip()]
-    if not left or not picked or not _exists(Path(left)):
+    if not left or not _exists(Path(left)):
         return None
     if (fmt or format_for_path(Path(left))) != "svg":
-        return None
+        raise InputFileError(f"{spec}: '#' picks elements of an SVG file, and {left} is not one")
+    picked = [e.strip() for e in right.split(",") if e.strip()]
+    if not picked:
+        raise InputFileError(f"{spec}: no element named after '#' (an id, or TAG:N such as path:2)")
     return Path(left), picked
 
 

@@ -9,7 +9,8 @@ Frame
     The result is in viewport units (CSS px after ``viewBox`` scaling), y up:
     ``y_up = viewport_height - y_svg``.  Nothing else in the package knows
     that SVG is y-down; messages that name a place (where an outline crosses
-    itself) give it in the drawing's own coordinates, as its path data does.
+    itself) give it in the root's user units, y down: the coordinates of
+    the path data of elements drawn without a transform.
 What is read
     By default everything visible the drawing fills: every shape element,
     also inside groups and ``<use>`` copies, in painting order.  A first
@@ -37,7 +38,8 @@ Curves
 Pins
     ``<circle>`` elements whose id starts with ``pin-`` are not shapes: their
     centres become the shape's named :attr:`~shapemorph.shape.Shape.pin_points`,
-    which a morph pairs by id with those of the other file.
+    which a morph pairs by id with those of the other file.  With elements
+    picked, only the pins inside them or directly in the root ``<svg>``.
 Limits
     The input (inflated, for ``.svgz``) within ``max_bytes``; at most
     ``max_elements`` elements in the file, elements drawn (each ``<use>``
@@ -149,7 +151,7 @@ def read_svg(
     n_subpaths = sum(len(d.subpaths) for d in drawn)
     if n_subpaths > max_elements:
         raise InputLimitError(name, f"has {n_subpaths} subpaths to read", "max_elements", max_elements)
-    pins = pin_points(doc, name)
+    pins = pin_points(doc, name, targets)
     shape = _assemble(drawn, name, tol_rel, repair, notes, _to_user_units(doc))
     return replace(shape, pin_points=tuple(pins)) if pins else shape
 

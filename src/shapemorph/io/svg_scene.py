@@ -28,6 +28,7 @@ element count that bounds a walk before it starts is
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,11 +113,16 @@ def walk(doc: Document, name: str, *, max_elements: int, targets: list[Node] | N
     return walker.run(stack), list(notes)
 
 
-def pin_points(doc: Document, name: str) -> list[tuple[str, tuple[float, float]]]:
+def pin_points(
+    doc: Document, name: str, picked: Sequence[Node] | None = None
+) -> list[tuple[str, tuple[float, float]]]:
     """The centres of the ``<circle>`` elements whose id starts with ``pin-``, in the output frame.
 
     They mark named points for a morph to pair across files, not shapes:
     :func:`walk` leaves them out; here they count wherever they are, hidden or not.
+    Where elements are ``picked``, only the pins inside them and those
+    directly in the root ``<svg>`` count: a pin inside another element
+    belongs to that one (two picks of one drawing, each with its own pins).
 
     Raises
     ------
@@ -124,6 +130,19 @@ def pin_points(doc: Document, name: str) -> list[tuple[str, tuple[float, float]]
         If a pin's centre is not finite.
     """
     pins = [n for i, n in doc.ids.items() if i.startswith("pin-") and n.tag == "circle"]
+    if picked is not None:
+        chosen = {id(n) for n in picked}
+
+        def counts(node: Node) -> bool:
+            if node.parent is doc.root:
+                return True
+            while node is not None:
+                if id(node) in chosen:
+                    return True
+                node = node.parent
+            return False
+
+        pins = [n for n in pins if counts(n)]
     if not pins:
         return []
     walker = _Walker(doc, name, StyleSheet([]), 1, {})

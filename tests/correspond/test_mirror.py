@@ -154,3 +154,16 @@ def test_a_turned_reading_is_not_mirrored_about_the_upright_axis():
     assert np.array_equal(turned.pairs, shapemorph.match_features(P, Q, rotation="free", mirror=False).pairs)
     # Taken for an upright reading, the same pairs would be averaged with that other reading.
     assert not np.array_equal(mirrored_pairs(turned.pairs, P, Q, turned.prior.rotation_rad, upright=True), turned.pairs)
+
+
+def test_pairs_whose_mirror_image_is_another_reading_are_kept():
+    # A correspondence shifted along the target by s: its mirror image is shifted by c_Q - c_P - s.
+    # With s chosen to put the two half a turn apart, they are different readings, not averaged.
+    P, Q = symmetric(ghost(3), 4, 10, 0.13), symmetric(crown(), 10, 4, 0.61)
+    u_p, u_q = vertex_params(P, True), vertex_params(Q, True)
+    shift = (mirror_param(Q) - mirror_param(P) - 0.5) / 2.0
+    rows = np.arange(0, len(P), len(P) // 6)[:6]
+    cols = np.array([int(np.argmin(np.abs((u_q - u_p[r] - shift + 0.5) % 1.0 - 0.5))) for r in rows])
+    pairs = np.column_stack([rows, cols])
+    assert np.all(np.diff((u_q[cols] - u_q[cols[0]]) % 1.0) > 0)  # in order along the target
+    assert np.array_equal(mirrored_pairs(pairs, P, Q), pairs)

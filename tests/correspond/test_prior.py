@@ -223,3 +223,16 @@ def test_bounded_decision_equals_the_exact_one(seed):
     g, exact = global_alignment(P, Q), turn_evidence(P, Q)
     assert (g.turn_evidence > 1.0) == (exact > 1.0) or (np.isnan(g.turn_evidence) and np.isnan(exact))
     assert np.isnan(exact) == (abs(np.rad2deg(global_alignment(P, Q, rotation="free").rotation_rad)) <= UPRIGHT_CONE_DEG)
+
+
+def test_a_reading_held_in_the_cone_is_upright_however_it_rounds():
+    # Held at the cone's edge, the rotation is 5 degrees give or take the last bit.
+    from shapemorph.examples import example_shape
+
+    P = np.asarray(example_shape("person_arms_down"))
+    for deg in np.linspace(10.0, 170.0, 33):
+        a = np.radians(deg)
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        for offset in (0.0, 1e3, 1e6):
+            g = global_alignment(P + offset, 1.3 * P @ R.T + offset, rotation="none")
+            assert g.upright, (deg, offset)

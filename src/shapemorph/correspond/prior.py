@@ -323,7 +323,8 @@ def global_alignment(
         residual=float(residual[0]),
         residuals=residuals,
         rotations_rad=rotations,
-        upright=bool(abs(np.angle(a)) <= _CONE_RAD),
+        # Held in the cone, the reading is upright even where rounding puts it a hair outside.
+        upright=bool(held or abs(np.angle(a)) <= _CONE_RAD),
         turn_evidence=float(evidence[0]),
     )
 

@@ -32,6 +32,7 @@ I64 = np.ctypeslib.ndpointer(dtype=np.int64, flags="C_CONTIGUOUS")
 # The kernels by C file (src/kernels/NAME.c), with the prefixes of their entry points.
 KERNELS = {
     "align": ("sm_align_",),
+    "crossings": ("sm_edge_meetings",),
     "frames": ("sm_feature_frames",),
     "ipan": ("sm_ipan_",),
     "nesting": ("sm_crossings_odd", "sm_points_in_ring"),

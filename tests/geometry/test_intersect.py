@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
-from shapemorph.geometry.intersect import contours_cross, crosses_itself
+from shapemorph.geometry.intersect import contours_cross, crosses_itself, find_crossings
 
 
 @pytest.mark.parametrize(
@@ -98,3 +98,36 @@ def test_one_polyline_as_crosses_itself():
     assert not contours_cross([])
     with pytest.raises(ValueError, match="flags"):
         contours_cross([bow, bow], [True])
+
+
+@pytest.mark.parametrize("closed", [True, False])
+def test_compiled_crossing_search_equals_numpy(closed, numpy_path):
+    """Every crossing, touch and overlap, with its point, as the numpy path finds them, bit for bit:
+    random tangles, grid points (collinear overlaps, vertices touching edges) and far-off, tiny,
+    huge coordinates; with and without the length limit along the polyline."""
+    rng = np.random.default_rng(11)
+    for k in range(300):
+        n = int(rng.integers(3, 60))
+        P = rng.normal(size=(n, 2))
+        if k % 3 == 1:
+            P = np.round(P * 2) / 2  # on a grid: collinear edges and touching vertices
+        if k % 3 == 2:
+            P = P * 10.0 ** rng.integers(-200, 200) + 10.0 ** rng.integers(0, 12)
+        P = P[np.any(P != np.roll(P, 1, axis=0), axis=1)] if closed else P[np.r_[True, np.any(np.diff(P, axis=0) != 0, axis=1)]]
+        if P.shape[0] < 3:
+            continue
+        total = float(np.hypot(*np.diff(P, axis=0).T).sum())
+        for within in (None, 0.1 * total):
+            a = find_crossings(P, closed, within=within)
+            b = numpy_path(find_crossings, P, closed, within=within)
+            for field in ("first", "second", "points", "overlap"):
+                np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+def test_the_length_limit_finds_the_small_loops_only():
+    # A bottom edge that curls into a small loop, and a bow tie across the whole shape.
+    P = np.array([(0, 0), (4, 0), (5, 1), (4.5, 1.5), (4.2, -0.5), (10, 0), (0, 10), (10, 10), (0, 5)], dtype=float)
+    everything = find_crossings(P, True)
+    assert len(everything) >= 2
+    near = find_crossings(P, True, within=3.0)
+    assert len(near) == 1 and (near.first[0], near.second[0]) == (1, 3)

@@ -15,11 +15,14 @@ nor underflow for coordinates near 1e308 or 1e-300.
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from shapemorph import native
 
 __all__ = [
     "MAX_CROSSING_PAIRS",
@@ -207,6 +210,7 @@ def find_crossings(
     closed: bool = True,
     *,
     first_only: bool = False,
+    within: float | None = None,
     max_pairs: int = MAX_CROSSING_PAIRS,
     chunk_pairs: int = 1_000_000,
 ) -> Crossings:
@@ -222,6 +226,10 @@ def find_crossings(
     closed : bool, optional
     first_only : bool, optional
         Stop at the first chunk of edge pairs that holds a crossing.
+    within : float, optional
+        Only pairs of edges with at most this length of the polyline
+        between them (round the shorter way on a closed one): the small
+        loops, found without testing the pairs far apart along it.
     max_pairs : int, optional
         Most edge pairs with overlapping extents that may be tested.
     chunk_pairs : int, optional
@@ -244,10 +252,18 @@ def find_crossings(
         total = edges.pair_count()
         if total > max_pairs:
             raise CrossingCheckTooCostly(total, max_pairs)
-        for i, j in edges.candidates(chunk_pairs):
-            found.append(edges.meetings(i, j))
-            if first_only and found[-1][0].size:
-                break
+        near = None if within is None else _Along(p, bool(closed), float(within))
+        native_found = None if first_only else _meetings_native(edges, near)
+        if native_found is not None:
+            found.append(native_found)
+        else:
+            for i, j in edges.candidates(chunk_pairs):
+                if near is not None:
+                    keep = near(i, j)
+                    i, j = i[keep], j[keep]
+                found.append(edges.meetings(i, j))
+                if first_only and found[-1][0].size:
+                    break
     i = np.concatenate([f[0] for f in found]).astype(np.intp)
     j = np.concatenate([f[1] for f in found]).astype(np.intp)
     pts = np.concatenate([f[2] for f in found]).reshape(-1, 2)
@@ -255,6 +271,51 @@ def find_crossings(
     first, second = np.minimum(i, j), np.maximum(i, j)
     order = np.lexsort((second, first))
     return Crossings(first[order], second[order], np.ldexp(pts[order], edges.exponent), over[order])
+
+
+def _meetings_native(edges: "_Edges", near: "_Along | None") -> tuple[np.ndarray, ...] | None:
+    """Every pair of the sweep that meets, as :meth:`_Edges.meetings` gives them, in one compiled
+    pass; None without the kernel."""
+    f64, i64, cap_t = native.F64, native.I64, ctypes.c_int64
+    fn = native.kernel("sm_edge_meetings", ctypes.c_int64, [
+        f64, f64, f64, f64, i64, i64, i64, cap_t, f64, f64, ctypes.c_double, ctypes.c_double,
+        cap_t, i64, i64, f64, np.ctypeslib.ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS")])
+    if fn is None:
+        return None
+    order, count = (np.ascontiguousarray(x, dtype=np.int64) for x in edges.sweep())
+    a, b, lo, hi = (np.ascontiguousarray(x, dtype=np.float64) for x in (edges.a, edges.b, edges.lo, edges.hi))
+    nxt = np.ascontiguousarray(edges.nxt, dtype=np.int64)
+    if near is None:
+        start = step = np.zeros(1)
+        total, within = float("inf"), float("inf")
+    else:
+        start, step = (np.ascontiguousarray(x, dtype=np.float64) for x in (near.start, near.step))
+        total, within = near.total, near.within
+    cap = max(64, edges.m)
+    while True:
+        i, j = np.empty(cap, np.int64), np.empty(cap, np.int64)
+        point, overlap = np.empty((cap, 2)), np.empty(cap, np.uint8)
+        hits = int(fn(a, b, lo, hi, nxt, order, count, edges.m, start, step, total, within,
+                      cap, i, j, point, overlap))
+        if hits <= cap:
+            return i[:hits], j[:hits], point[:hits], overlap[:hits].astype(bool)
+        cap = hits
+
+
+class _Along:
+    """Which edge pairs have at most ``within`` of the polyline between them (the shorter way if closed)."""
+
+    def __init__(self, points: np.ndarray, closed: bool, within: float) -> None:
+        self.step = np.hypot(*np.diff(points, axis=0, append=points[:1] if closed else points[-1:]).T)
+        self.start = np.concatenate([[0.0], np.cumsum(self.step)[:-1]])
+        self.total = float(self.step.sum()) if closed else float("inf")
+        self.within = within
+
+    def __call__(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        lo, hi = np.minimum(i, j), np.maximum(i, j)
+        inner = self.start[hi] - self.start[lo] - self.step[lo]
+        outer = self.total - (self.start[hi] + self.step[hi] - self.start[lo])
+        return np.minimum(inner, outer) <= self.within
 
 
 class _Edges:

@@ -3,7 +3,8 @@
 For every kernel of ``src/kernels`` (``shapemorph.native.KERNELS``), a fresh
 interpreter with that kernel switched off (``SHAPEMORPH_NATIVE_OFF=NAME``)
 times the set-up of the speed table's synthetic pairs, smooth and with 1 %
-radial noise, and frames per second of each method; so do one with every
+radial noise, and frames per second of each method (and of the default
+method on the noisy pairs, whose curls every frame cuts); so do one with every
 kernel on and one with all off (``SHAPEMORPH_NATIVE=0``).  The interpreters
 take turns, round by round, so that a slow spell of the shared machine falls
 on every configuration; each figure is the median over all rounds, reported
@@ -59,6 +60,9 @@ def child(sizes: list[int], runs: int) -> dict:
         for method in METHODS:
             m = shapemorph.morph(P, Q, method=method)
             got[f"100 frames {n:,} {method}"] = times(lambda: m.frames(TS))
+        # The default method on noisy input: its straight paths curl, and every frame's curls are cut.
+        m = shapemorph.morph(*synthetic_pair(n, RADIAL_NOISE))
+        got[f"100 frames {n:,} noisy default"] = times(lambda: m.frames(TS))
     return got
 
 

@@ -50,6 +50,7 @@ from shapemorph.interpolate.appear import (
 )
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
+from shapemorph.interpolate.curls import cut_frame_curls
 from shapemorph.interpolate.frame import FramePart, build_frame
 from shapemorph.interpolate.intrinsic import FeatureInterpolator
 from shapemorph.interpolate.placed_frame import PlacedFrame
@@ -256,6 +257,7 @@ class Morph:
         closed = self.layout.closed
         self._hierarchy: tuple | None = None
         self._untangle: float | None = None
+        self._curly = False  # whether the untangling probes found loops, so that the frames shown are cut
         self._haste: int | None = None
         self._group_rows_cache: list[GroupRows] | None = None
         self._straight_paths: StraightPaths | None = None
@@ -455,10 +457,12 @@ class Morph:
         """How far the straight paths are blended towards the hierarchical frames (0 .. 1).
 
         The least of 0, 1/4, ... 1 whose frames have the fewest outlines
-        crossing themselves or each other (probed at 11 times): where the
-        straight paths fold an outline (a limb sweeping across the body, a
-        hole crossing its parent), the fold-free frame mesh untangles it, and
-        only as far as needed.  0 for the other methods.
+        crossing themselves or each other (probed at 11 times), once their
+        small loops are cut (:mod:`shapemorph.interpolate.curls`; the frames
+        shown are cut too where the probes found some): where the straight
+        paths fold an outline (a limb sweeping across the body, a hole
+        crossing its parent), the fold-free frame mesh untangles it, and only
+        as far as needed.  0 for the other methods.
         """
         if self.method != "straight":
             return 0.0
@@ -472,7 +476,7 @@ class Morph:
             self._untangle = least_untangling_weight(
                 placed_groups(self._straight(probe), probe, rows, p),
                 lambda: placed_groups(self._evaluate(probe), probe, rows, p),
-                self._crosses,
+                self._crosses_uncurled,
             )
         return self._untangle
 
@@ -503,7 +507,11 @@ class Morph:
         if self.method != "straight":
             return self._evaluate(ts)
         straight, w = self._straight(ts), self.untangle_weight
-        return straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+        shown = straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
+        if self._curly:
+            lay = self.layout
+            cut_frame_curls(shown, lay.splits, lay.closed)
+        return shown
 
     def _groups_cross(self, frame: np.ndarray) -> bool:
         """Whether a contour with no partner meets another one, or leaves its parent, in this frame."""
@@ -556,6 +564,14 @@ class Morph:
                 fit[lay.splits[k] : lay.splits[k + 1]] = False
             self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, fit)
         return self._straight_paths(ts)
+
+    def _crosses_uncurled(self, frame: np.ndarray) -> bool:
+        """:meth:`_crosses` once the frame's small loops are cut (noting that some were)."""
+        if not self._crosses(frame):
+            return False
+        self._curly = True
+        lay = self.layout
+        return self._crosses(cut_frame_curls(frame.copy(), lay.splits, lay.closed))
 
     def _crosses(self, frame: np.ndarray) -> bool:
         """Whether any contour of a frame crosses itself or another one, or a hole is out of its parent."""

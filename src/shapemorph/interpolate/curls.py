@@ -1,0 +1,128 @@
+"""Small loops cut out of in-between outlines.
+
+Straight vertex paths flatten a detailed stretch of outline (a coast, a
+river border) into a plain one by shrinking its wiggles, and on the way a
+wiggle can curl over into a loop a fraction of a pixel to a few pixels
+across.  Such a curl is no part of either end; where a frame's outline
+crosses itself so that the stretch between the two crossing edges is at
+most :data:`CURL_SHARE` of the outline's length, the loop is cut at the
+crossing.  Folds of whole parts (a limb across the body) are far longer and
+are left to the untangling blend (:mod:`shapemorph.interpolate.untangle`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from shapemorph.geometry.intersect import find_crossings
+
+__all__ = ["CURL_SHARE", "cut_curls", "cut_frame_curls"]
+
+CURL_SHARE = 0.01  # longest stretch of an outline, as a share of its length, that a cut loop may hold
+_ROUNDS = 4  # cuts can uncover a loop that an outer one hid; a few rounds reach every nested one
+
+
+def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE) -> np.ndarray | None:
+    """One polyline with its small loops cut at their crossings, or None where it has none.
+
+    Where edge ``i`` crosses edge ``j`` at ``X`` and the vertices between
+    them (``i + 1 .. j``, or round the other way on a closed outline) span at
+    most ``share`` of its length, those vertices are laid evenly on a short
+    chord across the crossing, from edge ``i`` to edge ``j``.  The chord is
+    no longer than the loop is wide, so a loop that is just forming is cut
+    by a chord as small as itself: the frames stay continuous in time.
+    Every vertex is kept, so vertex k still matches vertex k of every frame.
+
+    Parameters
+    ----------
+    points : (N, 2) ndarray
+    closed : bool, optional
+    share : float, optional
+
+    Returns
+    -------
+    (N, 2) ndarray or None
+        A new array, or None where nothing was cut.
+    """
+    p = np.asarray(points, dtype=np.float64)
+    if p.shape[0] < 4:
+        return None
+    # The crossing search takes no repeated consecutive vertices: work on the distinct ones, and
+    # a repeated vertex follows the distinct one before it.
+    repeat = np.concatenate([[False], np.all(p[1:] == p[:-1], axis=1)])
+    keep = np.flatnonzero(~repeat)
+    if keep.size < 4 or (closed and np.array_equal(p[keep[-1]], p[0])):
+        return None
+    g, changed = p[keep], False
+    for _ in range(_ROUNDS):
+        cut = _cut_once(g, closed, share)
+        if cut is None:
+            break
+        g, changed = cut, True
+    if not changed:
+        return None
+    return g[np.cumsum(~repeat) - 1]
+
+
+def _cut_once(g: np.ndarray, closed: bool, share: float) -> np.ndarray | None:
+    """One round of cuts on distinct consecutive vertices; None where no small loop crosses.
+
+    A loop that overlaps one cut in this round is left to the next, and so is
+    one that was too long until the loops inside it were cut."""
+    n = g.shape[0]
+    length = np.hypot(*np.diff(g, axis=0, append=g[:1] if closed else g[-1:]).T)
+    s = np.concatenate([[0.0], np.cumsum(length)])
+    total = s[-1]
+    if not total > 0.0 or not np.isfinite(total):
+        return None
+    found = find_crossings(g, closed, within=share * total * (1.0 + 1e-9))
+    loops = []
+    for i, j, x in zip(found.first, found.second, found.points):
+        inner = (s[j] - s[i + 1]) / total  # the stretch from vertex i + 1 to vertex j
+        outer = 1.0 - (s[j + 1] - s[i]) / total  # from vertex j + 1 round to vertex i
+        if inner <= share:
+            loops.append((inner, int(i), int(j), x, False))
+        elif closed and outer <= share:
+            loops.append((outer, int(j), int(i), x, True))
+    if not loops:
+        return None
+    out, taken, changed = g.copy(), np.zeros(n, dtype=bool), False
+    for _, i, j, x, wraps in sorted(loops, key=lambda lp: -lp[0]):  # an outer loop holds the inner ones
+        rows = np.arange(i + 1, j + 1 + (n if wraps else 0)) % n
+        before, after = g[i % n], g[(j + 1) % n]
+        if taken[rows].any() or taken[i % n] or taken[(j + 1) % n]:
+            continue
+        to_before, to_after = before - x, after - x
+        la, lb = float(np.hypot(*to_before)), float(np.hypot(*to_after))
+        width = float(np.ptp(g[rows], axis=0).max())
+        reach = 0.5 * min(la, lb, width)
+        if not reach > 0.0:
+            continue
+        a, b = x + to_before * (reach / la), x + to_after * (reach / lb)
+        w = np.linspace(0.0, 1.0, rows.size) if rows.size > 1 else np.array([0.5])
+        chord = a + w[:, None] * (b - a)
+        if np.any(np.all(np.diff(np.vstack([before, chord, after]), axis=0) == 0.0, axis=1)):
+            continue  # too small to lay out distinctly in floating point: left as it is
+        out[rows] = chord
+        taken[rows] = True
+        changed = True
+    return out if changed else None
+
+
+def cut_frame_curls(
+    frames: np.ndarray, splits: Sequence[int], closed: Sequence[bool], contours: Sequence[int] | None = None
+) -> np.ndarray:
+    """Frames ``(T, M, 2)`` with the small loops of their contours cut (in place; returned).
+
+    ``contours`` limits the search to those contour indices (default: all).
+    """
+    which = range(len(closed)) if contours is None else contours
+    for frame in frames.reshape(-1, frames.shape[-2], 2):
+        for k in which:
+            rows = slice(splits[k], splits[k + 1])
+            cut = cut_curls(frame[rows], bool(closed[k]))
+            if cut is not None:
+                frame[rows] = cut
+    return frames

@@ -1,0 +1,125 @@
+"""Small loops cut out of in-between outlines; the default morph cuts them instead of untangling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import shapemorph
+from shapemorph.geometry.intersect import crosses_itself, find_crossings
+from shapemorph.interpolate.curls import CURL_SHARE, cut_curls, cut_frame_curls
+
+SQUARE = np.array([(0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0)])
+
+
+def _curled(size=0.3, at=50.0):
+    """A square whose bottom edge curls over into a small loop of the given size at x = at."""
+    bottom = [(0.0, 0.0), (at - 2 * size, 0.0), (at + 2 * size, 0.0), (at + 3 * size, 2 * size),
+              (at, 3 * size), (at - size, -size), (at + 5 * size, -0.5 * size), (at + 10 * size, 0.0)]
+    return np.array(bottom + [(100.0, 0.0), (100.0, 100.0), (0.0, 100.0)])
+
+
+def _keyhole(width=1.0, neck=5.0, radius=6.0, tilt=2.0, n=40):
+    """A square with a round bay on its bottom edge, reached through a narrow neck."""
+    half = width / 2
+    d = np.arcsin(half / radius)
+    centre = np.array([50.0 + tilt, neck + radius * np.cos(d)])
+    a = np.linspace(1.5 * np.pi - d, -0.5 * np.pi + d, n)[1:-1]
+    pts = [(0.0, 0.0)] + [(x, 0.0) for x in np.linspace(5, 50 - half, 8)]
+    pts += [(50 - half, y) for y in np.linspace(1, neck, 4)]
+    pts += [tuple(centre + radius * np.array([np.cos(t), np.sin(t)])) for t in a]
+    pts += [(50 + half, y) for y in np.linspace(neck, 1, 4)]
+    pts += [(x, 0.0) for x in np.linspace(50 + half, 95, 8)] + [(100.0, 0.0), (100.0, 100.0), (0.0, 100.0)]
+    return np.array(pts)
+
+
+def test_an_outline_that_does_not_cross_itself_is_left_alone():
+    assert cut_curls(SQUARE) is None
+    assert cut_curls(_keyhole()) is None
+
+
+def test_a_small_loop_is_cut_at_its_crossing_and_nothing_else_moves():
+    P = _curled()
+    assert crosses_itself(P)
+    C = cut_curls(P)
+    assert C is not None and C.shape == P.shape
+    assert not crosses_itself(C)
+    moved = np.flatnonzero(np.any(C != P, axis=1))
+    x = find_crossings(P)
+    np.testing.assert_array_equal(moved, np.arange(x.first[0] + 1, x.second[0] + 1))  # the loop's vertices only
+    # ... laid on a chord across the crossing, no wider than the loop
+    assert np.abs(C[moved] - x.points[0]).max() <= 0.5 * np.ptp(P[moved], axis=0).max() + 1e-12
+
+
+def test_a_long_loop_is_a_fold_and_is_left_alone():
+    # A bow tie: the loop holds half the outline.
+    assert cut_curls(np.array([(0.0, 0.0), (10.0, 10.0), (10.0, 0.0), (0.0, 10.0)])) is None
+    # A curl whose stretch is just over the share.
+    P = _curled(size=1.0)
+    x = find_crossings(P)
+    length = np.hypot(*np.diff(P, axis=0, append=P[:1]).T)
+    s = np.concatenate([[0.0], np.cumsum(length)])
+    share = (s[x.second[0]] - s[x.first[0] + 1]) / s[-1]
+    assert share > CURL_SHARE
+    assert cut_curls(P) is None
+    assert cut_curls(P, share=share + 1e-9) is not None
+
+
+def test_a_loop_just_forming_moves_the_outline_by_no_more_than_its_size():
+    """Frames stay continuous in time: the cut of a loop of size e moves vertices by O(e)."""
+    for size in (1e-1, 1e-3, 1e-6):
+        P = _curled(size)
+        C = cut_curls(P)
+        assert C is not None and not crosses_itself(C)
+        assert np.abs(C - P).max() <= 6 * size
+
+
+def test_the_cut_does_not_depend_on_where_the_outline_starts():
+    P = _curled()
+    C = cut_curls(P)
+    for k in range(1, P.shape[0]):  # some starts put the loop across the end of the array
+        np.testing.assert_allclose(cut_curls(np.roll(P, -k, axis=0)), np.roll(C, -k, axis=0), atol=1e-12)
+
+
+def test_open_curves_and_repeated_vertices():
+    P = _curled()
+    open_cut = cut_curls(P[:8], closed=False, share=0.1)  # the loop is a larger share of this short curve
+    assert open_cut is not None and not crosses_itself(open_cut, closed=False)
+    R = np.insert(P, 4, P[3], axis=0)  # a vertex repeated inside the loop
+    C = cut_curls(R)
+    assert C is not None and C.shape == R.shape
+    np.testing.assert_array_equal(C[4], C[3])
+    np.testing.assert_allclose(np.delete(C, 4, axis=0), cut_curls(P), atol=1e-12)
+
+
+def test_frames_are_cut_contour_by_contour():
+    a, b = _curled(), SQUARE + [40.0, 40.0]  # the square overlaps the curled one: that is not a curl
+    frame = np.vstack([a, b])
+    splits = (0, a.shape[0], a.shape[0] + b.shape[0])
+    out = cut_frame_curls(np.stack([frame, frame]), splits, (True, True))
+    for f in out:
+        assert not crosses_itself(f[: splits[1]])
+        np.testing.assert_array_equal(f[splits[1]:], b)
+    only_second = cut_frame_curls(frame[None].copy(), splits, (True, True), contours=[1])
+    np.testing.assert_array_equal(only_second[0], frame)
+
+
+@pytest.mark.parametrize("tilt", [2.0, -2.0])
+def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_frames(tilt):
+    """A bay pinching shut curls the straight paths; the default keeps them, with the curls cut."""
+    S, T = SQUARE, _keyhole(tilt=tilt)
+    ts = np.linspace(0.0, 1.0, 41)
+    m = shapemorph.morph(S, T)
+    straight = m._straight(ts)
+    assert sum(crosses_itself(f) for f in straight[1:-1]) >= 5  # they curl ...
+    assert m.untangle_weight == 0.0  # ... and stay straight paths ...
+    F = m.frames(ts)
+    assert sum(crosses_itself(f) for f in F[1:-1]) <= 1  # ... with the curls cut
+    np.testing.assert_array_equal(F[0], m.source)
+    np.testing.assert_array_equal(F[-1], m.target)
+    # The cuts are small (a vertex moves no further than the loop's stretch of outline), and only
+    # where the straight paths curl.
+    curled = np.array([crosses_itself(f) for f in straight])
+    np.testing.assert_array_equal(F[~curled], straight[~curled])
+    length = np.hypot(*np.diff(straight, axis=1, append=straight[:, :1]).transpose(2, 0, 1)).sum(axis=1)
+    assert np.all(np.abs(F - straight).max(axis=(1, 2)) <= CURL_SHARE * length)

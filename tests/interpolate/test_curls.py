@@ -123,3 +123,20 @@ def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_fram
     np.testing.assert_array_equal(F[~curled], straight[~curled])
     length = np.hypot(*np.diff(straight, axis=1, append=straight[:, :1]).transpose(2, 0, 1)).sum(axis=1)
     assert np.all(np.abs(F - straight).max(axis=(1, 2)) <= CURL_SHARE * length)
+
+
+def test_a_loop_moves_only_as_far_as_parts_its_crossing_edges():
+    """Edge (0, 0) -> (1 + e, 0) just reaches past the edge x = 1: a small share of the way parts them."""
+    from shapemorph.interpolate.curls import _least_parting
+
+    last, after, last_to = np.array([1.0, 1.0]), np.array([1.0, -1.0]), np.array([1.0, -0.1])
+    before, first_to = np.array([0.0, 0.0]), np.array([0.9, 0.0])
+    shares = []
+    for poke in (1e-3, 1e-2, 5e-2):
+        first = np.array([1.0 + poke, 0.0])
+        share = _least_parting(before, first, first_to, last, last_to, after)
+        moved = first + share * (first_to - first)
+        assert moved[0] < 1.0  # parted ...
+        assert share <= 2 * poke / 0.1 + 1e-12  # ... within twice the least share that does
+        shares.append(share)
+    assert shares == sorted(shares)

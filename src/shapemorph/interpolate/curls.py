@@ -29,10 +29,13 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
 
     Where edge ``i`` crosses edge ``j`` at ``X`` and the vertices between
     them (``i + 1 .. j``, or round the other way on a closed outline) span at
-    most ``share`` of its length, those vertices are laid evenly on a short
-    chord across the crossing, from edge ``i`` to edge ``j``.  The chord is
-    no longer than the loop is wide, so a loop that is just forming is cut
-    by a chord as small as itself: the frames stay continuous in time.
+    most ``share`` of its length, those vertices move towards a short chord
+    across the crossing, from edge ``i`` to edge ``j``, only as far as parts
+    the two edges (the least of 1/1024, 1/512 ... 1 of the way).  The chord is
+    no longer than the loop is wide, so a loop growing from a point is cut
+    by a chord as small as itself, and one whose crossing slides off the end
+    of an edge moves back as it opens; a loop that a far tip closes by poking
+    through an edge is cut whole at once (a jump of at most its width).
     Every vertex is kept, so vertex k still matches vertex k of every frame.
 
     Parameters
@@ -103,12 +106,33 @@ def _cut_once(g: np.ndarray, closed: bool, share: float) -> np.ndarray | None:
         a, b = x + to_before * (reach / la), x + to_after * (reach / lb)
         w = np.linspace(0.0, 1.0, rows.size) if rows.size > 1 else np.array([0.5])
         chord = a + w[:, None] * (b - a)
-        if np.any(np.all(np.diff(np.vstack([before, chord, after]), axis=0) == 0.0, axis=1)):
+        # Only as far towards the chord as parts the two crossing edges: a loop that a tip
+        # poking through an edge makes, or that opens up again, moves as little as it crosses.
+        loop = g[rows]
+        alpha = _least_parting(before, loop[0], chord[0], loop[-1], chord[-1], after)
+        moved = loop + alpha * (chord - loop)
+        if np.any(np.all(np.diff(np.vstack([before, moved, after]), axis=0) == 0.0, axis=1)):
             continue  # too small to lay out distinctly in floating point: left as it is
-        out[rows] = chord
+        out[rows] = moved
         taken[rows] = True
         changed = True
     return out if changed else None
+
+
+_PARTING = 2.0 ** -np.arange(10.0, -1.0, -1.0)  # shares of the way to the chord tried, 1/1024 .. 1
+
+
+def _least_parting(before, first, first_to, last, last_to, after) -> float:
+    """The least share of the way to the chord that parts edge ``before -> first`` from edge
+    ``last -> after`` (within a factor of two; the whole way always does)."""
+    a = _PARTING[:, None]
+    p, q = first + a * (first_to - first), last + a * (last_to - last)
+
+    def side(o, d, r):  # sign of the turn o -> d -> r, per share
+        return np.sign((d[..., 0] - o[..., 0]) * (r[..., 1] - o[..., 1]) - (d[..., 1] - o[..., 1]) * (r[..., 0] - o[..., 0]))
+
+    meet = (side(before, p, q) * side(before, p, after) <= 0) & (side(q, after, before) * side(q, after, p) <= 0)
+    return float(_PARTING[np.argmin(meet)]) if not meet.all() else 1.0
 
 
 def cut_frame_curls(

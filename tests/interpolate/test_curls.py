@@ -140,3 +140,9 @@ def test_a_loop_moves_only_as_far_as_parts_its_crossing_edges():
         assert share <= 2 * poke / 0.1 + 1e-12  # ... within twice the least share that does
         shares.append(share)
     assert shares == sorted(shares)
+
+
+@pytest.mark.parametrize("scale", [2.0**-1000, 1e-300, 3e5, 1e300])
+def test_the_cut_scales_with_the_outline(scale):
+    P = _curled()
+    np.testing.assert_allclose(cut_curls(P * scale) / scale, cut_curls(P), rtol=0, atol=1e-12)

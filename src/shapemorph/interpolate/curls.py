@@ -58,7 +58,13 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     keep = np.flatnonzero(~repeat)
     if keep.size < 4 or (closed and np.array_equal(p[keep[-1]], p[0])):
         return None
-    g, changed = p[keep], False
+    # At unit size, by a power of two (exact): the turn signs of coordinates near 1e-300 or
+    # 1e300 would underflow or overflow, and a morph and its scaled copy would cut differently.
+    largest = float(np.abs(p).max())
+    if not (largest > 0.0 and np.isfinite(largest)):
+        return None
+    exponent = int(np.frexp(largest)[1])
+    g, changed = np.ldexp(p[keep], -exponent), False
     for _ in range(_ROUNDS):
         cut = _cut_once(g, closed, share)
         if cut is None:
@@ -66,7 +72,7 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
         g, changed = cut, True
     if not changed:
         return None
-    return g[np.cumsum(~repeat) - 1]
+    return np.ldexp(g, exponent)[np.cumsum(~repeat) - 1]
 
 
 def _cut_once(g: np.ndarray, closed: bool, share: float) -> np.ndarray | None:

@@ -19,17 +19,16 @@ static int on_box(const double *lo, const double *hi, int64_t k, double x, doubl
 }
 
 /* The edges (a[e] -> b[e], boxes lo/hi, next edge nxt[e] or -1) sorted by the sweep: order[k]
- * pairs with order[k + 1 .. k + count[k]].  Pairs with more than `within` of the polyline
- * between them (start/step per edge, `total` its length, INFINITY if open) are skipped, as are
- * neighbours.  Every pair that meets is written as (i, j, point, overlap) while fewer than
- * `cap` are; returns how many meet. */
+ * pairs with order[k + 1 .. k + count[k]].  With `filter`, pairs that do not have at most
+ * `within` of the polyline between them (start/step per edge, `total` its length, INFINITY if
+ * open; NaN compares as numpy does) are skipped; neighbours always are.  Every pair that meets
+ * is written as (i, j, point, overlap) while fewer than `cap` are; returns how many meet. */
 SM_EXPORT int64_t sm_edge_meetings(const double *a, const double *b, const double *lo, const double *hi,
                                    const int64_t *nxt, const int64_t *order, const int64_t *count, int64_t m,
-                                   const double *start, const double *step, double total, double within,
-                                   int64_t cap, int64_t *out_i, int64_t *out_j, double *out_point,
-                                   uint8_t *out_overlap) {
+                                   int32_t filter, const double *start, const double *step, double total,
+                                   double within, int64_t cap, int64_t *out_i, int64_t *out_j,
+                                   double *out_point, uint8_t *out_overlap) {
     int64_t hits = 0;
-    const int filter = !isinf(within);
     for (int64_t k = 0; k < m; ++k) {
         const int64_t i = order[k];
         for (int64_t q = k + 1; q <= k + count[k]; ++q) {

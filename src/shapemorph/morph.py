@@ -43,6 +43,7 @@ from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.errors import MatchingError
 from shapemorph.geometry.contour import Contour, area_centroid, shape_centroid
+from shapemorph.geometry.intersect import self_crossing
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
@@ -257,7 +258,8 @@ class Morph:
         closed = self.layout.closed
         self._hierarchy: tuple | None = None
         self._untangle: float | None = None
-        self._curly = False  # whether the untangling probes found loops, so that the frames shown are cut
+        self._curly = False  # whether an untangling probe crossed, so that the frames shown are cut
+        self._curlable: list[int] | None = None
         self._haste: int | None = None
         self._group_rows_cache: list[GroupRows] | None = None
         self._straight_paths: StraightPaths | None = None
@@ -458,8 +460,9 @@ class Morph:
 
         The least of 0, 1/4, ... 1 whose frames have the fewest outlines
         crossing themselves or each other (probed at 11 times), once their
-        small loops are cut (:mod:`shapemorph.interpolate.curls`; the frames
-        shown are cut too where the probes found some): where the straight
+        small loops are cut (:mod:`shapemorph.interpolate.curls`; once a
+        probe crosses, every frame shown is cut too, except contours that
+        cross themselves at an end): where the straight
         paths fold an outline (a limb sweeping across the body, a hole
         crossing its parent), the fold-free frame mesh untangles it, and only
         as far as needed.  0 for the other methods.
@@ -510,7 +513,7 @@ class Morph:
         shown = straight if w == 0.0 or ts.size == 0 else straight + w * (self._evaluate(ts) - straight)
         if self._curly:
             lay = self.layout
-            cut_frame_curls(shown, lay.splits, lay.closed)
+            cut_frame_curls(shown, lay.splits, lay.closed, self._curl_contours)
         return shown
 
     def _groups_cross(self, frame: np.ndarray) -> bool:
@@ -571,7 +574,19 @@ class Morph:
             return False
         self._curly = True
         lay = self.layout
-        return self._crosses(cut_frame_curls(frame.copy(), lay.splits, lay.closed))
+        return self._crosses(cut_frame_curls(frame.copy(), lay.splits, lay.closed, self._curl_contours))
+
+    @property
+    def _curl_contours(self) -> list[int]:
+        """The contours whose in-between loops may be cut: those crossing themselves at neither end
+        (a loop drawn into an input, such as a curl in a stroke, is kept all the way)."""
+        if self._curlable is None:
+            lay = self.layout
+            crossed = np.zeros(lay.n_contours, dtype=bool)
+            for end in self._ends:
+                crossed |= self_crossing(lay.contours(end), list(lay.closed))
+            self._curlable = [k for k in range(lay.n_contours) if not crossed[k]]
+        return self._curlable
 
     def _crosses(self, frame: np.ndarray) -> bool:
         """Whether any contour of a frame crosses itself or another one, or a hole is out of its parent."""

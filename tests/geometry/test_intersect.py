@@ -100,28 +100,45 @@ def test_one_polyline_as_crosses_itself():
         contours_cross([bow, bow], [True])
 
 
+def _bits(x):
+    return np.ascontiguousarray(x, dtype=np.float64).view(np.uint64)
+
+
 @pytest.mark.parametrize("closed", [True, False])
 def test_compiled_crossing_search_equals_numpy(closed, numpy_path):
-    """Every crossing, touch and overlap, with its point, as the numpy path finds them, bit for bit:
-    random tangles, grid points (collinear overlaps, vertices touching edges) and far-off, tiny,
-    huge coordinates; with and without the length limit along the polyline."""
+    """Every crossing, touch and overlap, with its point, as the numpy path finds them, bit for bit
+    (-0.0 told from 0.0): random tangles, grid points (collinear overlaps, vertices touching edges),
+    tiny, huge and far-off coordinates; with and without the length limit along the polyline."""
+    import os
+
+    from shapemorph import native
+
+    if "crossings" in os.environ.get("SHAPEMORPH_NATIVE_OFF", ""):
+        pytest.skip("the crossings kernel is switched off by SHAPEMORPH_NATIVE_OFF")
+    assert getattr(native.library(), "sm_edge_meetings", None) is not None  # the kernel, not numpy twice
     rng = np.random.default_rng(11)
+    checked = 0
     for k in range(300):
         n = int(rng.integers(3, 60))
         P = rng.normal(size=(n, 2))
         if k % 3 == 1:
             P = np.round(P * 2) / 2  # on a grid: collinear edges and touching vertices
         if k % 3 == 2:
-            P = P * 10.0 ** rng.integers(-200, 200) + 10.0 ** rng.integers(0, 12)
-        P = P[np.any(P != np.roll(P, 1, axis=0), axis=1)] if closed else P[np.r_[True, np.any(np.diff(P, axis=0) != 0, axis=1)]]
+            scale = 10.0 ** rng.integers(-200, 200)
+            P = (P + 10.0 ** rng.integers(0, 6)) * scale  # tiny to huge, and far from the origin
+        step = np.any(np.diff(P, axis=0, append=P[:1] if closed else P[-1:]) != 0, axis=1)
+        P = P[step | (not closed and np.arange(P.shape[0]) == P.shape[0] - 1)]
         if P.shape[0] < 3:
             continue
         total = float(np.hypot(*np.diff(P, axis=0).T).sum())
-        for within in (None, 0.1 * total):
+        for within in (None, 0.1 * total, float("inf"), -float("inf")):
             a = find_crossings(P, closed, within=within)
             b = numpy_path(find_crossings, P, closed, within=within)
-            for field in ("first", "second", "points", "overlap"):
+            for field in ("first", "second", "overlap"):
                 np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+            np.testing.assert_array_equal(_bits(a.points), _bits(b.points))
+            checked += len(a)
+    assert checked > 100
 
 
 def test_the_length_limit_finds_the_small_loops_only():

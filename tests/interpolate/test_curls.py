@@ -51,18 +51,32 @@ def test_a_small_loop_is_cut_at_its_crossing_and_nothing_else_moves():
     assert np.abs(C[moved] - x.points[0]).max() <= 0.5 * np.ptp(P[moved], axis=0).max() + 1e-12
 
 
-def test_a_long_loop_is_a_fold_and_is_left_alone():
-    # A bow tie: the loop holds half the outline.
-    assert cut_curls(np.array([(0.0, 0.0), (10.0, 10.0), (10.0, 0.0), (0.0, 10.0)])) is None
-    # A curl whose stretch is just over the share.
-    P = _curled(size=1.0)
+def _loop_share(P):
+    """Length of the first crossing's loop (from the crossing along the edges and back) over the outline's."""
     x = find_crossings(P)
+    i, j, X = x.first[0], x.second[0], x.points[0]
     length = np.hypot(*np.diff(P, axis=0, append=P[:1]).T)
     s = np.concatenate([[0.0], np.cumsum(length)])
-    share = (s[x.second[0]] - s[x.first[0] + 1]) / s[-1]
-    assert share > CURL_SHARE
-    assert cut_curls(P) is None
-    assert cut_curls(P, share=share + 1e-9) is not None
+    return (np.hypot(*(P[i + 1] - X)) + s[j] - s[i + 1] + np.hypot(*(P[j] - X))) / s[-1]
+
+
+def test_a_long_loop_is_a_fold_and_is_left_alone():
+    # A bow tie: the loop holds half the outline; a thin one too, though its crossing edges are close.
+    assert cut_curls(np.array([(0.0, 0.0), (10.0, 10.0), (10.0, 0.0), (0.0, 10.0)])) is None
+    assert cut_curls(np.array([(0.0, 0.0), (100.0, 1.0), (100.0, 0.0), (0.0, 1.0)])) is None
+    # A curl over the share is moved less the longer it is, and not at all from twice the share.
+    moves = []
+    for size in (0.3, 0.45, 0.55, 0.65, 0.9):
+        P = _curled(size)
+        C = cut_curls(P)
+        moves.append(0.0 if C is None else float(np.abs(C - P).max()) / size)
+        if _loop_share(P) >= 2 * CURL_SHARE:
+            assert C is None
+    shares = [_loop_share(_curled(size)) for size in (0.3, 0.45, 0.55, 0.65, 0.9)]
+    assert shares[0] < CURL_SHARE < shares[2] < 2 * CURL_SHARE < shares[-1]
+    assert moves[0] > 0.0 and moves[-1] == 0.0
+    assert all(a >= b for a, b in zip(moves[1:], moves[2:]))  # fading out with the length
+    assert cut_curls(_curled(0.9), share=shares[-1] + 1e-9) is not None
 
 
 def test_a_loop_just_forming_moves_the_outline_by_no_more_than_its_size():
@@ -104,7 +118,7 @@ def test_frames_are_cut_contour_by_contour():
     np.testing.assert_array_equal(only_second[0], frame)
 
 
-@pytest.mark.parametrize("tilt", [2.0, -2.0])
+@pytest.mark.parametrize("tilt", [1.0, 2.0, 3.0])
 def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_frames(tilt):
     """A bay pinching shut curls the straight paths; the default keeps them, with the curls cut."""
     S, T = SQUARE, _keyhole(tilt=tilt)
@@ -146,3 +160,18 @@ def test_a_loop_moves_only_as_far_as_parts_its_crossing_edges():
 def test_the_cut_scales_with_the_outline(scale):
     P = _curled()
     np.testing.assert_allclose(cut_curls(P * scale) / scale, cut_curls(P), rtol=0, atol=1e-12)
+
+
+def test_a_loop_drawn_into_the_inputs_is_kept_all_the_way():
+    """Only loops that neither end has are cut: a shape morphing into itself stands still."""
+    A = _curled()
+    m = shapemorph.morph(A, A.copy())
+    F = m.frames(np.linspace(0.0, 1.0, 11))
+    np.testing.assert_allclose(F, np.broadcast_to(A, F.shape), rtol=0, atol=1e-9 * 100)
+    # An open stroke with a loop in it, moved and stretched: the loop travels with it.
+    stroke = np.array([(0, 0), (25, 0), (50.5, 0), (50.5, 0.5), (50.2, 0.5), (50.2, -0.3), (75, -0.3), (100, -0.3)],
+                      dtype=float)
+    target = stroke * [1.1, 1.0] + [3.0, 2.0]
+    m = shapemorph.morph(stroke, target)
+    F = m.frames(np.linspace(0.0, 1.0, 11))
+    assert all(crosses_itself(f, closed=False) for f in F)

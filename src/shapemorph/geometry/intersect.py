@@ -229,7 +229,8 @@ def find_crossings(
     within : float, optional
         Only pairs of edges with at most this length of the polyline
         between them (round the shorter way on a closed one): the small
-        loops, found without testing the pairs far apart along it.
+        loops.  The pairs far apart along it are still counted against
+        ``max_pairs``, but not tested.
     max_pairs : int, optional
         Most edge pairs with overlapping extents that may be tested.
     chunk_pairs : int, optional
@@ -278,7 +279,7 @@ def _meetings_native(edges: "_Edges", near: "_Along | None") -> tuple[np.ndarray
     pass; None without the kernel."""
     f64, i64, cap_t = native.F64, native.I64, ctypes.c_int64
     fn = native.kernel("sm_edge_meetings", ctypes.c_int64, [
-        f64, f64, f64, f64, i64, i64, i64, cap_t, f64, f64, ctypes.c_double, ctypes.c_double,
+        f64, f64, f64, f64, i64, i64, i64, cap_t, ctypes.c_int32, f64, f64, ctypes.c_double, ctypes.c_double,
         cap_t, i64, i64, f64, np.ctypeslib.ndpointer(dtype=np.uint8, flags="C_CONTIGUOUS")])
     if fn is None:
         return None
@@ -295,8 +296,8 @@ def _meetings_native(edges: "_Edges", near: "_Along | None") -> tuple[np.ndarray
     while True:
         i, j = np.empty(cap, np.int64), np.empty(cap, np.int64)
         point, overlap = np.empty((cap, 2)), np.empty(cap, np.uint8)
-        hits = int(fn(a, b, lo, hi, nxt, order, count, edges.m, start, step, total, within,
-                      cap, i, j, point, overlap))
+        hits = int(fn(a, b, lo, hi, nxt, order, count, edges.m, int(near is not None), start, step, total,
+                      within, cap, i, j, point, overlap))
         if hits <= cap:
             return i[:hits], j[:hits], point[:hits], overlap[:hits].astype(bool)
         cap = hits

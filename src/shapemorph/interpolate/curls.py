@@ -16,26 +16,32 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shapemorph.geometry.intersect import find_crossings
+from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings
 
 __all__ = ["CURL_SHARE", "cut_curls", "cut_frame_curls"]
 
-CURL_SHARE = 0.01  # longest stretch of an outline, as a share of its length, that a cut loop may hold
+CURL_SHARE = 0.01  # longest loop, as a share of the outline's length, that is cut whole
+_FADE = 2.0  # loops up to this many times as long are cut less the longer they are
 _ROUNDS = 4  # cuts can uncover a loop that an outer one hid; a few rounds reach every nested one
 
 
 def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE) -> np.ndarray | None:
     """One polyline with its small loops cut at their crossings, or None where it has none.
 
-    Where edge ``i`` crosses edge ``j`` at ``X`` and the vertices between
-    them (``i + 1 .. j``, or round the other way on a closed outline) span at
-    most ``share`` of its length, those vertices move towards a short chord
-    across the crossing, from edge ``i`` to edge ``j``, only as far as parts
-    the two edges (the least of 1/1024, 1/512 ... 1 of the way).  The chord is
-    no longer than the loop is wide, so a loop growing from a point is cut
-    by a chord as small as itself, and one whose crossing slides off the end
-    of an edge moves back as it opens; a loop that a far tip closes by poking
-    through an edge is cut whole at once (a jump of at most its width).
+    Where edge ``i`` crosses edge ``j`` at ``X`` and the loop between them
+    (from ``X`` along edge ``i``, through vertices ``i + 1 .. j``, back to
+    ``X`` along edge ``j``; or round the other way on a closed outline) is at
+    most ``share`` of the polyline's length, the loop's vertices move towards
+    a short chord across the crossing, from edge ``i`` to edge ``j``, only as
+    far as parts the two edges (the least of 1/1024, 1/512 ... 1 of the way).
+    The chord is no longer than the loop is wide, so a loop growing from a
+    point is cut by a chord as small as itself, and one whose crossing slides
+    off the end of an edge moves back as it opens; a loop that a far tip
+    closes by poking through an edge is cut whole at once (a jump of at most
+    its width).  Loops longer than ``share`` move less the longer they are,
+    and not at all from twice ``share``, so a loop that grows past the
+    limit is not dropped back in whole.  Best effort: a few rounds, each
+    judged on the two crossing edges; a crossing that remains is left.
     Every vertex is kept, so vertex k still matches vertex k of every frame.
 
     Parameters
@@ -52,11 +58,18 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     p = np.asarray(points, dtype=np.float64)
     if p.shape[0] < 4:
         return None
-    # The crossing search takes no repeated consecutive vertices: work on the distinct ones, and
-    # a repeated vertex follows the distinct one before it.
+    # The crossing search takes no repeated consecutive vertices: work on the distinct ones; a
+    # repeated vertex follows the distinct one before it (on a closed outline, a run at the end
+    # that repeats the first vertex follows the first).
     repeat = np.concatenate([[False], np.all(p[1:] == p[:-1], axis=1)])
+    owner = np.cumsum(~repeat) - 1
+    if closed:
+        tail = p.shape[0]
+        while tail > 1 and np.array_equal(p[tail - 1], p[0]):
+            tail -= 1
+        repeat[tail:], owner[tail:] = True, 0
     keep = np.flatnonzero(~repeat)
-    if keep.size < 4 or (closed and np.array_equal(p[keep[-1]], p[0])):
+    if keep.size < 4:
         return None
     # At unit size, by a power of two (exact): the turn signs of coordinates near 1e-300 or
     # 1e300 would underflow or overflow, and a morph and its scaled copy would cut differently.
@@ -64,48 +77,56 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     if not (largest > 0.0 and np.isfinite(largest)):
         return None
     exponent = int(np.frexp(largest)[1])
-    g, changed = np.ldexp(p[keep], -exponent), False
+    g, changed, faded = np.ldexp(p[keep], -exponent), False, set()
     for _ in range(_ROUNDS):
-        cut = _cut_once(g, closed, share)
+        try:
+            cut = _cut_once(g, closed, share, faded)
+        except CrossingCheckTooCostly:  # too tangled to search: left as it is
+            cut = None
         if cut is None:
             break
         g, changed = cut, True
     if not changed:
         return None
-    return np.ldexp(g, exponent)[np.cumsum(~repeat) - 1]
+    return np.ldexp(g, exponent)[owner]
 
 
-def _cut_once(g: np.ndarray, closed: bool, share: float) -> np.ndarray | None:
+def _cut_once(g: np.ndarray, closed: bool, share: float, faded: set) -> np.ndarray | None:
     """One round of cuts on distinct consecutive vertices; None where no small loop crosses.
 
     A loop that overlaps one cut in this round is left to the next, and so is
-    one that was too long until the loops inside it were cut."""
+    one that was too long until the loops inside it were cut.  ``faded``
+    holds the crossing edges of loops moved part of the way because of their
+    length (they would look shorter in the next round): they are not moved again."""
     n = g.shape[0]
     length = np.hypot(*np.diff(g, axis=0, append=g[:1] if closed else g[-1:]).T)
     s = np.concatenate([[0.0], np.cumsum(length)])
     total = s[-1]
     if not total > 0.0 or not np.isfinite(total):
         return None
-    found = find_crossings(g, closed, within=share * total * (1.0 + 1e-9))
+    reach_out = _FADE * share
+    found = find_crossings(g, closed, within=reach_out * total * (1.0 + 1e-9))
     loops = []
     for i, j, x in zip(found.first, found.second, found.points):
-        inner = (s[j] - s[i + 1]) / total  # the stretch from vertex i + 1 to vertex j
-        outer = 1.0 - (s[j + 1] - s[i]) / total  # from vertex j + 1 round to vertex i
-        if inner <= share:
+        # The loop: from x along edge i, the stretch between the edges, back along edge j to x.
+        inner = (np.hypot(*(g[i + 1] - x)) + s[j] - s[i + 1] + np.hypot(*(g[j] - x))) / total
+        if inner <= reach_out:
             loops.append((inner, int(i), int(j), x, False))
-        elif closed and outer <= share:
-            loops.append((outer, int(j), int(i), x, True))
+        elif closed:  # round the other way: vertices j + 1 .. n - 1, 0 .. i
+            outer = (np.hypot(*(g[(j + 1) % n] - x)) + total - (s[j + 1] - s[i]) + np.hypot(*(g[i] - x))) / total
+            if outer <= reach_out:
+                loops.append((outer, int(j), int(i), x, True))
     if not loops:
         return None
     out, taken, changed = g.copy(), np.zeros(n, dtype=bool), False
-    for _, i, j, x, wraps in sorted(loops, key=lambda lp: -lp[0]):  # an outer loop holds the inner ones
+    for size, i, j, x, wraps in sorted(loops, key=lambda lp: -lp[0]):  # an outer loop holds the inner ones
         rows = np.arange(i + 1, j + 1 + (n if wraps else 0)) % n
         before, after = g[i % n], g[(j + 1) % n]
-        if taken[rows].any() or taken[i % n] or taken[(j + 1) % n]:
+        if taken[rows].any() or taken[i % n] or taken[(j + 1) % n] or (i, j) in faded:
             continue
         to_before, to_after = before - x, after - x
         la, lb = float(np.hypot(*to_before)), float(np.hypot(*to_after))
-        width = float(np.ptp(g[rows], axis=0).max())
+        width = float(np.ptp(np.vstack([g[rows], x]), axis=0).max())
         reach = 0.5 * min(la, lb, width)
         if not reach > 0.0:
             continue
@@ -116,9 +137,12 @@ def _cut_once(g: np.ndarray, closed: bool, share: float) -> np.ndarray | None:
         # poking through an edge makes, or that opens up again, moves as little as it crosses.
         loop = g[rows]
         alpha = _least_parting(before, loop[0], chord[0], loop[-1], chord[-1], after)
+        if size > share:  # fading out towards twice the share
+            alpha *= (reach_out - size) / (reach_out - share)
+            faded.add((i, j))
         moved = loop + alpha * (chord - loop)
-        if np.any(np.all(np.diff(np.vstack([before, moved, after]), axis=0) == 0.0, axis=1)):
-            continue  # too small to lay out distinctly in floating point: left as it is
+        if not alpha > 0.0 or np.any(np.all(np.diff(np.vstack([before, moved, after]), axis=0) == 0.0, axis=1)):
+            continue  # nothing to move, or too small to lay out distinctly in floating point
         out[rows] = moved
         taken[rows] = True
         changed = True
@@ -130,7 +154,7 @@ _PARTING = 2.0 ** -np.arange(10.0, -1.0, -1.0)  # shares of the way to the chord
 
 def _least_parting(before, first, first_to, last, last_to, after) -> float:
     """The least share of the way to the chord that parts edge ``before -> first`` from edge
-    ``last -> after`` (within a factor of two; the whole way always does)."""
+    ``last -> after`` (within a factor of two; the whole way always does).  Points at unit size."""
     a = _PARTING[:, None]
     p, q = first + a * (first_to - first), last + a * (last_to - last)
 

@@ -20,7 +20,7 @@
 #endif
 
 /* Bumped whenever a kernel's signature changes; checked by shapemorph.native. */
-#define SM_KERNELS_ABI 1
+#define SM_KERNELS_ABI 2
 
 SM_EXPORT int64_t sm_abi_version(void);
 

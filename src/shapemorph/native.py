@@ -23,7 +23,7 @@ import numpy as np
 __all__ = ["KERNELS", "available", "kernel", "library"]
 
 # Must equal SM_KERNELS_ABI in src/kernels/kernels.h.
-_ABI = 1
+_ABI = 2
 
 F64 = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
 I64 = np.ctypeslib.ndpointer(dtype=np.int64, flags="C_CONTIGUOUS")

@@ -118,10 +118,10 @@ def test_frames_are_cut_contour_by_contour():
     np.testing.assert_array_equal(only_second[0], frame)
 
 
-@pytest.mark.parametrize("tilt", [1.0, 2.0, 3.0])
-def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_frames(tilt):
+@pytest.mark.parametrize("tilt, radius", [(1.0, 5.0), (1.0, 6.0), (0.5, 6.0)])
+def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_frames(tilt, radius):
     """A bay pinching shut curls the straight paths; the default keeps them, with the curls cut."""
-    S, T = SQUARE, _keyhole(tilt=tilt)
+    S, T = SQUARE, _keyhole(tilt=tilt, radius=radius)
     ts = np.linspace(0.0, 1.0, 41)
     m = shapemorph.morph(S, T)
     straight = m._straight(ts)
@@ -175,3 +175,25 @@ def test_a_loop_drawn_into_the_inputs_is_kept_all_the_way():
     m = shapemorph.morph(stroke, target)
     F = m.frames(np.linspace(0.0, 1.0, 11))
     assert all(crosses_itself(f, closed=False) for f in F)
+
+
+def test_a_loop_crossing_on_a_vertex_is_cut_too():
+    P = _curled()
+    x = find_crossings(P)
+    on_vertex = np.insert(P, x.first[0] + 1, x.points[0], axis=0)  # a vertex exactly where the edges cross
+    assert crosses_itself(on_vertex)
+    C = cut_curls(on_vertex)
+    assert C is not None and not crosses_itself(C)
+
+
+def test_a_cut_that_would_make_a_long_crossing_is_not_made():
+    """A thin spit of the outline passes close by the crossing of a small loop: cutting the loop
+    would fold the spit across the cut, so the outline is left as it is."""
+    side = 300.0
+    P = np.array([(-5, 0), (1, 0), (1, 2), (-1, 2), (-1, 0.2), (0, -1), (side / 2, -1), (side / 2, -0.03),
+                  (-0.79, -0.025), (side / 2, -0.02), (side / 2, side), (-side / 2, side), (-side / 2, 0)], dtype=float)
+    before = find_crossings(P)
+    assert len(before) == 1
+    C = cut_curls(P)
+    after = find_crossings(P if C is None else C)
+    assert set(zip(after.first.tolist(), after.second.tolist())) <= set(zip(before.first.tolist(), before.second.tolist()))

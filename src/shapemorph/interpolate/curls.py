@@ -33,12 +33,14 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     ``X`` along edge ``j``; or round the other way on a closed outline) is at
     most ``share`` of the polyline's length, the loop's vertices move towards
     a short chord across the crossing, from edge ``i`` to edge ``j``, only as
-    far as parts the two edges (the least of 1/1024, 1/512 ... 1 of the way).
+    far as parts the two edges (to 1/1024 of the way).
     The chord is no longer than the loop is wide, so a loop growing from a
     point is cut by a chord as small as itself, and one whose crossing slides
     off the end of an edge moves back as it opens; a loop that a far tip
-    closes by poking through an edge is cut whole at once (a jump of at most
-    its width).  Loops longer than ``share`` move less the longer they are,
+    closes by poking through an edge is cut whole at once, and where the
+    crossing moves onto the next edge the chord changes (jumps of at most
+    the loop's width).  A cut that would make a moved edge cross the outline
+    in a longer loop is not made.  Loops longer than ``share`` move less the longer they are,
     and not at all from twice ``share``, so a loop that grows past the
     limit is not dropped back in whole.  Best effort: a few rounds, each
     judged on the two crossing edges; a crossing that remains is left.
@@ -77,27 +79,46 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     if not (largest > 0.0 and np.isfinite(largest)):
         return None
     exponent = int(np.frexp(largest)[1])
-    g, changed, faded = np.ldexp(p[keep], -exponent), False, set()
-    for _ in range(_ROUNDS):
-        try:
-            cut = _cut_once(g, closed, share, faded)
-        except CrossingCheckTooCostly:  # too tangled to search: left as it is
-            cut = None
-        if cut is None:
-            break
-        g, changed = cut, True
-    if not changed:
+    g0 = np.ldexp(p[keep], -exponent)
+    g, changed, frozen = g0, False, np.zeros(keep.size, dtype=bool)
+    try:
+        for _ in range(_ROUNDS):
+            cut = _cut_once(g, closed, share, frozen)
+            if cut is None:
+                break
+            g, changed = cut, True
+        if not changed or _new_long_crossing(g0, g, closed, share):
+            return None
+    except CrossingCheckTooCostly:  # too tangled to search: left as it is
         return None
     return np.ldexp(g, exponent)[owner]
 
 
-def _cut_once(g: np.ndarray, closed: bool, share: float, faded: set) -> np.ndarray | None:
+def _new_long_crossing(before: np.ndarray, after: np.ndarray, closed: bool, share: float) -> bool:
+    """Whether the cuts made an edge they moved cross the outline in a loop too long to be a curl
+    (a thin spit of the outline passing close by a cut, say): then the polyline is left uncut."""
+    found = find_crossings(after, closed)
+    if not len(found):
+        return False
+    n = after.shape[0]
+    moved = np.any(after != before, axis=1)
+    edge_moved = moved | np.roll(moved, -1) if closed else moved | np.append(moved[1:], False)
+    length = np.hypot(*np.diff(after, axis=0, append=after[:1] if closed else after[-1:]).T)
+    s = np.concatenate([[0.0], np.cumsum(length)])
+    i, j = found.first, found.second
+    inner = (s[j] - s[i + 1]) / s[-1]
+    longest = np.minimum(inner, 1.0 - inner) if closed else inner
+    return bool(np.any((edge_moved[i] | edge_moved[j % n]) & (longest > _FADE * share)))
+
+
+def _cut_once(g: np.ndarray, closed: bool, share: float, frozen: np.ndarray) -> np.ndarray | None:
     """One round of cuts on distinct consecutive vertices; None where no small loop crosses.
 
     A loop that overlaps one cut in this round is left to the next, and so is
-    one that was too long until the loops inside it were cut.  ``faded``
-    holds the crossing edges of loops moved part of the way because of their
-    length (they would look shorter in the next round): they are not moved again."""
+    one that was too long until the loops inside it were cut.  ``frozen``
+    marks the vertices of loops moved part of the way because of their
+    length (they would look shorter in the next round): they are not moved
+    again (updated in place)."""
     n = g.shape[0]
     length = np.hypot(*np.diff(g, axis=0, append=g[:1] if closed else g[-1:]).T)
     s = np.concatenate([[0.0], np.cumsum(length)])
@@ -120,13 +141,21 @@ def _cut_once(g: np.ndarray, closed: bool, share: float, faded: set) -> np.ndarr
         return None
     out, taken, changed = g.copy(), np.zeros(n, dtype=bool), False
     for size, i, j, x, wraps in sorted(loops, key=lambda lp: -lp[0]):  # an outer loop holds the inner ones
+        width = float(np.ptp(np.vstack([g[np.arange(i + 1, j + 1 + (n if wraps else 0)) % n], x]), axis=0).max())
+        # A crossing on a vertex of a crossing edge: the loop takes that vertex in, and the
+        # chord starts on the edge before it (a chord of no length could not be laid out).
+        if float(np.hypot(*(g[i % n] - x))) <= _AT_VERTEX * width and (closed or i > 0):
+            i -= 1
+        if float(np.hypot(*(g[(j + 1) % n] - x))) <= _AT_VERTEX * width and (closed or j + 2 < n):
+            j += 1
         rows = np.arange(i + 1, j + 1 + (n if wraps else 0)) % n
+        if rows.size >= n - 1:
+            continue
         before, after = g[i % n], g[(j + 1) % n]
-        if taken[rows].any() or taken[i % n] or taken[(j + 1) % n] or (i, j) in faded:
+        if taken[rows].any() or taken[i % n] or taken[(j + 1) % n] or frozen[rows].any():
             continue
         to_before, to_after = before - x, after - x
         la, lb = float(np.hypot(*to_before)), float(np.hypot(*to_after))
-        width = float(np.ptp(np.vstack([g[rows], x]), axis=0).max())
         reach = 0.5 * min(la, lb, width)
         if not reach > 0.0:
             continue
@@ -139,7 +168,7 @@ def _cut_once(g: np.ndarray, closed: bool, share: float, faded: set) -> np.ndarr
         alpha = _least_parting(before, loop[0], chord[0], loop[-1], chord[-1], after)
         if size > share:  # fading out towards twice the share
             alpha *= (reach_out - size) / (reach_out - share)
-            faded.add((i, j))
+            frozen[rows] = True
         moved = loop + alpha * (chord - loop)
         if not alpha > 0.0 or np.any(np.all(np.diff(np.vstack([before, moved, after]), axis=0) == 0.0, axis=1)):
             continue  # nothing to move, or too small to lay out distinctly in floating point
@@ -149,20 +178,32 @@ def _cut_once(g: np.ndarray, closed: bool, share: float, faded: set) -> np.ndarr
     return out if changed else None
 
 
-_PARTING = 2.0 ** -np.arange(10.0, -1.0, -1.0)  # shares of the way to the chord tried, 1/1024 .. 1
+_COARSE = np.linspace(0.0, 1.0, 33)[1:]  # shares of the way to the chord tried first ...
+_FINE = np.linspace(0.0, 1.0, 33)[1:]  # ... then within the step where the edges part
+_AT_VERTEX = 1e-9  # a crossing this close to a vertex (over the loop's width) is on it
 
 
 def _least_parting(before, first, first_to, last, last_to, after) -> float:
     """The least share of the way to the chord that parts edge ``before -> first`` from edge
-    ``last -> after`` (within a factor of two; the whole way always does).  Points at unit size."""
-    a = _PARTING[:, None]
-    p, q = first + a * (first_to - first), last + a * (last_to - last)
+    ``last -> after``, to 1/1024 (the whole way always does).  Points at unit size."""
 
-    def side(o, d, r):  # sign of the turn o -> d -> r, per share
-        return np.sign((d[..., 0] - o[..., 0]) * (r[..., 1] - o[..., 1]) - (d[..., 1] - o[..., 1]) * (r[..., 0] - o[..., 0]))
+    def meet(a):
+        a = a[:, None]
+        p, q = first + a * (first_to - first), last + a * (last_to - last)
+        return (_side(before, p, q) * _side(before, p, after) <= 0) & (_side(q, after, before) * _side(q, after, p) <= 0)
 
-    meet = (side(before, p, q) * side(before, p, after) <= 0) & (side(q, after, before) * side(q, after, p) <= 0)
-    return float(_PARTING[np.argmin(meet)]) if not meet.all() else 1.0
+    coarse = meet(_COARSE)
+    if coarse.all():
+        return 1.0
+    k = int(np.argmin(coarse))
+    low = _COARSE[k - 1] if k > 0 else 0.0
+    fine = low + (_COARSE[k] - low) * _FINE
+    return float(fine[int(np.argmin(meet(fine)))])
+
+
+def _side(o, d, r):
+    """Sign of the turn o -> d -> r (broadcast over leading axes)."""
+    return np.sign((d[..., 0] - o[..., 0]) * (r[..., 1] - o[..., 1]) - (d[..., 1] - o[..., 1]) * (r[..., 0] - o[..., 0]))
 
 
 def cut_frame_curls(

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from shapemorph import native
+from shapemorph.geometry.arclength import cumulative_length
 
 __all__ = [
     "MAX_CROSSING_PAIRS",
@@ -307,9 +308,9 @@ class _Along:
     """Which edge pairs have at most ``within`` of the polyline between them (the shorter way if closed)."""
 
     def __init__(self, points: np.ndarray, closed: bool, within: float) -> None:
-        self.step = np.hypot(*np.diff(points, axis=0, append=points[:1] if closed else points[-1:]).T)
-        self.start = np.concatenate([[0.0], np.cumsum(self.step)[:-1]])
-        self.total = float(self.step.sum()) if closed else float("inf")
+        s = cumulative_length(points, closed)
+        self.start, self.step = s[:-1], np.diff(s)
+        self.total = float(s[-1]) if closed else float("inf")
         self.within = within
 
     def __call__(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -453,4 +454,5 @@ def _sweep(lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, np.nd
 
 
 def _orientation(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
-    return np.sign((q[:, 0] - p[:, 0]) * (r[:, 1] - p[:, 1]) - (q[:, 1] - p[:, 1]) * (r[:, 0] - p[:, 0]))
+    """Sign of the turn p -> q -> r, over the leading axes (broadcast)."""
+    return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1]) - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from shapemorph.geometry.intersect import CrossingCheckTooCostly, find_crossings
+from shapemorph.geometry.arclength import cumulative_length
+from shapemorph.geometry.intersect import CrossingCheckTooCostly, _orientation, find_crossings
 
 __all__ = ["CURL_SHARE", "cut_curls", "cut_frame_curls"]
 
@@ -103,8 +104,7 @@ def _new_long_crossing(before: np.ndarray, after: np.ndarray, closed: bool, shar
     n = after.shape[0]
     moved = np.any(after != before, axis=1)
     edge_moved = moved | np.roll(moved, -1) if closed else moved | np.append(moved[1:], False)
-    length = np.hypot(*np.diff(after, axis=0, append=after[:1] if closed else after[-1:]).T)
-    s = np.concatenate([[0.0], np.cumsum(length)])
+    s = cumulative_length(after, closed)
     i, j = found.first, found.second
     inner = (s[j] - s[i + 1]) / s[-1]
     longest = np.minimum(inner, 1.0 - inner) if closed else inner
@@ -120,8 +120,7 @@ def _cut_once(g: np.ndarray, closed: bool, share: float, frozen: np.ndarray) -> 
     length (they would look shorter in the next round): they are not moved
     again (updated in place)."""
     n = g.shape[0]
-    length = np.hypot(*np.diff(g, axis=0, append=g[:1] if closed else g[-1:]).T)
-    s = np.concatenate([[0.0], np.cumsum(length)])
+    s = cumulative_length(g, closed)
     total = s[-1]
     if not total > 0.0 or not np.isfinite(total):
         return None
@@ -190,7 +189,8 @@ def _least_parting(before, first, first_to, last, last_to, after) -> float:
     def meet(a):
         a = a[:, None]
         p, q = first + a * (first_to - first), last + a * (last_to - last)
-        return (_side(before, p, q) * _side(before, p, after) <= 0) & (_side(q, after, before) * _side(q, after, p) <= 0)
+        return ((_orientation(before, p, q) * _orientation(before, p, after) <= 0)
+                & (_orientation(q, after, before) * _orientation(q, after, p) <= 0))
 
     coarse = meet(_COARSE)
     if coarse.all():
@@ -199,11 +199,6 @@ def _least_parting(before, first, first_to, last, last_to, after) -> float:
     low = _COARSE[k - 1] if k > 0 else 0.0
     fine = low + (_COARSE[k] - low) * _FINE
     return float(fine[int(np.argmin(meet(fine)))])
-
-
-def _side(o, d, r):
-    """Sign of the turn o -> d -> r (broadcast over leading axes)."""
-    return np.sign((d[..., 0] - o[..., 0]) * (r[..., 1] - o[..., 1]) - (d[..., 1] - o[..., 1]) * (r[..., 0] - o[..., 0]))
 
 
 def cut_frame_curls(

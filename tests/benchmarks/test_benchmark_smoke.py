@@ -33,6 +33,7 @@ SCRIPTS = {
     "rotation_margin.py": "test_rotation_margin_quick",
     "speed.py": "test_speed_quick",
     "synthetic_pairs.py": "test_synthetic_pairs_quick",
+    "turn_sources.py": "test_turn_sources_quick",
 }
 
 
@@ -126,6 +127,18 @@ def test_rotation_margin_quick(tmp_path):
     shipped = [r for r in rows if "| bench pairs |" in r or "| artic pairs |" in r or "| real upright pairs |" in r]
     assert len(shipped) == 3
     assert all(r.rstrip(" |").split("|")[-1].strip() == "0" for r in shipped), proc.stdout
+
+
+def test_turn_sources_quick(tmp_path):
+    proc = _run("turn_sources.py", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    rows = [line.strip(" |").split(" | ") for line in proc.stdout.splitlines() if line.startswith("| glyph")]
+    assert len(rows) == 3, proc.stdout
+    for name, reading, by_length, by_vertex, spin in rows:
+        assert reading.endswith(("(upright)", "(turned)"))
+        # The last frame is the target: the spin is at least the turn the correspondence fixes.
+        assert float(spin) >= abs(float(by_vertex)) - 0.05, (name, spin, by_vertex)
+        assert abs(float(by_length)) < 90.0
 
 
 def test_speed_quick(tmp_path):

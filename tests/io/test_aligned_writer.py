@@ -77,6 +77,22 @@ def test_svg_pair_holes_and_parts_share_the_command_structure(tmp_path):
     assert source[0].get("fill-rule") == "nonzero"
 
 
+def test_a_contour_that_is_a_point_on_one_side_keeps_its_commands_and_draws_nothing(tmp_path, shrinking):
+    root = ET.parse(write_aligned(tmp_path / "a.svg", shrinking.morph, shrinking.options)).getroot()
+    pairs = zip(root.findall(f".//{SVG}g[@id='source']/{SVG}path"), root.findall(f".//{SVG}g[@id='target']/{SVG}path"))
+    hidden = 0
+    for source, target in pairs:
+        assert commands(source.get("d")) == commands(target.get("d"))  # CSS still blends the pair
+        for path in (source, target):
+            if path.get("fill") != "none":  # closed outlines: butt caps, so that a point shows no dot
+                assert path.get("stroke") is None or path.get("stroke-linecap") == "butt"
+            elif np.ptp(numbers(path.get("d")).reshape(-1, 2), axis=0).max() == 0:  # a curve shrunk to a point
+                assert path.get("stroke") is None
+                hidden += 1
+    ends = shrinking.morph.shapes([0.0, 1.0])
+    assert hidden == sum(not closed and np.ptp(c, axis=0).max() == 0 for s in ends for c, closed in zip(s.contours, s.closed))
+
+
 def test_bad_outputs_are_refused_before_any_work(tmp_path):
     for name, message in (("a.gif", "written as .json or .svg, not '.gif'"), ("missing/a.svg", "does not exist")):
         proc = cli("align", example_path("star"), example_path("heart"), "-o", str(tmp_path / name))

@@ -216,3 +216,58 @@ def test_player_in_headless_chromium(tmp_path):
     for d in samples:
         assert len(subpaths(d)) == 2
     assert result["resources"] == [] and result["violations"] == []  # no request made or attempted
+
+
+def player_picture(page, document: str, position: float) -> np.ndarray:
+    """The player's picture at frame ``position`` in Chromium, as (H, W, 3) float in [0, 1]."""
+    import io
+
+    from PIL import Image
+
+    page.set_content(document)
+    page.add_style_tag(content="#view { border: 0 !important; }")
+    page.evaluate("(p) => new Promise(done => { window.shapemorph.show(p); requestAnimationFrame(done); })", position)
+    raw = page.locator("#view").screenshot()
+    return np.asarray(Image.open(io.BytesIO(raw)).convert("RGB"), dtype=float) / 255.0
+
+
+def test_a_contour_shrunk_to_a_point_leaves_no_dot(tmp_path, chromium_page, shrinking, assert_no_dot):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    document = m.save(tmp_path / "m.html", frames=n, options=opts).read_text()
+    view = view_transform(m.shapes(frame_times(n)), opts)
+    for index, points in shrinking.points.items():
+        picture = player_picture(chromium_page, document, index)
+        assert picture.shape[:2] == opts.size[::-1]
+        assert_no_dot(picture, view.apply(np.array(points)), shrinking.stroke_px(view.scale))
+    assert chromium_page.requests == []
+
+
+def test_the_player_shows_each_frame_for_one_over_fps_and_holds_the_last(tmp_path, chromium_page):
+    frames, ts = ring_to_square(5)  # t = 0, 0.25, ..., 1
+    page = write_html(tmp_path / "p.html", frames, ts, options=RenderOptions(size=(60, 40), fps=10))
+    chromium_page.clock.install(time=0)
+    chromium_page.set_content(page.read_text())
+    assert chromium_page.evaluate("window.shapemorph.seconds()") == pytest.approx(0.5)  # 5 frames at 10 fps
+    chromium_page.clock.pause_at(1000)  # from here the page's time moves only as the test says
+    chromium_page.evaluate("window.shapemorph.play()")
+    shown = []
+    for _ in range(160):  # 1.6 s in steps of 10 ms, on the page's own clock
+        chromium_page.clock.run_for(10)
+        shown.append(float(chromium_page.inner_text("#tval").split("=")[1]))
+    shown = np.array(shown)
+    wraps = np.flatnonzero(np.diff(shown) < 0) + 1  # back to the start: once a cycle
+    assert len(wraps) >= 3
+    np.testing.assert_allclose(np.diff(wraps) * 10, 500, atol=20)  # a cycle lasts 5 / fps, as in a GIF
+    for start, stop in zip(wraps[:-1], wraps[1:]):
+        held = np.sum(shown[start:stop] == 1.0)  # the target, shown for its own frame before the start
+        assert 80 <= held * 10 <= 120
+
+
+def test_a_pingpong_cycle_lasts_as_long_as_its_frames(tmp_path, chromium_page):
+    for n in (8, 9):  # 9 shows t = 0 twice, as the GIF of the same frames does
+        frames, ts = ring_to_square(n, loop="pingpong")
+        page = write_html(tmp_path / f"p{n}.html", frames, ts, options=RenderOptions(size=(60, 40), fps=10))
+        chromium_page.set_content(page.read_text())
+        assert chromium_page.evaluate("window.shapemorph.seconds()") == pytest.approx(n / 10)
+        chromium_page.select_option("#loop", "forward")  # the stored sweep alone
+        assert chromium_page.evaluate("window.shapemorph.seconds()") == pytest.approx((n // 2 + 1) / 10)

@@ -91,6 +91,39 @@ def test_keyframes_keep_every_sample_within_the_tolerance():
 def test_linear_motion_needs_only_the_two_ends():
     uv = np.linspace(0.0, 1.0, 41)[:, None, None] * np.array([[[100.0, -30.0]]]) + np.zeros((1, 7, 2))
     assert select_keyframes(uv).tolist() == [0, 40]
+    assert select_keyframes(uv, forced=[39, 40, 99]).tolist() == [0, 39, 40]  # forced ones kept, if samples
+
+
+def test_forced_keyframes_are_kept_and_the_tolerance_holds_between_them():
+    rng = np.random.default_rng(5)
+    s = np.linspace(0.0, 1.0, 81)
+    uv = rng.normal(size=(1, 20, 2)) * 50 + 40 * np.sin(3 * s)[:, None, None] * rng.normal(size=(1, 20, 2))
+    free = select_keyframes(uv, tol=0.5)
+    keys = select_keyframes(uv, tol=0.5, forced=[13, 14, 60])
+    assert {0, 13, 14, 60, 80} <= set(keys.tolist()) and np.all(np.diff(keys) > 0)
+    for a, b in zip(keys[:-1], keys[1:]):
+        w = (np.arange(a, b + 1) - a) / (b - a)
+        blend = (1 - w)[:, None, None] * uv[a] + w[:, None, None] * uv[b]
+        assert np.hypot(*(blend - uv[a : b + 1]).T).max() <= 0.5 + 1e-12
+    assert len(keys) <= len(free) + 3
+
+
+def test_an_open_curve_shrunk_to_a_point_is_not_stroked_there_and_fades_within_a_sample(tmp_path, shrinking):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    doc = json.loads(m.save(tmp_path / "m.lottie.json", frames=n, options=opts).read_text())
+    groups = doc["layers"][0]["shapes"][::-1]  # in drawing order
+    strokes = [next(i for i in g["it"] if i["ty"] == "st") for g in groups if any(i["ty"] == "st" for i in g["it"])]
+    filled = [any(i["ty"] == "fl" for i in g["it"]) for g in groups if any(i["ty"] == "st" for i in g["it"])]
+    assert [s["lc"] for s in strokes] == [1 if f else 2 for f in filled]  # butt caps on closed outlines
+    step = (n - 1) / (SAMPLES_PER_FRAME * (n - 1))
+    for stroke, closed in zip(strokes, filled):
+        widths = lottie_keyframes(stroke["w"])
+        if closed or not stroke["w"]["a"]:
+            continue  # an outline's dot is left to its butt caps
+        # the curve that vanishes: drawn until one sample before the end, then width 0 at the end
+        assert widths[-1]["t"] == n - 1 and widths[-1]["s"] == [0.0]
+        assert widths[-2]["t"] == pytest.approx(n - 1 - step) and widths[-2]["s"][0] > 0
+        assert all(k["s"][0] > 0 for k in widths[:-1])
 
 
 # ---------------------------------------------------------------- the document
@@ -343,3 +376,15 @@ def test_lottie_web_draws_background_and_stroke_colours(lottie_page, tmp_path):
     for channel in (0, 1):  # the red outline and the green fill land where shapemorph puts them
         assert iou(ours[..., channel] >= 128, picture[..., channel] >= 0.5) >= 0.95
     assert TOLERANCE_PX <= 0.5
+
+
+@pytest.mark.parametrize("renderer", ["canvas", "svg"])
+def test_a_contour_shrunk_to_a_point_leaves_no_dot(lottie_page, tmp_path, renderer, shrinking, assert_no_dot):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    doc = json.loads(m.save(tmp_path / "m.lottie.json", frames=n, options=opts).read_text())
+    samples = np.linspace(0.0, n - 1, SAMPLES_PER_FRAME * (n - 1) + 1)
+    view = plan(m.shapes(frame_time_at(samples, n)), np.zeros(samples.size), opts).view
+    positions = sorted(shrinking.points)
+    for index, picture in zip(positions, play(lottie_page, doc, renderer, [float(i) for i in positions])):
+        assert_no_dot(picture, view.apply(np.array(shrinking.points[index])), shrinking.stroke_px(view.scale))
+    assert lottie_page.requests == []

@@ -294,3 +294,21 @@ def test_png_frames_name_width_grows(tmp_path):
     out = write_png_frames(tmp_path / "g", frames, ts, options=RenderOptions(size=(1, 1)))
     names = sorted(p.name for p in out.iterdir())
     assert len(names) == 10001 and names[0] == "frame_00000.png" and names[-1] == "frame_10000.png"
+
+
+# ---------------------------------------------------------------- contours shrunk to a point
+
+
+@pytest.mark.parametrize("name", ["frames/", "m.gif", "m.apng"])
+def test_a_contour_shrunk_to_a_point_leaves_no_dot(tmp_path, shrinking, assert_no_dot, name):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    out = m.save(f"{tmp_path}/{name}", frames=n, options=opts)
+    if name.endswith("/"):
+        pictures = [np.asarray(Image.open(out / f"frame_{i:04d}.png").convert("RGB"), dtype=float) / 255.0
+                    for i in range(n)]
+    else:
+        pictures = [rgba[..., :3] for rgba in read_frames(out)]
+    assert len(pictures) == n
+    view = view_transform(m.shapes(frame_times(n)), opts)
+    for index, points in shrinking.points.items():
+        assert_no_dot(pictures[index], view.apply(np.array(points)), shrinking.stroke_px(view.scale))

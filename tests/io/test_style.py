@@ -9,7 +9,7 @@ from shapemorph.errors import InvalidShapeError
 from shapemorph.io.colour import as_rgba
 from shapemorph.io.frames import scan_frames
 from shapemorph.io.render import DEFAULT_FILL, RenderOptions
-from shapemorph.io.style import Layer, layer_style, plan, plan_layers
+from shapemorph.io.style import Layer, Style, layer_contours, layer_style, plan, plan_layers
 from shapemorph.shape import Paint, Shape, as_shape
 
 RED, GREEN, BLUE = (1.0, 0.0, 0.0, 1.0), (0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 1.0, 1.0)
@@ -108,3 +108,49 @@ def test_plan_frames_the_union_of_all_frames():
 def test_scan_rejects_inconsistent_input(frames, ts, match):
     with pytest.raises(InvalidShapeError, match=match):
         scan_frames(frames, ts)
+
+
+# ---------------------------------------------------------------- contours shrunk to a point
+
+
+def shrinking_frames() -> list[Shape]:
+    """``mixed()`` whose hole (1) and curve (3) shrink to a point at the end, and whose part 2 grows from one."""
+    start, end = mixed(), mixed()
+    grown = [c.copy() for c in end.contours]
+    start_contours = [c.copy() for c in start.contours]
+    start_contours[2] = np.tile(start.contours[2].mean(axis=0), (16, 1))  # part 2: a point at t = 0
+    grown[1] = np.tile([0.25, 0.0], (16, 1))  # the hole: a point at t = 1
+    grown[3] = np.tile([1.0, 3.2], (3, 1))  # the curve: a point at t = 1
+    mid = [0.5 * (a + b) for a, b in zip(start_contours, grown)]
+    return [start.with_contours(start_contours), start.with_contours(mid), start.with_contours(grown)]
+
+
+def test_contours_shrunk_to_a_point_are_found_and_left_out_of_single_frames():
+    frames = shrinking_frames()
+    drawing = plan(frames, [0.0, 0.5, 1.0], RenderOptions(size=(100, 100)))
+    scan = drawing.scan
+    assert scan.points == (False, True, True, True)  # a point in some frame
+    assert scan.point_size == pytest.approx(1e-9 * 5.0)  # of the frames' extent (x from -1 to 4)
+    assert [scan.is_point(c) for c in frames[2].contours] == [False, True, False, True]
+    assert not scan.is_point(frames[2].contours[1] + [[1e-6, 0.0]] + np.eye(16, 2)[:, :1] * 1e-6)
+    part, curve = drawing.layers[0], drawing.layers[-1]
+    assert part.contours == (0, 1, 2) and part.cap == "butt"  # a closed outline's only "ends" are points
+    assert curve.contours == (3,) and curve.cap == "round"
+    assert [len(c) for c in layer_contours(part, frames[2], scan)] == [16, 16]  # the hole left out
+    assert [len(c) for c in layer_contours(part, frames[0], scan)] == [16, 16]  # part 2 left out
+    assert len(layer_contours(part, frames[2], scan, points=True)) == 3  # kept for animated paths
+    assert layer_contours(curve, frames[2], scan) == []
+
+
+def test_an_open_curve_that_shrinks_to_a_point_is_a_layer_of_its_own_not_drawn_there():
+    curves = [np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]) + [0.0, k] for k in range(3)]
+    start = as_shape(curves, closed=[False] * 3)
+    end = start.with_contours([curves[0], np.tile([1.0, 1.5], (3, 1)), curves[2]])
+    drawing = plan([start, end], [0.0, 1.0], RenderOptions())
+    assert [layer.contours for layer in drawing.layers] == [(0,), (1,), (2,)]  # painted alike, yet apart
+    assert plan([start, start], [0.0, 1.0], RenderOptions()).layers == (Layer((0, 1, 2), False, 0),)
+    shown = layer_style(drawing.layers[1], start, RenderOptions(), 10.0, drawing.scan)
+    hidden = layer_style(drawing.layers[1], end, RenderOptions(), 10.0, drawing.scan)
+    assert shown.stroke is not None and shown.stroke_width > 0
+    assert hidden == Style(None, None, 0.0)
+    assert layer_style(drawing.layers[1], end, RenderOptions(), 10.0).stroke is not None  # without the scan

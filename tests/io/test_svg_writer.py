@@ -168,7 +168,7 @@ def test_input_paints_are_kept_and_blended(tmp_path):
     assert {p.get("fill") for p in forced.findall(f".//{SVG}path[@class='layer']")} == {"#008000"}
     anim = ET.parse(write_animated_svg(tmp_path / "a.svg", [a, mid, b], [0.0, 0.5, 1.0])).getroot()
     fill_anim = anim.find(f".//{SVG}animate[@attributeName='fill']")
-    assert fill_anim.get("values") == "#ff0000;#800080;#0000ff"
+    assert fill_anim.get("values") == "#ff0000;#800080;#0000ff;#0000ff"  # the last frame held for its 1 / fps
 
 
 def test_animated_svg(tmp_path):
@@ -182,10 +182,10 @@ def test_animated_svg(tmp_path):
     anim = paths[0].find(f"{SVG}animate[@attributeName='d']")
     assert anim is not None and anim.get("repeatCount") == "indefinite"
     values = anim.get("values").split(";")
-    assert len(values) == 7
+    assert len(values) == 8 and values[-1] == values[-2]  # the last frame held to the end of the cycle
     key_times = [float(k) for k in anim.get("keyTimes").split(";")]
-    np.testing.assert_allclose(key_times, np.linspace(0, 1, 7), atol=1e-6)
-    assert float(anim.get("dur").rstrip("s")) == pytest.approx(6 / 12)
+    np.testing.assert_allclose(key_times, [*np.arange(7) / 7, 1.0], atol=1e-6)
+    assert float(anim.get("dur").rstrip("s")) == pytest.approx(7 / 12)  # 7 frames of 1/12 s, as a GIF plays them
     assert values[0] == paths[0].get("d")
     # identical command structure in every value, so browsers interpolate
     skeleton = {re.sub(r"-?\d+(?:\.\d+)?", "#", v) for v in values}
@@ -319,7 +319,7 @@ def test_animated_svg_plays_in_chromium_without_script(tmp_path):
     if browser is None:
         pytest.fail("CI is set but chromium is not installed")
     frames, ts = ring_to_square(5)
-    opts = RenderOptions(size=(100, 80), fps=4)  # 4 keyframe intervals: one cycle lasts 1 s
+    opts = RenderOptions(size=(100, 80), fps=4)  # 5 frames of 1/4 s: one cycle lasts 1.25 s
     page = write_animated_svg(tmp_path / "anim.svg", frames, ts, options=opts)
     assert b"<script" not in page.read_bytes()
     view = view_transform(frames, opts)
@@ -333,7 +333,7 @@ def test_animated_svg_plays_in_chromium_without_script(tmp_path):
     chrome = DevToolsPipe(browser, tmp_path / "profile")
     try:
         session = chrome.open_page(page.resolve().as_uri())
-        shown = {t: chrome.evaluate(session, probe.format(t=t)) for t in (0.0, 0.25, 0.375, 0.999, 1.25)}
+        shown = {t: chrome.evaluate(session, probe.format(t=t)) for t in (0.0, 0.25, 0.375, 0.999, 1.0, 1.2, 1.5)}
     finally:
         chrome.close()
 
@@ -347,5 +347,56 @@ def test_animated_svg_plays_in_chromium_without_script(tmp_path):
     assert_frame(shown[0.0], frames[0])  # start: the source
     assert_frame(shown[0.25], frames[1])  # keyTimes evenly spaced
     assert_frame(shown[0.375], [(a + b) / 2 for a, b in zip(frames[1].contours, frames[2].contours)])  # interpolated in between
-    assert_frame(shown[0.999], frames[-1], tol=0.1)  # end: the target
-    assert_frame(shown[1.25], frames[1])  # and it repeats
+    assert_frame(shown[0.999], frames[-1], tol=0.1)  # about to reach the target
+    assert_frame(shown[1.0], frames[-1])  # the target, reached at 4 / fps ...
+    assert_frame(shown[1.2], frames[-1])  # ... and shown for its 1 / fps, as a GIF would
+    assert_frame(shown[1.5], frames[1])  # and it repeats every 5 / fps
+
+
+# ---------------------------------------------------------------- contours shrunk to a point
+
+
+def shown_in_chromium(page, document: str, width: int, height: int, *, at: float | None = None) -> np.ndarray:
+    """Chromium's picture of an SVG document (at SMIL time ``at``), as (H, W, 3) float in [0, 1]."""
+    import io
+
+    from PIL import Image
+
+    page.set_content("<!DOCTYPE html><html><body style='margin:0'>"
+                     + document.split("?>", 1)[-1] + "</body></html>")
+    if at is not None:
+        page.evaluate("""(t) => new Promise(done => {
+            const svg = document.querySelector('svg'); svg.pauseAnimations(); svg.setCurrentTime(t);
+            requestAnimationFrame(() => requestAnimationFrame(done));
+        })""", at)
+    raw = page.screenshot(clip={"x": 0, "y": 0, "width": width, "height": height})
+    return np.asarray(Image.open(io.BytesIO(raw)).convert("RGB"), dtype=float) / 255.0
+
+
+def test_a_contour_shrunk_to_a_point_leaves_no_dot_in_a_filmstrip(tmp_path, chromium_page, shrinking, assert_no_dot):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    text = m.save(tmp_path / "m.svg", frames=n, options=opts).read_text()
+    cols, rows = filmstrip_grid(n)
+    (w, h), view = opts.size, view_transform(m.shapes(np.linspace(0, 1, n)), opts)
+    picture = shown_in_chromium(chromium_page, text, cols * w, rows * h)
+    for index, points in shrinking.points.items():
+        cell = np.array([(index % cols) * w, (index // cols) * h])
+        assert_no_dot(picture, view.apply(np.array(points)) + cell, shrinking.stroke_px(view.scale))
+    # Left out of its frame's path, and kept in the animation's paths, whose commands must not change.
+    frame = ET.fromstring(text).find(f".//{SVG}g[@id='frame-{max(shrinking.points):04d}']")
+    drawn = sum(len(subpaths(p.get("d"))) for p in frame.iter(f"{SVG}path"))
+    assert drawn == m.n_contours - len(shrinking.points[max(shrinking.points)])
+
+
+def test_a_contour_shrunk_to_a_point_leaves_no_dot_in_an_animation(tmp_path, chromium_page, shrinking,
+                                                                    assert_no_dot):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    text = m.save(tmp_path / "m.svg", frames=n, options=opts, animate=True).read_text()
+    for anim in ET.fromstring(text).iter(f"{SVG}animate"):
+        if anim.get("attributeName") == "d":
+            assert len({re.sub(r"-?\d+(?:\.\d+)?", "#", v) for v in anim.get("values").split(";")}) == 1
+    view = view_transform(m.shapes(frame_times(n)), opts)
+    for index, points in shrinking.points.items():
+        at = (index + 0.5) / opts.fps if index else 0.0  # the last frame, held for its 1 / fps
+        picture = shown_in_chromium(chromium_page, text, *opts.size, at=at)
+        assert_no_dot(picture, view.apply(np.array(points)), shrinking.stroke_px(view.scale))

@@ -127,3 +127,11 @@ def test_mp4_without_imageio_ffmpeg_names_the_extra(tmp_path, monkeypatch):
         write_mp4(tmp_path / "m.mp4", frames, ts)
     assert err.value.extra == "video" and "pillow" in str(err.value)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_contour_shrunk_to_a_point_leaves_no_dot(tmp_path, shrinking, assert_no_dot):
+    m, n, opts = shrinking.morph, shrinking.frames, shrinking.options
+    video = iio.imread(m.save(tmp_path / "m.mp4", frames=n, options=opts), plugin="FFMPEG")
+    view = view_transform(m.shapes(frame_times(n)), opts)
+    for index, points in shrinking.points.items():
+        assert_no_dot(video[index] / 255.0, view.apply(np.array(points)), shrinking.stroke_px(view.scale))

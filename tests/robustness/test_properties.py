@@ -231,7 +231,7 @@ def test_svg_output_reads_back(P, Q, animate, tmp_path_factory):
     paths = [e for e in root.iter() if e.tag.endswith("path")]
     if animate:
         (anim,) = [e for e in root.iter() if e.tag.endswith("animate")]
-        assert len(paths) == 1 and len(anim.get("values").split(";")) == len(ts)
+        assert len(paths) == 1 and len(anim.get("values").split(";")) == len(ts) + 1  # the last frame held
     else:
         assert len(paths) == len(ts)
     shape = read_shape(out, element="layer-0" if animate else "frame-0000-layer-0")

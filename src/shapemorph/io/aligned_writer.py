@@ -11,7 +11,8 @@ SVG: ``<path id="source-K">`` and ``<path id="target-K">`` per drawing layer
 of :mod:`~shapemorph.io.style` (closed parts filled with the nonzero rule,
 open curves stroked), in one pixel frame (``options.size``), the target's
 shown to the right of the source; their ``d`` strings have the same
-commands in the same order.  JSON::
+commands in the same order (a contour that is a point on one side is kept
+there, and does not show: see :mod:`~shapemorph.io.style`).  JSON::
 
     {"source": {"contours": [[[x, y], ...], ...]}, "target": {"contours": ...},
      "holes": [...], "parents": [...], "closed": [...], "contour_pairs": [[i, j], ...],
@@ -64,9 +65,10 @@ def _layers(pair: tuple[Shape, Shape], options: RenderOptions):
     drawing = plan(pair, [0.0, 1.0], options)
     out = []
     for layer in drawing.layers:
-        ds = [path_data(layer_contours(layer, s, drawing.scan), layer.filled, drawing.view) for s in pair]
-        styles = [layer_style(layer, s, options, drawing.view.scale) for s in pair]
-        out.append((ds, styles))
+        ds = [path_data(layer_contours(layer, s, drawing.scan, points=True), layer.filled, drawing.view)
+              for s in pair]  # the same commands on both sides, points included (they do not show)
+        styles = [layer_style(layer, s, options, drawing.view.scale, drawing.scan) for s in pair]
+        out.append((ds, styles, layer.cap))
     return out
 
 
@@ -103,7 +105,7 @@ def write_aligned(path: str | os.PathLike[str], morph, options: RenderOptions = 
             "closed": [bool(c) for c in lay.closed],
             "contour_pairs": [list(p) for p in morph.contour_pairs],
             "size": list(options.size),
-            "path_data": {"source": [ds[0] for ds, _ in layers], "target": [ds[1] for ds, _ in layers]},
+            "path_data": {"source": [ds[0] for ds, _, _ in layers], "target": [ds[1] for ds, _, _ in layers]},
         })
         return Path(path)
     width, height = options.size
@@ -111,8 +113,8 @@ def write_aligned(path: str | os.PathLike[str], morph, options: RenderOptions = 
     for side, shift in (("source", 0), ("target", width)):
         i = 0 if side == "source" else 1
         lines.append(f'<g id="{side}" transform="translate({shift} 0)">')
-        for k, (ds, styles) in enumerate(layers):
-            lines.append(f'<path class="aligned" id="{side}-{k}" {style_attributes(styles[i])} d="{ds[i]}"/>')
+        for k, (ds, styles, cap) in enumerate(layers):
+            lines.append(f'<path class="aligned" id="{side}-{k}" {style_attributes(styles[i], cap)} d="{ds[i]}"/>')
         lines.append("</g>")
     lines += ["</svg>", ""]
     with atomic_path(path) as tmp:

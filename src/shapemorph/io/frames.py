@@ -19,7 +19,11 @@ from shapemorph.errors import InvalidShapeError
 from shapemorph.io.render import as_times
 from shapemorph.shape import Paint, Shape
 
-__all__ = ["FrameScan", "scan_frames"]
+__all__ = ["POINT_REL", "FrameScan", "extent", "scan_frames"]
+
+#: A contour no wider than this fraction of all frames' extent has shrunk to a point (an appearing or
+#: vanishing part at its end time, scaled by exactly 0, or a keyframe chain's vanished contour after it).
+POINT_REL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,12 @@ class FrameScan:
         Contours with equal labels have equal paints in every frame.
     times : (T,) ndarray
         The frames' morph times.
+    points : tuple of bool
+        Per contour: whether it has shrunk to a point in at least one frame
+        (:meth:`is_point`).
+    point_size : float
+        The largest extent, in shape units, of a contour that is a point:
+        :data:`POINT_REL` of the extent of all frames together.
     """
 
     n_frames: int
@@ -54,6 +64,21 @@ class FrameScan:
     reverse: tuple[bool, ...]
     paint_class: tuple[int, ...]
     times: np.ndarray
+    points: tuple[bool, ...] = ()
+    point_size: float = 0.0
+
+    def is_point(self, contour: np.ndarray) -> bool:
+        """Whether ``contour`` (of one of the frames) has shrunk to a point, and so is not drawn.
+
+        Such a contour encloses nothing and has no length, yet an outline
+        stroked with round caps would show it as a dot of the stroke's width.
+        """
+        return extent(contour) <= self.point_size
+
+
+def extent(contour: np.ndarray) -> float:
+    """The larger side of the bounding box of an ``(N, 2)`` contour."""
+    return float(np.ptp(contour, axis=0).max())
 
 
 def _signed_areas(shape: Shape) -> np.ndarray:
@@ -117,6 +142,7 @@ def scan_frames(shapes: Iterable[Shape], ts: ArrayLike) -> FrameScan:
     hi = np.full(2, -np.inf)
     area = None
     labels = None
+    least = None  # each contour's smallest extent over the frames
     n = 0
     for i, shape in enumerate(shapes):
         shape = _check(shape, i, first)
@@ -124,9 +150,12 @@ def scan_frames(shapes: Iterable[Shape], ts: ArrayLike) -> FrameScan:
             first = shape
             area = np.zeros(shape.n_contours)
             labels = np.zeros(shape.n_contours, dtype=np.int64)
-        for c in shape.contours:
-            lo = np.minimum(lo, c.min(axis=0))
-            hi = np.maximum(hi, c.max(axis=0))
+            least = np.full(shape.n_contours, np.inf)
+        for k, c in enumerate(shape.contours):
+            c_lo, c_hi = c.min(axis=0), c.max(axis=0)
+            lo = np.minimum(lo, c_lo)
+            hi = np.maximum(hi, c_hi)
+            least[k] = min(least[k], float((c_hi - c_lo).max()))
         area += _signed_areas(shape)
         labels = _refine(labels, shape.paints)
         n += 1
@@ -135,6 +164,7 @@ def scan_frames(shapes: Iterable[Shape], ts: ArrayLike) -> FrameScan:
     times = as_times(ts, n)
     reverse = tuple(bool(closed and a != 0 and (a > 0) == hole)
                     for a, hole, closed in zip(area, first.holes, first.closed))
+    point_size = POINT_REL * float((hi - lo).max())
     return FrameScan(n, first.holes, first.parents, first.closed, lo, hi, reverse,
-                     tuple(int(v) for v in labels), times)
+                     tuple(int(v) for v in labels), times, tuple(bool(v <= point_size) for v in least), point_size)
 

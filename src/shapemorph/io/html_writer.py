@@ -70,13 +70,16 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
   var N = D.frames.length, U = D.unit, NS = shape.namespaceURI;
   var playBtn = document.getElementById("play"), speedSel = document.getElementById("speed");
   var loopSel = document.getElementById("loop"), tval = document.getElementById("tval");
-  var pos = 0, dir = 1, playing = false, last = null, ticking = false, pending = null;
+  // clock: frames played into the current cycle. Forward, a cycle holds N frames of 1/fps seconds each, the
+  // last held for its own frame as in a GIF; ping-pong, the sweep there and back (and the sequence's own
+  // length, D.cycle, where it was written as ping-pong: an odd one shows t = 0 twice).
+  var pos = 0, clock = 0, playing = false, last = null, ticking = false, pending = null;
   var paths = D.layers.map(function (L) {{
     var el = document.createElementNS(NS, "path");
     el.setAttribute("class", "layer");
     el.setAttribute("fill-rule", "nonzero");
     el.setAttribute("stroke-linejoin", "round");
-    el.setAttribute("stroke-linecap", "round");
+    el.setAttribute("stroke-linecap", L.cap);
     shape.appendChild(el);
     return el;
   }});
@@ -128,19 +131,17 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
     var t = i < N - 1 ? D.ts[i] + (D.ts[i + 1] - D.ts[i]) * s : D.ts[N - 1];
     tval.textContent = "t = " + t.toFixed(3);
   }}
+  function pingpong() {{ return loopSel.value === "pingpong"; }}
+  function cycle() {{ return pingpong() ? Math.max(2 * (N - 1), D.cycle || 0) : N; }}
+  function at(c) {{
+    var end = N - 1;
+    return pingpong() ? (c <= end ? c : Math.max(0, 2 * end - c)) : Math.min(c, end);
+  }}
   function step(now) {{
     if (!playing) {{ ticking = false; return; }}
     if (last !== null && N > 1) {{
-      var p = pos + dir * (now - last) / 1000 * D.fps * parseFloat(speedSel.value), end = N - 1;
-      if (loopSel.value === "pingpong") {{
-        while (p > end || p < 0) {{
-          if (p > end) {{ p = 2 * end - p; dir = -1; }} else {{ p = -p; dir = 1; }}
-        }}
-      }} else {{
-        dir = 1;
-        p = p % end;
-      }}
-      show(p);
+      clock = (clock + (now - last) / 1000 * D.fps * parseFloat(speedSel.value)) % cycle();
+      show(at(clock));
     }}
     last = now;
     schedule();
@@ -170,13 +171,15 @@ body {{ font: 14px system-ui, sans-serif; margin: 1em; color: #222; }}
     playBtn.textContent = "Play"; playBtn.setAttribute("aria-pressed", "false");
   }}
   playBtn.addEventListener("click", function () {{ if (playing) pause(); else play(); }});
-  slider.addEventListener("input", function () {{ show(parseFloat(slider.value)); }});
+  slider.addEventListener("input", function () {{ clock = parseFloat(slider.value); show(clock); }});
+  loopSel.addEventListener("change", function () {{ clock = pos; }});
   document.addEventListener("keydown", function (e) {{
     if (e.key === " " && e.target === document.body) {{ e.preventDefault(); playBtn.click(); }}
   }});
   show(0);
   window.shapemorph = {{
-    show: show, play: play, pause: pause, frames: N,
+    show: function (p) {{ clock = Math.max(0, Math.min(N - 1, p)); show(clock); }},
+    play: play, pause: pause, frames: N, seconds: function () {{ return cycle() / D.fps; }},
     path: function () {{ return paths.map(function (el) {{ return el.getAttribute("d"); }}).join(""); }}
   }};
 
@@ -243,11 +246,11 @@ def player_html(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions =
             for c, rev in zip(shape.contours, scan.reverse)
         ])
         for k, layer in enumerate(drawing.layers):
-            styles[k].append(_style_row(layer_style(layer, shape, options, view.scale)))
+            styles[k].append(_style_row(layer_style(layer, shape, options, view.scale, scan)))
         if progress is not None:
             progress(i + 1, n_keep)
     layers = [
-        {"contours": list(layer.contours), "closed": layer.filled,
+        {"contours": list(layer.contours), "closed": layer.filled, "cap": layer.cap,
          "styles": rows if any(r != rows[0] for r in rows) else rows[:1]}
         for layer, rows in zip(drawing.layers, styles)
     ]
@@ -257,6 +260,7 @@ def player_html(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions =
         "unit": unit,
         "fps": float(options.fps),
         "ts": [round(float(t), 6) for t in times[:n_keep]],
+        **({"cycle": len(times)} if pingpong else {}),
         "frames": encoded,
         "layers": layers,
     }
@@ -299,7 +303,8 @@ def _encode_html(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: Ren
 
     The page holds an inline ``<svg>`` whose ``<g id="shape">`` shows the
     current frame, one ``<path class="layer">`` per layer (closed parts
-    filled with the nonzero rule, open curves stroked), a slider ``#t`` over
+    filled with the nonzero rule, open curves stroked; a contour shrunk to a
+    point does not show, see :mod:`~shapemorph.io.style`), a slider ``#t`` over
     the frames (0 shows the first, its maximum the last; in between,
     neighbouring frames with equal vertex counts are blended, and so are
     their colours), a play/pause button ``#play``, a speed select ``#speed``
@@ -307,7 +312,11 @@ def _encode_html(tmp: Path, shapes: Sequence[Shape], ts: ArrayLike, options: Ren
     then falls (a ping-pong sequence from
     :func:`~shapemorph.io.render.frame_times`), only the rising sweep is
     stored and the player starts in ping-pong mode.  ``options.fps`` is the
-    playback rate at speed 1.
+    playback rate at speed 1, each frame shown for ``1 / fps`` seconds as in
+    a GIF or MP4 of the same frames: played forward, ``T`` frames last
+    ``T / fps`` seconds (the last one held for its frame before the first
+    comes back); in ping-pong, a cycle lasts as long as the ping-pong
+    sequence written (the sweep there and back).
     """
     tmp.write_text(player_html(shapes, ts, options, progress=progress), encoding="utf-8")
 

@@ -18,7 +18,10 @@ layer with one group per drawing layer of :mod:`~shapemorph.io.style`
 ``r = 1``, so holes and overlapping parts come out as in every other
 output; open curves in groups with a stroke only); a second shape layer
 beneath for an opaque background.  Colours and widths that change are
-keyframed at the same times.
+keyframed at the same times.  Closed outlines are stroked with butt caps
+and an open curve that shrinks to a point is not drawn there, as in every
+output (:mod:`~shapemorph.io.style`); the samples where it starts or stops
+being drawn are keyframes.
 
 A ``.lottie`` file is the same animation in a dotLottie 2.0 container: a
 zip holding ``manifest.json`` (the one animation's id and the generator)
@@ -42,7 +45,7 @@ from shapemorph.io.atomic import atomic_path, check_output_path
 from shapemorph.io.colour import as_rgba
 from shapemorph.io.frame_writer import Progress, frame_writer
 from shapemorph.io.render import RenderOptions, frame_time_at
-from shapemorph.io.style import Plan, Style, layer_style, plan
+from shapemorph.io.style import Layer, Plan, Style, layer_style, plan
 from shapemorph.shape import Shape
 
 __all__ = ["DOTLOTTIE_ANIMATION", "SAMPLES_PER_FRAME", "TOLERANCE_PX", "lottie_document", "select_keyframes",
@@ -58,6 +61,7 @@ _DIGITS = 3  # decimals of pixel coordinates in the file
 DOTLOTTIE_ANIMATION = "shapemorph"
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # the earliest date a zip entry holds: equal morphs, equal files
 
+_CAPS = {"butt": 1, "round": 2}  # Lottie's line caps
 _LINEAR_OUT = {"x": 0, "y": 0}
 _LINEAR_IN = {"x": 1, "y": 1}
 
@@ -71,13 +75,14 @@ def _segment_ok(uv: np.ndarray, a: int, b: int, tol: float) -> bool:
     return bool(np.einsum("ijk,ijk->ij", err, err).max() <= tol * tol)
 
 
-def select_keyframes(uv: np.ndarray, tol: float = TOLERANCE_PX) -> np.ndarray:
+def select_keyframes(uv: np.ndarray, tol: float = TOLERANCE_PX, forced=()) -> np.ndarray:  # noqa: ANN001
     """Indices of the samples to keep as keyframes so that blending between them stays within ``tol``.
 
     Greedy: from each keyframe, the furthest sample whose linear blend with
     it reproduces every sample in between within ``tol`` (found by doubling,
     then bisection) becomes the next keyframe.  The first and last samples
-    are always kept.
+    are always kept, and so are the ``forced`` ones (the greedy search then
+    runs between them).
 
     Parameters
     ----------
@@ -86,12 +91,24 @@ def select_keyframes(uv: np.ndarray, tol: float = TOLERANCE_PX) -> np.ndarray:
         (the blend weights follow the sample index).
     tol : float
         Largest allowed distance, in pixels.
+    forced : iterable of int, optional
+        Samples that must be keyframes.
 
     Returns
     -------
     (K,) ndarray of int
         Increasing sample indices, ``0`` and ``S - 1`` included.
     """
+    s = uv.shape[0]
+    stops = sorted({0, s - 1, *(int(j) for j in forced if 0 <= j < s)})
+    keep = [0]
+    for a, b in zip(stops, stops[1:]):
+        keep.extend((_greedy_keyframes(uv[a : b + 1], tol)[1:] + a).tolist())
+    return np.array(keep, dtype=np.int64)
+
+
+def _greedy_keyframes(uv: np.ndarray, tol: float) -> np.ndarray:
+    """:func:`select_keyframes` of samples with no forced keyframe."""
     s = uv.shape[0]
     keep = [0]
     a = 0
@@ -155,19 +172,36 @@ def _shape_layer(index: int, name: str, groups: list, n_frames: int) -> dict:
             "shapes": groups, "ip": 0, "op": n_frames, "st": 0, "bm": 0}
 
 
-def _group(k: int, paths: list, styles: list[Style], positions: np.ndarray, filled: bool) -> dict:
+def _group(k: int, paths: list, styles: list[Style], positions: np.ndarray, layer: Layer) -> dict:
+    filled = layer.filled
     items = list(paths)
     # Earlier items are drawn on top: the stroke comes before the fill, so it is painted over it.
     if any(s.stroke is not None for s in styles):
         colour, opacity = _colour_props([s.stroke for s in styles], positions)
         width = _animated([round(float(s.stroke_width), 3) for s in styles], positions, lambda v: [v])
-        items.append({"ty": "st", "nm": "stroke", "c": colour, "o": opacity, "w": width, "lc": 2, "lj": 2,
+        items.append({"ty": "st", "nm": "stroke", "c": colour, "o": opacity, "w": width, "lc": _CAPS[layer.cap], "lj": 2,
                       "ml": 4})
     if filled and any(s.fill is not None for s in styles):
         colour, opacity = _colour_props([s.fill for s in styles], positions)
         items.append({"ty": "fl", "nm": "fill", "c": colour, "o": opacity, "r": 1})
     items.append(_transform(True))
     return {"ty": "gr", "nm": f"layer {k}", "np": len(items), "it": items}
+
+
+def _shown_or_not(samples: Sequence[Shape], drawing: Plan) -> list[int]:
+    """The samples on either side of each change between an open curve drawn and shrunk to a point (not drawn).
+
+    Kept as keyframes, they confine the curve's fade to one sample interval:
+    a layer's style is blended between keyframes like its paths.
+    """
+    scan = drawing.scan
+    curves = [layer.contours for layer in drawing.layers
+              if not layer.filled and all(scan.points[c] for c in layer.contours)]
+    if not curves:
+        return []
+    hidden = np.array([[all(scan.is_point(s.contours[c]) for c in members) for members in curves] for s in samples])
+    changes = np.flatnonzero((hidden[1:] != hidden[:-1]).any(axis=1))
+    return sorted({*changes.tolist(), *(changes + 1).tolist()})
 
 
 def lottie_document(samples: Sequence[Shape], positions: ArrayLike, n_frames: int, drawing: Plan,
@@ -208,7 +242,7 @@ def lottie_document(samples: Sequence[Shape], positions: ArrayLike, n_frames: in
     oriented = [np.concatenate([view.apply(c[::-1] if rev else c) for c, rev in zip(s.contours, scan.reverse)])
                 for s in samples]
     uv = np.stack(oriented)
-    keys = select_keyframes(uv, tol)
+    keys = select_keyframes(uv, tol, _shown_or_not(samples, drawing))
     kept = positions[keys]
     splits = np.concatenate([[0], np.cumsum(counts)])
     groups = []
@@ -218,8 +252,8 @@ def lottie_document(samples: Sequence[Shape], positions: ArrayLike, n_frames: in
             beziers = [_bezier(uv[j, splits[c] : splits[c + 1]], layer.filled) for j in keys]
             prop = _animated(beziers, kept, lambda v: [v]) if len(beziers) > 1 else {"a": 0, "k": beziers[0]}
             paths.append({"ty": "sh", "nm": f"contour {c}", "ks": prop})
-        styles = [layer_style(layer, samples[j], options, view.scale) for j in keys]
-        groups.append(_group(k, paths, styles, kept, layer.filled))
+        styles = [layer_style(layer, samples[j], options, view.scale, scan) for j in keys]
+        groups.append(_group(k, paths, styles, kept, layer))
     width, height = options.size
     layers = [_shape_layer(1, "shapemorph", groups[::-1], n_frames)]  # first item is drawn on top
     if not options.transparent:

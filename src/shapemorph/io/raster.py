@@ -2,7 +2,8 @@
 
 Each layer of :mod:`~shapemorph.io.style` is filled with the nonzero rule
 and its outline (or, for open curves, the curve itself) stroked with round
-joins and caps, composited in drawing order over the background.
+joins and caps, composited in drawing order over the background; contours
+that have shrunk to a point are not drawn.
 """
 
 from __future__ import annotations
@@ -155,8 +156,10 @@ def render_frame(
     alpha = np.full((height, width), bg[3], dtype=np.float32)
     rgb = np.broadcast_to(np.asarray(bg[:3], dtype=np.float32) * np.float32(bg[3]), (height, width, 3))
     for layer in drawing.layers:
-        style = layer_style(layer, shape, options, view.scale)
-        polys = [view.apply(c) for c in layer_contours(layer, shape, drawing.scan)]
+        style = layer_style(layer, shape, options, view.scale, drawing.scan)
+        polys = [view.apply(c) for c in layer_contours(layer, shape, drawing.scan)]  # points left out
+        if not polys:
+            continue
         if style.fill is not None:
             rgb, alpha = _over(rgb, alpha, style.fill, _coverage(_polygon_edges(polys), width, height, "nonzero"))
         if style.stroke is not None:

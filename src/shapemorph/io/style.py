@@ -7,7 +7,16 @@ Every writer draws the same thing:
   :attr:`FrameScan.reverse <shapemorph.io.frames.FrameScan.reverse>`), so
   that two overlapping parts never show their overlap as a hole; parts
   painted alike in every frame are one compound path (one *layer*);
-* open curves are stroked, never filled, with round caps and joins.
+* open curves are stroked, never filled, with round caps and joins;
+* a contour that has shrunk to a point in a frame (an appearing or
+  vanishing part at its end time, see :meth:`FrameScan.is_point
+  <shapemorph.io.frames.FrameScan.is_point>`) is not drawn in it: writers
+  of single frames leave it out (:func:`layer_contours`), and animated
+  writers, whose paths keep one structure, keep it where nothing shows:
+  closed outlines are stroked with butt caps (a closed subpath has no
+  ends, so only a point is affected: round caps would show it as a dot),
+  and an open curve that becomes a point is a layer of its own, not drawn
+  in those frames (:func:`layer_style`).
 
 Paint precedence, for every colour and width: an explicit option of
 :class:`~shapemorph.io.render.RenderOptions` > the input's own
@@ -57,6 +66,15 @@ class Layer:
     contours: tuple[int, ...]
     filled: bool
     lead: int
+
+    @property
+    def cap(self) -> str:
+        """The stroke's line cap: ``"round"`` for open curves, ``"butt"`` for closed outlines.
+
+        Closed subpaths have no ends, so their cap only shows where one has
+        shrunk to a point, which butt caps do not draw (round caps draw a dot).
+        """
+        return "butt" if self.filled else "round"
 
 
 @dataclass(frozen=True)
@@ -108,7 +126,9 @@ def plan_layers(scan: FrameScan, options: RenderOptions) -> tuple[Layer, ...]:
     -------
     tuple of Layer
         In drawing order (the order of the contours; neighbouring parts
-        painted alike share a layer).
+        painted alike share a layer; an open curve that shrinks to a point
+        in some frame is a layer of its own, so that it can be left out of
+        those frames).
     """
     fill_fixed = options.fill is not None
     stroke_fixed = options.stroke is not None and options.stroke_width is not None
@@ -118,12 +138,14 @@ def plan_layers(scan: FrameScan, options: RenderOptions) -> tuple[Layer, ...]:
             continue
         label = scan.paint_class[k]
         key = (closed, None if (fill_fixed or not closed) else label, None if stroke_fixed else label)
+        if not closed and scan.points[k]:
+            key += (k,)  # merges with nothing
         if runs and runs[-1][0] == key:  # only neighbours merge, so the drawing order is the contours' order
             runs[-1][1].append(k)
         else:
             runs.append((key, [k]))
     layers = []
-    for (closed, _, _), members in runs:
+    for (closed, *_), members in runs:
         contours = []
         for k in members:
             contours.append(k)
@@ -133,7 +155,8 @@ def plan_layers(scan: FrameScan, options: RenderOptions) -> tuple[Layer, ...]:
     return tuple(layers)
 
 
-def layer_style(layer: Layer, shape: Shape, options: RenderOptions, scale: float) -> Style:
+def layer_style(layer: Layer, shape: Shape, options: RenderOptions, scale: float,
+                scan: FrameScan | None = None) -> Style:
     """The style of ``layer`` in the frame ``shape`` (precedence: option > input paint > default).
 
     Parameters
@@ -144,7 +167,13 @@ def layer_style(layer: Layer, shape: Shape, options: RenderOptions, scale: float
     options : RenderOptions
     scale : float
         Pixels per shape unit (the inputs' stroke widths are in shape units).
+    scan : FrameScan, optional
+        The frames' scan: given, a layer of open curves that have all shrunk
+        to a point in ``shape`` is not drawn (no stroke, width 0).
     """
+    if (scan is not None and not layer.filled
+            and all(scan.is_point(shape.contours[k]) for k in layer.contours)):
+        return Style(None, None, 0.0)
     paint = shape.paints[layer.lead]
     fill_opt, stroke_opt = _option(options.fill, "fill"), _option(options.stroke, "stroke")
     if options.stroke_width is not None:
@@ -166,9 +195,15 @@ def layer_style(layer: Layer, shape: Shape, options: RenderOptions, scale: float
     return Style(fill, stroke, width)
 
 
-def layer_contours(layer: Layer, shape: Shape, scan: FrameScan) -> list[np.ndarray]:
-    """The contours of ``layer`` in ``shape``, each oriented for nonzero filling (y up)."""
-    return [shape.contours[k][::-1] if scan.reverse[k] else shape.contours[k] for k in layer.contours]
+def layer_contours(layer: Layer, shape: Shape, scan: FrameScan, *, points: bool = False) -> list[np.ndarray]:
+    """The contours of ``layer`` in ``shape`` that are drawn, each oriented for nonzero filling (y up).
+
+    Contours that have shrunk to a point in ``shape`` are left out, unless
+    ``points`` keeps them (animated outputs, which blend one path structure
+    from frame to frame; see the module notes for why they do not show).
+    """
+    return [shape.contours[k][::-1] if scan.reverse[k] else shape.contours[k] for k in layer.contours
+            if points or not scan.is_point(shape.contours[k])]
 
 
 def plan(shapes: Iterable[Shape], ts: ArrayLike, options: RenderOptions) -> Plan:

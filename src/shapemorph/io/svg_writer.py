@@ -2,7 +2,9 @@
 
 Each layer of :mod:`~shapemorph.io.style` is one ``<path class="layer">``:
 closed parts filled with ``fill-rule="nonzero"`` (outer contours and holes
-wound oppositely), open curves stroked with ``fill="none"``.
+wound oppositely), open curves stroked with ``fill="none"``; a contour
+shrunk to a point is left out of a filmstrip's frame, and kept in an
+animation's paths where its butt caps or its layer's style hide it.
 """
 
 from __future__ import annotations
@@ -87,8 +89,13 @@ def _opacity(a: float) -> str:
     return f"{a:.4g}"
 
 
-def style_attributes(style: Style) -> str:
-    """SVG presentation attributes of a layer's :class:`~shapemorph.io.style.Style` (nonzero fill, round strokes)."""
+def style_attributes(style: Style, cap: str = "round") -> str:
+    """SVG presentation attributes of a layer's :class:`~shapemorph.io.style.Style`.
+
+    Nonzero fill, round joins and the line cap ``cap``
+    (:attr:`Layer.cap <shapemorph.io.style.Layer.cap>`: round for open
+    curves, butt for closed outlines).
+    """
     attrs = []
     if style.fill is None:
         attrs.append('fill="none"')
@@ -98,7 +105,7 @@ def style_attributes(style: Style) -> str:
             attrs.append(f'fill-opacity="{_opacity(style.fill[3])}"')
     if style.stroke is not None:
         attrs.append(f'stroke="{css_colour(style.stroke)}" stroke-width="{style.stroke_width:.4g}" '
-                     'stroke-linejoin="round" stroke-linecap="round"')
+                     f'stroke-linejoin="round" stroke-linecap="{cap}"')
         if style.stroke[3] < 1.0:
             attrs.append(f'stroke-opacity="{_opacity(style.stroke[3])}"')
     return " ".join(attrs)
@@ -129,9 +136,10 @@ def filmstrip_svg(shapes: Sequence[Shape], ts: ArrayLike, options: RenderOptions
         dx, dy = (i % cols) * cw, (i // cols) * ch
         lines.append(f'<g class="frame" id="frame-{i:04d}" data-t="{drawing.scan.times[i]:.6g}">')
         for k, layer in enumerate(drawing.layers):
-            style = layer_style(layer, shape, options, drawing.view.scale)
+            style = layer_style(layer, shape, options, drawing.view.scale, drawing.scan)
             d = path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view, dx=dx, dy=dy)
-            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {style_attributes(style)} d="{d}"/>')
+            lines.append(f'<path class="layer" id="frame-{i:04d}-layer-{k}" {style_attributes(style, layer.cap)} '
+                         f'd="{d}"/>')
         lines.append("</g>")
         if progress is not None:
             progress(i + 1, n)
@@ -162,7 +170,7 @@ write_svg_filmstrip = frame_writer(_encode_svg_filmstrip)
 
 def _animated_layer(k: int, layer: Layer, values: list[str], styles: list[Style], dur: float, key_times: str) -> list[str]:
     common = f'dur="{dur:.6g}s" repeatCount="indefinite" calcMode="linear" keyTimes="{key_times}"'
-    lines = [f'<path class="layer" id="layer-{k}" {style_attributes(styles[0])} d="{values[0]}">',
+    lines = [f'<path class="layer" id="layer-{k}" {style_attributes(styles[0], layer.cap)} d="{values[0]}">',
              f'<animate attributeName="d" {common} values="{";".join(values)}"/>']
     channels = (
         ("fill", lambda s: css_colour(s.fill) if s.fill is not None else "none"),
@@ -183,10 +191,12 @@ def _encode_animated_svg(tmp, shapes, ts, options, progress) -> None:  # noqa: A
     """Write looping SMIL-animated paths in ``<g id="shape">`` (plays without script).
 
     Each layer's ``<path>`` has its ``d`` animated through the ``T`` frames
-    with evenly spaced ``keyTimes`` and ``calcMode="linear"``, so the browser
-    interpolates between frames (frames with equal vertex counts have the
-    same command structure); colours and widths that change are animated
-    too.  One cycle lasts ``(T - 1) / fps`` seconds and repeats indefinitely.
+    with ``calcMode="linear"``, so the browser interpolates between frames
+    (frames with equal vertex counts have the same command structure);
+    colours and widths that change are animated too.  As in a GIF or MP4 of
+    the same frames, each frame lasts ``1 / fps`` seconds: frame ``i`` is
+    reached at ``keyTimes`` ``i / T``, the last is held until the cycle ends,
+    and one cycle lasts ``T / fps`` seconds, repeated indefinitely.
     """
     drawing: Plan = plan(shapes, ts, options)
     n = drawing.scan.n_frames
@@ -195,16 +205,18 @@ def _encode_animated_svg(tmp, shapes, ts, options, progress) -> None:  # noqa: A
     styles: list[list[Style]] = [[] for _ in drawing.layers]
     for i, shape in enumerate(shapes):
         for k, layer in enumerate(drawing.layers):
-            values[k].append(path_data(layer_contours(layer, shape, drawing.scan), layer.filled, drawing.view))
-            styles[k].append(layer_style(layer, shape, options, drawing.view.scale))
+            values[k].append(path_data(layer_contours(layer, shape, drawing.scan, points=True), layer.filled,
+                                       drawing.view))
+            styles[k].append(layer_style(layer, shape, options, drawing.view.scale, drawing.scan))
         if progress is not None:
             progress(i + 1, n)
-    key_times = ";".join(f"{k:.6g}" for k in np.linspace(0.0, 1.0, n)) if n > 1 else "0"
-    dur = (n - 1) / options.fps if n > 1 else 1.0 / options.fps
+    key_times = ";".join(f"{k:.6g}" for k in [*(np.arange(n) / n), 1.0])
+    dur = n / options.fps
     lines = svg_header(width, height, options)
     lines.append('<g id="shape">')
-    for k, layer in enumerate(drawing.layers):
-        lines += _animated_layer(k, layer, values[k], styles[k], dur, key_times)
+    for k, layer in enumerate(drawing.layers):  # the last frame once more: held to the end of the cycle
+        held_values, held_styles = values[k] + values[k][-1:], styles[k] + styles[k][-1:]
+        lines += _animated_layer(k, layer, held_values, held_styles, dur, key_times)
     lines += ["</g>", "</svg>", ""]
     tmp.write_text("\n".join(lines), encoding="utf-8")
 

@@ -133,6 +133,8 @@ def test_a_chain_saves_as_json_and_animated_svg(tmp_path, hand_chain):
     assert len({len(f["contours"][0]) for f in doc["frames"]}) == 1
     svg = hand_chain.save(tmp_path / "c.svg", frames=12, animate=True)
     assert "<animate" in Path(svg).read_text()
+    with pytest.raises(TypeError, match=r"^Chain\.save\(\) got an unexpected keyword argument 'frame' \(did you mean"):
+        hand_chain.save(tmp_path / "d.svg", frame=12)
 
 
 def test_a_chain_json_is_streamed_a_chunk_of_frames_at_a_time_and_matches_the_whole_document(tmp_path, hand_chain,

@@ -266,3 +266,86 @@ def test_a_missing_target_names_only_what_is_missing():
     code, _, err = run("morph", example_path("star"))
     assert code == 2
     assert "required: DST, -o/--output" in err and "NEXT" not in err.splitlines()[-1]
+
+
+# ---------------------------------------------------------------- what a newcomer meets first
+
+
+@pytest.mark.parametrize(("to", "written"), [
+    ([], "shapemorph-demo.svg"), (["--to", "html"], "shapemorph-demo.html"), (["--to", "frames"], "shapemorph-demo"),
+    (["--to", "lottie"], "shapemorph-demo.lottie.json"), (["--to", "png"], "shapemorph-demo.png"),
+    (["--to", "json"], "shapemorph-demo.json"), (["--animate"], "shapemorph-demo.svg"),
+])
+def test_demo_names_its_output_for_the_format(tmp_path, to, written):
+    import os
+
+    here = {**os.environ, "PYTHONPATH": str(Path(shapemorph.__file__).parents[1])}  # this shapemorph, from any folder
+    r = subprocess.run([sys.executable, "-m", "shapemorph.cli", "demo", *to, "--size", "48x48", "-q"],
+                       capture_output=True, text=True, cwd=tmp_path, env=here)
+    assert r.returncode == 0, r.stderr
+    assert [p.name for p in tmp_path.iterdir()] == [written]  # that one, and no other
+    out = tmp_path / written
+    shown = f"wrote {out}{'/' if out.is_dir() else ''}"
+    assert r.stdout.strip() == shown
+    if to == ["--to", "html"]:
+        assert out.read_text().startswith("<!DOCTYPE html>")
+    elif out.is_dir():
+        assert sorted(p.name for p in out.iterdir())[:2] == ["frame_0000.png", "frame_0001.png"]
+
+
+def test_from_sets_the_format_of_standard_input_and_files_but_not_of_bundled_shapes(tmp_path):
+    square = "0,0\n1,0\n1,1\n0,1\n"
+    out = tmp_path / "s.json"
+    for args in (["-", "heart"], ["heart", "-"]):
+        r = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", *args, "-o", str(out), "--from", "csv",
+                            "--frames", "3", "-q"], input=square, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(out.read_text())["frames"][0 if args[0] == "-" else -1]["contours"]
+    (tmp_path / "sq.dat").write_text(square)
+    assert main(["morph", str(tmp_path / "sq.dat"), "heart", "-o", str(out), "--from", "csv", "-q"]) == 0
+    code, _, err = run("morph", tmp_path / "sq.dat", "heart", "-o", out)  # without it: the file's format is unknown
+    assert code == 1 and "(or choose the format with --from FORMAT" in err
+
+
+@pytest.mark.parametrize(("args", "warning"), [
+    (["-o", "{}/a.json", "--animate"], "{}/a.json: animate (--animate) only applies to SVG output; ignored for JSON"),
+    (["-o", "{}/a.gif", "--animate"], "{}/a.gif: animate (--animate) only applies to SVG output; ignored for GIF"),
+    (["-o", "{}/x.svg", "--to", "gif"], "{}/x.svg: written as GIF (--to gif), though its extension says SVG"),
+])
+def test_an_option_the_output_ignores_gets_a_one_line_warning(tmp_path, args, warning):
+    code, _, err = run("morph", "star", "heart", *[a.format(tmp_path) for a in args], "--frames", "3", "--size", "32x32")
+    assert code == 0, err
+    assert [line for line in err.splitlines() if "warning" in line] == [f"shapemorph: warning: {warning.format(tmp_path)}"]
+    code, _, err = run("morph", "star", "heart", "-o", tmp_path / "b.svg", "--animate", "--frames", "3")
+    assert code == 0 and "warning" not in err  # where it applies: nothing to say
+
+
+def test_a_reader_that_goes_away_ends_the_run_quietly():
+    import os
+
+    for args in (["features", "star"], ["match", "star", "heart"]):
+        read, write = os.pipe()
+        os.close(read)  # the reader has gone before the first byte (``| head`` that has had enough)
+        try:
+            r = subprocess.run([sys.executable, "-m", "shapemorph.cli", *args], stdout=write, stderr=subprocess.PIPE,
+                               text=True)
+        finally:
+            os.close(write)
+        assert (r.returncode, r.stderr) == (141, "")  # as a command stopped by SIGPIPE, without a word
+
+
+def test_smooth_says_auto_is_a_choice_too():
+    code, _, err = run("morph", "star", "heart", "-o", "x.json", "--smooth", "abc")
+    assert code == 2
+    assert err.splitlines()[-1] == ("shapemorph morph: error: argument --smooth: expected 'auto' or a positive "
+                                    "number (a sigma in shape units), got 'abc'")
+
+
+def test_an_element_counted_from_0_says_that_counting_starts_at_1(tmp_path):
+    drawing = write(tmp_path, "d.svg", '<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">'
+                                       '<ellipse cx="30" cy="50" rx="20" ry="28"/></svg>')
+    code, _, err = run("morph", f"{drawing}#ellipse:0", "heart", "-o", tmp_path / "x.json")
+    assert code == 1
+    assert err == (f"shapemorph: error: {drawing}: has no element 'ellipse:0': TAG:N counts from 1, ellipse:1 is "
+                   "the first <ellipse>; ids: none\n")
+    assert main(["morph", f"{drawing}#ellipse:1", "heart", "-o", str(tmp_path / "x.json"), "-q"]) == 0

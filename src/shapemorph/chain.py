@@ -330,9 +330,9 @@ class Chain:
     def save(self, path, **options):
         """Write the chain to ``path`` in the format of its extension (options of
         :func:`~shapemorph.io.save.save_morph`); returns the path written."""
-        from shapemorph.io.save import save_morph
+        from shapemorph.io.save import save_with
 
-        return save_morph(self, path, **options)  # JSON: chain_document, streamed
+        return save_with("Chain.save", self, path, options)  # JSON: chain_document, streamed
 
     def __repr__(self) -> str:
         return f"Chain(keys={len(self.keys)}, timing={self.timing!r}, contours={self.n_contours}, vertices={self.n_vertices})"

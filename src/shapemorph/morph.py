@@ -703,9 +703,9 @@ class Morph:
         --------
         >>> m.save("morph.gif", frames=40, size=(256, 256), fill="tomato")  # doctest: +SKIP
         """
-        from shapemorph.io.save import save_morph
+        from shapemorph.io.save import save_with
 
-        return save_morph(self, path, **options)
+        return save_with("Morph.save", self, path, options)
 
     def _repr_html_(self) -> str:
         """The self-contained HTML player, inline in a notebook (:func:`~shapemorph.io.notebook.morph_html`)."""

@@ -57,9 +57,11 @@ def test_bad_input_and_bad_usage_exit_1_and_2_with_one_line(tmp_path, capsys):
     assert main(["batch", str(bad), "-o", str(tmp_path / "out")]) == 1
     assert capsys.readouterr().err.strip() == (f"shapemorph: error: {bad}: the header row lacks source, target, "
                                                "output (it needs at least source,target,output)")
-    assert main(["batch", str(tmp_path / "none.csv"), "-o", str(tmp_path / "out")]) == 1
-    err = capsys.readouterr().err
-    assert len(err.strip().splitlines()) == 1 and "none.csv" in err
+    for missing in ("none.csv", "none.jsonl"):  # in the words every other missing input gets
+        assert main(["batch", str(tmp_path / missing), "-o", str(tmp_path / "out")]) == 1
+        assert capsys.readouterr().err == f"shapemorph: error: {tmp_path / missing}: no such file\n"
+    assert main(["batch", str(tmp_path), "-o", str(tmp_path / "out")]) == 1
+    assert capsys.readouterr().err == f"shapemorph: error: {tmp_path}: is a folder, expected a file\n"
     for args in (["--workers", "-1"], ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], []):
         with pytest.raises(SystemExit) as info:
             main(["batch", str(bad), *args, *(["-o", str(tmp_path / "out")] if args else [])])

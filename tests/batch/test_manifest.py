@@ -67,6 +67,17 @@ def test_a_header_without_the_required_columns_is_refused_at_once(tmp_path):
         read_manifest(tmp_path / "missing.csv")
 
 
+def test_a_manifest_that_cannot_be_opened_is_said_as_for_any_input(tmp_path):
+    for name in ("none.csv", "none.jsonl", "none"):
+        with pytest.raises(InputFileError) as info:
+            read_manifest(tmp_path / name)
+        assert str(info.value) == f"{tmp_path / name}: no such file"
+    folder = tmp_path / "m.csv"
+    folder.mkdir()
+    with pytest.raises(InputFileError, match="m.csv: is a folder, expected a file$"):
+        read_manifest(folder)
+
+
 def test_a_dict_is_a_row_and_a_csv_chain_separates_its_keyframes_with_semicolons():
     assert as_job({"source": "/a", "target": "/b", "output": "o.json", "frames": ""}, line=3) == Job(
         ("/a", "/b"), "o.json", (), 3)

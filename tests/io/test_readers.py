@@ -238,3 +238,49 @@ def test_a_hash_after_a_file_that_is_not_an_svg_or_before_nothing_says_so(tmp_pa
     for spec in ("two.svg#", "two.svg#,"):
         with pytest.raises(InputFileError, match="no element named after '#'"):
             read(tmp_path / spec)
+
+
+# --- what the messages and options say -------------------------------------------------
+
+def test_fmt_is_for_files_and_streams_not_for_the_bundled_shapes(tmp_path):
+    heart = read_shape("heart")
+    for fmt in FORMATS:  # the bundled heart is read as itself, whatever the format asked for the user's inputs
+        np.testing.assert_array_equal(read_shape("heart", fmt=fmt).contours[0], heart.contours[0])
+    own = tmp_path / "heart"  # a file of that name comes first, and takes the format
+    own.write_text("0,0\n1,0\n1,1\n0,1\n")
+    assert read_shape(str(own), fmt="csv").n_vertices == 4
+    with pytest.raises(InputFileError, match="unknown input format"):
+        read_shape(str(own))
+
+
+def test_an_input_without_extension_names_the_option_that_chooses_its_format(tmp_path):
+    path = tmp_path / "noext"
+    path.write_text(json.dumps(SQUARE))
+    with pytest.raises(InputFileError, match=r"no extension.*choose the format with --from FORMAT, fmt= in Python"):
+        read_shape(path)
+    expected_square(read_shape(path, fmt="json"))
+
+
+def test_a_font_name_nothing_is_installed_under_says_so(monkeypatch):
+    import shapemorph.io.font_reader as font_reader
+
+    monkeypatch.setattr(font_reader, "resolve_font_name", lambda name: None)  # no installed font matches
+    monkeypatch.setattr(font_reader, "find_font_file", lambda name: None)
+    for spec, glyph in (("Comic Sans:A", None), ("Comic Sans", "A")):
+        monkeypatch.setattr(font_reader, "fontconfig_available", lambda: True)
+        with pytest.raises(InputFileError) as info:
+            read_shape(spec, glyph=glyph)
+        assert str(info.value) == f"{spec}: no such file, and no installed font is named 'Comic Sans'"
+        monkeypatch.setattr(font_reader, "fontconfig_available", lambda: False)
+        with pytest.raises(InputFileError, match=r"fontconfig \(fc-match\) is not installed to find a font named"):
+            read_shape(spec, glyph=glyph)
+    for spec in ("missing.json:2", "folder/missing:A", "Comic Sans"):  # file names, or no glyph asked for
+        with pytest.raises(InputFileError) as info:
+            read_shape(spec)
+        assert str(info.value) == f"{spec}: no such file"
+
+
+@pytest.mark.skipif(shutil.which("fc-match") is None, reason="fontconfig is not installed")
+def test_a_font_name_fontconfig_does_not_know_says_so():
+    with pytest.raises(InputFileError, match="no installed font is named 'Nosuch Family Qwzx'"):
+        read_shape("Nosuch Family Qwzx:A")

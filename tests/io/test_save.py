@@ -134,3 +134,66 @@ def test_input_paints_are_blended_from_source_to_target_unless_overridden(tmp_pa
         im.seek(1)
         centre = im.convert("RGB").getpixel((50, 50))
     assert centre == (128, 0, 128)  # the middle frame's blended fill, in the pixels too
+
+
+def seconds_shown(path, page) -> float:
+    """How long one cycle of the animation at ``path`` lasts, as its players are told."""
+    name = path.name
+    if name.endswith((".gif", ".apng")):
+        from PIL import Image, ImageSequence
+
+        with Image.open(path) as im:
+            return sum(frame.info["duration"] for frame in ImageSequence.Iterator(im)) / 1000.0
+    if name.endswith(".mp4"):
+        import imageio.v3 as iio
+
+        return iio.immeta(path, plugin="FFMPEG")["duration"]
+    if name.endswith(".svg"):
+        durations = {a.get("dur") for a in ET.parse(path).getroot().iter(f"{SVG}animate")}
+        (dur,) = durations
+        return float(dur.rstrip("s"))
+    if name.endswith(".lottie.json"):
+        doc = json.loads(path.read_text())
+        return (doc["op"] - doc["ip"]) / doc["fr"]
+    page.set_content(path.read_text())  # the HTML player
+    return page.evaluate("window.shapemorph.seconds()")
+
+
+@pytest.mark.parametrize(("frames", "loop"), [(50, "forward"), (8, "pingpong"), (9, "pingpong")])
+def test_every_animation_of_n_frames_lasts_n_over_fps(star_heart, tmp_path, chromium_page, frames, loop):
+    pytest.importorskip("imageio_ffmpeg")
+    names = ["m.gif", "m.apng", "m.mp4", "m.svg", "m.lottie.json", "m.html"]
+    shown = {}
+    for name in names:
+        out = star_heart.save(tmp_path / name, frames=frames, fps=25, loop=loop, size=(32, 32), animate=name == "m.svg")
+        shown[name] = seconds_shown(out, chromium_page)
+    assert shown == pytest.approx(dict.fromkeys(names, frames / 25), abs=1e-9)  # each frame shown 1 / fps
+    again = star_heart.save(tmp_path / "d.svg", duration=2.0, fps=25, loop=loop, size=(32, 32), animate=True)
+    assert seconds_shown(again, chromium_page) == pytest.approx(2.0)  # --duration 2: 50 frames, 2 s
+
+
+def test_options_the_format_ignores_are_warned_about(star_heart, tmp_path, recwarn):
+    import warnings
+
+    from shapemorph.errors import ShapemorphWarning
+
+    warnings.simplefilter("always", ShapemorphWarning)
+    star_heart.save(tmp_path / "a.json", animate=True, frames=3)
+    star_heart.save(tmp_path / "b.lottie.json", animate=True, frames=3, size=(32, 32))
+    star_heart.save(tmp_path / "c.svg", fmt="json", frames=3)
+    star_heart.save(tmp_path / "d.gif", animate=True, frames=3, size=(32, 32))
+    said = [str(w.message).replace(str(tmp_path) + "/", "") for w in recwarn if w.category is ShapemorphWarning]
+    assert said == ["a.json: animate (--animate) only applies to SVG output; ignored for JSON",
+                    "b.lottie.json: animate (--animate) only applies to SVG output; ignored for Lottie",
+                    "c.svg: written as JSON (--to json), though its extension says SVG",
+                    "d.gif: animate (--animate) only applies to SVG output; ignored for GIF"]  # each said once
+    assert json.loads((tmp_path / "c.svg").read_text())["frames"]
+
+
+def test_a_wrong_keyword_names_the_public_method(star_heart, tmp_path):
+    with pytest.raises(TypeError, match=r"^Morph\.save\(\) got an unexpected keyword argument 'frame' "
+                                        r"\(did you mean 'frames'\?\); it takes frames, duration, fmt, "):
+        star_heart.save(tmp_path / "m.gif", frame=5)
+    with pytest.raises(TypeError, match=r"^Morph\.save\(\) got an unexpected keyword argument 'colour'; it takes"):
+        star_heart.save(tmp_path / "m.gif", colour="red")
+    assert list(tmp_path.iterdir()) == []

@@ -246,6 +246,23 @@ def test_pick_by_id_tag_and_group_in_document_order(tmp_path):
         read_svg(p, element="rect:9")
 
 
+def test_tag_n_counts_from_1_and_a_miss_says_how_many_there_are(tmp_path):
+    p = svg(tmp_path, square(0, 0) + square(20, 0) + '<path d="M80 80h10v10h-10z"/>')
+    assert boxes(read_svg(p, element="rect:1")) == [up(0, 0)] and boxes(read_svg(p, element="rect:2")) == [up(20, 0)]
+    messages = {}
+    for spec in ("rect:0", "rect:3", "path:2", "circle:1", "nosuch"):
+        with pytest.raises(InputFileError) as info:
+            read_svg(p, element=spec)
+        messages[spec] = str(info.value).split(": ", 1)[1]
+    assert messages == {
+        "rect:0": "has no element 'rect:0': TAG:N counts from 1, rect:1 is the first <rect>; ids: none",
+        "rect:3": "has no element 'rect:3': it has 2 <rect> elements, and TAG:N counts from 1; ids: none",
+        "path:2": "has no element 'path:2': it has 1 <path> element, and TAG:N counts from 1; ids: none",
+        "circle:1": "has no element 'circle:1': it has no <circle>, and TAG:N counts from 1; ids: none",
+        "nosuch": "has no element 'nosuch' (give an id, or TAG:N for the N-th <TAG>, counting from 1); ids: none",
+    }
+
+
 def test_a_picked_element_inside_defs_is_read_with_its_ancestors_transforms(tmp_path):
     body = '<defs><g transform="translate(30 40)">' + square(0, 0, extra='id="hidden"') + "</g></defs>" + square(0, 0)
     assert boxes(read_svg(svg(tmp_path, body), element="hidden")) == [up(30, 40)]

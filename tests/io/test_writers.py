@@ -7,9 +7,9 @@ import os
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError, InvalidShapeError
+from shapemorph.errors import InputFileError, InvalidShapeError, ShapemorphWarning
 from shapemorph.io.render import RenderOptions, frame_times
-from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
+from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, output_name, write_frames
 from shapemorph.shape import Shape
 
 pytest.importorskip("PIL")
@@ -139,3 +139,34 @@ def test_inconsistent_input_is_rejected_before_writing(tmp_path):
     with pytest.raises(InvalidShapeError):
         write_frames(tmp_path / "a.svg", frames, ts[:2], options=SMALL)
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(("fmt", "name"), [
+    (None, "out.svg"), ("svg", "out.svg"), ("json", "out.json"), ("gif", "out.gif"), ("apng", "out.apng"),
+    ("png", "out.png"), (".mp4", "out.mp4"), ("html", "out.html"), ("htm", "out.htm"), ("lottie", "out.lottie.json"),
+    ("dotlottie", "out.lottie"), ("frames", "out/"), ("folder", "out/"),
+])
+def test_an_output_is_named_for_its_format(fmt, name):
+    assert output_name("out", fmt) == name
+    if fmt is not None and fmt != "json":
+        assert output_format(name) == output_format("x", fmt)  # the name says the format again
+
+
+def test_output_name_refuses_an_unknown_format():
+    with pytest.raises(InputFileError, match="unknown output format 'webm'"):
+        output_name("out", "webm")
+
+
+def test_options_the_format_ignores_are_warned_about(tmp_path, recwarn):
+    frames, _, ts = ring_frames()
+    write_frames(tmp_path / "a.gif", frames, ts, options=SMALL, animate=True)
+    write_frames(tmp_path / "b.svg", frames, ts, fmt="gif", options=SMALL)
+    said = [str(w.message) for w in recwarn if issubclass(w.category, ShapemorphWarning)]
+    assert said == [f"{tmp_path / 'a.gif'}: animate (--animate) only applies to SVG output; ignored for GIF",
+                    f"{tmp_path / 'b.svg'}: written as GIF (--to gif), though its extension says SVG"]
+    assert (tmp_path / "b.svg").read_bytes()[:6] == b"GIF89a"
+    recwarn.clear()
+    for name, fmt, animate in (("c.svg", None, True), ("d.bin", "gif", False), ("e.png", "apng", False),
+                               ("f.htm", "html", False), ("g.svg", "svg", True)):
+        write_frames(tmp_path / name, frames, ts, fmt=fmt, options=SMALL, animate=animate)
+    assert [w for w in recwarn if issubclass(w.category, ShapemorphWarning)] == []  # nothing ignored there

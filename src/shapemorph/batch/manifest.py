@@ -18,6 +18,7 @@ from pathlib import Path
 
 from shapemorph.batch.jobs import Job, RowError, as_job
 from shapemorph.errors import InputFileError
+from shapemorph.io.base import open_error
 
 __all__ = ["count_jobs", "manifest_format", "read_manifest"]
 
@@ -43,7 +44,7 @@ def _open(path):
     try:
         return open(path, encoding="utf-8-sig", newline="")
     except OSError as exc:
-        raise InputFileError(f"{path}: {exc.strerror or exc}") from None
+        raise open_error(path, exc) from None
 
 
 def read_manifest(path: str | os.PathLike[str]) -> Iterator[Job | RowError]:
@@ -64,7 +65,7 @@ def read_manifest(path: str | os.PathLike[str]) -> Iterator[Job | RowError]:
         try:
             f = open(path, "rb")
         except OSError as exc:
-            raise InputFileError(f"{path}: {exc.strerror or exc}") from None
+            raise open_error(path, exc) from None
         return _jsonl(f, base)
     f = _open(path)
     reader = csv.DictReader(f)

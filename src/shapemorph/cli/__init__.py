@@ -3,7 +3,8 @@
 One module per command, each a thin layer over the public library API:
 its ``NAME``, ``HELP`` and ``DESCRIPTION``, ``add_options`` declaring its options (the shared groups are in
 :mod:`~shapemorph.cli.options`, their value parsers in
-:mod:`~shapemorph.cli.arguments`) and ``run`` does the work through
+:mod:`~shapemorph.cli.arguments`), optionally ``complete_options`` filling in
+defaults that depend on other options, and ``run`` does the work through
 :mod:`~shapemorph.cli.session`.  Library errors become one line on stderr
 and exit code 1; usage errors exit with 2 (argparse); success is 0.
 """
@@ -18,7 +19,8 @@ from shapemorph.cli import align, batch, demo, features, match, morph, studio
 from shapemorph.cli.session import (EXIT_FAILURE, EXIT_USAGE, Failure, Reporter, UsageError, check_outputs_early,
                                     one_line)
 from shapemorph.errors import ShapemorphError
-from shapemorph.interrupts import EXIT_TERMINATED, Terminated, interruption_in_c_call, signals_as_interrupts
+from shapemorph.interrupts import (EXIT_TERMINATED, Terminated, interruption_in_c_call, leave_stdout,
+                                   signals_as_interrupts, stdout_closed)
 
 __all__ = ["build_parser", "main"]
 
@@ -26,6 +28,7 @@ __all__ = ["build_parser", "main"]
 _COMMANDS = {"features": features.run, "match": match.run, "morph": morph.run, "batch": batch.run,
              "align": align.run, "studio": studio.run, "demo": demo.run}
 _MODULES = (features, match, morph, batch, align, studio, demo)
+_BY_NAME = {module.NAME: module for module in _MODULES}
 _SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
 
 
@@ -34,6 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="shapemorph",
         description="Morph one 2D shape into another: automatic feature matching and hierarchical interpolation.",
+        epilog="Exit codes: 0 success, 1 bad input or failure (one line naming the file), 2 usage error, "
+               "141 (quietly) when the reader of standard output goes away, as with | head.",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
@@ -55,12 +60,35 @@ def _version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code.
+
+    A reader of standard output that goes away (``| head``) ends the run
+    quietly with exit code 141, as SIGPIPE would.
+    """
+    try:
+        code = _main(argv)
+        sys.stdout.flush()  # here, not at exit, so that a closed pipe is noticed
+        return code
+    except BrokenPipeError:
+        if stdout_closed():
+            return leave_stdout()
+        print("shapemorph: error: broken pipe", file=sys.stderr)
+        return EXIT_FAILURE
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit:  # --help, --version or a usage error: what argparse printed goes out now
+        sys.stdout.flush()
+        raise
     reporter = Reporter(getattr(args, "quiet", False))
+    complete = getattr(_BY_NAME[args.command], "complete_options", None)
     try:
         with signals_as_interrupts():
+            if complete is not None:
+                complete(args)
             check_outputs_early(args)
             return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
@@ -69,6 +97,11 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     except (ShapemorphError, Failure) as exc:
         print(f"shapemorph: error: {one_line(exc)}", file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:
+        if stdout_closed():
+            raise  # the reader of standard output has gone: quietly, in main
+        print("shapemorph: error: broken pipe", file=sys.stderr)
         return EXIT_FAILURE
     except OSError as exc:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""

@@ -73,7 +73,11 @@ def smooth(text: str) -> str | float:
     """``auto`` or a positive smoothing sigma."""
     if text == "auto":
         return "auto"
-    return number(0.0, strict_low=True)(text)
+    try:
+        return number(0.0, strict_low=True)(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or a positive number (a sigma in shape units), "
+                                         f"got {text!r}") from None
 
 
 def size(text: str) -> tuple[int, int]:

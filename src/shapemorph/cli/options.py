@@ -40,9 +40,12 @@ def input_options(p: argparse.ArgumentParser) -> None:
     """How inputs are read, and the limits on them."""
     g = p.add_argument_group("input")
     g.add_argument("--from", dest="fmt", choices=["json", "csv", "npy", "svg", "image", "font"],
-                   help="input format (default: from the file extension)")
+                   help="format of the input files and of - (standard input); default: from each file's "
+                        "extension, or from the first bytes of -. Bundled shapes (star, heart, ...) are read as "
+                        "they are, whatever this says")
     g.add_argument("--element", metavar="ID", action="append",
-                   help="SVG: read only this element (an id, or TAG:N for the N-th <TAG>, e.g. path:3; a group "
+                   help="SVG: read only this element (an id, or TAG:N for the N-th <TAG> counting from 1, e.g. path:1 for "
+                        "the first <path>; a group "
                         "stands for its content); repeat it to pick several (default: everything the drawing fills). "
                         "It applies to every SVG input; to pick elements of one input, name them after a # in "
                         "its path (drawing.svg#cat or drawing.svg#path:2,path:3), which then takes precedence")
@@ -124,14 +127,19 @@ def render_options(p: argparse.ArgumentParser) -> None:
     """Pictures, timing and format of the frames written."""
     g = p.add_argument_group("rendering (GIF, APNG, MP4, PNG frames, HTML, SVG, Lottie)")
     picture_options(g)
-    g.add_argument("--fps", type=arg.number(0.0, 240.0, strict_low=True), default=25.0, help="frames per second (default: 25)")
+    g.add_argument("--fps", type=arg.number(0.0, 240.0, strict_low=True), default=25.0,
+                   help="frames per second: every animation shows each frame for 1/FPS, so N frames last N/FPS "
+                        "seconds (default: 25)")
     g.add_argument("--duration", type=arg.number(0.0, 3600.0, strict_low=True), metavar="SECONDS",
                    help="length of the animation; sets the frame count from --fps (instead of --frames)")
     g.add_argument("--easing", choices=["linear", "ease-in-out"], default="linear", help="timing of the animation")
     g.add_argument("--loop", choices=["forward", "pingpong"], default="forward", help="play once forward, or forward and back")
-    g.add_argument("--animate", action="store_true", help="SVG output: an animated SVG (SMIL) instead of a filmstrip")
+    g.add_argument("--animate", action="store_true",
+                   help="SVG output: an animated SVG (SMIL) instead of a filmstrip (ignored, with a warning, by the "
+                        "other formats, which animate anyway or hold data)")
     g.add_argument("--to", dest="to_fmt", choices=["json", "svg", "gif", "apng", "png", "mp4", "html", "lottie", "dotlottie", "frames"],
-                   help="output format (default: from the extension of -o)")
+                   help="output format (default: from the extension of -o; a warning says when it is not the "
+                        "format the extension names)")
     g.add_argument("--max-frames", type=arg.positive_int, default=MAX_FRAMES, metavar="N",
                    help=f"refuse to write more frames than this (default: {MAX_FRAMES}); MP4, PNG frames and JSON "
                         "are written frame by frame, so a higher limit costs only time and disk")

@@ -17,7 +17,7 @@ from shapemorph.io.json_writer import match_document, morph_document, write_json
 from shapemorph.io.readers import FORMATS, MAX_ELEMENTS, MAX_PIXELS, format_for_path, read
 from shapemorph.io.render import RenderOptions, frame_times
 from shapemorph.io.save import MAX_FRAMES, check_output, save_format, save_morph
-from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, write_frames
+from shapemorph.io.writers import SUPPORTED_OUTPUTS, output_format, output_name, write_frames
 
 __all__ = [
     "FORMATS",
@@ -35,6 +35,7 @@ __all__ = [
     "match_document",
     "morph_document",
     "output_format",
+    "output_name",
     "read",
     "save_format",
     "save_morph",

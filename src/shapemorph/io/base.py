@@ -31,7 +31,8 @@ from shapemorph.geometry.contour import as_contour
 from shapemorph.geometry.nesting import nest_contours
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "stat_input", "with_parameters"]
+__all__ = ["MAX_INPUT_BYTES", "assemble_shape", "check_crossings", "check_input_file", "open_error", "stat_input",
+           "with_parameters"]
 
 #: Largest input read, in bytes (200 MiB), from a file or a stream.
 MAX_INPUT_BYTES = 200 * 2**20
@@ -87,12 +88,19 @@ def stat_input(p: Path) -> os.stat_result:
     """``os.stat`` of an input, its failures as one-line errors."""
     try:
         return p.stat()
-    except FileNotFoundError:
-        raise InputFileError(f"{p}: no such file") from None
     except ValueError:
         raise InputFileError(f"{str(p)!r}: is not a valid file name (it holds a NUL byte)") from None
     except OSError as exc:
-        raise InputFileError(f"{p}: cannot be read ({exc.strerror or exc})") from None
+        raise open_error(p, exc) from None
+
+
+def open_error(path: str | os.PathLike[str], exc: OSError) -> InputFileError:
+    """The one-line error of an input that cannot be opened, in the words every input's errors use."""
+    if isinstance(exc, FileNotFoundError):
+        return InputFileError(f"{path}: no such file")
+    if isinstance(exc, IsADirectoryError):
+        return InputFileError(f"{path}: is a folder, expected a file")
+    return InputFileError(f"{path}: cannot be read ({exc.strerror or exc})")
 
 
 # --------------------------------------------------------------------------- outlines that cross themselves

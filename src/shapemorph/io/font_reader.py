@@ -44,7 +44,7 @@ from shapemorph.geometry.curves import check_tolerance, flatten_subpaths, line_c
 from shapemorph.shape import Shape
 from shapemorph.io.base import MAX_INPUT_BYTES, assemble_shape, check_input_file
 
-__all__ = ["find_font_file", "font_folders", "read_font_glyph", "resolve_font_name"]
+__all__ = ["find_font_file", "font_folders", "fontconfig_available", "read_font_glyph", "resolve_font_name"]
 
 _CODEPOINT = re.compile(r"[Uu]\+([0-9A-Fa-f]{1,6})")
 _FC_TIMEOUT_S = 10.0
@@ -108,6 +108,11 @@ def find_font_file(name: str) -> Path | None:
 
 def _norm(name: str) -> str:
     return re.sub(r"[\s_\-]+", "", name).casefold()
+
+
+def fontconfig_available() -> bool:
+    """Whether fontconfig's ``fc-match``, which finds installed fonts by name, is installed."""
+    return shutil.which("fc-match") is not None
 
 
 def resolve_font_name(name: str) -> tuple[Path, int] | None:

@@ -169,6 +169,27 @@ def _split_svg_spec(spec: str, fmt: str | None) -> tuple[Path, list[str]] | None
     return Path(left), picked
 
 
+def _refuse_missing_font(spec: str, fmt: str | None, glyph: str | None) -> None:
+    """Say that no installed font has the name in ``spec`` (``Family:GLYPH``, or a family with a glyph asked for).
+
+    Called when ``spec`` is no file and no font was found for it; a spec
+    that looks like a file path is left to the missing file's error.
+    """
+    family, sep, glyph_part = spec.rpartition(":")
+    if not sep and (fmt == "font" or glyph is not None):
+        family = spec
+    elif not (sep and family and glyph_part):
+        return
+    if (any(c in family for c in "/\\") or any(c in glyph_part for c in "/\\") or _exists(Path(family))
+            or format_for_path(family) is not None):  # a file name: the missing file's error says it
+        return
+    from shapemorph.io.font_reader import fontconfig_available
+
+    why = f"no installed font is named {family!r}" if fontconfig_available() else (
+        f"fontconfig (fc-match) is not installed to find a font named {family!r}")
+    raise InputFileError(f"{spec}: no such file, and {why}")
+
+
 def read(
     spec: str | os.PathLike[str],
     *,
@@ -203,10 +224,13 @@ def read(
         (``drawing.svg#cat``, ``drawing.svg#path:2,path:3``), which then
         take precedence over ``element``: each input of a morph its own.
     fmt : {"json", "csv", "npy", "svg", "image", "font"}, optional
-        Overrides the format implied by the extension.
+        The format of a file or of standard input, overriding the one its
+        extension (or first bytes) implies.  A bundled example named by
+        ``spec`` is always read as the example it is.
     element : str or list of str, optional
         SVG: the elements to read, each an id or ``TAG:N`` (the N-th
-        ``<TAG>`` of the file); default: everything the drawing fills.
+        ``<TAG>`` of the file, counting from 1: ``path:1`` is the first
+        ``<path>``); default: everything the drawing fills.
     tolerance : float, optional
         SVG and fonts: largest distance between a curve and its polygon, as a
         fraction of the shape's bounding-box diagonal (default
@@ -281,12 +305,12 @@ def _read(spec: str, fmt: str | None, options: dict) -> Shape:
         options["data"] = read_stream(spec, max_bytes=options["max_bytes"])
         kind = fmt or format_for_path(spec) or sniff_format(options["data"])
         if kind is None:
-            raise InputFileError(f"{name}: the format cannot be told from the data; choose it (--from FORMAT)")
+            raise InputFileError(f"{name}: the format cannot be told from the data; choose it with --from FORMAT (fmt= in Python)")
         options["source"] = name
         return _call(kind, spec, options)
     bundled = _bundled_example(spec)
-    if bundled is not None:
-        return _read(bundled, fmt, options)
+    if bundled is not None:  # read as what it is: ``fmt`` tells the format of the user's own inputs
+        return _read(bundled, None, options)
     font = _split_font_spec(spec, fmt, options["glyph"])
     if font is not None:
         font_path, face_index, glyph_spec = font
@@ -296,13 +320,15 @@ def _read(spec: str, fmt: str | None, options: dict) -> Shape:
     svg_element = _split_svg_spec(spec, fmt)
     if svg_element is not None:
         path, options["element"] = svg_element
+    elif fmt in (None, "font") and not _exists(path):
+        _refuse_missing_font(spec, fmt, options["glyph"])
     check_input_file(path, max_bytes=options["max_bytes"])
     kind = fmt or format_for_path(path)
     if kind is None:
         known = ", ".join(sorted(_EXTENSIONS))
         raise InputFileError(
             f"{path}: unknown input format {path.suffix or '(no extension)'!r}; "
-            f"expected one of {known} (or choose the format explicitly)"
+            f"expected one of {known} (or choose the format with --from FORMAT, fmt= in Python)"
         )
     options["source"] = spec
     return _call(kind, path, options)

@@ -10,6 +10,8 @@ limited by the number of vertices or pixels kept.
 from __future__ import annotations
 
 import dataclasses
+import difflib
+import inspect
 import os
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
@@ -23,10 +25,11 @@ from shapemorph.io.json_writer import write_json, write_morph_json
 from shapemorph.io.lottie_writer import SAMPLES_PER_FRAME, write_morph_lottie
 from shapemorph.io.raster_writer import is_frame_file
 from shapemorph.io.render import RenderOptions, frame_times
-from shapemorph.io.writers import output_format, write_frames
+from shapemorph.io.writers import output_format, warn_ignored_options, write_format
 from shapemorph.shape import Shape
 
-__all__ = ["MAX_FRAMES", "MAX_FRAME_VERTICES", "MorphFrames", "STREAMED", "check_output", "save_format", "save_morph"]
+__all__ = ["MAX_FRAMES", "MAX_FRAME_VERTICES", "MorphFrames", "STREAMED", "check_output", "save_format", "save_morph",
+           "save_with"]
 
 #: Most frames written by default (``max_frames`` raises it).
 MAX_FRAMES = 10_000
@@ -175,11 +178,19 @@ def save_morph(
         On both ``frames`` and ``duration``, or more frames than the limits allow.
     InputFileError
         On an unknown format or an output path that cannot be written.
+
+    Warns
+    -----
+    ShapemorphWarning
+        If ``animate`` is given for another format than SVG, or ``fmt``
+        against the format the extension names
+        (:func:`~shapemorph.io.writers.warn_ignored_options`).
     """
     given = {"size": size, "fps": fps, "fill": fill, "stroke": stroke, "stroke_width": stroke_width,
              "background": background}
     options = dataclasses.replace(options or RenderOptions(), **{k: v for k, v in given.items() if v is not None})
     kind = check_output(path, fmt)
+    warn_ignored_options(path, kind, fmt, animate)
     n = _frame_count(kind, animate, frames, duration, options.fps)
     if n < 1:
         raise ValueError(f"frames must be at least 1, got {n}")
@@ -206,5 +217,23 @@ def save_morph(
     if kind in ("lottie", "dotlottie"):
         return write_morph_lottie(path, morph, n, easing=easing, loop=loop, options=options, progress=progress,
                                   zipped=kind == "dotlottie")
-    return write_frames(path, MorphFrames(morph, ts), ts, fmt=fmt, options=options, animate=animate,
-                        progress=progress)
+    return write_format(path, MorphFrames(morph, ts), ts, kind, options=options, animate=animate, progress=progress)
+
+
+def save_with(method: str, morph, path: str | os.PathLike[str], options: dict) -> Path:  # noqa: ANN001
+    """:func:`save_morph` for the public method ``method`` (``"Morph.save"``), whose name a wrong keyword's error gives.
+
+    Raises
+    ------
+    TypeError
+        On a keyword :func:`save_morph` does not take, naming ``method``,
+        the nearest keyword it takes and all of them.
+    """
+    known = [name for name in inspect.signature(save_morph).parameters if name not in ("morph", "path")]
+    for name in options:
+        if name not in known:
+            near = difflib.get_close_matches(name, known, n=1)
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise TypeError(f"{method}() got an unexpected keyword argument {name!r}{hint}; "
+                            f"it takes {', '.join(known)}")
+    return save_morph(morph, path, **options)

@@ -175,8 +175,15 @@ def _targets(doc: Document, name: str, picks: list[str]) -> list[Node]:
         if node is None:
             ids = sorted(i for i, n in doc.ids.items() if n.tag in _DRAWING)
             listing = ", ".join(ids[:20]) + (", ..." if len(ids) > 20 else "") if ids else "none"
-            raise InputFileError(f"{name}: has no element {spec!r} (give an id, or TAG:N for the N-th <TAG>); "
-                                 f"ids: {listing}")
+            if m and int(m.group(2)) == 0:
+                why = f": TAG:N counts from 1, {m.group(1)}:1 is the first <{m.group(1)}>"
+            elif m:
+                count = sum(1 for tag, _ in by_tag if tag == m.group(1))
+                held = f"no <{m.group(1)}>" if count == 0 else f"{count} <{m.group(1)}> element{'s' * (count > 1)}"
+                why = f": it has {held}, and TAG:N counts from 1"
+            else:
+                why = " (give an id, or TAG:N for the N-th <TAG>, counting from 1)"
+            raise InputFileError(f"{name}: has no element {spec!r}{why}; ids: {listing}")
         if node.tag not in _DRAWING:
             raise InputFileError(f"{name}: element {spec!r} is a <{node.tag}>, which draws no shape")
         found.append(node)

@@ -9,16 +9,18 @@ from __future__ import annotations
 
 import importlib
 import os
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from numpy.typing import ArrayLike
 
-from shapemorph.errors import InputFileError
+from shapemorph.errors import InputFileError, ShapemorphWarning
 from shapemorph.io.render import RenderOptions
 from shapemorph.shape import Shape
 
-__all__ = ["SUPPORTED_OUTPUTS", "WRITERS", "is_lottie_name", "output_format", "write_frames"]
+__all__ = ["SUPPORTED_OUTPUTS", "WRITERS", "is_lottie_name", "output_format", "output_name", "warn_ignored_options",
+           "write_format", "write_frames"]
 
 #: Format -> "module:function" of its writer.
 WRITERS: dict[str, str] = {
@@ -52,6 +54,9 @@ _FORMATS: dict[str, tuple[str, ...]] = {
     "frames": (),
 }
 _ALIASES = {"png": "apng", "folder": "frames", "png-frames": "frames", "htm": "html", "lottie.json": "lottie"}
+# Format -> its name in messages.
+_NAMES = {"json": "JSON", "svg": "SVG", "gif": "GIF", "apng": "APNG", "mp4": "MP4", "html": "HTML",
+          "lottie": "Lottie", "dotlottie": "dotLottie", "frames": "PNG frames"}
 
 
 def is_lottie_name(path: str | os.PathLike[str]) -> bool:
@@ -108,6 +113,65 @@ def output_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
     raise InputFileError(f"{path}: unsupported output ({shown}); supported: {_supported()}")
 
 
+def output_name(stem: str, fmt: str | None = None) -> str:
+    """The name of an output of format ``fmt`` called ``stem``: ``stem.svg``, ``stem.html``, ``stem/`` (PNG frames)...
+
+    Parameters
+    ----------
+    stem : str
+        The name without extension.
+    fmt : str, optional
+        A format name as :func:`output_format` takes it, or ``"json"``; an
+        extension given as the format is kept (``"png"``: ``stem.png``).
+        None: an SVG filmstrip.
+
+    Raises
+    ------
+    InputFileError
+        On an unknown format.
+    """
+    if fmt is None:
+        return f"{stem}.svg"
+    asked = str(fmt).strip().lower().lstrip(".")
+    if asked == "json":
+        return f"{stem}.json"
+    kind = output_format(stem, fmt)
+    if kind == "frames":
+        return f"{stem}/"
+    extensions = _FORMATS[kind]
+    return stem + (f".{asked}" if f".{asked}" in extensions else extensions[0])
+
+
+def _named_format(path: str | os.PathLike[str]) -> str | None:
+    """The format the path's extension names (``"json"`` included), or None."""
+    try:
+        return output_format(path)
+    except InputFileError:
+        return "json" if Path(os.fspath(path)).suffix.lower() == ".json" else None
+
+
+def warn_ignored_options(path: str | os.PathLike[str], kind: str, fmt: str | None, animate: bool) -> None:
+    """Warn, in one line each, about what the output of format ``kind`` at ``path`` will not do as asked.
+
+    ``animate`` only changes SVG output (every other format but JSON always
+    animates, and JSON holds the frames as data); ``fmt`` chosen against the
+    format the path's extension names writes the file in another format than
+    its name says.
+
+    Warns
+    -----
+    ShapemorphWarning
+        For each of the two.
+    """
+    if animate and kind != "svg":
+        warnings.warn(f"{path}: animate (--animate) only applies to SVG output; ignored for {_NAMES[kind]}",
+                      ShapemorphWarning, stacklevel=3)
+    named = _named_format(path) if fmt is not None else None
+    if named is not None and named != kind:
+        warnings.warn(f"{path}: written as {_NAMES[kind]} (--to {fmt}), though its extension says {_NAMES[named]}",
+                      ShapemorphWarning, stacklevel=3)
+
+
 def write_frames(
     path: str | os.PathLike[str],
     shapes: Sequence[Shape],
@@ -162,8 +226,29 @@ def write_frames(
         On inconsistent frames or times.
     MissingDependencyError
         If the format needs an optional package that is missing.
+
+    Warns
+    -----
+    ShapemorphWarning
+        If ``animate`` is given for another format than SVG, or ``fmt``
+        against the format the extension names (:func:`warn_ignored_options`).
     """
     kind = output_format(path, fmt)
+    warn_ignored_options(path, kind, fmt, animate)
+    return write_format(path, shapes, ts, kind, options=options, animate=animate, progress=progress)
+
+
+def write_format(
+    path: str | os.PathLike[str],
+    shapes: Sequence[Shape],
+    ts: ArrayLike,
+    kind: str,
+    *,
+    options: RenderOptions = RenderOptions(),
+    animate: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """:func:`write_frames` in the format ``kind`` (of :func:`output_format`), the options already checked."""
     if kind == "svg" and animate:
         kind = "svg-animated"
     module, name = WRITERS[kind].split(":")

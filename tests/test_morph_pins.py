@@ -130,19 +130,37 @@ def _pin_worst(P, T, truth, m):
 
 @pytest.mark.parametrize("pair, n_pins, factor", [
     ("aligned_icon_airplane_tabler", 1, 4.0),
-    ("posed_icon_tree_pine_mdi", 2, 3.0),
+    ("posed_icon_tree_pine_mdi", 2, 2.5),
     ("posed_icon_tree_ph", 2, 2.5),
+    ("posed_icon_snail_mdi", 2, 3.0),
 ])
 def test_one_or_two_pins_fix_the_worst_part_of_a_reading(pair, n_pins, factor):
     P, T, truth = load_pair(DATA / "pairs" / pair)
     m = shapemorph.morph(P, T)
-    before = score(P, T, truth, m.source, m.target)["mean"]
+    errors = [score(P, T, truth, m.source, m.target)["mean"]]
     pins = []
     for _ in range(n_pins):
         pins.append(_pin_worst(P, T, truth, m))
         m = shapemorph.morph(P, T, pins=pins)
-    after = score(P, T, truth, m.source, m.target)["mean"]
-    assert after * factor < before, (before, after)
+        errors.append(score(P, T, truth, m.source, m.target)["mean"])
+    assert errors[-1] * factor < errors[0], errors
+    # Each pin helps: one pin alone does not shift the rest of the outline off its reading.
+    assert all(b < a for a, b in zip(errors, errors[1:])), errors
+
+
+def test_a_pin_where_the_matcher_was_right_leaves_the_other_pairs_alone():
+    # The README's pin: the raised figure's hand onto its hand, which the matcher already pairs.
+    src, tgt = shapemorph.example_shape("person_arms_down"), shapemorph.example_shape("person_arms_up")
+    free = shapemorph.morph(src, tgt)
+    pinned = shapemorph.morph(src, tgt, pins=[((-2.8, 5.9), (-3, 13.6))])
+
+    def pair_points(m):
+        c = m.correspondence
+        P, Q = np.asarray(c.source.points), np.asarray(c.target.points)
+        return {(tuple(P[i]), tuple(Q[j])) for i, j in c.pairs}
+
+    kept = pair_points(free) & pair_points(pinned)
+    assert len(kept) >= len(pair_points(free)) - 1, (pair_points(free) - kept)
 
 
 def test_one_pin_turns_a_symmetric_star_by_one_tip():

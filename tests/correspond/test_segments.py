@@ -3,8 +3,9 @@
 import itertools
 
 import numpy as np
+import pytest
 
-from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
+from shapemorph.correspond.segments import PIN_REACH, pin_prediction, segment_of, segment_pairs
 from shapemorph.correspond.skip_dp import open_skip_dp
 
 
@@ -15,6 +16,48 @@ def test_prediction_runs_through_the_pins():
     np.testing.assert_allclose(one(np.array([0.0, 0.9])), [0.3, 0.2])
     line = pin_prediction(np.array([0.0, 0.5, 1.0]), np.array([0.0, 0.8, 1.0]), False)
     np.testing.assert_allclose(line(np.array([0.25, 0.75])), [0.4, 0.9])
+
+
+def _cyclic_gap(x, y):
+    return np.abs(np.mod(np.asarray(x) - np.asarray(y) + 0.5, 1.0) - 0.5)
+
+
+@pytest.mark.parametrize("pin_a, pin_b, reading", [(0.2, 0.5, 0.27), (0.95, 0.1, 0.2), (0.05, 0.93, 0.9), (0.7, 0.669, 0.0)])
+def test_a_single_pin_bends_the_reading_near_itself_and_leaves_the_far_side_to_it(pin_a, pin_b, reading):
+    f = pin_prediction(np.array([pin_a]), np.array([pin_b]), True, reading)
+    np.testing.assert_allclose(_cyclic_gap(f(np.array([pin_a])), pin_b), 0.0, atol=1e-12)
+    u = np.mod(pin_a + np.linspace(PIN_REACH, 1.0 - PIN_REACH, 41), 1.0)  # farther than the reach from the pin
+    np.testing.assert_allclose(_cyclic_gap(f(u), np.mod(u + reading, 1.0)), 0.0, atol=1e-12)
+    # Order-preserving: the prediction advances by one whole turn, never backwards.
+    v = np.mod(pin_a + np.linspace(0.0, 1.0, 2001), 1.0)
+    steps = np.mod(np.diff(f(v)) + 0.5, 1.0) - 0.5
+    assert (steps >= -1e-12).all() and abs(steps.sum() - 1.0) < 1e-9
+    # Between the pin and the reach, the offset moves linearly from the pin's to the reading's.
+    half = np.mod(pin_a + 0.5 * PIN_REACH, 1.0)
+    pin_off, read_off = np.mod(pin_b - pin_a + 0.5, 1.0) - 0.5, np.mod(reading + 0.5, 1.0) - 0.5
+    want = np.mod(half + 0.5 * (pin_off + read_off), 1.0)
+    np.testing.assert_allclose(_cyclic_gap(f(np.array([half])), want), 0.0, atol=1e-12)
+
+
+def test_pins_spread_round_the_outline_leave_the_reading_out():
+    a, b = np.array([0.1, 0.4, 0.7]), np.array([0.3, 0.55, 0.95])
+    np.testing.assert_array_equal(pin_prediction(a, b, True, 0.4)(np.linspace(0, 1, 33)),
+                                  pin_prediction(a, b, True)(np.linspace(0, 1, 33)))
+
+
+def test_two_close_pins_leave_the_long_stretch_between_them_to_the_reading():
+    f = pin_prediction(np.array([0.1, 0.2]), np.array([0.32, 0.41]), True, 0.2)
+    u = np.linspace(0.2 + PIN_REACH, 1.1 - PIN_REACH, 17)
+    np.testing.assert_allclose(_cyclic_gap(f(u), np.mod(u + 0.2, 1.0)), 0.0, atol=1e-12)
+    np.testing.assert_allclose(f(np.array([0.15])), [0.365])  # between the two pins, as before
+
+
+def test_a_reading_that_would_break_the_pins_order_is_not_used():
+    # The reading puts the far side before the pin's own target: left out, the pin's shift stays.
+    f = pin_prediction(np.array([0.2]), np.array([0.5]), True, 0.8)
+    g = pin_prediction(np.array([0.2]), np.array([0.5]), True)
+    u = np.linspace(0, 1, 29)
+    np.testing.assert_allclose(_cyclic_gap(f(u), g(u)), 0.0, atol=1e-12)
 
 
 def test_segments_of_a_closed_and_an_open_sequence():

@@ -301,8 +301,11 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
 
     The pins join the feature points (the features between them and their
     neighbours enter the costs); the default matcher's prior predicts along
-    the pins instead of the global alignment, and its orientation term is
-    measured from the global fit's rotation at the pins' mean offset.
+    the pins near them and, farther than ``PIN_REACH`` from every pin, by the
+    global fit's reading nearest to the pins' mean offset (so that a pin
+    where the matcher was already right leaves the rest alone); its
+    orientation term is measured from the global fit's rotation at the pins'
+    mean offset.
     """
     closed = src.closed
     if not closed:  # the ends of open curves are pins too
@@ -324,6 +327,11 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
         prior = None
     else:
         prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
+        if closed:
+            # The reading that agrees with the pins also predicts the stretches far from them.
+            shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
+            reading = prior.reading_near(shift / (2 * np.pi))
+            predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed, reading)
         dev = _param_deviation(vp2[idx2], predict(vp1[idx1]), closed)
         penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
         seg1, seg2 = segment_of(idx1.size, rows, closed), segment_of(idx2.size, cols, closed)
@@ -332,7 +340,6 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
         need[rows, cols] = True
         theta = prior.rotation_rad
         if closed:
-            shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
             theta = float(prior.rotations_rad[int(round(shift / (2 * np.pi) * prior.residuals.size)) % prior.residuals.size])
             if params.rotation == "none":  # the fit at the pins' offset, held upright
                 theta = float(np.angle(held_rotation(theta)))

@@ -16,15 +16,26 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["pin_prediction", "segment_of", "segment_pairs"]
+__all__ = ["PIN_REACH", "pin_prediction", "segment_of", "segment_pairs"]
 
 
-def pin_prediction(a: np.ndarray, b: np.ndarray, closed: bool) -> Callable[[np.ndarray], np.ndarray]:
+#: How far (a fraction of the outline) a pin's own offset reaches before the reading takes over.
+PIN_REACH = 0.25
+
+
+def pin_prediction(
+    a: np.ndarray, b: np.ndarray, closed: bool, reading: float | None = None
+) -> Callable[[np.ndarray], np.ndarray]:
     """Target parameter predicted for a source parameter: piecewise linear through the pins ``a_k -> b_k``.
 
     ``a``, ``b`` are the pins' normalised arc-length parameters on the source
-    and the target, in the same cyclic order (validated by the caller).  With
-    one pin on a closed contour this is the shift ``u + b_0 - a_0``.
+    and the target, in the same cyclic order (validated by the caller).  On a
+    closed contour, ``reading`` (a whole-outline offset agreeing with the
+    pins: target parameter ``u + reading``) predicts the stretches farther
+    than :data:`PIN_REACH` from every pin: a pin is a local statement, which
+    bends the prediction near itself and leaves the far side of the outline
+    to the reading (one pin alone would otherwise shift the whole outline by
+    its own offset).  Without it, one pin gives the shift ``u + b_0 - a_0``.
     """
     order = np.argsort(a, kind="stable")
     a, b = np.asarray(a, dtype=np.float64)[order], np.asarray(b, dtype=np.float64)[order]
@@ -32,8 +43,35 @@ def pin_prediction(a: np.ndarray, b: np.ndarray, closed: bool) -> Callable[[np.n
         return lambda u: np.interp(u, a, b)
     b = b[0] + np.mod(b - b[0], 1.0)
     b[1:] = np.where(b[1:] <= b[0], b[1:] + 1.0, b[1:])
+    if reading is not None:
+        a, b = _with_reading(a, b, float(reading))
     a_ext, b_ext = np.concatenate([a - 1.0, a, a + 1.0]), np.concatenate([b - 1.0, b, b + 1.0])
     return lambda u: np.mod(np.interp(np.mod(u, 1.0), a_ext, b_ext), 1.0)
+
+
+def _with_reading(a: np.ndarray, b: np.ndarray, reading: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pins ``a -> b`` (``a`` sorted in [0, 1), ``b`` unwrapped increasing) with the reading's anchors.
+
+    Each stretch longer than ``2 * PIN_REACH`` between consecutive pins gets
+    two anchors, ``PIN_REACH`` after its first pin and before its last, at
+    the reading's target parameters, where these keep the pins' order.
+    """
+    a_next, b_next = np.append(a[1:], a[0] + 1.0), np.append(b[1:], b[0] + 1.0)
+    long = a_next - a > 2.0 * PIN_REACH
+    near = np.concatenate([a[long] + PIN_REACH, a_next[long] - PIN_REACH])
+    lo, hi = np.concatenate([b[long], b[long]]), np.concatenate([b_next[long], b_next[long]])
+    # The reading's target parameter, on the turn after the stretch's first pin.
+    target = lo + np.mod(near + reading - lo, 1.0)
+    first, second = target[: long.sum()], target[long.sum():]
+    keep = np.tile((first > lo[: long.sum()]) & (first < second) & (second < hi[: long.sum()]), 2)
+    if not keep.any():
+        return a, b
+    a2, b2 = np.concatenate([a, near[keep]]), np.concatenate([b, target[keep]])
+    wrap = a2 >= 1.0  # past the turn: back to [0, 1), one turn less on both sides
+    a2[wrap] -= 1.0
+    b2[wrap] -= 1.0
+    order = np.argsort(a2, kind="stable")
+    return a2[order], b2[order]
 
 
 def segment_of(n: int, pins: np.ndarray, closed: bool) -> np.ndarray:

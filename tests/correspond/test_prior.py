@@ -236,3 +236,17 @@ def test_a_reading_held_in_the_cone_is_upright_however_it_rounds():
         for offset in (0.0, 1e3, 1e6):
             g = global_alignment(P + offset, 1.3 * P @ R.T + offset, rotation="none")
             assert g.upright, (deg, offset)
+
+
+def test_the_reading_near_an_offset_is_the_local_minimum_nearest_to_it():
+    # An asymmetric quadrilateral-ish outline: its turned copies by a quarter are other readings.
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    r = 1.0 + 0.3 * np.cos(4 * t) + 0.05 * np.cos(t)
+    P = np.c_[r * np.cos(t), r * np.sin(t)]
+    g = global_alignment(P, P.copy(), rotation="free")
+    assert g.reading_near(g.offset) == g.offset
+    assert g.reading_near(g.offset + 0.01) == g.offset  # pins a little off the reading keep it
+    other = g.reading_near(g.offset + 0.24)  # near the copy turned by a quarter
+    assert abs(np.mod(other - g.offset - 0.25 + 0.5, 1.0) - 0.5) < 0.01
+    minima = np.flatnonzero((g.residuals <= np.roll(g.residuals, 1)) & (g.residuals <= np.roll(g.residuals, -1)))
+    assert np.isclose(other * g.residuals.size, minima).any() or other == g.offset

@@ -47,7 +47,7 @@ from shapemorph.geometry.intersect import self_crossing
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
-    HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, unmatched_groups,
+    HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, resized_groups, unmatched_groups,
 )
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
@@ -566,7 +566,20 @@ class Morph:
             for k in alone:
                 fit[lay.splits[k] : lay.splits[k + 1]] = False
             self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, fit)
-        return self._straight_paths(ts)
+        frames = self._straight_paths(ts)
+        if self._groups:
+            frames = resized_groups(frames, ts, self._group_rows, self._straight_paths.scale, self._growth)
+        return frames
+
+    @property
+    def _growth(self) -> float:
+        """How much the whole drawing grows from source to target: the ratio of their bounding-box diagonals.
+
+        The most a contour with no partner may grow with on the straight
+        paths, whose size follows the matched contours alone.
+        """
+        d0, d1 = self.source_shape.diagonal, self.target_shape.diagonal
+        return d1 / d0 if d0 > 0.0 and d1 > 0.0 and np.isfinite(d1 / d0) else self.contours.similarity.scale
 
     def _crosses_uncurled(self, frame: np.ndarray) -> bool:
         """:meth:`_crosses` once the frame's small loops are cut (noting that some were)."""

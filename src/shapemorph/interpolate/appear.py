@@ -21,7 +21,7 @@ import numpy as np
 
 __all__ = [
     "HASTE_PROBES", "HASTE_POWERS", "Group", "GroupRows", "group_frames", "group_rows", "least_haste",
-    "mean_value_coordinates", "placed_groups", "unmatched_groups",
+    "mean_value_coordinates", "placed_groups", "resized_groups", "unmatched_groups",
 ]
 
 HASTE_POWERS = (1, 2, 4, 8)  # a vanishing contour's size goes as (1 - t) ** p: the powers tried
@@ -215,6 +215,41 @@ def placed_groups(frames: np.ndarray, ts: np.ndarray, groups: Sequence[GroupRows
         else:
             out[:, g.rows] = c + (sub - c) * size[:, None, None]
     return out
+
+
+def resized_groups(
+    frames: np.ndarray, ts: np.ndarray, groups: Sequence[GroupRows], scale_in_frames: float, scale: float
+) -> np.ndarray:
+    """Frames whose groups grow no more than the whole drawing does, ``scale`` from end to end.
+
+    In ``frames`` each group shrinks (grows) linearly in t while the frame it
+    rides in grows from 1 to ``scale_in_frames`` (as straight paths do with
+    the size of the matched contours alone, which can exceed the whole
+    drawing's many times: the hands of a clock face becoming a long line,
+    which would balloon the vanishing face).  Where that law,
+    ``(1 - t) ((1 - t) + t scale_in_frames)`` (``t (t + (1 - t) /
+    scale_in_frames)`` for a group that appears), is larger than the same
+    law with ``scale``, the group is scaled about its vertex mean down to
+    it.  The ends are unchanged.
+    """
+    if not groups or not (np.isfinite(scale_in_frames) and scale_in_frames > 0.0 and scale > 0.0):
+        return frames
+    t = np.asarray(ts, dtype=np.float64)
+    out = None
+    for g in groups:
+        if g.vanishes:
+            ratio = ((1.0 - t) + t * scale) / ((1.0 - t) + t * scale_in_frames)
+        else:
+            ratio = (t + (1.0 - t) / scale) / (t + (1.0 - t) / scale_in_frames)
+        ratio = np.minimum(ratio, 1.0)
+        ratio[t == (0.0 if g.vanishes else 1.0)] = 1.0  # exactly the input there
+        if (ratio == 1.0).all():
+            continue
+        out = frames.copy() if out is None else out
+        sub = out[:, g.rows]
+        c = sub.mean(axis=1, keepdims=True)
+        out[:, g.rows] = c + (sub - c) * ratio[:, None, None]
+    return frames if out is None else out
 
 
 def group_rows(

@@ -145,6 +145,31 @@ def test_usage_errors_exit_2(args):
     assert "Traceback" not in stderr
 
 
+@pytest.mark.parametrize("args", [
+    ["morph", "star", "heart", "-o", "x.json", "--frames", "-3"],
+    ["morph", "star", "heart", "-o", "x.json", "--method", "straigt"],
+    ["morph", "star"],
+    ["match", "star", "heart", "--weigths", "1,0,0"],
+    ["frobnicate"],
+])
+def test_usage_errors_are_short_a_synopsis_the_error_and_where_the_options_are(args):
+    code, _, stderr = run(*args)
+    lines = stderr.strip().splitlines()
+    assert code == 2 and len(lines) == 3, stderr
+    command = args[0] if args[0] in ("morph", "match") else None
+    assert lines[0].startswith("usage: shapemorph " + (command or "[options] COMMAND"))
+    assert lines[1] == f"(shapemorph{' ' + command if command else ''} --help lists every option)"
+    assert lines[2].startswith(f"shapemorph{' ' + command if command else ''}: error: ")
+
+
+def test_a_misspelled_option_gets_the_nearest_real_one_suggested():
+    code, _, stderr = run("morph", "star", "heart", "-o", "x.json", "--frmes", "5")
+    assert code == 2
+    assert stderr.strip().splitlines()[-1] == (
+        "shapemorph morph: error: unrecognized arguments: --frmes 5 (did you mean --frames or --frame?)")
+    assert stderr.startswith("usage: shapemorph morph [options] SRC DST [NEXT ...] -o OUT\n")
+
+
 def test_unknown_output_extension_and_missing_folder(tmp_path):
     code, _, stderr = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "x.xyz")
     assert code == 1 and "x.xyz" in stderr

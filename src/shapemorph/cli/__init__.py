@@ -29,9 +29,60 @@ _MODULES = (features, match, morph, batch, align, studio, demo)
 _SUBPARSERS: dict[str, argparse.ArgumentParser] = {}
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with short usage errors: the command's synopsis, the error, and where the options are listed.
+
+    An option misspelled gets the nearest real ones suggested.
+    """
+
+    commands: dict[str, argparse.ArgumentParser] = {}
+    argv: list[str] = []
+
+    def error(self, message: str):  # noqa: ANN201 - argparse's signature
+        target = self
+        if self.commands:  # the top-level parser reports what a command left over
+            named = [a for a in self.argv if a in self.commands]
+            target = self.commands[named[0]] if named else self
+        if message.startswith("unrecognized arguments:"):
+            hints = _suggestions(target, message.split(":", 1)[1].split())
+            if hints:
+                message += f" (did you mean {' or '.join(hints)}?)"
+        self.exit(2, f"{short_usage(target)}\n{target.prog}: error: {message}\n")
+
+
+def _suggestions(parser: argparse.ArgumentParser, words: list[str]) -> list[str]:
+    """The options of ``parser`` nearest to the unknown ``--options`` among ``words``."""
+    import difflib
+
+    known = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+    out: list[str] = []
+    for word in words:
+        if word.startswith("--"):
+            for hint in difflib.get_close_matches(word.split("=", 1)[0], known, n=2, cutoff=0.7):
+                if hint not in out:
+                    out.append(hint)
+    return out
+
+
+def short_usage(parser: argparse.ArgumentParser) -> str:
+    """``usage: PROG [options] ARGS -o OUTPUT`` and where every option is listed, in two lines."""
+    parts = [parser.prog]
+    if any(a.option_strings and not a.required for a in parser._actions):
+        parts.append("[options]")
+    for a in parser._actions:
+        if isinstance(a, argparse._SubParsersAction):
+            parts.append(a.metavar or "COMMAND")
+        elif not a.option_strings and a.nargs != argparse.SUPPRESS:
+            name = a.metavar or a.dest.upper()
+            parts.append({"*": f"[{name} ...]", "+": f"{name} [{name} ...]", "?": f"[{name}]"}.get(a.nargs, name))
+        elif a.required:
+            parts.append(f"{a.option_strings[0]} {a.metavar or a.dest.upper()}")
+    return f"usage: {' '.join(parts)}\n({parser.prog} --help lists every option)"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="shapemorph",
         description="Morph one 2D shape into another: automatic feature matching and hierarchical interpolation.",
     )
@@ -42,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     for module in _MODULES:
         module.add_options(sub.add_parser(module.NAME, help=module.HELP, description=module.DESCRIPTION))
     _SUBPARSERS.update(sub.choices)
+    parser.commands = dict(sub.choices)
     return parser
 
 
@@ -57,6 +109,7 @@ def _version() -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
+    parser.argv = list(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(argv)
     reporter = Reporter(getattr(args, "quiet", False))
     try:
@@ -64,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
             check_outputs_early(args)
             return _COMMANDS[args.command](args, reporter)
     except UsageError as exc:
-        _SUBPARSERS.get(args.command, parser).print_usage(sys.stderr)
+        print(short_usage(_SUBPARSERS.get(args.command, parser)), file=sys.stderr)
         print(f"shapemorph {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except (ShapemorphError, Failure) as exc:

@@ -291,3 +291,15 @@ def test_a_missing_target_names_only_what_is_missing():
     code, _, err = run("morph", example_path("star"))
     assert code == 2
     assert "required: DST, -o/--output" in err and "NEXT" not in err.splitlines()[-1]
+
+
+def test_a_figure_without_matplotlib_fails_before_anything_is_written(tmp_path):
+    out, fig = tmp_path / "match.json", tmp_path / "match.png"
+    code = ("import sys; sys.modules['matplotlib'] = None; from shapemorph.cli import main; "
+            f"sys.exit(main(['match', 'star', 'heart', '-o', {str(out)!r}, '--figure', {str(fig)!r}]))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 1
+    assert r.stderr.strip() == ("shapemorph: error: Drawing figures needs the package 'matplotlib': "
+                                "install it with pip install 'shapemorph[figures]'")
+    assert not out.exists() and not fig.exists()
+

@@ -206,11 +206,18 @@ def check_outputs_early(args) -> None:
 
 
 def check_figure(figure: str | None) -> None:
-    """Refuse a figure path whose extension matplotlib is not asked to write."""
+    """Refuse a figure path whose extension matplotlib is not asked to write, or a figure without matplotlib.
+
+    Checked before any work, so that a missing extra does not leave the
+    command's other outputs written and the figure not.
+    """
     if figure:
         if Path(figure).suffix.lower() not in (".pdf", ".png", ".svg"):
             raise Failure(f"{figure}: unsupported figure format {Path(figure).suffix or '(no extension)'!r}; "
                           "use one of .pdf, .png, .svg")
+        from shapemorph.viz.canvas import import_matplotlib
+
+        import_matplotlib()
 
 
 def one_line(exc: BaseException) -> str:

@@ -81,6 +81,32 @@ def test_image_input(tmp_path):
     assert abs(r.mean() - 60) < 2 and r.std() < 1.5
 
 
+def test_invert_takes_the_other_class_of_pixels_and_the_help_and_warning_say_so(tmp_path):
+    from PIL import Image, ImageDraw
+
+    im = Image.new("L", (200, 150), 0)
+    ImageDraw.Draw(im).rectangle([50, 40, 150, 110], fill=255)  # a white rectangle on black
+    path = tmp_path / "inv.png"
+    im.save(path)
+    code, out, err = run("features", path)
+    assert code == 0, err
+    # The rectangle's four corners, within a pixel, and one line saying the light pixels were taken.
+    corners = np.array(json.loads(out)["points"])
+    np.testing.assert_allclose(np.sort(corners[:, 0]), [50, 50, 151, 151], atol=1.0)
+    np.testing.assert_allclose(np.sort(corners[:, 1]), [39, 39, 110, 110], atol=1.0)
+    assert err.splitlines() == [f"shapemorph: warning: {path}: traced by brightness; the shape is the light pixels, "
+                                "as the dark ones cover 100 % of the border (--invert takes the dark ones)"]
+    code, out, err = run("features", path, "--invert")
+    assert code == 0, err
+    corners = np.array(json.loads(out)["points"])  # the black surround: the image's corners
+    np.testing.assert_allclose(np.sort(corners[:, 0]), [0.5, 0.5, 199.5, 199.5], atol=1.0)
+    assert "the shape is the dark pixels, as --invert asks" in err.splitlines()[0]
+    code, helptext, _ = run("features", "--help")
+    flat = " ".join(helptext.split())
+    assert "light on a dark background" not in flat
+    assert "--invert images: take as the shape the other class of pixels than the automatic choice" in flat
+
+
 def test_font_glyph_input(tmp_path):
     from fontTools.fontBuilder import FontBuilder
     from fontTools.pens.ttGlyphPen import TTGlyphPen

@@ -245,6 +245,8 @@ def test_an_opaque_drawing_with_a_few_transparent_pixels_is_traced_by_brightness
     assert shape.holes == (False,) and radial_error(shape.contours[0], 240, 180, 100) < 0.5
     (message,) = [str(w.message) for w in caught]
     assert "traced by brightness, not by its alpha channel" in message and "mostly opaque" in message
+    assert message.endswith("; the shape is the dark pixels, as the light ones cover 100 % of the border "
+                            "(--invert takes the light ones)")
 
 
 def test_a_transparent_background_is_traced_by_alpha_and_says_so(tmp_path):
@@ -265,6 +267,69 @@ def test_a_result_covering_the_whole_image_is_refused_with_a_hint(tmp_path):
             read_image(path)
     frame = read_image(path, invert=True)  # the frame itself: an outer contour and a hole
     assert frame.holes == (False, True)
+
+
+# --------------------------------------------------------------------------- which class is the shape, said
+def _rectangle(tmp_path, shape_level, background_level, name="rect.png"):
+    img = Image.new("L", (200, 150), background_level)
+    ImageDraw.Draw(img).rectangle([50, 40, 150, 110], fill=shape_level)
+    return save(tmp_path, img, name)
+
+
+def _read_with_notes(path, **options):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        shape = read_image(path, **options)
+    assert all(issubclass(w.category, ShapemorphWarning) for w in caught)
+    return shape, [str(w.message) for w in caught]
+
+
+def _spans(contour):
+    return [float(contour[:, 0].min()), float(contour[:, 0].max()), float(contour[:, 1].min()),
+            float(contour[:, 1].max())]
+
+
+def test_a_light_rectangle_on_black_is_traced_and_the_choice_said_in_one_line(tmp_path):
+    path = _rectangle(tmp_path, 255, 0)
+    shape, notes = _read_with_notes(path)
+    assert shape.holes == (False,)
+    # Pixel centres: columns 50..150 at x 50.5..150.5, rows 40..110 at y 109.5..39.5; the edge lies within
+    # half a pixel of the midway line, x 50..151, y 39..110.
+    np.testing.assert_allclose(_spans(shape.contours[0]), [50, 151, 39, 110], atol=0.51)
+    assert notes == [f"{path}: traced by brightness; the shape is the light pixels, as the dark ones cover 100 % "
+                     "of the border (--invert takes the dark ones)"]
+
+
+def test_invert_takes_the_class_the_automatic_choice_leaves_and_says_so(tmp_path):
+    # The documented meaning: the other class, whichever the automatic rule took.
+    for shape_level, background_level, taken, left in [(255, 0, "dark", "light"), (0, 255, "light", "dark")]:
+        path = _rectangle(tmp_path, shape_level, background_level, f"r{shape_level}.png")
+        frame, notes = _read_with_notes(path, invert=True)
+        assert frame.holes == (False, True)  # the background, with the rectangle as its hole
+        outer, hole = frame.contours
+        np.testing.assert_allclose(_spans(outer), [0.5, 199.5, 0.5, 149.5], atol=0.51)
+        np.testing.assert_allclose(_spans(hole), [50, 151, 39, 110], atol=0.51)
+        assert notes == [f"{path}: traced by brightness; the shape is the {taken} pixels, as --invert asks "
+                         f"(without it, the {left} ones: the {taken} ones cover 100 % of the border)"]
+
+
+def test_a_dark_shape_on_an_opaque_image_is_traced_without_a_note(tmp_path):
+    shape, notes = _read_with_notes(_rectangle(tmp_path, 0, 255))
+    np.testing.assert_allclose(_spans(shape.contours[0]), [50, 151, 39, 110], atol=0.51)
+    assert notes == []
+
+
+def test_an_alpha_traced_image_names_the_class_in_the_same_line(tmp_path):
+    img = render([(200, 150, 80, (255, 255, 255, 255))], background=(255, 255, 255, 0), mode="RGBA")
+    path = save(tmp_path, img)
+    shape, notes = _read_with_notes(path)
+    assert radial_error(shape.contours[0], 200, 150, 80) < 0.5
+    assert notes == [f"{path}: traced by its alpha channel; the shape is the opaque pixels, as the transparent "
+                     "ones cover 100 % of the border (--invert takes the transparent ones)"]
+    surround, notes = _read_with_notes(path, invert=True)
+    assert surround.holes == (False, True) and radial_error(surround.contours[1], 200, 150, 80) < 0.5
+    assert notes == [f"{path}: traced by its alpha channel; the shape is the transparent pixels, as --invert asks "
+                     "(without it, the opaque ones: the transparent ones cover 100 % of the border)"]
 
 
 # --------------------------------------------------------------------------- pixel limits

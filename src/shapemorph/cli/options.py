@@ -50,7 +50,11 @@ def input_options(p: argparse.ArgumentParser) -> None:
                    help="SVG/font: curve flattening tolerance as a fraction of the shape's diagonal")
     g.add_argument("--threshold", type=arg.open_unit, metavar="LEVEL",
                    help="images: grey level in (0, 1) separating shape from background (default: Otsu)")
-    g.add_argument("--invert", action="store_true", help="images: the shape is light on a dark background")
+    g.add_argument("--invert", action="store_true",
+                   help="images: take as the shape the other class of pixels than the automatic choice, which is "
+                        "the class (dark or light; opaque or transparent on an alpha channel) that does not cover "
+                        "most of the image border; a warning says which class was taken, unless it is a dark "
+                        "shape found automatically on an opaque image")
     g.add_argument("--min-area", type=arg.number(0.0), metavar="PX", help="images: drop specks smaller than this many pixels")
     g.add_argument("--glyph", help="fonts: the glyph (a character, U+XXXX or a glyph name) when not given as FONT:GLYPH")
     g.add_argument("--open", dest="open_curve", action="store_true",

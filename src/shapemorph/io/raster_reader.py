@@ -13,12 +13,15 @@ Intensity
     pixels), it is traced by brightness, composited over white.  Either way
     a warning says which was used.
 Which class is the shape
-    The threshold (default: Otsu's) splits the pixels into dark and light.
-    The shape is the class that does *not* cover most of the image border, so
-    a dark shape on a light background and a light shape on a dark one both
-    work; ties go to dark.  ``invert=True`` takes the other class.  A result
-    covering (nearly) the whole image is refused: it means nothing told the
-    shape from a background.
+    The threshold (default: Otsu's) splits the pixels into dark and light
+    (transparent and opaque on the alpha channel).  The shape is the class
+    that does *not* cover most of the image border, so a dark shape on a
+    light background and a light shape on a dark one both work; ties go to
+    dark.  ``invert=True`` takes the other class, whichever that is.  One
+    warning line says which class was taken, except for the plain case that
+    needs none: an opaque image whose dark pixels are the shape, found
+    automatically.  A result covering (nearly) the whole image is refused:
+    it means nothing told the shape from a background.
 Frame
     Pixel ``(row, col)`` has its centre at ``x = col + 0.5``,
     ``y = height - (row + 0.5)``: the image covers ``[0, width] x [0,
@@ -162,18 +165,28 @@ def _border(mask: np.ndarray) -> np.ndarray:
     return np.concatenate([mask[0], mask[-1], mask[1:-1, 0], mask[1:-1, -1]])
 
 
-def _choose_alpha(name: str, alpha: np.ndarray, threshold: float | None, filters: Any, notes: list[str]) -> bool:
-    """Whether alpha separates shape from background: the image's border is mostly transparent."""
+def _choose_alpha(alpha: np.ndarray, threshold: float | None, filters: Any) -> tuple[bool, str]:
+    """Whether alpha separates shape from background (the image's border is mostly transparent), and why."""
     level = float(threshold) if threshold is not None else _otsu(alpha, _LEVELS_8, filters)
     opaque = _where_true(_LEVELS_8 > level, alpha)
     border = _border(opaque)
     if 2 * np.count_nonzero(border) < border.size:
-        notes.append(f"{name}: traced by its alpha channel (an opaque shape on a transparent background)")
-        return True
-    notes.append(f"{name}: traced by brightness, not by its alpha channel: its border is mostly opaque "
-                 f"({100 * np.count_nonzero(border) / border.size:.0f} %), so transparency is not what separates "
-                 "shape from background")
-    return False
+        return True, "traced by its alpha channel"
+    return False, (f"traced by brightness, not by its alpha channel: its border is mostly opaque "
+                   f"({100 * np.count_nonzero(border) / border.size:.0f} %), so transparency is not what "
+                   "separates shape from background")
+
+
+def _class_note(how: str, is_alpha: bool, shape_is_light: bool, invert: bool, light_border_rel: float) -> str:
+    """The one line saying how an image was traced and which class of pixels is the shape."""
+    light, dark = ("opaque", "transparent") if is_alpha else ("light", "dark")
+    shape, other = (light, dark) if shape_is_light else (dark, light)
+    on_border = 100 * (light_border_rel if shape_is_light else 1.0 - light_border_rel)  # the shape's share
+    if invert:
+        return (f"{how}; the shape is the {shape} pixels, as --invert asks (without it, the {other} ones: "
+                f"the {shape} ones cover {on_border:.0f} % of the border)")
+    return (f"{how}; the shape is the {shape} pixels, as the {other} ones cover {100 - on_border:.0f} % "
+            f"of the border (--invert takes the {other} ones)")
 
 
 def _where_true(table: np.ndarray, plane: np.ndarray) -> np.ndarray:
@@ -271,7 +284,8 @@ def read_image(
     notes: list[str] = []
     plane, levels, alpha = _planes(path, raw, Image, notes, int(max_pixels))
     del raw
-    is_alpha = alpha is not None and _choose_alpha(path, alpha, threshold, filters, notes)
+    has_alpha = alpha is not None
+    is_alpha, how = _choose_alpha(alpha, threshold, filters) if has_alpha else (False, "traced by brightness")
     if is_alpha:
         plane, levels = alpha, _LEVELS_8
     del alpha
@@ -294,6 +308,9 @@ def read_image(
     shape_is_light = 2 * np.count_nonzero(border) < border.size
     if invert:
         shape_is_light = not shape_is_light
+    if has_alpha or shape_is_light or invert:  # a dark shape found on an opaque image needs no note
+        notes.append(f"{path}: " + _class_note(how, is_alpha, shape_is_light, invert,
+                                                np.count_nonzero(border) / border.size))
     del light
     # Trace a field in which the shape is high, padded with background.
     if levels is None:

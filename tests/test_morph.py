@@ -50,6 +50,8 @@ def test_docstring_names_every_method_and_the_default():
     for name in shapemorph.METHODS:
         assert f'"{name}"' in entry, name
     assert f'``"{default}"`` (default)' in entry
+    assert default == shapemorph.DEFAULT_METHOD and default in shapemorph.METHODS
+    assert inspect.signature(shapemorph.Morph).parameters["method"].default == default
 
 
 def distance_to_outline(points, outline):

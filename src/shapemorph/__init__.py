@@ -30,7 +30,7 @@ from shapemorph.examples import example_shape
 from shapemorph.features.detect import detect_features
 from shapemorph.geometry.contour import Contour, as_contour
 from shapemorph.io import read
-from shapemorph.morph import METHODS, FrameLayout, Morph, morph
+from shapemorph.morph import DEFAULT_METHOD, METHODS, FrameLayout, Morph, morph
 from shapemorph.params import DetectionParams, MatchParams
 from shapemorph.shape import Paint, Shape, as_shape
 
@@ -45,6 +45,7 @@ __all__ = [
     "ContourCorrespondence",
     "ContourMatchParams",
     "Correspondence",
+    "DEFAULT_METHOD",
     "DetectionParams",
     "FrameLayout",
     "GlobalAlignment",

@@ -62,9 +62,11 @@ from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
+__all__ = ["CLOSINGS", "DEFAULT_METHOD", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
 
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
+#: The interpolation :func:`morph` uses when none is named.
+DEFAULT_METHOD = "straight"
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
 
@@ -131,7 +133,7 @@ class Morph:
         source: Shape,
         target: Shape,
         *,
-        method: str = "straight",
+        method: str = DEFAULT_METHOD,
         closing: str = "similarity",
         params: MatchParams | None = None,
         contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -722,7 +724,7 @@ def morph(
     source: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     target: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     *,
-    method: str = "straight",
+    method: str = DEFAULT_METHOD,
     closing: str = "similarity",
     closed: bool = True,
     contour_pairs: Sequence[tuple[int, int]] | None = None,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import inspect
 import json
 import os
 import shutil
@@ -15,6 +17,7 @@ import numpy as np
 import pytest
 
 import shapemorph
+from shapemorph.correspond.prior import ROTATION_MODES
 from shapemorph.studio import Studio
 
 DATA = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real" / "icon_heart_mdi__icon_heart_ph"
@@ -48,6 +51,67 @@ def test_api_morph_matches_the_library(studio, shapes):
     m = shapemorph.morph(a, b, pins=[pin])
     np.testing.assert_array_equal(np.array(doc["frames"][-1][0]).reshape(-1, 2), m.frames([1.0])[0])
     assert doc["pins"][0]["row"] == m.pins[0].row
+
+
+@contextlib.contextmanager
+def _running(studio):
+    studio.start()
+    try:
+        yield studio
+    finally:
+        studio.close()
+
+
+def _turned(shape, degrees):
+    th = np.radians(degrees)
+    rot = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    return shapemorph.as_shape([shape.contours[0] @ rot.T])
+
+
+def _frames(doc):
+    return np.array([np.array(f[0]).reshape(-1, 2) for f in doc["frames"]])
+
+
+def test_api_offers_the_librarys_methods_rotations_and_defaults(studio, shapes):
+    with urllib.request.urlopen(studio.url + "api/shapes", timeout=60) as r:
+        doc = json.loads(r.read())
+    assert doc["choices"]["method"] == list(shapemorph.METHODS)
+    assert doc["choices"]["rotation"] == list(ROTATION_MODES)
+    params = inspect.signature(shapemorph.morph).parameters
+    assert doc["defaults"] == {"matcher": shapemorph.MatchParams().matcher, "method": params["method"].default,
+                               "rotation": shapemorph.MatchParams().rotation, "mirror": shapemorph.MatchParams().mirror}
+    assert doc["defaults"]["method"] == "straight"
+    # Left out, a setting is the library's default: the in-between frames are morph()'s own.
+    a, b = shapes
+    ts = np.linspace(0.0, 1.0, 5)
+    plain = post(studio.url + "api/morph", {"frames": 5})
+    np.testing.assert_array_equal(_frames(plain), shapemorph.morph(a, b).frames(ts))
+    for method in shapemorph.METHODS:
+        doc = post(studio.url + "api/morph", {"frames": 5, "method": method})
+        np.testing.assert_array_equal(_frames(doc), shapemorph.morph(a, b, method=method).frames(ts))
+    hierarchical = post(studio.url + "api/morph", {"frames": 5, "method": "hierarchical"})
+    assert np.abs(_frames(hierarchical)[2] - _frames(plain)[2]).max() > 0.05  # the default is not hierarchical
+
+
+def test_api_passes_rotation_and_mirror_to_the_library(shapes, tmp_path):
+    a, b = shapes
+    ts = np.linspace(0.0, 1.0, 5)
+    with _running(Studio(a, b, out_dir=tmp_path)) as s:
+        doc = post(s.url + "api/morph", {"frames": 5, "mirror": False})
+        m = shapemorph.morph(a, b, mirror=False)
+        assert m.correspondence.pairs.tolist() != shapemorph.morph(a, b).correspondence.pairs.tolist()
+        np.testing.assert_array_equal(_frames(doc), m.frames(ts))
+        bad = post(s.url + "api/morph", {"mirror": "no"})
+        assert not bad["ok"] and bad["error"] == "mirror must be true or false, got 'no'"
+    turned = _turned(b, 90)
+    with _running(Studio(a, turned, out_dir=tmp_path)) as s:
+        for rotation in ROTATION_MODES:
+            doc = post(s.url + "api/morph", {"frames": 5, "rotation": rotation})
+            np.testing.assert_array_equal(_frames(doc), shapemorph.morph(a, turned, rotation=rotation).frames(ts))
+        upright = post(s.url + "api/morph", {"frames": 5, "rotation": "none"})
+        assert upright["n_vertices"] != post(s.url + "api/morph", {"frames": 5})["n_vertices"]
+        bad = post(s.url + "api/morph", {"rotation": "sideways"})
+        assert not bad["ok"] and bad["error"] == "rotation must be one of auto, none, free, got 'sideways'"
 
 
 def test_api_answers_bad_requests_in_one_line(studio):
@@ -175,6 +239,70 @@ def test_the_page_pins_by_clicking_removes_pins_and_exports(shapes, tmp_path):
         studio.close()
     assert not problems, problems
     assert all(u.startswith(studio.url) for u in requests), requests
+
+
+def test_the_page_offers_every_method_the_default_first_and_rotation_and_mirror(shapes, tmp_path):
+    sync_playwright, chromium = _browser()
+    a, b = shapes
+    turned = _turned(b, 90)  # a turned copy: the rotation setting matters, and so does mirror
+    ts = np.linspace(0.0, 1.0, 24)
+    studio = Studio(a, turned, out_dir=tmp_path).start()
+    bodies, problems = [], []
+
+    def shown(page):
+        return np.array([np.array(f[0]).reshape(-1, 2) for f in page.evaluate("studio.state.morph.frames")])
+
+    def changed(page, action):
+        n = page.evaluate("studio.state.requests")
+        action()
+        page.wait_for_function(f"() => studio.state.requests > {n} && document.body.dataset.state === 'idle'")
+
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+            page = browser.new_page()
+            page.on("request", lambda r: bodies.append(json.loads(r.post_data)) if r.url.endswith("/api/morph") else None)
+            page.on("pageerror", lambda e: problems.append(str(e)))
+            page.goto(studio.url)
+            _idle(page)
+            default = inspect.signature(shapemorph.morph).parameters["method"].default
+            assert page.eval_on_selector_all("#method option", "os => os.map(o => o.value)") == list(shapemorph.METHODS)
+            assert page.input_value("#method") == default == "straight"
+            assert page.text_content("#method option:checked") == "straight (default)"
+            assert page.eval_on_selector_all("#rotation option", "os => os.map(o => o.value)") == list(ROTATION_MODES)
+            assert page.input_value("#rotation") == "auto" and page.is_checked("#mirror")
+            # The first preview is morph()'s default, as `shapemorph morph` writes it.
+            assert bodies[-1]["method"] == "straight" and bodies[-1]["rotation"] == "auto" and bodies[-1]["mirror"] is True
+            np.testing.assert_allclose(shown(page), shapemorph.morph(a, turned).frames(ts), rtol=0, atol=1e-12)
+
+            changed(page, lambda: page.uncheck("#mirror"))
+            assert bodies[-1]["mirror"] is False
+            m = shapemorph.morph(a, turned, mirror=False)
+            assert m.n_vertices != shapemorph.morph(a, turned).n_vertices
+            np.testing.assert_allclose(shown(page), m.frames(ts), rtol=0, atol=1e-12)
+
+            changed(page, lambda: page.select_option("#rotation", "none"))
+            assert bodies[-1]["rotation"] == "none"
+            m = shapemorph.morph(a, turned, mirror=False, rotation="none")
+            assert page.evaluate("studio.state.morph.n_vertices") == m.n_vertices
+            np.testing.assert_allclose(shown(page), m.frames(ts), rtol=0, atol=1e-12)
+
+            changed(page, lambda: page.select_option("#method", "hierarchical"))
+            m = shapemorph.morph(a, turned, mirror=False, rotation="none", method="hierarchical")
+            np.testing.assert_allclose(shown(page), m.frames(ts), rtol=0, atol=1e-12)
+
+            # The export is made with the same settings.
+            page.select_option("#format", "json")
+            page.fill("#export-name", "set")
+            page.click("#export")
+            page.wait_for_function("() => document.getElementById('export-result').textContent.includes('set.json')")
+            written = json.loads((tmp_path / "set.json").read_text())
+            frames = np.array([f["contours"][0] for f in written["frames"]])
+            np.testing.assert_allclose(frames, m.frames(ts), rtol=0, atol=1e-9)
+            browser.close()
+    finally:
+        studio.close()
+    assert not problems, problems
 
 
 def test_the_command_serves_the_page_and_stops(tmp_path):

@@ -42,7 +42,7 @@ def add_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--frames", type=arg.positive_int, default=None, metavar="N",
                    help="number of frames, both ends included (default: 11 for JSON/SVG filmstrips, else 50; "
                         "at most --max-frames)")
-    p.add_argument("--method", choices=["straight", "hierarchical", "intrinsic", "linear"], default="straight",
+    p.add_argument("--method", choices=shapemorph.METHODS, default=shapemorph.DEFAULT_METHOD,
                    help="interpolation: 'straight' (default: every vertex straight to its counterpart in a frame that "
                         "turns and grows with the shape, untangled by the hierarchical frames where it would fold), "
                         "'hierarchical' (Yang & Feng 2009's two levels: keeps swinging limbs rigid), "

@@ -10,9 +10,13 @@ API (JSON in, JSON out; every answer is ``{"ok": true, ...}`` or
 ``{"ok": false, "error": "one line"}``):
 
 ``GET /api/shapes``
-    Both shapes, their names and the pins they brought (SVG pin circles).
-``POST /api/morph`` ``{"pins", "weights", "smooth", "matcher", "method", "frames", "contour_pairs"}``
+    Both shapes, their names and the pins they brought (SVG pin circles), the
+    export formats, and the library's choices and defaults the page's menus
+    offer (``"choices"``: ``method``, ``rotation``; ``"defaults"``:
+    ``method``, ``rotation``, ``mirror``).
+``POST /api/morph`` ``{"pins", "weights", "smooth", "matcher", "method", "rotation", "mirror", "frames", "contour_pairs"}``
     The morph: frames, feature points, matched pairs and pins (snapped).
+    A setting left out takes the library's default.
 ``POST /api/export`` the same settings plus ``{"format", "name"}``
     Writes ``name`` with the format's extension into the export folder.
 ``POST /api/load`` ``{"side", "name", "data"}`` (base64 file contents)
@@ -36,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 import shapemorph
+from shapemorph.correspond.prior import ROTATION_MODES
 from shapemorph.errors import ShapemorphError
 
 __all__ = ["EXPORT_FORMATS", "Studio"]
@@ -54,6 +59,10 @@ EXPORT_FORMATS: dict[str, tuple[str, dict]] = {
 _MAX_BODY = 64 * 2**20
 _MAX_FRAMES = 400
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,80}$")
+# The menus' entries and first choices: the library's own.
+_CHOICES = {"matcher": ("default", "paper"), "method": shapemorph.METHODS, "rotation": ROTATION_MODES}
+_DEFAULTS = {"matcher": shapemorph.MatchParams().matcher, "method": shapemorph.DEFAULT_METHOD,
+             "rotation": shapemorph.MatchParams().rotation, "mirror": shapemorph.MatchParams().mirror}
 
 
 class _Refused(Exception):
@@ -84,11 +93,15 @@ def _settings(body: dict) -> tuple[dict, int]:
     options["weights"] = tuple(_number(w, "each weight") for w in weights)
     smooth = body.get("smooth")
     options["smooth"] = smooth if smooth in (None, "auto") else _number(smooth, "smoothing sigma")
-    for key, allowed in (("matcher", ("default", "paper")), ("method", shapemorph.METHODS)):
-        value = body.get(key, allowed[0] if key == "matcher" else "hierarchical")
+    for key, allowed in _CHOICES.items():
+        value = body.get(key, _DEFAULTS[key])
         if value not in allowed:
             raise _Refused(f"{key} must be one of {', '.join(allowed)}, got {value!r}")
         options[key] = value
+    mirror = body.get("mirror", _DEFAULTS["mirror"])
+    if not isinstance(mirror, bool):
+        raise _Refused(f"mirror must be true or false, got {mirror!r}")
+    options["mirror"] = mirror
     pins = body.get("pins", [])
     try:
         options["pins"] = [((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))) for a, b in pins]
@@ -207,7 +220,8 @@ class Studio:
         if route == "shapes":
             with self._lock:
                 shapes = {side: _shape_data(s) for side, s in self._shapes.items()}
-            return {**shapes, "pins": self._first_pins, "formats": list(EXPORT_FORMATS)}
+            return {**shapes, "pins": self._first_pins, "formats": list(EXPORT_FORMATS),
+                    "choices": {k: list(v) for k, v in _CHOICES.items()}, "defaults": dict(_DEFAULTS)}
         if route == "morph":
             m, frames, notes = self._morph(body)
             return {**_morph_data(m, frames), "warnings": notes}

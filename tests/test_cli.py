@@ -1,6 +1,7 @@
 """The command line: JSON contracts, exit codes and one-line errors."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -240,10 +241,31 @@ def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
 
 
 def test_report_prints_the_in_between_measures(tmp_path):
-    code, out, err = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "m.json", "--report")
-    assert code == 0
-    for measure in ("spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"):
-        assert measure in err
+    from shapemorph.morph import REPORT_FRAMES
+
+    out = tmp_path / "m.json"
+    code, _, err = run("morph", example_path("star"), example_path("heart"), "-o", out, "--report", "--frames", "5",
+                       "-q")
+    assert code == 0, err
+    assert len(json.loads(out.read_text())["frames"]) == 5
+    head, *rows = err.splitlines()
+    # Its own sampling, said as such, whatever --frames writes.
+    assert REPORT_FRAMES == 41
+    assert head == ("the morph measured on 41 evenly spaced frames of its own, not the frames written; "
+                    "1 contour, 214 vertices")
+    m = shapemorph.morph(example_shape("star"), example_shape("heart"))
+    assert m.n_vertices == 214
+    table = dict((name, (value, detail)) for name, value, detail in
+                 (re.split(r"\s{2,}", r.strip(), maxsplit=2) for r in rows))
+    assert list(table) == ["spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"]
+    # No float noise, no backward ranges, "none" where there is nothing.
+    assert "e-" not in err and "-0.0" not in err
+    assert table["spin"] == ("0 deg", "rotation 0 .. 0 deg, allowed 0 .. 0")
+    assert table["crossing frames"] == ("0 of 39", "none in between")
+    assert table["folded triangles"] == ("0 of 12", "none in any frame")
+    flat = " ".join(run("morph", "--help")[1].split())
+    assert (f"to standard error, measured on {REPORT_FRAMES} evenly spaced frames of the morph's own, whatever "
+            "--frames, --duration or --easing write") in flat
 
 
 def test_each_svg_input_picks_its_own_element(tmp_path):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import json
+import re
 import time
 from pathlib import Path
 
@@ -265,6 +266,48 @@ def test_report_gathers_the_measures_and_is_frozen():
     text = format_report(r)
     assert "spin" in text and "15.0 deg" in text and "0 of 39" in text and "0 of 2" in text
     assert len(text.splitlines()) == 6
+
+
+def _table(text):
+    """The first line of a formatted report, and ``{measure: (value, detail)}`` of its rows."""
+    head, *lines = text.splitlines()
+    rows = {}
+    for line in lines:
+        name, value, detail = re.split(r"\s{2,}", line.strip(), maxsplit=2)
+        rows[name] = (value, detail)
+    return head, rows
+
+
+def test_format_report_rounds_noise_to_zero_and_prints_ranges_low_to_high():
+    still = np.stack([_blob()] * 5)  # rotations of exactly 0, or float noise around it
+    ts = np.linspace(0, 1, 5)
+    head, rows = _table(format_report(report(still, ts, expected_turn_deg=-2.84217e-14)))
+    assert head == "5 frames, t = 0 .. 1; 1 contour, 200 vertices"
+    assert rows["spin"] == ("0 deg", "rotation 0 .. 0 deg, allowed 0 .. 0")
+    assert rows["turning overshoot"][0] == "0"
+    # A turn of -1.80355 degrees asked for: the range from the lower end.
+    F = _rotating(_blob(), -1.80355, ts, shift=(0, 0))
+    _, rows = _table(format_report(report(F, ts, expected_turn_deg=-1.80355)))
+    assert rows["spin"] == ("0 deg", "rotation -1.8 .. 0 deg, allowed -1.8 .. 0 (largest at t = 1)")
+    _, rows = _table(format_report(report(F, ts, expected_turn_deg=12.25)))
+    assert rows["spin"] == ("1.8 deg", "rotation -1.8 .. 0 deg, allowed 0 .. 12.2 (largest at t = 1)")
+
+
+def test_format_report_says_none_for_no_folds_and_counts_the_frames_with_some():
+    F = np.stack([SQUARE] * 5)
+    ts = np.linspace(0, 1, 5)
+    tri = np.array([[0, 1, 2], [0, 2, 3]])
+    _, rows = _table(format_report(report(F, ts, mesh_frames=F, triangles=tri)))
+    assert rows["folded triangles"] == ("0 of 2", "none in any frame")
+    flipped = F.copy()
+    flipped[2, 2] = [-1.0, -1.0]  # frame 2 (t = 0.5) turns both triangles over
+    flipped[3, 2] = [0.5, -0.2]  # frame 3 (t = 0.75) only the first
+    folded = folded_triangles(flipped, tri)
+    assert folded.tolist() == [0, 0, 2, 1, 0]
+    head, rows = _table(format_report(report(flipped, ts, mesh_frames=flipped, triangles=tri),
+                                      sampling="measured on 5 frames"))
+    assert head == "measured on 5 frames; 1 contour, 4 vertices"
+    assert rows["folded triangles"] == ("2 of 2", "most at t = 0.5, in 2 of 3 in-between frames")
 
 
 def test_format_report_names_the_crossing_frames():

@@ -62,11 +62,13 @@ from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["CLOSINGS", "DEFAULT_METHOD", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
+__all__ = ["CLOSINGS", "DEFAULT_METHOD", "METHODS", "REPORT_FRAMES", "FrameLayout", "Morph", "checked_times", "morph"]
 
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
 #: The interpolation :func:`morph` uses when none is named.
 DEFAULT_METHOD = "straight"
+#: Frames :meth:`Morph.report` measures when not given times: evenly spaced, both ends included.
+REPORT_FRAMES = 41
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
 
@@ -441,14 +443,15 @@ class Morph:
         Parameters
         ----------
         ts : (T,) array_like, optional
-            Times to measure at, both ends included (default 41 evenly spaced).
+            Times to measure at, both ends included (default :data:`REPORT_FRAMES`
+            evenly spaced, 41, whatever frames are written).
 
         Returns
         -------
         shapemorph.measures.MorphReport
             :func:`shapemorph.measures.format_report` prints it as a table.
         """
-        ts = np.linspace(0.0, 1.0, 41) if ts is None else checked_times(ts)
+        ts = np.linspace(0.0, 1.0, REPORT_FRAMES) if ts is None else checked_times(ts)
         layout = self._measure_layout()
         mesh = {}
         if self._frame is not None and self._mesh.triangles.size:

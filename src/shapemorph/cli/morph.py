@@ -19,6 +19,7 @@ from shapemorph.cli import options as opt
 from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, UsageError, call_reporting, check_figure,
                                     match_options, pins_by_segment, read_shape, report_warnings, warn_crossing)
 from shapemorph.measures import format_report
+from shapemorph.morph import REPORT_FRAMES
 
 __all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of",
            "render_settings", "run", "save"]
@@ -52,7 +53,8 @@ def add_options(p: argparse.ArgumentParser) -> None:
                         "default) or 'rigid' (the paper's as-rigid-as-possible triangles)")
     p.add_argument("--report", action="store_true",
                    help="also print the in-between measures (spin, turning overshoot, self-crossing frames, "
-                        "folded triangles, jerk) to standard error")
+                        f"folded triangles, jerk) to standard error, measured on {REPORT_FRAMES} evenly spaced "
+                        "frames of the morph's own, whatever --frames, --duration or --easing write")
     p.add_argument("--closing", choices=["similarity", "paper"], default="similarity",
                    help="how features are fitted onto the frame: 'similarity' (continuous in t) or the paper's length tweak")
     p.add_argument("--size-correction", type=arg.number(0.0, 10.0), default=0.25, metavar="REL",
@@ -166,5 +168,7 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
         if chain:
             reporter.warn("--report measures one morph of two shapes; not printed for a chain")
         else:
-            print(format_report(m.report()), file=sys.stderr)
+            r = m.report()
+            sampling = f"the morph measured on {len(r.ts)} evenly spaced frames of its own, not the frames written"
+            print(format_report(r, sampling=sampling), file=sys.stderr)
     return EXIT_OK

@@ -158,37 +158,57 @@ def _times_list(ts: np.ndarray, limit: int = 4) -> str:
     return shown + (f", ... ({len(ts)} in all)" if len(ts) > limit else "")
 
 
-def format_report(r: MorphReport) -> str:
+def _rounded(x: float, digits: int = 1) -> str:
+    """``x`` to ``digits`` decimals; whatever rounds to zero shows as 0 (no -0.0, no 1e-14 of noise)."""
+    value = round(float(x), digits)
+    return "0" if value == 0 else f"{value:.{digits}f}"
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
+def format_report(r: MorphReport, *, sampling: str | None = None) -> str:
     """A compact table of a :class:`MorphReport`: one line a measure, with where it peaks.
 
     Parameters
     ----------
     r : MorphReport
+    sampling : str, optional
+        What the frames measured are, for the first line; default their
+        count and span (``"41 frames, t = 0 .. 1"``).
 
     Returns
     -------
     str
+        Angles in degrees to 0.1, ranges low to high, measures that are
+        nowhere present said as "none".
     """
     inner = slice(1, -1)
     t_in = r.ts[inner]
     k_spin = int(np.argmax(np.abs(r.rotation_deg)))
     k_over = int(np.argmax(r.turning_excess[inner]))
     k_step = int(np.argmax(r.step_ratio))
+    turn = r.expected_turn_deg
+    spin = (f"rotation {_rounded(r.rotation_deg.min())} .. {_rounded(r.rotation_deg.max())} deg, "
+            f"allowed {_rounded(min(0.0, turn))} .. {_rounded(max(0.0, turn))}")
+    if _rounded(r.rotation_deg[k_spin]) != "0":
+        spin += f" (largest at t = {r.ts[k_spin]:.3g})"
     rows = [
-        ("spin", f"{r.spin_deg:.1f} deg",
-         f"rotation {r.rotation_deg.min():.1f} .. {r.rotation_deg.max():.1f} deg, allowed 0 .. {r.expected_turn_deg:g}"
-         f" (largest at t = {r.ts[k_spin]:.3g})"),
-        ("turning overshoot", f"{r.overshoot:.3f}", f"largest at t = {t_in[k_over]:.3g}"),
+        ("spin", f"{_rounded(r.spin_deg)} deg", spin),
+        ("turning overshoot", _rounded(r.overshoot, 3), f"largest at t = {t_in[k_over]:.3g}"),
         ("crossing frames", f"{r.n_crossing} of {r.n_inbetween}",
          f"at t = {_times_list(t_in[r.crossing[inner]])}" if r.n_crossing else "none in between"),
         ("jerk ratio", f"{r.jerk_ratio:.2f}", f"largest over t = {r.ts[k_step]:.3g} .. {r.ts[k_step + 1]:.3g}"),
     ]
     if r.folded is not None:
         k_fold = int(np.argmax(r.folded))
+        with_any = int(np.count_nonzero(r.folded[inner]))
         rows.append(("folded triangles", f"{r.max_folded} of {r.n_triangles}",
-                     f"most at t = {r.ts[k_fold]:.3g}, {int(np.count_nonzero(r.folded[inner]))} frames with any"))
-    head = (f"{len(r.ts)} frames, t = {r.ts[0]:.3g} .. {r.ts[-1]:.3g}; {r.n_contours} contour(s), "
-            f"{r.n_vertices} vertices")
+                     f"most at t = {r.ts[k_fold]:.3g}, in {with_any} of {r.n_inbetween} in-between frames"
+                     if r.max_folded else "none in any frame"))
+    sampling = sampling or f"{len(r.ts)} frames, t = {r.ts[0]:.3g} .. {r.ts[-1]:.3g}"
+    head = f"{sampling}; {_count(r.n_contours, 'contour', 'contours')}, {_count(r.n_vertices, 'vertex', 'vertices')}"
     w0 = max(len(a) for a, _, _ in rows)
     w1 = max(len(b) for _, b, _ in rows)
     return "\n".join([head] + [f"  {a:<{w0}}  {b:>{w1}}  {c}" for a, b, c in rows])

@@ -42,6 +42,27 @@ def test_match_writes_the_documented_json(tmp_path):
         assert np.isclose(np.abs(b - T[j]).sum(1), 0).any()
 
 
+def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
+    src, dst = example_path("star"), example_path("heart")
+    docs = {}
+    for name, extra in (("mirror", []), ("no-mirror", ["--no-mirror"])):
+        out = tmp_path / f"{name}.json"
+        assert main(["match", src, dst, "-o", str(out), "-q", *extra]) == 0
+        docs[name] = json.loads(out.read_text())
+    # Matched feature by feature, every pair is two feature points ...
+    plain = docs["no-mirror"]
+    assert all(i in plain["source_features"] and j in plain["target_features"] for i, j in plain["pairs"])
+    # ... and the mirror step snaps some target ends to the vertices beside them (the README's example).
+    doc = docs["mirror"]
+    assert [12, 124] in doc["pairs"] and [48, 36] in doc["pairs"]
+    assert {122, 38} <= set(doc["target_features"]) and not {124, 36} & set(doc["target_features"])
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    assert ("(`star` into `heart` pairs target vertices 124 and 36, beside its features 122 and 38)") in readme
+    flat = " ".join(run("match", "--help")[1].split())
+    assert ('matched pairs, labelled p0, p1, ... in colour (their order in "pairs"), and the feature points no '
+            'pair sits on, labelled f0, f1, ... in grey') in flat
+
+
 def test_morph_json_contract(tmp_path):
     out = tmp_path / "f.json"
     assert main(["morph", example_path("star"), example_path("heart"), "-o", str(out), "--frames", "6", "-q"]) == 0

@@ -178,6 +178,37 @@ def test_features_labels_outside_the_shape(tmp_path):
     assert np.all(np.array([t.xyann for t in texts])[1] > 0)  # above right of (1, 1)
 
 
+def test_match_labels_tell_pair_numbers_from_feature_numbers(tmp_path):
+    # The star into the heart: pair 4 sits on source feature 8, and the mirror step puts
+    # target ends of pairs on vertices that are no detected feature.
+    import shapemorph
+
+    a, b = shapemorph.example_shape("star"), shapemorph.example_shape("heart")
+    corr = shapemorph.match_features(a, b)
+    P, Q = corr.source.points, corr.target.points
+    s_idx, t_idx, pairs = corr.source_features, corr.target_features, corr.pairs
+    assert pairs[4, 0] == s_idx[8] and not np.isin(pairs[:, 1], t_idx).all()
+    fig = match_figure(tmp_path / "m.png", P, Q, s_idx, t_idx, pairs)
+    src_xy, tgt_xy = D.side_by_side(P, Q)
+    texts = fig.axes[0].texts
+    shown = {}
+    for t in texts:
+        shown.setdefault(t.get_text(), []).append((t, np.array(t.xy)))
+    # Every pair label is "p" and its row in pairs, coloured, at both of its vertices.
+    for k, (i, j) in enumerate(pairs):
+        labels = shown[f"p{k}"]
+        np.testing.assert_allclose([at for _, at in labels], [src_xy[i], tgt_xy[j]])
+        assert all(t.get_color() == D.pair_colour(k) and t.get_fontweight() == "bold" for t, _ in labels)
+    # Every detection no pair sits on is "f" and its position in the features, grey italic, at its vertex.
+    lone = [(xy, f, idx[f]) for xy, idx, matched in ((src_xy, s_idx, pairs[:, 0]), (tgt_xy, t_idx, pairs[:, 1]))
+            for f in range(idx.size) if idx[f] not in matched]
+    assert len(lone) == len(texts) - 2 * len(pairs) and lone
+    for xy, f, vertex in lone:
+        assert any(np.allclose(at, xy[vertex]) and t.get_color() == D.UNMATCHED and t.get_fontstyle() == "italic"
+                   for t, at in shown[f"f{f}"])
+    assert set(shown) == {f"p{k}" for k in range(len(pairs))} | {f"f{f}" for _, f, _ in lone}
+
+
 def test_match_pair_line_colour_present(tmp_path):
     target = SQUARE * 2.0 + 5.0
     kw = dict(source_idx=np.arange(4), target_idx=np.arange(4))
@@ -205,9 +236,9 @@ def test_match_numbers_and_unmatched(tmp_path):
     )
     texts = fig.axes[0].texts
     bold = [(t.get_text(), t.get_color()) for t in texts if t.get_fontweight() == "bold"]
-    assert bold == [("0", D.pair_colour(0)), ("1", D.pair_colour(1))] * 2
+    assert bold == [("p0", D.pair_colour(0)), ("p1", D.pair_colour(1))] * 2
     grey = sorted(t.get_text() for t in texts if t.get_color() == D.UNMATCHED)
-    assert grey == ["1", "3"]  # positions of source vertices 6 and 18 in source_idx
+    assert grey == ["f1", "f3"]  # positions of source vertices 6 and 18 in source_idx
     # Same height after scaling, target to the right with a gap.
     src_line, tgt_line = fig.axes[0].lines[:2]
     s, t = src_line.get_xydata(), tgt_line.get_xydata()

@@ -24,7 +24,10 @@ def add_options(p: argparse.ArgumentParser) -> None:
     """The options of the command."""
     opt.two_inputs(p)
     p.add_argument("-o", "--output", metavar="OUT.json", help="write the JSON here instead of standard output")
-    p.add_argument("--figure", metavar="OUT.png", help="also draw both shapes with their matched feature points")
+    p.add_argument("--figure", metavar="OUT.png",
+                   help="also draw both shapes with their matched pairs, labelled p0, p1, ... in colour (their "
+                        "order in \"pairs\"), and the feature points no pair sits on, labelled f0, f1, ... in grey "
+                        "(their position in \"source_features\" / \"target_features\")")
     opt.input_options(p)
     opt.matching_options(p)
     opt.pin_options(p, chain=False)

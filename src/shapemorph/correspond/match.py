@@ -84,7 +84,14 @@ class Correspondence:
     source_features, target_features : ndarray of int
         Detected feature points (vertex indices of the validated contours).
     pairs : (K, 2) ndarray of int
-        Matched vertex indices ``(i, j)`` in order along the source.
+        Matched vertex indices ``(i, j)`` in order along the source: source
+        vertex ``i`` becomes target vertex ``j``, and the vertex alignment
+        holds these pairs together.  Most pair two detected feature points,
+        but a pair may sit on other vertices: where both outlines are their
+        own mirror image (``mirror``), the pairs averaged with their mirror
+        image are snapped to the nearest vertices; where the matching finds
+        fewer than 3 pairs (2 on open curves), one is added in the middle of
+        the longest stretch; and pins pair their own vertices.
     alignment : Alignment
         Aligned contours; ``alignment.anchors`` are the pairs' positions.
     matcher : str

@@ -14,7 +14,10 @@
      "pins": [{"name": ..., "source": [x, y], "target": [x, y], "row": r, ...}, ...]}
 
 Indices refer to the input contours' own vertex numbering; coordinates are
-in the inputs' own units and axes.  Keys are only ever added, never renamed.
+in the inputs' own units and axes.  ``pairs`` are the matched vertex pairs
+(:attr:`~shapemorph.correspond.match.Correspondence.pairs`), which need not
+be feature points: the mirror step, the completion of too few pairs and pins
+place some on other vertices.  Keys are only ever added, never renamed.
 """
 
 from __future__ import annotations

@@ -78,10 +78,14 @@ def match_figure(
     """Draw the feature correspondence between two shapes (Fig. 1(a)-(b)).
 
     Both shapes are scaled to a common height and placed side by side, the
-    target to the right.  Matched pairs share a number ``0..K-1`` (pair
-    order) and a colour, and are joined by a thin line of that colour.
-    Unmatched detections are hollow grey markers labelled, in small grey
-    italics, with their position in ``source_idx`` / ``target_idx``.
+    target to the right.  Matched pairs share a label ``p0..p{K-1}`` (their
+    row in ``pairs``) and a colour, and are joined by a thin line of that
+    colour.  Detected feature points no pair sits on are hollow grey markers
+    labelled, in small grey italics, ``f`` and their position in
+    ``source_idx`` / ``target_idx`` (``f3``: the fourth detection), so the
+    two numberings cannot be confused.  A pair may sit on a vertex that is
+    no detected feature point (see
+    :attr:`~shapemorph.correspond.match.Correspondence.pairs`).
 
     Parameters
     ----------
@@ -132,10 +136,10 @@ def match_figure(
     for xy, detected, matched in ((src_xy, s_idx, pr[:, 0]), (tgt_xy, t_idx, pr[:, 1])):
         lone = np.flatnonzero(~np.isin(detected, matched))
         dr.draw_numbered(
-            ax, xy, detected[lone], [str(f) for f in lone], [dr.UNMATCHED] * lone.size, closed,
+            ax, xy, detected[lone], [f"f{f}" for f in lone], [dr.UNMATCHED] * lone.size, closed,
             filled=False, size_pt=5.0, fontsize=7.0, weight="normal", style="italic",
         )
-        dr.draw_numbered(ax, xy, matched, [str(k) for k in range(matched.size)], colours, closed)
+        dr.draw_numbered(ax, xy, matched, [f"p{k}" for k in range(matched.size)], colours, closed)
     cv.fit_equal(ax, np.vstack([src_xy, tgt_xy]), margin_rel=0.08)
     if title:
         ax.set_title(title, fontsize=11, pad=12)

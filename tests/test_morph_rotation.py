@@ -217,9 +217,10 @@ def test_cli_rotation_none_holds_several_contours_and_their_pairs(tmp_path):
     assert np.abs(rotation_deg(F)).max() < 10.0  # was 100
     # The report allows the turn the frames' ends have, no other.
     line = next(ln for ln in err.splitlines() if ln.strip().startswith("spin"))
-    allowed = float(line.split("allowed 0 ..")[1].split()[0])
-    assert allowed == pytest.approx(rotation_deg(F)[-1], abs=0.01)
-    assert line.split()[1] == "0.0"
+    low, high = (float(v) for v in line.split("allowed ")[1].split()[0:3:2])  # "allowed LOW .. HIGH", to 0.1
+    end = rotation_deg(F)[-1]
+    assert (low, high) == (pytest.approx(min(0.0, end), abs=0.051), pytest.approx(max(0.0, end), abs=0.051))
+    assert line.split()[1] == "0"
     code, _, err = _cli(*args, "--rotation", "free")
     assert code == 0, err
     assert rotation_deg(_frames(out))[-1] == pytest.approx(100.0, abs=1.0)
@@ -238,4 +239,4 @@ def test_cli_rotation_none_holds_swapped_contours_upright(tmp_path):
         rows = np.array([f["contours"][k] for f in doc["frames"]])
         assert np.abs(rotation_deg(rows)).max() <= CONE
     line = next(ln for ln in err.splitlines() if ln.strip().startswith("spin"))
-    assert line.split()[1] == "0.0"  # was 164.3
+    assert line.split()[1] == "0"  # was 164.3

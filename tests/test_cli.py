@@ -1,6 +1,7 @@
 """The command line: JSON contracts, exit codes and one-line errors."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -39,6 +40,27 @@ def test_match_writes_the_documented_json(tmp_path):
         # indices refer to the input files' own vertices
         assert np.isclose(np.abs(a - S[i]).sum(1), 0).any()
         assert np.isclose(np.abs(b - T[j]).sum(1), 0).any()
+
+
+def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
+    src, dst = example_path("star"), example_path("heart")
+    docs = {}
+    for name, extra in (("mirror", []), ("no-mirror", ["--no-mirror"])):
+        out = tmp_path / f"{name}.json"
+        assert main(["match", src, dst, "-o", str(out), "-q", *extra]) == 0
+        docs[name] = json.loads(out.read_text())
+    # Matched feature by feature, every pair is two feature points ...
+    plain = docs["no-mirror"]
+    assert all(i in plain["source_features"] and j in plain["target_features"] for i, j in plain["pairs"])
+    # ... and the mirror step snaps some target ends to the vertices beside them (the README's example).
+    doc = docs["mirror"]
+    assert [12, 124] in doc["pairs"] and [48, 36] in doc["pairs"]
+    assert {122, 38} <= set(doc["target_features"]) and not {124, 36} & set(doc["target_features"])
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    assert ("(`star` into `heart` pairs target vertices 124 and 36, beside its features 122 and 38)") in readme
+    flat = " ".join(run("match", "--help")[1].split())
+    assert ('matched pairs, labelled p0, p1, ... in colour (their order in "pairs"), and the feature points no '
+            'pair sits on, labelled f0, f1, ... in grey') in flat
 
 
 def test_morph_json_contract(tmp_path):
@@ -145,6 +167,31 @@ def test_usage_errors_exit_2(args):
     assert "Traceback" not in stderr
 
 
+@pytest.mark.parametrize("args", [
+    ["morph", "star", "heart", "-o", "x.json", "--frames", "-3"],
+    ["morph", "star", "heart", "-o", "x.json", "--method", "straigt"],
+    ["morph", "star"],
+    ["match", "star", "heart", "--weigths", "1,0,0"],
+    ["frobnicate"],
+])
+def test_usage_errors_are_short_a_synopsis_the_error_and_where_the_options_are(args):
+    code, _, stderr = run(*args)
+    lines = stderr.strip().splitlines()
+    assert code == 2 and len(lines) == 3, stderr
+    command = args[0] if args[0] in ("morph", "match") else None
+    assert lines[0].startswith("usage: shapemorph " + (command or "[options] COMMAND"))
+    assert lines[1] == f"(shapemorph{' ' + command if command else ''} --help lists every option)"
+    assert lines[2].startswith(f"shapemorph{' ' + command if command else ''}: error: ")
+
+
+def test_a_misspelled_option_gets_the_nearest_real_one_suggested():
+    code, _, stderr = run("morph", "star", "heart", "-o", "x.json", "--frmes", "5")
+    assert code == 2
+    assert stderr.strip().splitlines()[-1] == (
+        "shapemorph morph: error: unrecognized arguments: --frmes 5 (did you mean --frames or --frame?)")
+    assert stderr.startswith("usage: shapemorph morph [options] SRC DST [NEXT ...] -o OUT\n")
+
+
 def test_unknown_output_extension_and_missing_folder(tmp_path):
     code, _, stderr = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "x.xyz")
     assert code == 1 and "x.xyz" in stderr
@@ -240,10 +287,31 @@ def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
 
 
 def test_report_prints_the_in_between_measures(tmp_path):
-    code, out, err = run("morph", example_path("star"), example_path("heart"), "-o", tmp_path / "m.json", "--report")
-    assert code == 0
-    for measure in ("spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"):
-        assert measure in err
+    from shapemorph.morph import REPORT_FRAMES
+
+    out = tmp_path / "m.json"
+    code, _, err = run("morph", example_path("star"), example_path("heart"), "-o", out, "--report", "--frames", "5",
+                       "-q")
+    assert code == 0, err
+    assert len(json.loads(out.read_text())["frames"]) == 5
+    head, *rows = err.splitlines()
+    # Its own sampling, said as such, whatever --frames writes.
+    assert REPORT_FRAMES == 41
+    assert head == ("the morph measured on 41 evenly spaced frames of its own, not the frames written; "
+                    "1 contour, 214 vertices")
+    m = shapemorph.morph(example_shape("star"), example_shape("heart"))
+    assert m.n_vertices == 214
+    table = dict((name, (value, detail)) for name, value, detail in
+                 (re.split(r"\s{2,}", r.strip(), maxsplit=2) for r in rows))
+    assert list(table) == ["spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"]
+    # No float noise, no backward ranges, "none" where there is nothing.
+    assert "e-" not in err and "-0.0" not in err
+    assert table["spin"] == ("0 deg", "rotation 0 .. 0 deg, allowed 0 .. 0")
+    assert table["crossing frames"] == ("0 of 39", "none in between")
+    assert table["folded triangles"] == ("0 of 12", "none in any frame")
+    flat = " ".join(run("morph", "--help")[1].split())
+    assert (f"to standard error, measured on {REPORT_FRAMES} evenly spaced frames of the morph's own, whatever "
+            "--frames, --duration or --easing write") in flat
 
 
 def test_each_svg_input_picks_its_own_element(tmp_path):
@@ -266,6 +334,17 @@ def test_a_missing_target_names_only_what_is_missing():
     code, _, err = run("morph", example_path("star"))
     assert code == 2
     assert "required: DST, -o/--output" in err and "NEXT" not in err.splitlines()[-1]
+
+
+def test_a_figure_without_matplotlib_fails_before_anything_is_written(tmp_path):
+    out, fig = tmp_path / "match.json", tmp_path / "match.png"
+    code = ("import sys; sys.modules['matplotlib'] = None; from shapemorph.cli import main; "
+            f"sys.exit(main(['match', 'star', 'heart', '-o', {str(out)!r}, '--figure', {str(fig)!r}]))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 1
+    assert r.stderr.strip() == ("shapemorph: error: Drawing figures needs the package 'matplotlib': "
+                                "install it with pip install 'shapemorph[figures]'")
+    assert not out.exists() and not fig.exists()
 
 
 # ---------------------------------------------------------------- what a newcomer meets first

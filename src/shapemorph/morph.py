@@ -47,7 +47,7 @@ from shapemorph.geometry.intersect import self_crossing
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
 from shapemorph.interpolate.appear import (
-    HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, unmatched_groups,
+    HASTE_PROBES, GroupRows, group_frames, group_rows, least_haste, placed_groups, resized_groups, unmatched_groups,
 )
 from shapemorph.interpolate.arap import FrameInterpolator
 from shapemorph.interpolate.baselines import IntrinsicContourInterpolator, linear_frames
@@ -62,9 +62,13 @@ from shapemorph.layout import FrameLayout, checked_times
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Paint, Shape, as_shape
 
-__all__ = ["CLOSINGS", "METHODS", "FrameLayout", "Morph", "checked_times", "morph"]
+__all__ = ["CLOSINGS", "DEFAULT_METHOD", "METHODS", "REPORT_FRAMES", "FrameLayout", "Morph", "checked_times", "morph"]
 
 METHODS = ("straight", "hierarchical", "intrinsic", "linear")
+#: The interpolation :func:`morph` uses when none is named.
+DEFAULT_METHOD = "straight"
+#: Frames :meth:`Morph.report` measures when not given times: evenly spaced, both ends included.
+REPORT_FRAMES = 41
 CLOSINGS = ("similarity", "paper")
 FRAMES = ("intrinsic", "rigid")
 
@@ -131,7 +135,7 @@ class Morph:
         source: Shape,
         target: Shape,
         *,
-        method: str = "straight",
+        method: str = DEFAULT_METHOD,
         closing: str = "similarity",
         params: MatchParams | None = None,
         contour_pairs: Sequence[tuple[int, int]] | None = None,
@@ -439,14 +443,15 @@ class Morph:
         Parameters
         ----------
         ts : (T,) array_like, optional
-            Times to measure at, both ends included (default 41 evenly spaced).
+            Times to measure at, both ends included (default :data:`REPORT_FRAMES`
+            evenly spaced, 41, whatever frames are written).
 
         Returns
         -------
         shapemorph.measures.MorphReport
             :func:`shapemorph.measures.format_report` prints it as a table.
         """
-        ts = np.linspace(0.0, 1.0, 41) if ts is None else checked_times(ts)
+        ts = np.linspace(0.0, 1.0, REPORT_FRAMES) if ts is None else checked_times(ts)
         layout = self._measure_layout()
         mesh = {}
         if self._frame is not None and self._mesh.triangles.size:
@@ -566,7 +571,20 @@ class Morph:
             for k in alone:
                 fit[lay.splits[k] : lay.splits[k + 1]] = False
             self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, fit)
-        return self._straight_paths(ts)
+        frames = self._straight_paths(ts)
+        if self._groups:
+            frames = resized_groups(frames, ts, self._group_rows, self._straight_paths.scale, self._growth)
+        return frames
+
+    @property
+    def _growth(self) -> float:
+        """How much the whole drawing grows from source to target: the ratio of their bounding-box diagonals.
+
+        The most a contour with no partner may grow with on the straight
+        paths, whose size follows the matched contours alone.
+        """
+        d0, d1 = self.source_shape.diagonal, self.target_shape.diagonal
+        return d1 / d0 if d0 > 0.0 and d1 > 0.0 and np.isfinite(d1 / d0) else self.contours.similarity.scale
 
     def _crosses_uncurled(self, frame: np.ndarray) -> bool:
         """:meth:`_crosses` once the frame's small loops are cut (noting that some were)."""
@@ -722,7 +740,7 @@ def morph(
     source: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     target: "Shape | Contour | ArrayLike | Sequence[ArrayLike]",
     *,
-    method: str = "straight",
+    method: str = DEFAULT_METHOD,
     closing: str = "similarity",
     closed: bool = True,
     contour_pairs: Sequence[tuple[int, int]] | None = None,

@@ -84,7 +84,14 @@ class Correspondence:
     source_features, target_features : ndarray of int
         Detected feature points (vertex indices of the validated contours).
     pairs : (K, 2) ndarray of int
-        Matched vertex indices ``(i, j)`` in order along the source.
+        Matched vertex indices ``(i, j)`` in order along the source: source
+        vertex ``i`` becomes target vertex ``j``, and the vertex alignment
+        holds these pairs together.  Most pair two detected feature points,
+        but a pair may sit on other vertices: where both outlines are their
+        own mirror image (``mirror``), the pairs averaged with their mirror
+        image are snapped to the nearest vertices; where the matching finds
+        fewer than 3 pairs (2 on open curves), one is added in the middle of
+        the longest stretch; and pins pair their own vertices.
     alignment : Alignment
         Aligned contours; ``alignment.anchors`` are the pairs' positions.
     matcher : str
@@ -301,8 +308,11 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
 
     The pins join the feature points (the features between them and their
     neighbours enter the costs); the default matcher's prior predicts along
-    the pins instead of the global alignment, and its orientation term is
-    measured from the global fit's rotation at the pins' mean offset.
+    the pins near them and, farther than ``PIN_REACH`` from every pin, by the
+    global fit's reading nearest to the pins' mean offset (so that a pin
+    where the matcher was already right leaves the rest alone); its
+    orientation term is measured from the global fit's rotation at the pins'
+    mean offset.
     """
     closed = src.closed
     if not closed:  # the ends of open curves are pins too
@@ -324,6 +334,11 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
         prior = None
     else:
         prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
+        if closed:
+            # The reading that agrees with the pins also predicts the stretches far from them.
+            shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
+            reading = prior.reading_near(shift / (2 * np.pi))
+            predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed, reading)
         dev = _param_deviation(vp2[idx2], predict(vp1[idx1]), closed)
         penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
         seg1, seg2 = segment_of(idx1.size, rows, closed), segment_of(idx2.size, cols, closed)
@@ -332,7 +347,6 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
         need[rows, cols] = True
         theta = prior.rotation_rad
         if closed:
-            shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
             theta = float(prior.rotations_rad[int(round(shift / (2 * np.pi) * prior.residuals.size)) % prior.residuals.size])
             if params.rotation == "none":  # the fit at the pins' offset, held upright
                 theta = float(np.angle(held_rotation(theta)))

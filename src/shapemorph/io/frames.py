@@ -64,8 +64,8 @@ class FrameScan:
     reverse: tuple[bool, ...]
     paint_class: tuple[int, ...]
     times: np.ndarray
-    points: tuple[bool, ...] = ()
-    point_size: float = 0.0
+    points: tuple[bool, ...]
+    point_size: float
 
     def is_point(self, contour: np.ndarray) -> bool:
         """Whether ``contour`` (of one of the frames) has shrunk to a point, and so is not drawn.

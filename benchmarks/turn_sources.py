@@ -1,7 +1,8 @@
 """Where the turn of a default morph between two upright outlines comes from.
 
 For every real pair (``BENCH/real``, two different outlines drawn in the
-same orientation) the script prints the rotation of the global prior's
+same orientation), on its outer contours (contour 0, as the in-between
+benchmark measures them), the script prints the rotation of the global prior's
 reading (``correspond/prior.py``), the rotation the finished correspondence
 fixes between the two ends, and the morph's spin as
 :func:`shapemorph.measures.spin_deg` counts it (vertex by vertex, through
@@ -31,7 +32,7 @@ import numpy as np
 
 import shapemorph
 from shapemorph.correspond.prior import UPRIGHT_CONE_DEG, global_alignment
-from shapemorph.measures import spin_deg
+from shapemorph.measures import end_turn_deg, spin_deg
 
 HERE = Path(__file__).resolve().parent
 
@@ -40,17 +41,14 @@ def _first(path: Path) -> np.ndarray:
     return np.asarray(json.loads(path.read_text())["contours"][0], float)
 
 
-def correspondence_turn_deg(P: np.ndarray, Q: np.ndarray, by_length: bool) -> float:
+def length_weighted_turn_deg(P: np.ndarray, Q: np.ndarray) -> float:
     """The least-squares rotation taking the closed outline ``P`` onto ``Q`` (vertex k to vertex k), degrees.
 
-    ``by_length``: each vertex weighted by half its two edges at both ends
-    (the outline it stands for); otherwise every vertex counts once.
+    Each vertex weighted by half its two edges at both ends (the outline it
+    stands for); :func:`shapemorph.measures.end_turn_deg` counts every vertex once.
     """
-    if by_length:
-        edges = np.hypot(*(np.roll(P, -1, 0) - P).T) + np.hypot(*(np.roll(Q, -1, 0) - Q).T)
-        w = 0.5 * (edges + np.roll(edges, 1))
-    else:
-        w = np.ones(len(P))
+    edges = np.hypot(*(np.roll(P, -1, 0) - P).T) + np.hypot(*(np.roll(Q, -1, 0) - Q).T)
+    w = 0.5 * (edges + np.roll(edges, 1))
     p = P - np.average(P, axis=0, weights=w)
     q = Q - np.average(Q, axis=0, weights=w)
     cross = float(np.sum(w * (p[:, 0] * q[:, 1] - p[:, 1] * q[:, 0])))
@@ -67,8 +65,8 @@ def measure(pair: Path, n_frames: int = 41) -> dict:
     return {
         "prior_deg": float(np.degrees(prior.rotation_rad)),
         "prior_upright": bool(prior.upright),
-        "by_length_deg": correspondence_turn_deg(P, Q, by_length=True),
-        "by_vertex_deg": correspondence_turn_deg(P, Q, by_length=False),
+        "by_length_deg": length_weighted_turn_deg(P, Q),
+        "by_vertex_deg": end_turn_deg(P, Q),
         "spin_deg": spin_deg(frames),
     }
 

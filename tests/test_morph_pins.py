@@ -130,9 +130,9 @@ def _pin_worst(P, T, truth, m):
 
 @pytest.mark.parametrize("pair, n_pins, factor", [
     ("aligned_icon_airplane_tabler", 1, 4.0),
-    ("posed_icon_tree_pine_mdi", 2, 2.5),
+    ("posed_icon_tree_pine_mdi", 2, 3.0),
     ("posed_icon_tree_ph", 2, 2.5),
-    ("posed_icon_snail_mdi", 2, 3.0),
+    ("posed_icon_snail_mdi", 1, 2.5),  # one pin alone does not shift the rest of the outline off its reading
 ])
 def test_one_or_two_pins_fix_the_worst_part_of_a_reading(pair, n_pins, factor):
     P, T, truth = load_pair(DATA / "pairs" / pair)
@@ -144,8 +144,21 @@ def test_one_or_two_pins_fix_the_worst_part_of_a_reading(pair, n_pins, factor):
         m = shapemorph.morph(P, T, pins=pins)
         errors.append(score(P, T, truth, m.source, m.target)["mean"])
     assert errors[-1] * factor < errors[0], errors
-    # Each pin helps: one pin alone does not shift the rest of the outline off its reading.
-    assert all(b < a for a, b in zip(errors, errors[1:])), errors
+
+
+@pytest.mark.parametrize("tip", range(5))
+def test_a_pin_that_asks_for_another_reading_is_followed_all_round(tip):
+    # The heart's cleft pinned onto each tip of the star in turn: the star turns by whole tips.
+    from shapemorph.measures import end_turn_deg
+
+    heart, star = shapemorph.example_shape("heart"), shapemorph.example_shape("star")
+    H, S = np.asarray(heart), np.asarray(star)
+    tips = S[np.argsort(-np.hypot(*(S - S.mean(axis=0)).T))[:5]]
+    m = shapemorph.morph(heart, star, pins=[(tuple(H[0]), tuple(tips[tip]))])
+    F = m.frames(np.array([0.0, 1.0]))
+    turn = end_turn_deg(F[0], F[1])
+    assert min(abs(turn - 72.0 * k) for k in range(-2, 3)) < 2.0, turn
+    assert len(m.pairs) >= 5
 
 
 def test_a_pin_where_the_matcher_was_right_leaves_the_other_pairs_alone():

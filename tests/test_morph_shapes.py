@@ -404,25 +404,24 @@ def test_several_contours_far_from_unit_size(scale):
 
 
 def test_a_part_with_no_partner_keeps_in_proportion_with_the_whole_shape_on_straight_paths():
-    # A clock face: its circle has no partner once the hands (an open line) become a long wave,
-    # so the matched rows grow about ten times while the whole shape grows about three times.
-    hands = np.array([[12.0, 6.0], [12.0, 12.0], [16.0, 14.0]])
+    # A clock face whose hands, off to one side, become a long wave: the circle has no partner,
+    # and the matched rows (the three points of the hands) grow ten times, the whole shape not.
+    hands = np.array([[60.0, 6.0], [60.0, 12.0], [64.0, 14.0]])
     src = as_shape([circle(10.0, (12.0, 12.0), n=96), hands], closed=[True, False])
-    x = np.linspace(10.0, 90.0, 60)
-    tgt = as_shape([np.c_[x, 50.0 + 20.0 * np.sin((x - 10.0) / 80.0 * 2.0 * np.pi)]], closed=[False])
+    x = np.linspace(40.0, 120.0, 60)
+    tgt = as_shape([np.c_[x, 12.0 + 20.0 * np.sin((x - 40.0) / 80.0 * 2.0 * np.pi)]], closed=[False])
     m = morph(src, tgt)
     assert m.contour_pairs == [(0, -1), (1, 0)]
+    assert m.haste_power == 1 and m.untangle_weight == 0.0  # nothing else shrinks it: the frames show the law
     ts = np.linspace(0.0, 1.0, 21)
     a, b = m.layout.splits[0], m.layout.splits[1]
+
     def size(F):  # RMS radius of the circle's vertices, whatever it has turned by
         C = F[:, a:b] - F[:, a:b].mean(axis=1, keepdims=True)
         return np.sqrt((C**2).sum(axis=2).mean(axis=1))
 
-    S = m.target_shape.diagonal / m.source_shape.diagonal  # the whole drawing grows about 3.5 times
-    assert 3.0 < S < 4.0
-    r0 = size(m.frames(ts[:1]))[0]
-    np.testing.assert_allclose(size(m._straight(ts)), r0 * (1.0 - ts) * ((1.0 - ts) + ts * S), rtol=1e-9, atol=1e-12)
-    # As shown: never larger than that law's largest size (hastening only shrinks it sooner).
+    S = m.contours.similarity.scale
+    assert S < 2.0
     shown = size(m.frames(ts))
-    assert shown[-1] == 0.0
-    assert shown.max() <= r0 * max(1.0, S**2 / (4.0 * (S - 1.0))) * (1.0 + 1e-9)
+    np.testing.assert_allclose(shown, shown[0] * (1.0 - ts) * ((1.0 - ts) + ts * S), rtol=1e-9, atol=1e-12)
+    assert shown.max() <= shown[0] * max(1.0, S**2 / (4.0 * (S - 1.0))) * (1.0 + 1e-9)  # no balloon

@@ -573,18 +573,8 @@ class Morph:
             self._straight_paths = StraightPaths(*self._ends, self.contours.similarity.rotation_rad, centres, fit)
         frames = self._straight_paths(ts)
         if self._groups:
-            frames = resized_groups(frames, ts, self._group_rows, self._straight_paths.scale, self._growth)
+            frames = resized_groups(frames, ts, self._group_rows, self._straight_paths.scale, self.contours.similarity.scale)
         return frames
-
-    @property
-    def _growth(self) -> float:
-        """How much the whole drawing grows from source to target: the ratio of their bounding-box diagonals.
-
-        The most a contour with no partner may grow with on the straight
-        paths, whose size follows the matched contours alone.
-        """
-        d0, d1 = self.source_shape.diagonal, self.target_shape.diagonal
-        return d1 / d0 if d0 > 0.0 and d1 > 0.0 and np.isfinite(d1 / d0) else self.contours.similarity.scale
 
     def _crosses_uncurled(self, frame: np.ndarray) -> bool:
         """:meth:`_crosses` once the frame's small loops are cut (noting that some were)."""

@@ -134,11 +134,13 @@ def test_turn_sources_quick(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = [line.strip(" |").split(" | ") for line in proc.stdout.splitlines() if line.startswith("| glyph")]
     assert len(rows) == 3, proc.stdout
-    for name, reading, by_length, by_vertex, spin in rows:
-        assert reading.endswith(("(upright)", "(turned)"))
-        # The last frame is the target: the spin is at least the turn the correspondence fixes.
-        assert float(spin) >= abs(float(by_vertex)) - 0.05, (name, spin, by_vertex)
-        assert abs(float(by_length)) < 90.0
+    got = {name: (reading, float(by_length), float(by_vertex), float(spin)) for name, reading, by_length, by_vertex, spin in rows}
+    # B into 8: read upright, and neither the matching nor the straight paths turn it.
+    reading, by_length, by_vertex, spin = got["glyph_B_dejavusans__glyph_eight_dejavusans"]
+    assert reading.endswith("(upright)") and max(abs(by_length), abs(by_vertex), spin) < 3.0, got
+    for reading, by_length, by_vertex, spin in got.values():
+        # Straight paths turn steadily: the spin is the turn the correspondence fixes, and no more.
+        assert abs(spin - abs(by_vertex)) < 0.05, got
 
 
 def test_speed_quick(tmp_path):

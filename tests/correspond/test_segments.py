@@ -39,17 +39,11 @@ def test_a_single_pin_bends_the_reading_near_itself_and_leaves_the_far_side_to_i
     np.testing.assert_allclose(_cyclic_gap(f(np.array([half])), want), 0.0, atol=1e-12)
 
 
-def test_pins_spread_round_the_outline_leave_the_reading_out():
-    a, b = np.array([0.1, 0.4, 0.7]), np.array([0.3, 0.55, 0.95])
-    np.testing.assert_array_equal(pin_prediction(a, b, True, 0.4)(np.linspace(0, 1, 33)),
-                                  pin_prediction(a, b, True)(np.linspace(0, 1, 33)))
-
-
-def test_two_close_pins_leave_the_long_stretch_between_them_to_the_reading():
-    f = pin_prediction(np.array([0.1, 0.2]), np.array([0.32, 0.41]), True, 0.2)
-    u = np.linspace(0.2 + PIN_REACH, 1.1 - PIN_REACH, 17)
-    np.testing.assert_allclose(_cyclic_gap(f(u), np.mod(u + 0.2, 1.0)), 0.0, atol=1e-12)
-    np.testing.assert_allclose(f(np.array([0.15])), [0.365])  # between the two pins, as before
+@pytest.mark.parametrize("a, b", [([0.1, 0.4, 0.7], [0.3, 0.55, 0.95]), ([0.1, 0.2], [0.32, 0.41])])
+def test_two_or_more_pins_are_interpolated_between_themselves_reading_or_not(a, b):
+    a, b = np.array(a), np.array(b)
+    u = np.linspace(0, 1, 33)
+    np.testing.assert_array_equal(pin_prediction(a, b, True, 0.2)(u), pin_prediction(a, b, True)(u))
 
 
 def test_a_reading_that_would_break_the_pins_order_is_not_used():

@@ -90,8 +90,8 @@ class Correspondence:
         but a pair may sit on other vertices: where both outlines are their
         own mirror image (``mirror``), the pairs averaged with their mirror
         image are snapped to the nearest vertices; where the matching finds
-        fewer than 3 pairs (2 on open curves), one is added in the middle of
-        the longest stretch; and pins pair their own vertices.
+        fewer than 3 pairs (2 on open curves), pairs are added in the middle
+        of the longest stretch until there are; and pins pair their own vertices.
     alignment : Alignment
         Aligned contours; ``alignment.anchors`` are the pairs' positions.
     matcher : str
@@ -308,11 +308,11 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
 
     The pins join the feature points (the features between them and their
     neighbours enter the costs); the default matcher's prior predicts along
-    the pins near them and, farther than ``PIN_REACH`` from every pin, by the
-    global fit's reading nearest to the pins' mean offset (so that a pin
-    where the matcher was already right leaves the rest alone); its
-    orientation term is measured from the global fit's rotation at the pins'
-    mean offset.
+    the pins; a single pin on a closed contour, farther than ``PIN_REACH``
+    from it, predicts by the global fit's reading within 5% of the perimeter
+    of its offset, if there is one (so that a pin where the matcher was
+    already right leaves the rest alone); the orientation term is measured
+    from the global fit's rotation at the pins' mean offset.
     """
     closed = src.closed
     if not closed:  # the ends of open curves are pins too
@@ -322,7 +322,6 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
     idx1, idx2 = np.union1d(idx1, pinned[:, 0]), np.union1d(idx2, pinned[:, 1])
     rows, cols = np.searchsorted(idx1, pinned[:, 0]), np.searchsorted(idx2, pinned[:, 1])
     vp1, vp2 = vertex_params(P, closed), vertex_params(Q, closed)
-    predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed)
     if params.matcher == "paper":
         cost = correspondence_cost(P, idx1, Q, idx2, params.weights, closed)
 
@@ -332,13 +331,15 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
             return kept[((kept > 0) & (kept < last)).all(axis=1)]
 
         prior = None
+        predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed)
     else:
         prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
+        reading = None
         if closed:
-            # The reading that agrees with the pins also predicts the stretches far from them.
+            # A reading that agrees with the pins also predicts the stretches far from them.
             shift = np.angle(np.mean(np.exp(2j * np.pi * (vp2[pinned[:, 1]] - vp1[pinned[:, 0]]))))
             reading = prior.reading_near(shift / (2 * np.pi))
-            predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed, reading)
+        predict = pin_prediction(vp1[pinned[:, 0]], vp2[pinned[:, 1]], closed, reading)
         dev = _param_deviation(vp2[idx2], predict(vp1[idx1]), closed)
         penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
         seg1, seg2 = segment_of(idx1.size, rows, closed), segment_of(idx2.size, cols, closed)

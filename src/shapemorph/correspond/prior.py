@@ -113,19 +113,22 @@ class GlobalAlignment:
         """Predicted target parameter of source parameters ``u``."""
         return np.mod(np.asarray(u, dtype=np.float64) + self.offset, 1.0)
 
-    def reading_near(self, offset: float) -> float:
-        """The offset of the free fit's local minimum (a reading) nearest to ``offset``, cyclically.
+    def reading_near(self, offset: float, within: float = 0.05) -> float | None:
+        """The reading (a local minimum of the free fit, or the chosen one) nearest to ``offset``, cyclically.
 
-        The chosen reading itself where it is that one: pins that agree with
-        it up to the outline's own stretching keep it.
+        None if none lies within ``within`` (a fraction of the perimeter):
+        pins that ask for a reading the fit does not offer (a star pinned by
+        one tip onto a heart) are then followed on their own.  The chosen
+        reading wins over the sampled minimum it was refined from.
         """
         r = self.residuals
         n = r.size
         minima = np.flatnonzero((r <= np.roll(r, 1)) & (r <= np.roll(r, -1))) / n
         candidates = np.append(minima, self.offset)
         gap = np.abs(np.mod(candidates - offset + 0.5, 1.0) - 0.5)
-        # The chosen reading wins a tie with the sampled minimum it was refined from.
         best = int(np.argmin(gap - 1e-9 * (np.arange(candidates.size) == candidates.size - 1)))
+        if gap[best] > within:
+            return None
         if best < minima.size and abs(np.mod(minima[best] - self.offset + 0.5, 1.0) - 0.5) <= 1.0 / n:
             return float(self.offset)
         return float(candidates[best])

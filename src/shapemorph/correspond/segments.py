@@ -29,13 +29,14 @@ def pin_prediction(
     """Target parameter predicted for a source parameter: piecewise linear through the pins ``a_k -> b_k``.
 
     ``a``, ``b`` are the pins' normalised arc-length parameters on the source
-    and the target, in the same cyclic order (validated by the caller).  On a
-    closed contour, ``reading`` (a whole-outline offset agreeing with the
-    pins: target parameter ``u + reading``) predicts the stretches farther
-    than :data:`PIN_REACH` from every pin: a pin is a local statement, which
-    bends the prediction near itself and leaves the far side of the outline
-    to the reading (one pin alone would otherwise shift the whole outline by
-    its own offset).  Without it, one pin gives the shift ``u + b_0 - a_0``.
+    and the target, in the same cyclic order (validated by the caller).  A
+    single pin on a closed contour gives the shift ``u + b_0 - a_0``, unless
+    ``reading`` is given (a whole-outline offset close to the pin's: target
+    parameter ``u + reading``): farther than :data:`PIN_REACH` from the pin
+    the prediction is then the reading's, so that the pin bends it near
+    itself and leaves the far side of the outline to the reading instead of
+    shifting the whole outline by its own offset.  Two or more pins are
+    interpolated between themselves.
     """
     order = np.argsort(a, kind="stable")
     a, b = np.asarray(a, dtype=np.float64)[order], np.asarray(b, dtype=np.float64)[order]
@@ -43,7 +44,7 @@ def pin_prediction(
         return lambda u: np.interp(u, a, b)
     b = b[0] + np.mod(b - b[0], 1.0)
     b[1:] = np.where(b[1:] <= b[0], b[1:] + 1.0, b[1:])
-    if reading is not None:
+    if reading is not None and a.size == 1:
         a, b = _with_reading(a, b, float(reading))
     a_ext, b_ext = np.concatenate([a - 1.0, a, a + 1.0]), np.concatenate([b - 1.0, b, b + 1.0])
     return lambda u: np.mod(np.interp(np.mod(u, 1.0), a_ext, b_ext), 1.0)

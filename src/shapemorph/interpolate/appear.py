@@ -220,13 +220,13 @@ def placed_groups(frames: np.ndarray, ts: np.ndarray, groups: Sequence[GroupRows
 def resized_groups(
     frames: np.ndarray, ts: np.ndarray, groups: Sequence[GroupRows], scale_in_frames: float, scale: float
 ) -> np.ndarray:
-    """Frames whose groups grow no more than the whole drawing does, ``scale`` from end to end.
+    """Frames whose groups grow no more than with the whole-shape similarity's ``scale``, as :func:`group_frames`.
 
     In ``frames`` each group shrinks (grows) linearly in t while the frame it
     rides in grows from 1 to ``scale_in_frames`` (as straight paths do with
     the size of the matched contours alone, which can exceed the whole
-    drawing's many times: the hands of a clock face becoming a long line,
-    which would balloon the vanishing face).  Where that law,
+    shape's many times: a small square becoming a large one beside a
+    vanishing disc would balloon the disc).  Where that law,
     ``(1 - t) ((1 - t) + t scale_in_frames)`` (``t (t + (1 - t) /
     scale_in_frames)`` for a group that appears), is larger than the same
     law with ``scale``, the group is scaled about its vertex mean down to

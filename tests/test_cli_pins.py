@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -78,6 +80,14 @@ def test_a_chain_from_the_command_line(files):
     assert main(["morph", a, b, c, "-o", str(tmp / "chain.svg"), "-q"]) == 0
     assert main(["morph", a, b, "-o", str(out), "--key-times", "0,1"]) == 2
     assert main(["morph", a, b, c, "-o", str(out), "--key-times", "0,0.5", "-q"]) == 1
+
+
+def test_bad_key_times_are_named_by_their_option(tmp_path):
+    for times, said in (("0,0.5", "--key-times: expected 3 times (one per key), got 2"),
+                        ("0,0.7,0.5", "--key-times must rise strictly from 0 to 1; got 0, 0.7, 0.5")):
+        r = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", "star", "heart", "star",
+                            "-o", str(tmp_path / "c.json"), "--key-times", times], capture_output=True, text=True)
+        assert r.returncode == 1 and r.stderr.strip() == f"shapemorph: error: {said}", r.stderr
 
 
 def test_svg_pin_circles_pair_across_files(tmp_path):

@@ -148,8 +148,13 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     options = dict(method=args.method, closing=args.closing, size_correction=args.size_correction,
                    frame=args.frame, **match_options(args))
     if chain:
-        m = call_reporting(reporter, shapemorph.sequence, shapes, key_times=args.key_times, timing=args.timing,
-                           pins=pins, **options)
+        try:
+            m = call_reporting(reporter, shapemorph.sequence, shapes, key_times=args.key_times, timing=args.timing,
+                               pins=pins, **options)
+        except ValueError as exc:  # the library names its keyword; here it is the option
+            if str(exc).startswith("key_times"):
+                raise Failure("--key-times" + str(exc)[len("key_times"):]) from None
+            raise
     else:
         m = call_reporting(reporter, shapemorph.morph, src, dst, pins=pins.get(0),
                            contour_pairs=contour_pairs_of(args, src, dst), **options)

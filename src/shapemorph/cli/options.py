@@ -6,6 +6,8 @@ import argparse
 
 import shapemorph.io
 from shapemorph.cli import arguments as arg
+from shapemorph.correspond.prior import ROTATION_MODES
+from shapemorph.params import MatchParams
 
 __all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES",
            "common_options", "detection_options", "input_options", "matching_options", "pair_options",
@@ -99,7 +101,7 @@ def matching_options(p: argparse.ArgumentParser) -> None:
                    help="'default' (robust: global prior, skips) or 'paper' (Yang & Feng 2009 as published)")
     g.add_argument("--weights", type=arg.weights, default=(1.0, 0.0, 0.0), metavar="WV,WR,WS",
                    help="weights of appearance, orientation and size in the matching cost (default: 1,0,0)")
-    g.add_argument("--rotation", choices=["auto", "none", "free"], default="auto",
+    g.add_argument("--rotation", choices=list(ROTATION_MODES), default=MatchParams().rotation,
                    help="which reading of the target the matching takes, for every contour, for the contour "
                         "pairing and for the whole shape's turn: 'auto' (default: upright unless the target "
                         "clearly is a turned copy), 'none' (never more than a small turn) or 'free' "

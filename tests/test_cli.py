@@ -428,3 +428,14 @@ def test_an_element_counted_from_0_says_that_counting_starts_at_1(tmp_path):
     assert err == (f"shapemorph: error: {drawing}: has no element 'ellipse:0': TAG:N counts from 1, ellipse:1 is "
                    "the first <ellipse>; ids: none\n")
     assert main(["morph", f"{drawing}#ellipse:1", "heart", "-o", str(tmp_path / "x.json"), "-q"]) == 0
+
+
+def test_the_parser_alone_names_the_command_of_a_misspelled_option(capsys):
+    from shapemorph.cli import build_parser
+
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args(["morph", "star", "heart", "-o", "x.json", "--frmes", "3"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("usage: shapemorph morph ") and "did you mean --frames" in err
+

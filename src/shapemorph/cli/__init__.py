@@ -41,6 +41,11 @@ class _Parser(argparse.ArgumentParser):
     commands: dict[str, argparse.ArgumentParser] = {}
     argv: list[str] = []
 
+    def parse_known_args(self, args=None, namespace=None):  # noqa: ANN001, ANN201 - argparse's signature
+        if self.commands:  # the words given, so that an error can name the command they are for
+            self.argv = list(sys.argv[1:] if args is None else args)
+        return super().parse_known_args(args, namespace)
+
     def error(self, message: str):  # noqa: ANN201 - argparse's signature
         target = self
         if self.commands:  # the top-level parser reports what a command left over
@@ -130,7 +135,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def _main(argv: list[str] | None) -> int:
     parser = build_parser()
-    parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:
         args = parser.parse_args(argv)
     except SystemExit:  # --help, --version or a usage error: what argparse printed goes out now

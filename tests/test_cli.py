@@ -43,7 +43,7 @@ def test_match_writes_the_documented_json(tmp_path):
 
 
 def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
-    src, dst = example_path("star"), example_path("heart")
+    src, dst = example_path("heart"), example_path("person_arms_up")
     docs = {}
     for name, extra in (("mirror", []), ("no-mirror", ["--no-mirror"])):
         out = tmp_path / f"{name}.json"
@@ -52,12 +52,13 @@ def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(
     # Matched feature by feature, every pair is two feature points ...
     plain = docs["no-mirror"]
     assert all(i in plain["source_features"] and j in plain["target_features"] for i, j in plain["pairs"])
-    # ... and the mirror step snaps some target ends to the vertices beside them (the README's example).
+    # ... and the mirror step puts some target ends between feature points (the README's example).
     doc = docs["mirror"]
-    assert [12, 124] in doc["pairs"] and [48, 36] in doc["pairs"]
-    assert {122, 38} <= set(doc["target_features"]) and not {124, 36} & set(doc["target_features"])
+    assert [21, 79] in doc["pairs"] and [21, 88] in plain["pairs"]
+    assert {70, 88} <= set(doc["target_features"]) and 79 not in doc["target_features"]
     readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
-    assert ("(`star` into `heart` pairs target vertices 124 and 36, beside its features 122 and 38)") in readme
+    assert ("(`heart` into `person_arms_up` pairs the heart's vertex 21 with the figure's vertex 79, "
+            "between its features 70 and 88)") in readme
     flat = " ".join(run("match", "--help")[1].split())
     assert ('matched pairs, labelled p0, p1, ... in colour (their order in "pairs"), and the feature points no '
             'pair sits on, labelled f0, f1, ... in grey') in flat
@@ -265,8 +266,8 @@ def test_self_crossing_contour_of_a_several_contour_input_is_refused_or_repaired
 def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
     import shapemorph
 
-    src, dst = example_path("star"), example_path("heart")
-    S, T = example_shape("star"), example_shape("heart")
+    src, dst = example_path("heart"), example_path("person_arms_up")
+    S, T = example_shape("heart"), example_shape("person_arms_up")
     ts = np.linspace(0, 1, 5)
     cases = [
         ([], {}),
@@ -280,8 +281,8 @@ def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
         assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "-q", *flags]) == 0
         got = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
         np.testing.assert_allclose(got, shapemorph.morph(S, T, **kw).frames(ts), atol=1e-9)
-    # The star and the heart are both symmetric: --no-mirror makes a difference.
-    assert shapemorph.morph(S, T).n_vertices != shapemorph.morph(S, T, mirror=False).n_vertices
+    # The heart and the figure are both symmetric: --no-mirror makes a difference.
+    assert not np.array_equal(shapemorph.morph(S, T).pairs, shapemorph.morph(S, T, mirror=False).pairs)
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--rotation", "sideways")[0] == 2
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--frame", "soft")[0] == 2
 

@@ -38,7 +38,7 @@ from numpy.typing import ArrayLike
 
 from shapemorph import measures
 from shapemorph.correspond.contours import ContourCorrespondence, ContourMatchParams, ContourPair, match_contours
-from shapemorph.correspond.match import Correspondence, match_features
+from shapemorph.correspond.match import Correspondence, match_features, prior_width
 from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.errors import MatchingError
@@ -817,9 +817,48 @@ def morph(
         raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     src = as_shape(source, closed=closed, name="source")
     tgt = as_shape(target, closed=closed, name="target")
-    return Morph(
-        src, tgt, method=method, closing=closing, params=match_params(params, **match_options),
-        contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
-        frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction, pins=pins,
-        frame=frame,
+    params = match_params(params, **match_options)
+
+    def build(params: MatchParams) -> Morph:
+        return Morph(
+            src, tgt, method=method, closing=closing, params=params,
+            contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
+            frame_spacing_rel=frame_spacing_rel, link_weight=link_weight, size_correction=size_correction, pins=pins,
+            frame=frame,
+        )
+
+    return _parts_kept_apart(build(params), params, build)
+
+
+# In-between times at which a morph whose prior was widened is checked for parts that meet.
+_PARTS_PROBES = 21
+
+
+def _parts_meeting(m: Morph, ts: np.ndarray) -> int:
+    """How many frames at ``ts`` have a contour meeting another one or a hole outside its parent."""
+    lay = m.layout
+    every = range(lay.n_contours)
+    return sum(members_meet(f, lay.splits, lay.closed, lay.parents, every) for f in m.frames(ts))
+
+
+def _parts_kept_apart(m: Morph, params: MatchParams, build) -> Morph:
+    """``m``, or the morph matched with the prior at ``prior_sigma`` if that keeps its parts apart where ``m``'s meet.
+
+    The prior widened for outlines its reading fits poorly (``misfit_sigma``)
+    pairs more of what two different outlines share, but on a shape of
+    several contours the new pairs can carry a hole out of its parent on
+    the way (a butterfly's wing spot crossing its outline); then the
+    tighter matching is taken if fewer of its frames (of 21) let parts meet.
+    """
+    widened = any(
+        c is not None and c.prior is not None and prior_width(params, c.prior) > params.prior_sigma
+        for c in m.correspondences
     )
+    if m.n_contours < 2 or not widened:
+        return m
+    probe = np.linspace(0.0, 1.0, _PARTS_PROBES + 2)[1:-1]
+    meeting = _parts_meeting(m, probe)
+    if meeting == 0:
+        return m
+    tight = build(replace(params, misfit_sigma=0.0))
+    return tight if _parts_meeting(tight, probe) < meeting else m

@@ -72,13 +72,21 @@ class MatchParams:
     matcher : {"default", "paper"}
         ``"paper"`` is the published method transcribed exactly; ``"default"``
         keeps its metric and DP and adds a global prior (see
-        :mod:`shapemorph.correspond.robust`).
+        :mod:`shapemorph.correspond.match`).
     detection : DetectionParams
     prior_sigma : float
         Default matcher: how far (as a fraction of the perimeter) a pair may
         stray from the global alignment's prediction before the prior
         penalty ``prior_weight * (deviation / prior_sigma)**2`` reaches
-        ``prior_weight``.
+        ``prior_weight``; wider where the whole-outline reading fits poorly
+        (``misfit_sigma``).
+    misfit_sigma : float
+        Default matcher: how the prior widens for two outlines its reading
+        fits poorly: ``prior_sigma`` grows to ``misfit_sigma * sqrt(residual)``
+        of the perimeter (at most
+        :data:`~shapemorph.correspond.match.MAX_MISFIT_SIGMA`), so that the
+        corners and fingers two different outlines share are paired; 0 keeps
+        ``prior_sigma`` (see :func:`~shapemorph.correspond.match.prior_width`).
     prior_weight : float
         Default matcher: weight of the prior penalty (0 disables the prior).
     skip_cost : float
@@ -116,6 +124,7 @@ class MatchParams:
     matcher: str = "default"
     detection: DetectionParams = field(default_factory=DetectionParams)
     prior_sigma: float = 0.05
+    misfit_sigma: float = 0.3
     prior_weight: float = 1.0
     skip_cost: float = 0.25
     persistence_scale: float | None = None
@@ -135,6 +144,8 @@ class MatchParams:
         check_rotation(self.rotation)
         if not isinstance(self.mirror, bool):
             raise InvalidShapeError(f"mirror must be True or False, got {self.mirror!r}")
+        if not self.misfit_sigma >= 0.0:
+            raise InvalidShapeError(f"misfit_sigma must be >= 0, got {self.misfit_sigma}")
         if not self.prior_weight >= 0.0:
             raise InvalidShapeError(f"prior_weight must be >= 0, got {self.prior_weight}")
         if self.persistence_scale is not None and not self.persistence_scale >= 1.0:

@@ -160,3 +160,52 @@ def test_uncomputed_far_pairs_change_no_match(monkeypatch, seed, closed):
     np.testing.assert_array_equal(got.pairs, want.pairs)
     np.testing.assert_array_equal(got.alignment.source, want.alignment.source)
     assert len(seen) == 1 and seen[0].shape == (got.source_features.size, got.target_features.size)
+
+
+def _shipped_pair(name):
+    import json
+    from pathlib import Path
+
+    d = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real" / name
+    return [np.asarray(json.loads((d / f"{end}.json").read_text())["contours"][0], float) for end in ("source", "target")]
+
+
+def test_the_prior_widens_with_the_misfit_of_its_reading():
+    from dataclasses import replace
+
+    from shapemorph.correspond.match import MAX_MISFIT_SIGMA, prior_width
+    from shapemorph.correspond.prior import global_alignment
+
+    P, Q = _shipped_pair("glyph_L_dejavusans__glyph_one_dejavusans")
+    g = global_alignment(P, Q)
+    params = MatchParams()
+    assert prior_width(params, g) == pytest.approx(params.misfit_sigma * np.sqrt(g.residual))
+    assert prior_width(params, g) > params.prior_sigma
+    # A close copy keeps prior_sigma; a wider prior_sigma asked for wins.
+    assert prior_width(params, replace(g, residual=0.0)) == params.prior_sigma
+    assert prior_width(params, replace(g, residual=(params.prior_sigma / params.misfit_sigma) ** 2 * 0.99)) == params.prior_sigma
+    assert prior_width(replace(params, misfit_sigma=0.0), g) == params.prior_sigma
+    assert prior_width(replace(params, prior_sigma=0.5), g) == 0.5
+    widths = [prior_width(params, replace(g, residual=r)) for r in np.linspace(0.0, 1.0, 21)]
+    assert np.all(np.diff(widths) >= 0.0)
+    # At most MAX_MISFIT_SIGMA; rotation="none" holds the prediction at prior_sigma.
+    assert max(widths) == prior_width(params, replace(g, residual=1.0)) == MAX_MISFIT_SIGMA
+    assert prior_width(replace(params, rotation="none"), g) == params.prior_sigma
+
+
+def test_two_different_glyphs_pair_the_corners_they_share():
+    # The L's foot and the 1's base end in the same square bar end; their outlines differ too
+    # much for the arc-length prediction to place it within prior_sigma, and the prior widens.
+    L, one = _shipped_pair("glyph_L_dejavusans__glyph_one_dejavusans")
+    c = match_features(L, one)
+    P, Q = c.source.points, c.target.points
+
+    def bar_end(points):  # the two corners at the right end of the bottom bar (y = 0 is the baseline)
+        right = np.flatnonzero(points[:, 0] > points[:, 0].max() - 1.0)
+        low = right[np.argmin(points[right, 1])]
+        high = right[np.argmax(points[right, 1])]
+        return int(low), int(high)
+
+    pairs = {tuple(p) for p in c.pairs.tolist()}
+    for s, t in zip(bar_end(P), bar_end(Q)):
+        assert (s, t) in pairs

@@ -127,10 +127,11 @@ def test_pairs_of_outlines_that_are_not_symmetric_are_kept():
 def test_a_morph_of_symmetric_outlines_keeps_the_correspondence_symmetric(density):
     P, Q = symmetric(ghost(3), *density, 0.13), symmetric(crown(), *density[::-1], 0.61)
     m, m_free = shapemorph.morph(P, Q), shapemorph.morph(P, Q, mirror=False)
-    # The pairs snap to vertices, so symmetric to about a vertex spacing.
+    # The pairs snap to vertices, so symmetric to a fraction of the sparser half's vertex spacing.
+    spacing = np.linalg.norm(np.diff(Q, axis=0), axis=1).max() / np.linalg.norm(Q.max(0) - Q.min(0))
     got = correspondence_asymmetry(m.source, m.target)
-    assert got < 0.01
-    assert correspondence_asymmetry(m_free.source, m_free.target) > 10 * got
+    assert got < min(0.02, 0.25 * spacing)
+    assert correspondence_asymmetry(m_free.source, m_free.target) > 4 * got
 
 
 def test_the_papers_matcher_and_the_switch_leave_the_pairs_alone():
@@ -145,13 +146,14 @@ def test_the_papers_matcher_and_the_switch_leave_the_pairs_alone():
 def test_a_turned_reading_is_not_mirrored_about_the_upright_axis():
     # Two outlines symmetric about their vertical axes, read turned by about 39 degrees ("free"): the
     # target is not symmetric about the turned axis, and the mirror image of that reading about the
-    # upright axes is another reading, not one to average with.
+    # upright axes is another reading, not one to average with.  The prior is kept at prior_sigma
+    # (misfit_sigma=0), which gives pairs the upright axes would average.
     P = np.array([[0.4295, 0.1728], [0.3402, 0.2159], [0.1701, 0.3902], [-0.0000, 0.5645], [-0.1134, 0.4483], [-0.2268, 0.3321], [-0.3402, 0.2159], [-0.3998, 0.1872], [-0.4593, 0.1585], [-0.5189, 0.1298], [-0.5938, 0.0327], [-0.6687, -0.0644], [-0.7436, -0.1615], [-0.5897, -0.2064], [-0.4357, -0.2512], [-0.2818, -0.2961], [-0.1879, -0.4057], [-0.0939, -0.5154], [0.0000, -0.6250], [0.1409, -0.4606], [0.2818, -0.2961], [0.5127, -0.2288], [0.7436, -0.1615], [0.6313, -0.0159], [0.5189, 0.1298]])
     Q = np.array([[0.7581, 0.6143], [0.3790, 0.6277], [-0.0000, 0.6411], [-0.7581, 0.6143], [-0.4912, 0.2876], [-0.8781, 0.2374], [-0.8700, -0.3704], [-0.4925, -0.8237], [0.0000, -0.5198], [0.2462, -0.6717], [0.4925, -0.8237], [0.6813, -0.5971], [0.8700, -0.3704], [0.8741, -0.0665], [0.8781, 0.2374], [0.6847, 0.2625], [0.4912, 0.2876], [0.6246, 0.4510]])
     assert mirror_param(P) is not None and mirror_param(Q) is not None
-    turned = shapemorph.match_features(P, Q, rotation="free")
+    turned = shapemorph.match_features(P, Q, rotation="free", misfit_sigma=0.0)
     assert not turned.prior.upright and abs(np.degrees(turned.prior.rotation_rad)) > 30
-    assert np.array_equal(turned.pairs, shapemorph.match_features(P, Q, rotation="free", mirror=False).pairs)
+    assert np.array_equal(turned.pairs, shapemorph.match_features(P, Q, rotation="free", misfit_sigma=0.0, mirror=False).pairs)
     # Taken for an upright reading, the same pairs would be averaged with that other reading.
     assert not np.array_equal(mirrored_pairs(turned.pairs, P, Q, turned.prior.rotation_rad, upright=True), turned.pairs)
 

@@ -136,3 +136,27 @@ def test_frame_checks_see_crossings_and_holes_out_of_their_parents():
     tied, sp = frame(bow_tie, _square(3.5, 1.6, 0.2))
     assert frame_tangles(tied, sp, **lay)
     assert not members_meet(tied, sp, closed=[True, True], parents=[-1, -1], members=[1])
+
+
+def _pairs(m):
+    return [None if c is None else c.pairs.tolist() for c in m.correspondences]
+
+
+def test_a_widened_prior_that_lets_parts_meet_gives_way_to_the_tight_one():
+    # The butterfly's outlines fit poorly, so the prior widens (misfit_sigma); the pairs it adds
+    # carry a wing spot out of the outline on the way, and the tight matching is taken instead.
+    from shapemorph.morph import Morph
+
+    name = "icon_butterfly_mdi__icon_butterfly_ph"
+    S, T = (as_shape(_contours(DATA / name / f"{end}.json")) for end in ("source", "target"))
+    widened = Morph(S, T, params=shapemorph.MatchParams())
+    ts = np.linspace(0.0, 1.0, 41)
+    assert _bad_frames(widened, ts) != []
+    m, tight = shapemorph.morph(S, T), shapemorph.morph(S, T, misfit_sigma=0.0)
+    assert _pairs(m) == _pairs(tight) != _pairs(widened)
+    assert _bad_frames(m, ts) == []
+    # Where the widened pairs keep the parts apart (the cat's face), they are kept.
+    name = "icon_cat_face_mdi__icon_cat_face_ph"
+    S, T = (as_shape(_contours(DATA / name / f"{end}.json")) for end in ("source", "target"))
+    m = shapemorph.morph(S, T)
+    assert _pairs(m) == _pairs(Morph(S, T, params=shapemorph.MatchParams())) != _pairs(shapemorph.morph(S, T, misfit_sigma=0.0))

@@ -18,7 +18,11 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
    outlines drawn upright often fit better turned, by their proportions
    alone.  Near-ties resolve to the least rotation.  The orientation term
    ``r`` is measured relative to the prior's rotation, and a pair far from
-   its prediction pays ``prior_weight * (deviation / prior_sigma)**2``.
+   its prediction pays ``prior_weight * (deviation / sigma)**2``, ``sigma``
+   being ``prior_sigma`` or, for two outlines the reading fits poorly,
+   up to ``MAX_MISFIT_SIGMA`` wider with the misfit (``misfit_sigma``): the prediction is
+   only as good as the fit, and a tight prior would skip the corners and
+   fingers two different outlines share (:func:`prior_width`).
    This resolves symmetric shapes to the least-motion reading, and
    featureless shapes (circles, ovals) are anchored on the prior instead of
    on arbitrary vertices.
@@ -70,7 +74,11 @@ from shapemorph.geometry.normalise import normalise_for_matching, normalise_inva
 from shapemorph.params import MatchParams, match_params
 from shapemorph.shape import Shape
 
-__all__ = ["Correspondence", "match_features"]
+__all__ = ["MAX_MISFIT_SIGMA", "Correspondence", "match_features", "prior_width"]
+
+# The widest the prior gets for a poorly fitting reading (MatchParams.misfit_sigma), as a fraction of
+# the perimeter.  Measured in blind reviews of the real pairs it changes (benchmarks/MATCHING.md).
+MAX_MISFIT_SIGMA = 0.15
 
 
 @dataclass(frozen=True, eq=False)
@@ -246,6 +254,27 @@ def _persistent(contour: Contour, idx: np.ndarray, params: MatchParams) -> np.nd
     return idx[keep]
 
 
+def prior_width(params: MatchParams, prior: GlobalAlignment) -> float:
+    """The prior penalty's width (a fraction of the perimeter): ``prior_sigma``, wider where the reading fits poorly.
+
+    ``max(prior_sigma, min(MAX_MISFIT_SIGMA, misfit_sigma * sqrt(residual)))``:
+    a reading whose whole-outline fit leaves a relative residual
+    ``residual`` places points only to about ``sqrt(residual)`` of the
+    outline's size, so its arc-length prediction is that much less certain.
+    Close copies (residual below ``(prior_sigma / misfit_sigma)**2``, 0.028
+    by default) keep ``prior_sigma``.  The cap keeps the features from
+    carrying the correspondence round the outline into a turn the reading
+    rejected (a quarter of the perimeter turned Maine into Maryland by 25
+    degrees).  ``rotation="none"`` keeps ``prior_sigma``: there the reading
+    is held upright whatever the fit, and a wider prior would let the
+    features turn a turned copy after all.
+    """
+    if params.rotation == "none":
+        return float(params.prior_sigma)
+    widened = min(MAX_MISFIT_SIGMA, float(params.misfit_sigma) * float(np.sqrt(max(prior.residual, 0.0))))
+    return max(float(params.prior_sigma), widened)
+
+
 def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.ndarray:
     d = u_tgt[None, :] - u_pred[:, None]
     return (d + 0.5) % 1.0 - 0.5 if closed else d
@@ -286,7 +315,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     u1 = vertex_params(P, closed)[idx1]
     u2 = vertex_params(Q, closed)[idx2]
     dev = _param_deviation(u2, prior.target_param(u1) if closed else u1, closed)
-    penalty = params.prior_weight * (dev / params.prior_sigma) ** 2
+    penalty = params.prior_weight * (dev / prior_width(params, prior)) ** 2
     need = _worth_computing(penalty, params.skip_cost, closed)
     cost = correspondence_cost(
         P, idx1, Q, idx2, params.weights, closed, theta_ref_rad=prior.rotation_rad, need=need

@@ -126,6 +126,15 @@ def test_bad_chains_are_refused():
         shapemorph.sequence([sq, sq * 2], pins={4: []})
 
 
+def test_default_key_times_are_the_fractions_i_over_n_minus_1(tmp_path):
+    keys = [ring(24, r) for r in (1.0, 1.5, 2.0, 1.5, 1.2, 1.0)]
+    chain = shapemorph.sequence(keys)
+    assert chain.key_times.tolist() == [i / 5 for i in range(6)]  # 0.6, not 0.6000000000000001
+    doc = json.loads(Path(chain.save(tmp_path / "c.json", frames=11)).read_text())
+    assert doc["key_times"] == [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
+    assert [f["t"] for f in doc["frames"]] == [i / 10 for i in range(11)]
+
+
 def test_a_chain_saves_as_json_and_animated_svg(tmp_path, hand_chain):
     out = hand_chain.save(tmp_path / "c.json", frames=7)
     doc = json.loads(Path(out).read_text())

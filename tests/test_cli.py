@@ -96,6 +96,14 @@ def test_morph_methods_and_svg_filmstrip(tmp_path, method):
     assert out.read_bytes() == api.read_bytes()
 
 
+def test_json_times_carry_no_float_noise(tmp_path):
+    out = tmp_path / "f.json"
+    assert main(["morph", example_path("star"), example_path("heart"), "-o", str(out), "--frames", "11", "-q"]) == 0
+    text = out.read_text()
+    assert [f["t"] for f in json.loads(text)["frames"]] == [i / 10 for i in range(11)]
+    assert '"t":0.3,' in text and "0.30000000000000004" not in text
+
+
 def test_demo_prints_where_it_wrote(tmp_path):
     out = tmp_path / "demo.svg"
     code, stdout, _ = run("demo", "-o", out)

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 from shapemorph.chain_frame import unit_key, unit_pins, world_pin
 from shapemorph.geometry.refinement import compose_params, refined_params, rows_at
 from shapemorph.geometry.unit_frame import UnitFrame
+from shapemorph.layout import even_times
 from shapemorph.morph import FrameLayout, Morph, checked_times, morph
 from shapemorph.shape import Paint, Shape, as_shape
 
@@ -71,7 +72,7 @@ def _per_segment(value, n_seg: int, name: str) -> list:
 
 def _key_times(key_times: ArrayLike | None, n: int) -> np.ndarray:
     if key_times is None:
-        return np.linspace(0.0, 1.0, n)
+        return even_times(n)
     kt = np.asarray(key_times, dtype=np.float64).reshape(-1)
     if kt.size != n:
         raise ValueError(f"key_times: expected {n} times (one per key), got {kt.size}")

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ["FrameLayout", "checked_times"]
+__all__ = ["FrameLayout", "checked_times", "even_times"]
 
 
 @dataclass(frozen=True)
@@ -47,3 +47,16 @@ def checked_times(ts: ArrayLike) -> np.ndarray:
     if not np.all(np.isfinite(ts)) or ts.size and (ts.min() < 0.0 or ts.max() > 1.0):
         raise ValueError("times must lie in [0, 1]")
     return ts
+
+
+def even_times(n: int) -> np.ndarray:
+    """``n`` evenly spaced times from 0 to 1, both included: ``t_i = i / (n - 1)`` (``[0.0]`` when ``n == 1``).
+
+    Each time is the double nearest to ``i / (n - 1)`` (``0.3``, where
+    ``np.linspace`` gives ``0.30000000000000004``), so that the times written
+    to JSON read as the fractions they are and equal what a reader computes.
+    """
+    n = int(n)
+    if n < 1:
+        raise ValueError(f"n must be at least 1, got {n}")
+    return np.arange(n, dtype=np.float64) / (n - 1) if n > 1 else np.zeros(1)

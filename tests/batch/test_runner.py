@@ -54,6 +54,13 @@ def test_chains_and_pins_are_what_the_api_writes(tmp_path):
     assert json.loads((out / "pinned.json").read_text())["pins"]
 
 
+def test_batch_json_times_are_the_fractions_i_over_n_minus_1(tmp_path):
+    out = tmp_path / "out"
+    assert [r.status for r in run(write_csv(tmp_path / "m.csv", rows(FAST[:1], frames=11)), out, workers=0)] == ["done"]
+    doc = json.loads((out / f"{FAST[0]}.json").read_text())
+    assert [f["t"] for f in doc["frames"]] == [i / 10 for i in range(11)]  # 0.3, not 0.30000000000000004
+
+
 def test_failed_jobs_are_reported_in_one_line_and_the_others_go_on(tmp_path):
     (tmp_path / "broken.json").write_text("{not json")
     src, tgt = pair(FAST[0])

@@ -89,6 +89,18 @@ def test_duration_frames_and_limits(star_heart, tmp_path):
     assert list(tmp_path.iterdir()) == [tmp_path / "a.lottie.json"]
 
 
+def test_json_times_are_the_fractions_i_over_n_minus_1_and_the_frames_are_taken_there(star_heart, tmp_path):
+    """0.3, not np.linspace's 0.30000000000000004: the double nearest to i / (n - 1), as a reader computes it."""
+    for n in (6, 11, 21):
+        text = star_heart.save(tmp_path / f"m{n}.json", frames=n).read_text()
+        doc = json.loads(text)
+        assert [f["t"] for f in doc["frames"]] == [i / (n - 1) for i in range(n)]
+        assert "000000000" not in "".join(repr(f["t"]) for f in doc["frames"])
+        k = round(0.6 * (n - 1))  # t = 0.6 (np.linspace: 0.6000000000000001 at n = 6, 11 and 21)
+        assert doc["frames"][k]["t"] == 0.6
+        np.testing.assert_array_equal(np.array(doc["frames"][k]["contours"][0]), star_heart.frames([0.6])[0])
+
+
 def test_frames_are_computed_chunk_by_chunk(star_heart):
     ts = np.linspace(0.0, 1.0, 150)
     calls = []

@@ -53,6 +53,12 @@ def test_api_morph_matches_the_library(studio, shapes):
     assert doc["pins"][0]["row"] == m.pins[0].row
 
 
+def test_api_morph_times_are_the_fractions_i_over_n_minus_1(studio):
+    doc = post(studio.url + "api/morph", {"frames": 11})
+    assert doc["ok"], doc
+    assert doc["ts"] == [i / 10 for i in range(11)]  # 0.3, not 0.30000000000000004
+
+
 @contextlib.contextmanager
 def _running(studio):
     studio.start()

@@ -26,6 +26,7 @@ from shapemorph.io.lottie_writer import SAMPLES_PER_FRAME, write_morph_lottie
 from shapemorph.io.raster_writer import is_frame_file
 from shapemorph.io.render import RenderOptions, frame_times
 from shapemorph.io.writers import output_format, warn_ignored_options, write_format
+from shapemorph.layout import even_times
 from shapemorph.shape import Shape
 
 __all__ = ["MAX_FRAMES", "MAX_FRAME_VERTICES", "MorphFrames", "STREAMED", "check_output", "save_format", "save_morph",
@@ -207,7 +208,7 @@ def save_morph(
         raise ValueError(f"{n} frames of {width}x{height} pixels is more than the {_MAX_BUFFERED_PIXELS} pixels "
                          "a GIF or APNG is built from in memory; lower the size or the frame count")
     still = kind == "json" or (kind == "svg" and not animate)
-    ts = np.linspace(0.0, 1.0, n) if still and n > 1 else (np.zeros(1) if still else frame_times(n, easing, loop))
+    ts = even_times(n) if still else frame_times(n, easing, loop)
     if kind == "json":
         if document is not None:
             write_json(path, document(ts))

@@ -42,6 +42,7 @@ import numpy as np
 import shapemorph
 from shapemorph.correspond.prior import ROTATION_MODES
 from shapemorph.errors import ShapemorphError
+from shapemorph.layout import even_times
 
 __all__ = ["EXPORT_FORMATS", "Studio"]
 
@@ -122,7 +123,7 @@ def _settings(body: dict) -> tuple[dict, int]:
 
 
 def _morph_data(m: shapemorph.Morph, n_frames: int) -> dict:
-    ts = np.linspace(0.0, 1.0, n_frames)
+    ts = even_times(n_frames)
     lay = m.layout
     features, pairs = {"source": [], "target": []}, []
     for corr in m.correspondences:

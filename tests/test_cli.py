@@ -1,6 +1,7 @@
 """The command line: JSON contracts, exit codes and one-line errors."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -372,12 +373,29 @@ def test_demo_names_its_output_for_the_format(tmp_path, to, written):
     assert r.returncode == 0, r.stderr
     assert [p.name for p in tmp_path.iterdir()] == [written]  # that one, and no other
     out = tmp_path / written
-    shown = f"wrote {out}{'/' if out.is_dir() else ''}"
-    assert r.stdout.strip() == shown
+    assert r.stdout.strip() == f"wrote {written}{'/' if out.is_dir() else ''}"  # where it is, from here
     if to == ["--to", "html"]:
         assert out.read_text().startswith("<!DOCTYPE html>")
     elif out.is_dir():
         assert sorted(p.name for p in out.iterdir())[:2] == ["frame_0000.png", "frame_0001.png"]
+
+
+def test_demo_and_morph_name_what_they_wrote_alike_relative_to_the_current_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "out").mkdir()
+    elsewhere = tmp_path.parent / f"{tmp_path.name}-elsewhere.json"
+    for given, shown in (("out/d.json", "out/d.json"), (str(tmp_path / "out" / "a.json"), "out/a.json"),
+                         ("out/../b.json", "b.json"), (str(elsewhere), str(elsewhere))):
+        shown = shown.replace("/", os.sep)
+        assert main(["demo", "-o", given, "--frames", "2"]) == 0
+        assert capsys.readouterr().out == f"wrote {shown}\n"
+        assert main(["morph", "star", "heart", "-o", given, "--frames", "2"]) == 0
+        assert capsys.readouterr().err == f"wrote {shown}\n"
+    elsewhere.unlink()
+    assert main(["morph", "star", "heart", "-o", str(tmp_path / "frames") + os.sep, "--frames", "2"]) == 0
+    assert capsys.readouterr().err == f"wrote frames{os.sep}\n"
+    assert main(["demo", "-o", str(tmp_path / "frames"), "--frames", "2"]) == 0  # a folder: PNG frames
+    assert capsys.readouterr().out == f"wrote frames{os.sep}\n"
 
 
 def test_from_sets_the_format_of_standard_input_and_files_but_not_of_bundled_shapes(tmp_path):

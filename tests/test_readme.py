@@ -205,8 +205,8 @@ def test_quick_start_demo(tmp_path):
     steps = commands(block("Quick start").text)
     assert steps[0][:2] == ["pip", "install"]  # the package under test is installed already
     [(argv, proc)] = run_block(" ".join(steps[1]), tmp_path)
-    written = Path(proc.stdout.strip().split()[-1])
-    assert written.parent == tmp_path and ET.parse(written).getroot().tag.endswith("svg")
+    assert proc.stdout.strip() == "wrote shapemorph-demo.svg"  # as the README shows it: from the folder it ran in
+    assert ET.parse(tmp_path / "shapemorph-demo.svg").getroot().tag.endswith("svg")
 
 
 def _using_it_commands() -> list[str]:

@@ -44,5 +44,5 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     options = shapemorph.io.RenderOptions(size=args.size, fill=args.fill, stroke=args.stroke,
                                           stroke_width=args.stroke_width, background=args.background)
     shapemorph.io.write_aligned(args.output, m, options)
-    reporter.info(f"wrote {args.output}")
+    reporter.wrote(args.output)
     return EXIT_OK

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import os
-from pathlib import Path
 
 import shapemorph
 import shapemorph.io
 from shapemorph.cli import arguments as arg
 from shapemorph.cli import options as opt
 from shapemorph.cli.morph import save
-from shapemorph.cli.session import EXIT_OK, Reporter
+from shapemorph.cli.session import EXIT_OK, Reporter, shown_path
 
 __all__ = ["DESCRIPTION", "HELP", "NAME", "add_options", "complete_options", "run"]
 
@@ -47,5 +45,5 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     kind = shapemorph.io.save_format(args.output, args.to_fmt)
     save(m, args, reporter, default_still=9 if args.frames is None and args.duration is None
           and kind in ("json", "svg") and not args.animate else None)
-    print(f"wrote {Path(args.output).resolve()}{os.sep if kind == 'frames' else ''}")
+    print(f"wrote {shown_path(args.output, folder=kind == 'frames')}")  # on standard output, also with -q
     return EXIT_OK

@@ -45,5 +45,5 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     emit_json(args.output, doc, reporter)
     if args.figure:
         viz.features_figure(args.figure, contour.points, idx, closed=contour.closed, title=Path(args.src).name)
-        reporter.info(f"wrote {args.figure}")
+        reporter.wrote(args.figure)
     return EXIT_OK

@@ -47,5 +47,5 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     if args.figure:
         viz.match_figure(args.figure, src.points, dst.points, corr.source_features, corr.target_features,
                          corr.pairs, closed=src.closed)
-        reporter.info(f"wrote {args.figure}")
+        reporter.wrote(args.figure)
     return EXIT_OK

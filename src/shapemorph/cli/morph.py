@@ -161,14 +161,14 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
     save(m, args, reporter)
     if args.figure:
         viz.morph_frame_figure(args.figure, m)
-        reporter.info(f"wrote {args.figure}")
+        reporter.wrote(args.figure)
     if args.filmstrip:
         ts = np.linspace(0.0, 1.0, 7)
         lay = m.layout
         viz.filmstrip_figure(args.filmstrip, [lay.contours(f) for f in m.frames(ts)], ts, holes=list(lay.holes),
                              closed=m.closed)
-        reporter.info(f"wrote {args.filmstrip}")
-    reporter.info(f"wrote {args.output}")
+        reporter.wrote(args.filmstrip)
+    reporter.wrote(args.output, folder=shapemorph.io.save_format(args.output, args.to_fmt) == "frames")
     if args.report:
         if chain:
             reporter.warn("--report measures one morph of two shapes; not printed for a chain")

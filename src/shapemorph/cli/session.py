@@ -22,7 +22,7 @@ from shapemorph.geometry import crosses_itself
 
 __all__ = ["EXIT_FAILURE", "EXIT_OK", "EXIT_USAGE", "Failure", "Reporter", "UsageError", "call_reporting",
            "check_figure", "check_outputs_early", "emit_json", "match_options", "one_contour", "one_line",
-           "pins_by_segment", "read_shape", "report_warnings", "warn_crossing"]
+           "pins_by_segment", "read_shape", "report_warnings", "shown_path", "warn_crossing"]
 
 EXIT_OK, EXIT_FAILURE, EXIT_USAGE = 0, 1, 2
 # Outlines longer than this are not checked for crossing themselves (the check is O(n^2) at worst).
@@ -48,6 +48,10 @@ class Reporter:
     def info(self, message: str) -> None:
         if not self.quiet:
             print(message, file=sys.stderr)
+
+    def wrote(self, path: str, folder: bool = False) -> None:
+        """``wrote PATH``: what a command wrote, named as :func:`shown_path` names it."""
+        self.info(f"wrote {shown_path(path, folder)}")
 
     def progress(self, done: int, total: int) -> None:
         if self.quiet or not sys.stderr.isatty() and not os.environ.get("SHAPEMORPH_PROGRESS"):
@@ -182,7 +186,7 @@ def emit_json(path: str | None, doc: dict, reporter: Reporter) -> None:
     """Write ``doc`` to ``path`` atomically, or as one line on standard output without a path."""
     if path:
         shapemorph.io.write_json(path, doc)
-        reporter.info(f"wrote {path}")
+        reporter.wrote(path)
     else:
         json.dump(doc, sys.stdout, separators=(",", ":"))
         sys.stdout.write("\n")
@@ -218,6 +222,24 @@ def check_figure(figure: str | None) -> None:
         from shapemorph.viz.canvas import import_matplotlib
 
         import_matplotlib()
+
+
+def shown_path(path: str, folder: bool = False) -> str:
+    """``path`` as the commands name what they wrote: relative to the current folder when it is inside it,
+    else absolute; a ``folder`` (PNG frames, or a path given with a trailing separator) ends in the separator.
+
+    So that ``demo`` (which picks its output's name) and ``morph`` (which is given one) say it alike.
+    """
+    text = os.fspath(path)
+    full = os.path.abspath(text)
+    try:
+        rel = os.path.relpath(full)
+    except ValueError:  # another drive (Windows)
+        rel = os.pardir
+    shown = full if rel == os.pardir or rel.startswith(os.pardir + os.sep) else rel
+    if (folder or text.endswith(("/", os.sep))) and not shown.endswith(os.sep):
+        shown += os.sep
+    return shown
 
 
 def one_line(exc: BaseException) -> str:

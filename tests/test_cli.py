@@ -398,6 +398,23 @@ def test_demo_and_morph_name_what_they_wrote_alike_relative_to_the_current_folde
     assert capsys.readouterr().out == f"wrote frames{os.sep}\n"
 
 
+def test_a_folder_named_like_a_bundled_shape_does_not_hide_it_and_a_file_says_it_does(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "star").mkdir()
+    bundled = len(example_shape("star"))
+    assert main(["features", "star"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["n_vertices"] == bundled and err == ""
+    (tmp_path / "star").rmdir()
+    (tmp_path / "star").write_text("0,0\n4,0\n4,4\n0,4\n")
+    assert main(["features", "star", "--from", "csv"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["n_vertices"] == 4  # the file in the folder comes first, as before
+    (line,) = err.splitlines()
+    assert line.startswith("shapemorph: warning: star: ") and "./star" in line and example_path("star") in line
+    assert main(["features", "./star", "--from", "csv"]) == 0 and capsys.readouterr().err == ""
+
+
 def test_from_sets_the_format_of_standard_input_and_files_but_not_of_bundled_shapes(tmp_path):
     square = "0,0\n1,0\n1,1\n0,1\n"
     out = tmp_path / "s.json"

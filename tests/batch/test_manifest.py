@@ -113,3 +113,12 @@ def test_an_svg_element_pick_is_taken_relative_to_the_manifest(tmp_path):
     path.write_text("source,target,output\nart/two.svg#round,art/two.svg#path:1,o.json\n", encoding="utf-8")
     (job,) = read_manifest(path)
     assert job.inputs == (str(tmp_path / "art" / "two.svg") + "#round", str(tmp_path / "art" / "two.svg") + "#path:1")
+
+
+def test_a_bundled_shape_is_named_as_itself_unless_a_file_of_that_name_is_beside_the_manifest(tmp_path):
+    (tmp_path / "star").mkdir()  # a folder (of PNG frames, say) does not hide the bundled star
+    (tmp_path / "heart").write_text("0,0\n1,0\n0,1\n")  # a file does, as a file given by path
+    path = tmp_path / "m.csv"
+    path.write_text("source,target,output\nstar,heart,o.json\n", encoding="utf-8")
+    (job,) = read_manifest(path)
+    assert job.inputs == ("star", str(tmp_path / "heart"))

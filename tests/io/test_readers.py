@@ -4,11 +4,13 @@ import dataclasses
 import json
 import shutil
 import sys
+import warnings
 
 import numpy as np
 import pytest
 
-from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError
+from shapemorph.errors import InputFileError, InputLimitError, InvalidShapeError, ShapemorphWarning
+from shapemorph.examples import example_path
 from shapemorph.geometry.contour import signed_area
 from shapemorph.io.base import check_input_file
 from shapemorph.io.readers import FORMATS, format_for_path
@@ -251,6 +253,27 @@ def test_fmt_is_for_files_and_streams_not_for_the_bundled_shapes(tmp_path):
     assert read_shape(str(own), fmt="csv").n_vertices == 4
     with pytest.raises(InputFileError, match="unknown input format"):
         read_shape(str(own))
+
+
+def test_a_folder_named_like_a_bundled_shape_does_not_hide_it(tmp_path, monkeypatch, recwarn):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "star").mkdir()  # PNG frames written with -o star/, say: no folder is a shape
+    np.testing.assert_array_equal(read_shape("star").contours[0], read_shape(example_path("star")).contours[0])
+    assert not recwarn.list
+
+
+def test_a_file_named_like_a_bundled_shape_comes_first_and_says_how_to_reach_either(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "star").write_text(json.dumps({"contours": [[[0, 0], [1, 0], [0, 1]]]}))
+    with pytest.warns(ShapemorphWarning) as caught:
+        assert read_shape("star", fmt="json").n_vertices == 3  # the user's file, as before
+    (message,) = [str(w.message) for w in caught]
+    assert message.startswith("star: ") and "not the bundled shape" in message
+    assert f"./star" in message and example_path("star") in message  # the file named plainly; the bundled one
+    assert read_shape(example_path("star")).n_vertices > 3
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert read_shape("./star", fmt="json").n_vertices == 3  # named as a path: no doubt, no warning
 
 
 def test_an_input_without_extension_names_the_option_that_chooses_its_format(tmp_path):

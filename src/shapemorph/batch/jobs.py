@@ -96,17 +96,18 @@ def resolve_input(spec: str, base: str) -> str:
     A font glyph ``FONT.ttf:A`` and an SVG's elements ``FILE.svg#ID`` are
     resolved by their file part when that file exists beside ``base``; a spec that is neither (a system font such as
     ``DejaVu Sans:B``) is left as it is, and so is the name of a bundled
-    example (``star``) when ``base`` holds no file of that name.
+    example (``star``) when ``base`` holds no file of that name (a folder
+    of that name does not hide it: :func:`~shapemorph.examples.names_example`).
     """
-    from shapemorph.examples import EXAMPLES
+    from shapemorph.examples import names_example
 
     if os.path.isabs(spec):
+        return spec
+    if names_example(spec, base):
         return spec
     candidate = os.path.join(base, spec)
     if os.path.exists(candidate):
         return candidate
-    if spec in EXAMPLES:
-        return spec
     head, sep, picked = spec.rpartition("#")  # FILE.svg#ID: the elements of an SVG beside base
     if sep and head and os.path.isfile(os.path.join(base, head)):
         return os.path.join(base, head) + "#" + picked

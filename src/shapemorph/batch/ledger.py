@@ -49,11 +49,11 @@ def _stat(path: str) -> list | None:
 def _input_file(spec: str) -> str:
     """The file behind an input spec: the spec itself, the font file of ``FONT.ttf:A``, the SVG of
     ``FILE.svg#ID``, or a bundled example's."""
-    from shapemorph.examples import EXAMPLES, example_path
+    from shapemorph.examples import example_path, names_example
 
+    if names_example(spec):
+        return example_path(spec)
     if not os.path.exists(spec):
-        if spec in EXAMPLES:
-            return example_path(spec)
         for mark in ("#", ":"):
             head, sep, _ = spec.rpartition(mark)
             if sep and head and os.path.isfile(head):

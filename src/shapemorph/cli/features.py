@@ -21,7 +21,8 @@ Detect high-curvature feature points (IPAN99) and print them as JSON.
 
 def add_options(p: argparse.ArgumentParser) -> None:
     """The options of the command."""
-    p.add_argument("src", metavar="SRC", help="shape file (JSON, CSV, NPY, SVG, image, or FONT:GLYPH)")
+    p.add_argument("src", metavar="SRC",
+                   help=f"shape file (JSON, CSV, NPY, SVG, image, or FONT:GLYPH), {opt.bundled_shapes_help()}")
     p.add_argument("-o", "--output", metavar="OUT.json", help="write the JSON here instead of standard output")
     p.add_argument("--figure", metavar="OUT.png", help="also draw the shape with numbered feature points (PNG/SVG/PDF)")
     opt.input_options(p)

@@ -7,10 +7,11 @@ import argparse
 import shapemorph.io
 from shapemorph.cli import arguments as arg
 from shapemorph.correspond.prior import ROTATION_MODES
+from shapemorph.examples import EXAMPLES
 from shapemorph.params import MatchParams
 
 __all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES",
-           "common_options", "detection_options", "input_options", "matching_options", "pair_options",
+           "bundled_shapes_help", "common_options", "detection_options", "input_options", "matching_options", "pair_options",
            "picture_options", "pin_options", "render_options", "two_inputs"]
 
 DEFAULT_MAX_VERTICES = 200_000
@@ -161,10 +162,16 @@ def pair_options(p: argparse.ArgumentParser) -> None:
                         f"(default: {DEFAULT_MAX_CONTOURS})")
 
 
+def bundled_shapes_help() -> str:
+    """What the help of an input says of the bundled shapes."""
+    return (f"or a bundled shape: {', '.join(EXAMPLES)} (a file of that name in the current folder comes first, "
+            "with a warning; a folder of that name does not)")
+
+
 def two_inputs(p: argparse.ArgumentParser) -> None:
     """The source and target shape of a command on two shapes."""
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("src", metavar="SRC", help=f"source shape file, {bundled_shapes_help()}")
+    p.add_argument("dst", metavar="DST", help="target shape file, or a bundled shape, as SRC")
 
 
 def common_options(p: argparse.ArgumentParser) -> None:

@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import importlib
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from shapemorph.errors import InputFileError, VertexLimitError
+from shapemorph.errors import InputFileError, ShapemorphWarning, VertexLimitError
 from shapemorph.io.base import MAX_INPUT_BYTES, check_input_file
 from shapemorph.io.raster_reader import MAX_PIXELS
 from shapemorph.io.streams import input_name, is_stream, read_stream
@@ -93,11 +94,19 @@ def sniff_format(data: bytes) -> str | None:
 
 
 def _bundled_example(spec: str) -> str | None:
-    """The file of a bundled example named by ``spec`` (``star``, ``heart``...), if no file of that name exists."""
-    from shapemorph.examples import EXAMPLES, example_path
+    """The file of a bundled example named by ``spec`` (``star``, ``heart``...), unless a file of that name exists.
 
-    if spec in EXAMPLES and not _exists(Path(spec)):
+    Such a file comes first, as any path given, with a warning naming both
+    (a folder of that name hides nothing: :func:`~shapemorph.examples.hidden_by_a_file`).
+    """
+    from shapemorph.examples import example_path, hidden_by_a_file, names_example
+
+    if names_example(spec):
         return example_path(spec)
+    if hidden_by_a_file(spec):
+        warnings.warn(f"{spec}: read the file {spec} of the current folder, not the bundled shape of that name; "
+                      f"give ./{spec} to read the file without this warning, or {example_path(spec)} for the "
+                      "bundled shape", ShapemorphWarning, stacklevel=4)
     return None
 
 
@@ -213,7 +222,8 @@ def read(
     spec : str or path
         A file path; the name of a bundled example (``star``, ``heart``,
         ``person_arms_down``, ``person_arms_up``) where no file of that name
-        exists; ``-`` for standard input (or a pipe, FIFO or device),
+        exists (a file of that name comes first, with a warning naming the
+        bundled shape's path; a folder of that name does not); ``-`` for standard input (or a pipe, FIFO or device),
         its format told by ``fmt`` or its first bytes; or a font glyph
         ``FONT.ttf:A``, ``FONT.otf:U+0042``, ``FONT.ttf:glyphname`` (a font
         file not found as given is looked up by its file name among the

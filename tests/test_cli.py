@@ -43,6 +43,59 @@ def test_match_writes_the_documented_json(tmp_path):
         assert np.isclose(np.abs(b - T[j]).sum(1), 0).any()
 
 
+def _square(n_side, size, centre):
+    t = np.linspace(0.0, 1.0, n_side, endpoint=False)
+    s = np.concatenate([np.c_[t, 0 * t], np.c_[1 + 0 * t, t], np.c_[1 - t, 1 + 0 * t], np.c_[0 * t, 1 - t]])
+    return (s - 0.5) * size + centre
+
+
+def test_match_takes_contour_pairs_as_morph_does_and_its_json_shows_them(tmp_path, capsys):
+    # A big square left of a small one, into a small one left of a big one: paired by place
+    # automatically (0:0, 1:1), while each file's largest part is the big square (0 and 1).
+    big_small = [_square(10, 4.0, (0, 0)), _square(8, 2.0, (6, 0))]
+    small_big = [_square(6, 2.0, (0, 0)), _square(12, 4.0, (6, 0))]
+    src = write(tmp_path, "a.json", {"contours": [c.tolist() for c in big_small]})
+    dst = write(tmp_path, "b.json", {"contours": [c.tolist() for c in small_big]})
+    out = tmp_path / "m.json"
+    assert main(["match", str(src), str(dst), "-o", str(out), "-q"]) == 0
+    plain = json.loads(out.read_text())
+    assert (plain["source_contour"], plain["target_contour"]) == (0, 1) and "contour_pairs" not in plain  # as before
+    for given, pairing, target in (("0:0", [[0, 0], [1, 1]], 0), ("1:0", [[0, 1], [1, 0]], 1),
+                                   ("0:1,1:-1", [[0, 1], [1, -1], [-1, 0]], 1)):
+        assert main(["match", str(src), str(dst), "-o", str(out), "--contour-pairs", given]) == 0
+        doc = json.loads(out.read_text())
+        assert doc["contour_pairs"] == pairing, given
+        assert (doc["source_contour"], doc["target_contour"]) == (0, target), given
+        own = small_big[target]  # the features, pairs and aligned target are those of the paired contour
+        assert max(doc["target_features"]) < len(own) and max(j for _, j in doc["pairs"]) < len(own)
+        for _, j in doc["pairs"]:
+            assert np.isclose(np.abs(np.array(doc["aligned_target"]) - own[j]).sum(1), 0).any()
+        morphed = tmp_path / "morph.json"  # the same pairing as the morph of the same inputs and option
+        assert main(["morph", str(src), str(dst), "-o", str(morphed), "--frames", "2", "-q",
+                     "--contour-pairs", given]) == 0
+        assert json.loads(morphed.read_text())["contour_pairs"] == pairing
+        err = capsys.readouterr().err
+        assert err.startswith(f"shapemorph: warning: {src}: matching contour 0, the outer contour of the largest "
+                              f"part, with contour {target} of {dst}, its partner by --contour-pairs")
+    code = main(["match", str(src), str(dst), "--contour-pairs", "0:-1"])
+    (line,) = capsys.readouterr().err.splitlines()
+    assert code == 1 and line.startswith("shapemorph: error: ") and "a.json" in line and "--contour-pairs" in line
+    assert main(["match", example_path("star"), example_path("heart"), "--contour-pairs", "0:0"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "shapemorph: warning: --contour-pairs ignored: it needs inputs of several contours\n"
+    assert json.loads(out)["contour_pairs"] == [[0, 0]]
+
+
+def test_match_and_morph_take_contour_pairs_by_the_same_option():
+    from shapemorph.cli import arguments, build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices
+    match, morph = ({a.dest: a for a in sub[name]._actions}["contour_pairs"] for name in ("match", "morph"))
+    assert match.type is morph.type is arguments.contour_pairs
+    assert match.help == morph.help and match.option_strings == morph.option_strings == ["--contour-pairs"]
+
+
 def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
     src, dst = example_path("star"), example_path("heart")
     docs = {}

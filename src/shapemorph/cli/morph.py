@@ -21,8 +21,8 @@ from shapemorph.cli.session import (EXIT_OK, Failure, Reporter, UsageError, call
 from shapemorph.measures import format_report
 from shapemorph.morph import REPORT_FRAMES
 
-__all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_inputs", "contour_pairs_of",
-           "render_settings", "run", "save"]
+__all__ = ["DESCRIPTION", "HELP", "MAX_BUFFERED_PIXELS", "NAME", "add_options", "check_contour_counts", "check_inputs",
+           "contour_pairs_of", "render_settings", "run", "save", "warn_unused_contour_pairs"]
 
 
 NAME = "morph"
@@ -113,15 +113,26 @@ def save(m: shapemorph.Morph, args: argparse.Namespace, reporter: Reporter, defa
 
 def check_inputs(specs: list[str], shapes: list[shapemorph.Shape], args, reporter: Reporter) -> None:
     """The checks every morph's inputs pass (``morph`` and ``align``): contour count, crossings, open or closed."""
-    for spec, shape in zip(specs, shapes):
-        if shape.n_contours > args.max_contours:
-            raise Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
-                          f"{args.max_contours}; raise the limit to try")
+    check_contour_counts(specs, shapes, args)
+    for shape in shapes:
         warn_crossing(shape, reporter)
     for (a, sa), (b, sb) in zip(zip(specs, shapes), zip(specs[1:], shapes[1:])):
         if sa.n_contours == 1 and sb.n_contours == 1 and sa.closed[0] != sb.closed[0]:
             raise Failure(f"{a} and {b}: one is an open curve and the other closed; both must be the same kind")
-    if args.contour_pairs and max(shapes[0].n_contours, shapes[1].n_contours) == 1:
+    warn_unused_contour_pairs(args, shapes[0], shapes[1], reporter)
+
+
+def check_contour_counts(specs: list[str], shapes: list[shapemorph.Shape], args) -> None:
+    """Refuse inputs of more contours than ``--max-contours`` (pairing them costs the square of the count)."""
+    for spec, shape in zip(specs, shapes):
+        if shape.n_contours > args.max_contours:
+            raise Failure(f"{spec}: has {shape.n_contours} contours, more than --max-contours "
+                          f"{args.max_contours}; raise the limit to try")
+
+
+def warn_unused_contour_pairs(args, src: shapemorph.Shape, dst: shapemorph.Shape, reporter: Reporter) -> None:
+    """Say that ``--contour-pairs`` is ignored on inputs of one contour each."""
+    if args.contour_pairs and contour_pairs_of(args, src, dst) is None:
         reporter.warn("--contour-pairs ignored: it needs inputs of several contours")
 
 

@@ -152,13 +152,13 @@ def render_options(p: argparse.ArgumentParser) -> None:
                         "are written frame by frame, so a higher limit costs only time and disk")
 
 
-def pair_options(p: argparse.ArgumentParser) -> None:
-    """How the contours of shapes of several contours pair, and how many are allowed."""
+def pair_options(p: argparse.ArgumentParser, limited: str = "morph every contour") -> None:
+    """How the contours of shapes of several contours pair, and how many are allowed (to do what ``limited`` says)."""
     p.add_argument("--contour-pairs", type=arg.contour_pairs, metavar="I:J,...",
                    help="shapes of several contours: source contour I becomes target contour J "
                         "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
     p.add_argument("--max-contours", type=arg.positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
-                   help=f"refuse to morph every contour of inputs with more contours than this "
+                   help=f"refuse to {limited} of inputs with more contours than this "
                         f"(default: {DEFAULT_MAX_CONTOURS})")
 
 

@@ -5,7 +5,8 @@
     {"source_features": [i, ...], "target_features": [j, ...],
      "pairs": [[i, j], ...],
      "aligned_source": [[x, y], ...], "aligned_target": [[x, y], ...],
-     "pins": [[[x0, y0], [x1, y1]], ...]}
+     "pins": [[[x0, y0], [x1, y1]], ...],
+     "source_contour": k, "target_contour": l, "contour_pairs": [[i, j], ...]}
 
 ``morph``::
 
@@ -36,9 +37,20 @@ def _points(a: np.ndarray) -> list[list[float]]:
     return np.asarray(a, dtype=np.float64).tolist()
 
 
-def match_document(corr) -> dict:
-    """The ``match`` JSON document of a :class:`~shapemorph.correspond.match.Correspondence`."""
+def match_document(corr, *, contours: tuple[int, int] | None = None, contour_pairs=None) -> dict:
+    """The ``match`` JSON document of a :class:`~shapemorph.correspond.match.Correspondence`.
+
+    ``contours``: the index of the contour matched in each shape, written as
+    ``source_contour`` and ``target_contour``; ``contour_pairs``: every
+    contour's ``[source, target]`` pair (-1: none), as ``morph`` writes it.
+    Each is left out when not given.
+    """
     f1, f2 = corr.input_features()
+    extra = {}
+    if contours is not None:
+        extra["source_contour"], extra["target_contour"] = (int(k) for k in contours)
+    if contour_pairs is not None:
+        extra["contour_pairs"] = [[int(i), int(j)] for i, j in contour_pairs]
     return {
         "source_features": np.asarray(f1).tolist(),
         "target_features": np.asarray(f2).tolist(),
@@ -48,6 +60,7 @@ def match_document(corr) -> dict:
         "closed": bool(corr.closed),
         "matcher": corr.matcher,
         "pins": [[_points(corr.source.points[i]), _points(corr.target.points[j])] for i, j in corr.pins],
+        **extra,
     }
 
 

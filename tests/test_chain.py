@@ -151,7 +151,7 @@ def test_a_chain_json_is_streamed_a_chunk_of_frames_at_a_time_and_matches_the_wh
     from shapemorph.io import json_writer
 
     whole = tmp_path / "whole.json"
-    json_writer.write_json(whole, json_writer.chain_document(hand_chain, np.linspace(0, 1, 150)))
+    json_writer.write_json(whole, json_writer.chain_document(hand_chain, np.arange(150) / 149))  # i / (n - 1), as saved
     asked = []
     frames = type(hand_chain).frames
     monkeypatch.setattr(type(hand_chain), "frames", lambda self, ts: asked.append(len(ts)) or frames(self, ts))

@@ -1,6 +1,7 @@
 """The command line: JSON contracts, exit codes and one-line errors."""
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -40,6 +41,59 @@ def test_match_writes_the_documented_json(tmp_path):
         # indices refer to the input files' own vertices
         assert np.isclose(np.abs(a - S[i]).sum(1), 0).any()
         assert np.isclose(np.abs(b - T[j]).sum(1), 0).any()
+
+
+def _square(n_side, size, centre):
+    t = np.linspace(0.0, 1.0, n_side, endpoint=False)
+    s = np.concatenate([np.c_[t, 0 * t], np.c_[1 + 0 * t, t], np.c_[1 - t, 1 + 0 * t], np.c_[0 * t, 1 - t]])
+    return (s - 0.5) * size + centre
+
+
+def test_match_takes_contour_pairs_as_morph_does_and_its_json_shows_them(tmp_path, capsys):
+    # A big square left of a small one, into a small one left of a big one: paired by place
+    # automatically (0:0, 1:1), while each file's largest part is the big square (0 and 1).
+    big_small = [_square(10, 4.0, (0, 0)), _square(8, 2.0, (6, 0))]
+    small_big = [_square(6, 2.0, (0, 0)), _square(12, 4.0, (6, 0))]
+    src = write(tmp_path, "a.json", {"contours": [c.tolist() for c in big_small]})
+    dst = write(tmp_path, "b.json", {"contours": [c.tolist() for c in small_big]})
+    out = tmp_path / "m.json"
+    assert main(["match", str(src), str(dst), "-o", str(out), "-q"]) == 0
+    plain = json.loads(out.read_text())
+    assert (plain["source_contour"], plain["target_contour"]) == (0, 1) and "contour_pairs" not in plain  # as before
+    for given, pairing, target in (("0:0", [[0, 0], [1, 1]], 0), ("1:0", [[0, 1], [1, 0]], 1),
+                                   ("0:1,1:-1", [[0, 1], [1, -1], [-1, 0]], 1)):
+        assert main(["match", str(src), str(dst), "-o", str(out), "--contour-pairs", given]) == 0
+        doc = json.loads(out.read_text())
+        assert doc["contour_pairs"] == pairing, given
+        assert (doc["source_contour"], doc["target_contour"]) == (0, target), given
+        own = small_big[target]  # the features, pairs and aligned target are those of the paired contour
+        assert max(doc["target_features"]) < len(own) and max(j for _, j in doc["pairs"]) < len(own)
+        for _, j in doc["pairs"]:
+            assert np.isclose(np.abs(np.array(doc["aligned_target"]) - own[j]).sum(1), 0).any()
+        morphed = tmp_path / "morph.json"  # the same pairing as the morph of the same inputs and option
+        assert main(["morph", str(src), str(dst), "-o", str(morphed), "--frames", "2", "-q",
+                     "--contour-pairs", given]) == 0
+        assert json.loads(morphed.read_text())["contour_pairs"] == pairing
+        err = capsys.readouterr().err
+        assert err.startswith(f"shapemorph: warning: {src}: matching contour 0, the outer contour of the largest "
+                              f"part, with contour {target} of {dst}, its partner by --contour-pairs")
+    code = main(["match", str(src), str(dst), "--contour-pairs", "0:-1"])
+    (line,) = capsys.readouterr().err.splitlines()
+    assert code == 1 and line.startswith("shapemorph: error: ") and "a.json" in line and "--contour-pairs" in line
+    assert main(["match", example_path("star"), example_path("heart"), "--contour-pairs", "0:0"]) == 0
+    out, err = capsys.readouterr()
+    assert err == "shapemorph: warning: --contour-pairs ignored: it needs inputs of several contours\n"
+    assert json.loads(out)["contour_pairs"] == [[0, 0]]
+
+
+def test_match_and_morph_take_contour_pairs_by_the_same_option():
+    from shapemorph.cli import arguments, build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command").choices
+    match, morph = ({a.dest: a for a in sub[name]._actions}["contour_pairs"] for name in ("match", "morph"))
+    assert match.type is morph.type is arguments.contour_pairs
+    assert match.help == morph.help and match.option_strings == morph.option_strings == ["--contour-pairs"]
 
 
 def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
@@ -95,6 +149,14 @@ def test_morph_methods_and_svg_filmstrip(tmp_path, method):
     api = tmp_path / "api.svg"
     shapemorph.morph(example_shape("star"), example_shape("heart"), method=method).save(api)
     assert out.read_bytes() == api.read_bytes()
+
+
+def test_json_times_carry_no_float_noise(tmp_path):
+    out = tmp_path / "f.json"
+    assert main(["morph", example_path("star"), example_path("heart"), "-o", str(out), "--frames", "11", "-q"]) == 0
+    text = out.read_text()
+    assert [f["t"] for f in json.loads(text)["frames"]] == [i / 10 for i in range(11)]
+    assert '"t":0.3,' in text and "0.30000000000000004" not in text
 
 
 def test_demo_prints_where_it_wrote(tmp_path):
@@ -365,12 +427,46 @@ def test_demo_names_its_output_for_the_format(tmp_path, to, written):
     assert r.returncode == 0, r.stderr
     assert [p.name for p in tmp_path.iterdir()] == [written]  # that one, and no other
     out = tmp_path / written
-    shown = f"wrote {out}{'/' if out.is_dir() else ''}"
-    assert r.stdout.strip() == shown
+    assert r.stdout.strip() == f"wrote {written}{'/' if out.is_dir() else ''}"  # where it is, from here
     if to == ["--to", "html"]:
         assert out.read_text().startswith("<!DOCTYPE html>")
     elif out.is_dir():
         assert sorted(p.name for p in out.iterdir())[:2] == ["frame_0000.png", "frame_0001.png"]
+
+
+def test_demo_and_morph_name_what_they_wrote_alike_relative_to_the_current_folder(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "out").mkdir()
+    elsewhere = tmp_path.parent / f"{tmp_path.name}-elsewhere.json"
+    for given, shown in (("out/d.json", "out/d.json"), (str(tmp_path / "out" / "a.json"), "out/a.json"),
+                         ("out/../b.json", "b.json"), (str(elsewhere), str(elsewhere))):
+        shown = shown.replace("/", os.sep)
+        assert main(["demo", "-o", given, "--frames", "2"]) == 0
+        assert capsys.readouterr().out == f"wrote {shown}\n"
+        assert main(["morph", "star", "heart", "-o", given, "--frames", "2"]) == 0
+        assert capsys.readouterr().err == f"wrote {shown}\n"
+    elsewhere.unlink()
+    assert main(["morph", "star", "heart", "-o", str(tmp_path / "frames") + os.sep, "--frames", "2"]) == 0
+    assert capsys.readouterr().err == f"wrote frames{os.sep}\n"
+    assert main(["demo", "-o", str(tmp_path / "frames"), "--frames", "2"]) == 0  # a folder: PNG frames
+    assert capsys.readouterr().out == f"wrote frames{os.sep}\n"
+
+
+def test_a_folder_named_like_a_bundled_shape_does_not_hide_it_and_a_file_says_it_does(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "star").mkdir()
+    bundled = len(example_shape("star"))
+    assert main(["features", "star"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["n_vertices"] == bundled and err == ""
+    (tmp_path / "star").rmdir()
+    (tmp_path / "star").write_text("0,0\n4,0\n4,4\n0,4\n")
+    assert main(["features", "star", "--from", "csv"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out)["n_vertices"] == 4  # the file in the folder comes first, as before
+    (line,) = err.splitlines()
+    assert line.startswith("shapemorph: warning: star: ") and "./star" in line and example_path("star") in line
+    assert main(["features", "./star", "--from", "csv"]) == 0 and capsys.readouterr().err == ""
 
 
 def test_from_sets_the_format_of_standard_input_and_files_but_not_of_bundled_shapes(tmp_path):

@@ -7,10 +7,11 @@ import argparse
 import shapemorph.io
 from shapemorph.cli import arguments as arg
 from shapemorph.correspond.prior import ROTATION_MODES
+from shapemorph.examples import EXAMPLES
 from shapemorph.params import MatchParams
 
 __all__ = ["DEFAULT_MAX_CONTOURS", "DEFAULT_MAX_VERTICES", "LIMIT_DEFAULTS", "LIMIT_FLAGS", "MAX_FRAMES",
-           "common_options", "detection_options", "input_options", "matching_options", "pair_options",
+           "bundled_shapes_help", "common_options", "detection_options", "input_options", "matching_options", "pair_options",
            "picture_options", "pin_options", "render_options", "two_inputs"]
 
 DEFAULT_MAX_VERTICES = 200_000
@@ -151,20 +152,26 @@ def render_options(p: argparse.ArgumentParser) -> None:
                         "are written frame by frame, so a higher limit costs only time and disk")
 
 
-def pair_options(p: argparse.ArgumentParser) -> None:
-    """How the contours of shapes of several contours pair, and how many are allowed."""
+def pair_options(p: argparse.ArgumentParser, limited: str = "morph every contour") -> None:
+    """How the contours of shapes of several contours pair, and how many are allowed (to do what ``limited`` says)."""
     p.add_argument("--contour-pairs", type=arg.contour_pairs, metavar="I:J,...",
                    help="shapes of several contours: source contour I becomes target contour J "
                         "(indices in file order, -1: vanishes or appears); other contours are paired automatically")
     p.add_argument("--max-contours", type=arg.positive_int, default=DEFAULT_MAX_CONTOURS, metavar="N",
-                   help=f"refuse to morph every contour of inputs with more contours than this "
+                   help=f"refuse to {limited} of inputs with more contours than this "
                         f"(default: {DEFAULT_MAX_CONTOURS})")
+
+
+def bundled_shapes_help() -> str:
+    """What the help of an input says of the bundled shapes."""
+    return (f"or a bundled shape: {', '.join(EXAMPLES)} (a file of that name in the current folder comes first, "
+            "with a warning; a folder of that name does not)")
 
 
 def two_inputs(p: argparse.ArgumentParser) -> None:
     """The source and target shape of a command on two shapes."""
-    p.add_argument("src", metavar="SRC", help="source shape file")
-    p.add_argument("dst", metavar="DST", help="target shape file")
+    p.add_argument("src", metavar="SRC", help=f"source shape file, {bundled_shapes_help()}")
+    p.add_argument("dst", metavar="DST", help="target shape file, or a bundled shape, as SRC")
 
 
 def common_options(p: argparse.ArgumentParser) -> None:

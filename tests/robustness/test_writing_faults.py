@@ -96,7 +96,11 @@ def check_complete(output: Path, n_frames: int, context: object = None) -> None:
 
         assert imageio_ffmpeg.count_frames_and_secs(str(output))[0] == n_frames
     else:  # GIF, APNG
-        with PIL.open(output) as im:
+        try:
+            im = PIL.open(output)
+        except PIL.UnidentifiedImageError as exc:  # say how the run ended, and whether it is the old output
+            raise AssertionError((context, "the old output" if is_old(output) else "not an image")) from exc
+        with im:
             assert im.n_frames <= n_frames  # identical neighbours may merge
             for k in range(im.n_frames):
                 im.seek(k)

@@ -60,6 +60,8 @@ def numpy_path(kernels, monkeypatch):
 
 
 # -- a real Chromium, driven by Playwright -----------------------------------------------------
+import asyncio  # noqa: E402
+import contextlib  # noqa: E402
 import shutil  # noqa: E402
 
 
@@ -84,36 +86,108 @@ def missing():
     return require_or_skip
 
 
+class _SharedChromium:
+    """One headless Chromium under Playwright's sync API, started on first use and kept for the session.
+
+    Launching Playwright and Chromium costs a few seconds; a new context per
+    test (fresh cookies, storage and clock) costs a fraction of one.  Between
+    its sync calls Playwright marks its event loop as the thread's running
+    loop, which would make ``asyncio.run``, a second ``sync_playwright()`` or
+    Jupyter's clients refuse to run in the tests that come after; so the loop
+    is marked running only inside :meth:`active`, around each test that uses
+    the browser, and cleared again after it.
+    """
+
+    def __init__(self) -> None:
+        self._playwright = None
+        self._loop = None
+        self.browser = None
+
+    def start(self, missing) -> None:
+        if self.browser is not None:
+            if self.browser.is_connected():
+                return
+            self.stop()  # it crashed or was closed: a new one
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            missing("playwright is not installed (pip install '.[test]')")
+        path = _chromium_path()
+        if path is None:
+            missing("chromium is not installed")
+        self._playwright = sync_playwright().start()
+        self._loop = asyncio.get_running_loop()  # Playwright's, marked running by start()
+        try:
+            self.browser = self._playwright.chromium.launch(executable_path=path,
+                                                            args=["--no-sandbox", "--disable-gpu"])
+        except BaseException:
+            self.stop()
+            raise
+        finally:
+            asyncio._set_running_loop(None)
+
+    @contextlib.contextmanager
+    def active(self):
+        asyncio._set_running_loop(self._loop)
+        try:
+            yield self.browser
+        finally:
+            asyncio._set_running_loop(None)
+
+    def stop(self) -> None:
+        if self._playwright is None:
+            return
+        asyncio._set_running_loop(self._loop)
+        try:
+            if self.browser is not None:
+                self.browser.close()
+        finally:
+            self._playwright.stop()  # clears the running loop on its way out
+            self._playwright = self.browser = None
+
+
+@pytest.fixture(scope="session")
+def _shared_chromium():
+    shared = _SharedChromium()
+    yield shared
+    shared.stop()
+
+
 @pytest.fixture
-def chromium_page(missing):
-    """A fresh page of headless Chromium (Debian's ``/usr/bin/chromium``) under Playwright's sync API.
+def chromium_browser(_shared_chromium, missing):
+    """The session's headless Chromium (Debian's ``/usr/bin/chromium``, Playwright's sync API), for this test.
+
+    Open pages in contexts of your own (``chromium_browser.new_page()`` opens
+    one per page): every context the test leaves open is closed after it.
+    """
+    _shared_chromium.start(missing)
+    with _shared_chromium.active() as browser:
+        try:
+            yield browser
+        finally:
+            for context in browser.contexts:
+                context.close()
+
+
+@pytest.fixture
+def chromium_page(chromium_browser):
+    """A fresh page of headless Chromium in a context of its own, under Playwright's sync API.
 
     Device pixel ratio 1 and no network: every request is aborted and
     recorded, ``page.requests`` lists the URLs the page tried to load besides
-    ``about:``/``data:`` ones.  Playwright is started and stopped around each
-    test, so that tests driving their own Playwright never meet a running one.
+    ``about:``/``data:`` ones.  The browser is the session's
+    (:func:`chromium_browser`); the context, and so cookies, storage and the
+    page clock, is new for each test.
     """
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        missing("playwright is not installed (pip install '.[test]')")
-    path = _chromium_path()
-    if path is None:
-        missing("chromium is not installed")
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=path, args=["--no-sandbox", "--disable-gpu"])
-        context = browser.new_context(device_scale_factor=1, viewport={"width": 1024, "height": 768})
-        page = context.new_page()
-        page.requests = []
+    context = chromium_browser.new_context(device_scale_factor=1, viewport={"width": 1024, "height": 768})
+    page = context.new_page()
+    page.requests = []
 
-        def refuse(route):
-            url = route.request.url
-            if not url.startswith(("data:", "about:")):
-                page.requests.append(url)
-            route.abort()
+    def refuse(route):
+        url = route.request.url
+        if not url.startswith(("data:", "about:")):
+            page.requests.append(url)
+        route.abort()
 
-        page.route("**/*", refuse)
-        try:
-            yield page
-        finally:
-            browser.close()
+    page.route("**/*", refuse)
+    yield page

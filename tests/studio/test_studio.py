@@ -6,7 +6,6 @@ import contextlib
 import inspect
 import json
 import os
-import shutil
 import subprocess
 import sys
 import urllib.request
@@ -133,19 +132,6 @@ def test_requests_under_another_host_name_are_refused(studio):
 
 # ---------------------------------------------------------------- in a browser
 
-def _browser():
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        sync_playwright = None
-    chromium = shutil.which("chromium") or ("/usr/bin/chromium" if os.path.exists("/usr/bin/chromium") else None)
-    if sync_playwright is None or chromium is None:
-        if os.environ.get("CI"):
-            pytest.fail("CI is set but Playwright for Python or chromium is missing")
-        pytest.skip("Playwright or chromium is missing (the test is required when CI is set)")
-    return sync_playwright, chromium
-
-
 def _idle(page):
     page.wait_for_function("() => window.studio && document.body.dataset.state === 'idle' && studio.state.morph")
 
@@ -155,15 +141,13 @@ def _click(page, side, point):
     page.mouse.click(c["x"], c["y"])
 
 
-def test_the_page_pins_by_clicking_removes_pins_and_exports(shapes, tmp_path):
-    sync_playwright, chromium = _browser()
+def test_the_page_pins_by_clicking_removes_pins_and_exports(shapes, tmp_path, chromium_browser):
     a, b = shapes
     studio = Studio(a, b, out_dir=tmp_path).start()
     requests, problems = [], []
     try:
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
-            page = browser.new_page()
+        with chromium_browser.new_context() as context:
+            page = context.new_page()
             page.on("request", lambda r: requests.append(r.url))
             page.on("pageerror", lambda e: problems.append(str(e)))
             page.on("console", lambda m: problems.append(m.text) if m.type == "error" else None)
@@ -234,15 +218,13 @@ def test_the_page_pins_by_clicking_removes_pins_and_exports(shapes, tmp_path):
             page.wait_for_function("() => document.getElementById('message').textContent.includes('broken.svg')")
             text = page.text_content("#message")
             assert "Traceback" not in text and "File \"" not in text
-            browser.close()
     finally:
         studio.close()
     assert not problems, problems
     assert all(u.startswith(studio.url) for u in requests), requests
 
 
-def test_the_page_offers_every_method_the_default_first_and_rotation_and_mirror(shapes, tmp_path):
-    sync_playwright, chromium = _browser()
+def test_the_page_offers_every_method_the_default_first_and_rotation_and_mirror(shapes, tmp_path, chromium_browser):
     a, b = shapes
     turned = _turned(b, 90)  # a turned copy: the rotation setting matters, and so does mirror
     ts = np.linspace(0.0, 1.0, 24)
@@ -258,9 +240,8 @@ def test_the_page_offers_every_method_the_default_first_and_rotation_and_mirror(
         page.wait_for_function(f"() => studio.state.requests > {n} && document.body.dataset.state === 'idle'")
 
     try:
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
-            page = browser.new_page()
+        with chromium_browser.new_context() as context:
+            page = context.new_page()
             page.on("request", lambda r: bodies.append(json.loads(r.post_data)) if r.url.endswith("/api/morph") else None)
             page.on("pageerror", lambda e: problems.append(str(e)))
             page.goto(studio.url)
@@ -299,7 +280,6 @@ def test_the_page_offers_every_method_the_default_first_and_rotation_and_mirror(
             written = json.loads((tmp_path / "set.json").read_text())
             frames = np.array([f["contours"][0] for f in written["frames"]])
             np.testing.assert_allclose(frames, m.frames(ts), rtol=0, atol=1e-9)
-            browser.close()
     finally:
         studio.close()
     assert not problems, problems

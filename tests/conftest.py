@@ -28,6 +28,31 @@ settings.register_profile(
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+# -- temporary files in memory ---------------------------------------------------------------
+import tempfile  # noqa: E402
+
+#: Where the suite's temporary files go when the machine has it: a RAM file system.
+MEMORY_TEMP = "/dev/shm"
+
+
+def pytest_configure(config):
+    """Put temporary files (``tmp_path`` and ``tempfile``, here and in subprocesses) on tmpfs when there is one.
+
+    Every output shapemorph writes is synced to disk (``fsync`` of the file
+    and of its folder) before it is renamed into place, and the suite writes
+    thousands of them: on a virtual disk each sync waits milliseconds, which
+    added minutes of idle waiting to a run.  On tmpfs the same calls succeed
+    at once; what the tests check (whole outputs, renames, clean-up) is the
+    same.  A ``--basetemp``, ``TMPDIR`` or ``PYTEST_DEBUG_TEMPROOT`` given
+    by the caller is left alone.
+    """
+    if config.option.basetemp or os.environ.get("TMPDIR") or os.environ.get("PYTEST_DEBUG_TEMPROOT"):
+        return
+    if os.path.isdir(MEMORY_TEMP) and os.access(MEMORY_TEMP, os.W_OK | os.X_OK):
+        os.environ["TMPDIR"] = MEMORY_TEMP
+        tempfile.tempdir = None  # gettempdir() reads TMPDIR again
+
+
 # -- the compiled kernels --------------------------------------------------------------------
 import pytest  # noqa: E402
 

@@ -7,12 +7,19 @@ import sys
 import numpy as np
 import pytest
 
+from shapemorph.cli import main
 from shapemorph.examples import example_path
 
 
 def run(*args):
+    """Run the CLI in a subprocess, as a user would: for what it prints and its exit code."""
     r = subprocess.run([sys.executable, "-m", "shapemorph.cli", *map(str, args)], capture_output=True, text=True)
     return r.returncode, r.stdout, r.stderr
+
+
+def written(*args) -> None:
+    """Run the CLI in-process, for what it writes: it must succeed (its messages are in the captured stderr)."""
+    assert main([str(a) for a in args]) == 0
 
 
 @pytest.fixture
@@ -33,8 +40,7 @@ def svg_pair(tmp_path):
 def test_svg_to_json_keeps_units_and_y_up(tmp_path, svg_pair):
     a, b = svg_pair
     out = tmp_path / "m.json"
-    code, _, err = run("morph", a, b, "-o", out, "--frames", "3", "-q")
-    assert code == 0, err
+    written("morph", a, b, "-o", out, "--frames", "3", "-q")
     first = np.array(json.loads(out.read_text())["frames"][0]["contours"][0])
     # The triangle's apex (SVG y = 10, near the top) has the largest y in a y-up frame.
     apex = first[np.argmax(first[:, 1])]
@@ -45,8 +51,7 @@ def test_svg_to_json_keeps_units_and_y_up(tmp_path, svg_pair):
 def test_every_output_format_from_the_command_line(tmp_path, svg_pair, ext):
     a, b = svg_pair
     out = tmp_path / f"m.{ext}"
-    code, _, err = run("morph", a, b, "-o", out, "--frames", "8", "--size", "96x64", "-q")
-    assert code == 0, err
+    written("morph", a, b, "-o", out, "--frames", "8", "--size", "96x64", "-q")
     assert out.stat().st_size > 100
     if ext == "gif":
         from PIL import Image
@@ -58,9 +63,8 @@ def test_every_output_format_from_the_command_line(tmp_path, svg_pair, ext):
 def test_png_frames_folder_and_filmstrip_figure(tmp_path):
     folder = tmp_path / "frames"
     fig = tmp_path / "strip.png"
-    code, _, err = run("morph", example_path("star"), example_path("heart"), "-o", f"{folder}/", "--frames", "5",
-                       "--size", "64x64", "--filmstrip", fig, "-q")
-    assert code == 0, err
+    written("morph", example_path("star"), example_path("heart"), "-o", f"{folder}/", "--frames", "5",
+            "--size", "64x64", "--filmstrip", fig, "-q")
     assert len(list(folder.glob("*.png"))) == 5
     assert fig.stat().st_size > 1000
 
@@ -73,8 +77,7 @@ def test_image_input(tmp_path):
         ImageDraw.Draw(im).ellipse(box, fill=0)
         im.save(tmp_path / name)
     out = tmp_path / "m.json"
-    code, _, err = run("morph", tmp_path / "disc.png", tmp_path / "oval.png", "-o", out, "-q")
-    assert code == 0, err
+    written("morph", tmp_path / "disc.png", tmp_path / "oval.png", "-o", out, "-q")
     frames = json.loads(out.read_text())["frames"]
     disc = np.array(frames[0]["contours"][0])
     r = np.hypot(*(disc - disc.mean(0)).T)
@@ -133,8 +136,7 @@ def test_font_glyph_input(tmp_path):
     font = tmp_path / "t.ttf"
     fb.save(str(font))
     out = tmp_path / "m.json"
-    code, _, err = run("morph", f"{font}:A", f"{font}:B", "-o", out, "--frames", "3", "-q")
-    assert code == 0, err
+    written("morph", f"{font}:A", f"{font}:B", "-o", out, "--frames", "3", "-q")
     first = np.array(json.loads(out.read_text())["frames"][0]["contours"][0])
     assert np.isclose(first[:, 1].max(), 700) and np.isclose(first[:, 1].min(), 0)
     code, _, err = run("morph", f"{font}:Z", f"{font}:B", "-o", out)

@@ -48,16 +48,12 @@ def _tree_digest(folder: Path) -> dict[str, bytes]:
             for p in sorted(folder.rglob("*")) if p.is_file() and "__pycache__" not in p.parts}
 
 
-def test_examples_without_arguments_write_into_the_current_folder_only(tmp_path):
-    import os
-    import subprocess
-
+def test_examples_without_arguments_write_into_the_current_folder_only(tmp_path, monkeypatch):
     before = _tree_digest(EXAMPLES)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(EXAMPLES.parent / "src"), os.environ.get("PYTHONPATH", "")]))
-    for script in SCRIPTS:
-        proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, env=env,
-                              timeout=600)
-        assert proc.returncode == 0, (script.name, proc.stderr[-2000:])
+    monkeypatch.chdir(tmp_path)
+    for script in SCRIPTS:  # as ``python SCRIPT`` runs it, in-process
+        monkeypatch.setattr(sys, "argv", [str(script)])
+        runpy.run_path(str(script), run_name="__main__")
     assert _tree_digest(EXAMPLES) == before  # no tracked picture overwritten, nothing added
     written = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*.png"))
     assert "arms_up.png" in written and "multi-filmstrips/ring_to_disc.png" in written

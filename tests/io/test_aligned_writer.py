@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import shapemorph
+from shapemorph.cli import main
 from shapemorph.errors import InputFileError
 from shapemorph.examples import example_path
 from shapemorph.io.aligned_writer import aligned_pair, write_aligned
@@ -105,7 +106,7 @@ def test_bad_outputs_are_refused_before_any_work(tmp_path):
 def test_css_blends_the_pair_vertex_by_vertex_in_chromium(tmp_path, chromium_page):
     """The browser's own ``d`` interpolation of the two paths lands halfway between matching vertices."""
     out = tmp_path / "a.svg"
-    assert cli("align", example_path("star"), example_path("heart"), "-o", str(out), "--size", "300x300").returncode == 0
+    assert main(["align", example_path("star"), example_path("heart"), "-o", str(out), "--size", "300x300"]) == 0
     root = ET.parse(out).getroot()
     ds = root.find(f".//{SVG}path[@id='source-0']").get("d")
     dt = root.find(f".//{SVG}path[@id='target-0']").get("d")

@@ -9,6 +9,8 @@ import sys
 import numpy as np
 import pytest
 
+from shapemorph.cli import main
+
 Image = pytest.importorskip("PIL.Image")
 
 
@@ -18,6 +20,7 @@ def circle(n: int, r: float, cx: float = 0.0) -> list:
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:
+    """The command line in a subprocess, as a user runs it: for what it prints."""
     return subprocess.run([sys.executable, "-m", "shapemorph.cli", *args], capture_output=True, text=True)
 
 
@@ -35,9 +38,8 @@ def test_two_overlapping_parts_never_show_their_overlap_as_a_hole(tmp_path):
     (tmp_path / "two.json").write_text(json.dumps({"contours": [circle(64, 1.0, -0.6), circle(64, 1.0, 0.6)[::-1]]}))
     (tmp_path / "one.json").write_text(json.dumps({"contours": [circle(64, 1.3)]}))
     for name in ("m.gif", "m.apng"):
-        proc = cli("morph", str(tmp_path / "two.json"), str(tmp_path / "one.json"), "-o", str(tmp_path / name),
-                   "--frames", "5", "--size", "120x80", "--fill", "black")
-        assert proc.returncode == 0, proc.stderr
+        assert main(["morph", str(tmp_path / "two.json"), str(tmp_path / "one.json"), "-o", str(tmp_path / name),
+                     "--frames", "5", "--size", "120x80", "--fill", "black"]) == 0
         first = frames_of(tmp_path / name)[0]
         assert first[40, 60].max() < 0.1  # the overlap, at the centre: filled
         assert first[40, 10].min() > 0.9 and first[40, 110].min() > 0.9  # outside both: background
@@ -48,9 +50,8 @@ def test_open_curves_are_drawn_as_lines_not_filled(tmp_path):
     arc = np.c_[x, 1.0 - x**2].tolist()  # an open arch: filling it would close a big region
     (tmp_path / "a.json").write_text(json.dumps({"contours": [arc], "closed": False}))
     (tmp_path / "b.json").write_text(json.dumps({"contours": [np.c_[x, x**2 - 1.0].tolist()], "closed": False}))
-    proc = cli("morph", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "-o", str(tmp_path / "c.gif"),
-               "--frames", "3", "--size", "200x200", "--fill", "black")
-    assert proc.returncode == 0, proc.stderr
+    assert main(["morph", str(tmp_path / "a.json"), str(tmp_path / "b.json"), "-o", str(tmp_path / "c.gif"),
+                 "--frames", "3", "--size", "200x200", "--fill", "black"]) == 0
     first = frames_of(tmp_path / "c.gif")[0]
     ink = first.mean(axis=2) < 0.5
     assert 0.005 < ink.mean() < 0.05  # a line about 0.8 % of the picture wide, not the region under the arch

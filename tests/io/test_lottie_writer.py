@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import shapemorph
+from shapemorph.cli import main
 from shapemorph.errors import InvalidShapeError
 from shapemorph.io.colour import as_rgba
 from shapemorph.io.lottie_writer import (
@@ -230,10 +231,8 @@ def test_changing_vertex_counts_are_refused(tmp_path):
 def test_cli_writes_lottie_by_extension_and_by_name(tmp_path):
     star, heart = shapemorph.examples.example_path("star"), shapemorph.examples.example_path("heart")
     for out, extra in ((tmp_path / "a.lottie.json", []), (tmp_path / "b.json", ["--to", "lottie"])):
-        proc = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", star, heart, "-o", str(out),
-                               "--frames", "31", "--fps", "15", "--fill", "#ff8800", "--loop", "pingpong", *extra],
-                              capture_output=True, text=True)
-        assert proc.returncode == 0, proc.stderr
+        assert main(["morph", star, heart, "-o", str(out), "--frames", "31", "--fps", "15", "--fill", "#ff8800",
+                     "--loop", "pingpong", *extra]) == 0
         doc = json.loads(out.read_text())
         assert (doc["fr"], doc["op"]) == (15.0, 31) and "frames" not in doc
         fill = [i for i in doc["layers"][0]["shapes"][0]["it"] if i["ty"] == "fl"][0]
@@ -286,9 +285,7 @@ def test_cli_writes_dotlottie_by_extension_and_by_name(tmp_path):
     common = ["--frames", "15", "--fps", "10", "--fill", "tomato"]
     outputs = {}
     for out, extra in (("a.lottie", []), ("b.bin", ["--to", "dotlottie"]), ("c.lottie.json", [])):
-        proc = subprocess.run([sys.executable, "-m", "shapemorph.cli", "morph", star, heart, "-o", str(tmp_path / out),
-                               *common, *extra], capture_output=True, text=True)
-        assert proc.returncode == 0, proc.stderr
+        assert main(["morph", star, heart, "-o", str(tmp_path / out), *common, *extra]) == 0
         outputs[out] = tmp_path / out
     assert dotlottie_animation(outputs["a.lottie"]) == outputs["c.lottie.json"].read_bytes()
     assert outputs["b.bin"].read_bytes() == outputs["a.lottie"].read_bytes()

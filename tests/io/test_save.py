@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
 
 import shapemorph
+from shapemorph.cli import main
 from shapemorph.errors import InputFileError
 from shapemorph.examples import example_path
 from shapemorph.io.render import RenderOptions
@@ -22,10 +21,6 @@ SVG = "{http://www.w3.org/2000/svg}"
 @pytest.fixture(scope="module")
 def star_heart() -> shapemorph.Morph:
     return shapemorph.morph(shapemorph.read(example_path("star")), shapemorph.read(example_path("heart")))
-
-
-def cli(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "shapemorph.cli", *args], capture_output=True, text=True)
 
 
 @pytest.mark.parametrize(("name", "magic"), [("m.json", b"{"), ("m.svg", b"<?xml"), ("m.gif", b"GIF89a"),
@@ -53,16 +48,15 @@ def test_the_same_file_as_the_command_line(star_heart, tmp_path):
     """Same options by the same names, same defaults: byte-identical outputs."""
     api = star_heart.save(tmp_path / "api.svg", frames=9, size=(120, 90), fill="#ff8800", stroke="black",
                           stroke_width=2, background="#eeeeee")
-    proc = cli("morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / "cli.svg"),
-               "--frames", "9", "--size", "120x90", "--fill", "#ff8800", "--stroke", "black",
-               "--stroke-width", "2", "--background", "#eeeeee", "--quiet")
-    assert proc.returncode == 0, proc.stderr
+    assert main(["morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / "cli.svg"),
+                 "--frames", "9", "--size", "120x90", "--fill", "#ff8800", "--stroke", "black",
+                 "--stroke-width", "2", "--background", "#eeeeee", "--quiet"]) == 0
     assert api.read_bytes() == (tmp_path / "cli.svg").read_bytes()
     for name, extra in (("d.json", []), ("e.html", ["--fps", "12", "--easing", "ease-in-out", "--loop", "pingpong"])):
         kwargs = {"fps": 12.0, "easing": "ease-in-out", "loop": "pingpong"} if extra else {}
         star_heart.save(tmp_path / f"api-{name}", **kwargs)
-        assert cli("morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / f"cli-{name}"),
-                   "--quiet", *extra).returncode == 0
+        assert main(["morph", example_path("star"), example_path("heart"), "-o", str(tmp_path / f"cli-{name}"),
+                     "--quiet", *extra]) == 0
         assert (tmp_path / f"api-{name}").read_bytes() == (tmp_path / f"cli-{name}").read_bytes()
 
 

@@ -33,6 +33,13 @@ import tempfile  # noqa: E402
 
 #: Where the suite's temporary files go when the machine has it: a RAM file system.
 MEMORY_TEMP = "/dev/shm"
+#: Free space it needs for a whole run's files (a container's default /dev/shm of 64 MB has not).
+MEMORY_TEMP_FREE = 2 * 1024**3
+
+
+def _free_bytes(path: str) -> int:
+    st = os.statvfs(path)
+    return st.f_bavail * st.f_frsize
 
 
 def pytest_configure(config):
@@ -48,7 +55,7 @@ def pytest_configure(config):
     """
     if config.option.basetemp or os.environ.get("TMPDIR") or os.environ.get("PYTEST_DEBUG_TEMPROOT"):
         return
-    if os.path.isdir(MEMORY_TEMP) and os.access(MEMORY_TEMP, os.W_OK | os.X_OK):
+    if os.path.isdir(MEMORY_TEMP) and os.access(MEMORY_TEMP, os.W_OK | os.X_OK) and _free_bytes(MEMORY_TEMP) >= MEMORY_TEMP_FREE:
         os.environ["TMPDIR"] = MEMORY_TEMP
         tempfile.tempdir = None  # gettempdir() reads TMPDIR again
 

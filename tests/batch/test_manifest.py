@@ -122,3 +122,17 @@ def test_a_bundled_shape_is_named_as_itself_unless_a_file_of_that_name_is_beside
     path.write_text("source,target,output\nstar,heart,o.json\n", encoding="utf-8")
     (job,) = read_manifest(path)
     assert job.inputs == ("star", str(tmp_path / "heart"))
+
+
+def test_a_file_beside_the_manifest_named_like_a_bundled_shape_is_read_with_a_warning(tmp_path):
+    (tmp_path / "heart").write_text("0,0\n2,0\n2,2\n0,2\n")  # a square, not the bundled heart
+    (tmp_path / "sq.csv").write_text("0,0\n2,0\n2,2\n0,2\n")
+    path = tmp_path / "m.csv"
+    path.write_text("source,target,output,from\nheart,sq.csv,a.json,csv\n./heart,sq.csv,b.json,csv\n", encoding="utf-8")
+    first, explicit = read_manifest(path)
+    assert first.notes and "heart" in first.notes[0] and "./heart" in first.notes[0]
+    assert explicit.notes == ()  # ./heart names the file: nothing to warn of
+    results = {r.output: r for r in iter_run(path, tmp_path / "out", workers=0)}
+    assert results["a.json"].status == "done" and results["b.json"].status == "done"
+    assert any("not the bundled shape" in w for w in results["a.json"].warnings)
+    assert not any("bundled" in w for w in results["b.json"].warnings)

@@ -42,12 +42,16 @@ class Job:
         their values as text or JSON values (see :mod:`shapemorph.batch.options`).
     line : int
         Where the job came from (manifest line, or position), for reports.
+    notes : tuple of str
+        Warnings about the inputs found when the row was read (a file beside
+        the manifest named like a bundled shape), reported with the job's own.
     """
 
     inputs: tuple[str, ...]
     output: str
     options: tuple[tuple[str, object], ...] = ()
     line: int = 0
+    notes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -152,4 +156,14 @@ def as_job(row: Mapping, *, line: int, base: str | None = None) -> Job | RowErro
             if not isinstance(value, str) or not value.strip():
                 return RowError(line, f"no {name} given", output)
     options = tuple((str(name), value) for name, value in row.items() if name not in FIELDS and _given(value))
-    return Job(tuple(resolve_input(s.strip(), base) for s in inputs), output, options, line)
+    from shapemorph.examples import hidden_by_a_file
+
+    specs = [s.strip() for s in inputs]
+    notes = tuple(_hidden_note(s, base) for s in specs if hidden_by_a_file(s, base))
+    return Job(tuple(resolve_input(s, base) for s in specs), output, options, line, notes)
+
+
+def _hidden_note(spec: str, base: str) -> str:
+    """The warning for an input ``spec`` that names a bundled shape but a file of that name beside the manifest."""
+    return (f"{spec}: read the file {os.path.join(base, spec)}, not the bundled shape of that name; "
+            f"give ./{spec} to read the file without this warning")

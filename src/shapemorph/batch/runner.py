@@ -267,7 +267,7 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
         task = pending.pop(token)
         if kind == "value" and value.get("ok"):
             return JobResult(task.line, task.output, "done", value["seconds"],
-                             warnings=tuple(value["warnings"]), attempts=attempts)
+                             warnings=(*task.notes, *value["warnings"]), attempts=attempts)
         if kind == "value":
             return JobResult(task.line, task.output, "failed", value["seconds"], error=value["error"],
                              attempts=attempts)

@@ -43,6 +43,7 @@ class Task:
     key: str
     marker: str
     input_stats: tuple = ()  # of each input as it was when the job was sent (shapemorph.batch.ledger)
+    notes: tuple[str, ...] = ()  # the job's warnings from reading its row (Job.notes)
 
 
 def package_version() -> str:
@@ -84,7 +85,7 @@ def plan(job: Job, outdir: str, version: str | None = None) -> Task:
     key = hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()
     name = hashlib.sha256(os.path.normpath(job.output).encode()).hexdigest()[:32]
     marker = os.path.join(outdir, STATE_DIR, "running", name)
-    return Task(job.line, job.output, tuple(job.inputs), chosen, (output,), key, marker)
+    return Task(job.line, job.output, tuple(job.inputs), chosen, (output,), key, marker, notes=tuple(job.notes))
 
 
 def leftovers(path: str) -> list[Path]:

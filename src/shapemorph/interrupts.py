@@ -21,8 +21,8 @@ import signal
 import sys
 from collections.abc import Iterator
 
-__all__ = ["EXIT_BROKEN_PIPE", "EXIT_TERMINATED", "Terminated", "interruption_in_c_call", "leave_stdout",
-           "signals_as_interrupts", "stdout_closed"]
+__all__ = ["EXIT_BROKEN_PIPE", "EXIT_TERMINATED", "Terminated", "forget_caught_interrupt", "interruption_in_c_call",
+           "leave_stdout", "signals_as_interrupts", "stdout_closed"]
 
 #: Exit status of a run stopped by SIGTERM (the shells' 128 + signal number).
 EXIT_TERMINATED = 128 + signal.SIGTERM
@@ -57,6 +57,20 @@ def signals_as_interrupts() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
         if xfsz is not None:
             signal.signal(xfsz, previous_xfsz)
+
+
+def forget_caught_interrupt() -> None:
+    """Clear CPython's note of a Ctrl-C that left a string ``exec``, once it has been caught.
+
+    A ``KeyboardInterrupt`` raised inside ``exec`` of a string (the
+    ``dataclasses`` and ``namedtuple`` factories build methods that way, so a
+    Ctrl-C during a lazy import lands there) sets the interpreter's
+    "unhandled interrupt" flag even when a caller catches it; under
+    ``python -m`` the process then ends by SIGINT (exit -2) instead of with
+    the code it returned.  Every string ``exec`` clears the flag as it
+    starts, so an empty one does; where no such flag exists it does nothing.
+    """
+    exec("pass", {})  # noqa: S102 - a constant string, run for its side effect on the flag
 
 
 def interruption_in_c_call(exc: BaseException) -> str | None:

@@ -181,6 +181,31 @@ def test_a_signal_at_a_random_moment_never_leaves_a_part(tmp_path, case):
         assert leftovers(folder) == [], (proc.returncode, stderr)
 
 
+# A Ctrl-C that lands inside a string exec (dataclasses build their methods so, and a lazy import
+# runs them mid-work) made CPython note it as unhandled although main caught it: under python -m
+# the process then died by SIGINT (-2) instead of exiting 130.
+_INTERRUPT_IN_EXEC = """
+import sys
+import shapemorph.cli as cli
+
+def interrupted(args, reporter):
+    exec("raise KeyboardInterrupt", {})
+
+cli._COMMANDS["morph"] = interrupted
+sys.exit(cli.main(sys.argv[1:]))
+"""
+
+
+def test_an_interrupt_inside_a_string_exec_still_exits_130(tmp_path):
+    (tmp_path / "interrupted_cli.py").write_text(_INTERRUPT_IN_EXEC)
+    env = dict(environment(), PYTHONPATH=os.pathsep.join([str(tmp_path), environment()["PYTHONPATH"]]))
+    proc = subprocess.run([sys.executable, "-m", "interrupted_cli", "morph", example_path("star"),
+                           example_path("heart"), "-o", str(tmp_path / "out.json")],
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 130, (proc.returncode, proc.stderr)
+    assert proc.stderr.strip().splitlines()[-1] == "shapemorph: interrupted"
+
+
 # An interrupt where the writer's own clean-up cannot run: CPython checks for signals on entering
 # any function, so a Ctrl-C can be raised at the first line of the with statement's __exit__ (the
 # block done, nothing committed), or as __enter__ returns.  The writer's generator is then left

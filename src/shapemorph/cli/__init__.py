@@ -19,8 +19,8 @@ from shapemorph.cli import align, batch, demo, features, match, morph, studio
 from shapemorph.cli.session import (EXIT_FAILURE, EXIT_USAGE, Failure, Reporter, UsageError, check_outputs_early,
                                     one_line)
 from shapemorph.errors import ShapemorphError
-from shapemorph.interrupts import (EXIT_TERMINATED, Terminated, interruption_in_c_call, leave_stdout,
-                                   signals_as_interrupts, stdout_closed)
+from shapemorph.interrupts import (EXIT_TERMINATED, Terminated, forget_caught_interrupt, interruption_in_c_call,
+                                   leave_stdout, signals_as_interrupts, stdout_closed)
 
 __all__ = ["build_parser", "main"]
 
@@ -131,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
             return leave_stdout()
         print("shapemorph: error: broken pipe", file=sys.stderr)
         return EXIT_FAILURE
+    finally:
+        forget_caught_interrupt()  # an interrupt caught here must not end python -m with SIGINT
 
 
 def _main(argv: list[str] | None) -> int:

@@ -16,7 +16,9 @@ linearly, the figure a rigid-aware interpolation should beat.
 
 Usage::
 
-    python benchmarks/true_correspondence.py [--artic benchmarks/data/artic] [--json OUT.json]
+    python benchmarks/true_correspondence.py [--artic benchmarks/data/artic] [--json OUT.json] [--quick]
+
+``--quick`` takes the first three pairs (a smoke run).
 """
 
 from __future__ import annotations
@@ -59,8 +61,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--artic", type=Path, default=HERE / "data" / "artic", help="articulated pairs")
     ap.add_argument("--json", type=Path, help="write the per-pair errors here")
+    ap.add_argument("--quick", action="store_true", help="the first three pairs only, for a smoke run")
     args = ap.parse_args(argv)
-    per = {p.name: pair_errors(p) for p in pair_dirs(args.artic)}
+    folders = pair_dirs(args.artic)[: 3 if args.quick else None]
+    per = {p.name: pair_errors(p) for p in folders}
     if not per:
         print(f"true_correspondence: no articulated pairs in {args.artic}", file=sys.stderr)
         return 1

@@ -33,6 +33,7 @@ SCRIPTS = {
     "rotation_margin.py": "test_rotation_margin_quick",
     "speed.py": "test_speed_quick",
     "synthetic_pairs.py": "test_synthetic_pairs_quick",
+    "true_correspondence.py": "test_true_correspondence_quick",
     "turn_sources.py": "test_turn_sources_quick",
 }
 
@@ -127,6 +128,16 @@ def test_rotation_margin_quick(tmp_path):
     shipped = [r for r in rows if "| bench pairs |" in r or "| artic pairs |" in r or "| real upright pairs |" in r]
     assert len(shipped) == 3
     assert all(r.rstrip(" |").split("|")[-1].strip() == "0" for r in shipped), proc.stdout
+
+
+def test_true_correspondence_quick(tmp_path):
+    pytest.importorskip("shapely")
+    out = tmp_path / "errors.json"
+    proc = _run("true_correspondence.py", "--json", str(out), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    per = json.loads(out.read_text())
+    assert len(per) == 3 and all(e["straight"] < e["linear"] for e in per.values())
+    assert "| straight |" in proc.stdout
 
 
 def test_turn_sources_quick(tmp_path):

@@ -2,7 +2,7 @@
 
 The rule (:mod:`shapemorph.correspond.prior`) keeps the upright reading of a
 pair unless the best free reading turns beyond the cone and its evidence
-``rho * (DETAIL_SCALE / D)**2`` exceeds 1.  This script prints, for each
+``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` exceeds ``EVIDENCE_MIN``.  This script prints, for each
 family, the distribution of that evidence over the pairs where it decides,
 and how far the threshold could move before a pair flips:
 
@@ -38,7 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from synthetic_pairs import make_pair  # noqa: E402  (same folder)
-from shapemorph.correspond.prior import UPRIGHT_CONE_DEG, global_alignment, turn_evidence
+from shapemorph.correspond.prior import EVIDENCE_MIN, UPRIGHT_CONE_DEG, global_alignment, turn_evidence
 from shapemorph.geometry.contour import as_contour
 from shapemorph.geometry.normalise import normalise_invariant
 
@@ -141,13 +141,14 @@ def main(argv=None) -> int:
             # are right: the threshold changes nothing here.
             e = float("nan")
         rows.setdefault((fam, group), []).append((name, e))
-    print(f"cone {UPRIGHT_CONE_DEG:g} deg; evidence = rho * (DETAIL_SCALE / D)^2, the turn is kept if > 1\n")
+    print(f"cone {UPRIGHT_CONE_DEG:g} deg; evidence = rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2, "
+          f"the turn is kept if > {EVIDENCE_MIN:g}\n")
     print("| family | set | pairs | weighed | evidence min / 5% / median / 95% / max | on the wrong side |")
     print("|---|---|---|---|---|---|")
     extremes = {}
     for (fam, group), items in rows.items():
         ev = np.array([e for _, e in items if np.isfinite(e)])
-        wrong = int(np.sum(ev <= 1.0)) if fam == "posed" else int(np.sum(ev > 1.0))
+        wrong = int(np.sum(ev <= EVIDENCE_MIN)) if fam == "posed" else int(np.sum(ev > EVIDENCE_MIN))
         q = np.quantile(ev, [0.0, 0.05, 0.5, 0.95, 1.0]) if ev.size else [np.nan] * 5
         print(f"| {fam} | {group} | {len(items)} | {ev.size} | {' / '.join(f'{x:.3g}' for x in q)} | {wrong} |")
         extremes.setdefault(fam, []).extend((e, name) for name, e in items if np.isfinite(e))
@@ -157,8 +158,8 @@ def main(argv=None) -> int:
     print("posed pairs with the least evidence: " + ", ".join(f"{n} {e:.3g}" for e, n in low))
     print("upright pairs with the most evidence: " + ", ".join(f"{n} {e:.3g}" for e, n in high))
     if low and high:
-        print(f"the threshold (1) could rise x{low[0][0]:.3g} before a posed pair flips, "
-              f"fall x{1 / high[0][0]:.3g} before an upright pair does")
+        print(f"the threshold ({EVIDENCE_MIN:g}) could rise x{low[0][0] / EVIDENCE_MIN:.3g} before a posed pair "
+              f"flips, fall x{EVIDENCE_MIN / high[0][0]:.3g} before an upright pair does")
     return 0
 
 

@@ -59,7 +59,7 @@ def test_open_alignment_fits_rotation():
 
 # --------------------------------------------------------------------------- the orientation rule
 import shapemorph  # noqa: E402
-from shapemorph.correspond.prior import UPRIGHT_CONE_DEG  # noqa: E402
+from shapemorph.correspond.prior import EVIDENCE_MIN, UPRIGHT_CONE_DEG  # noqa: E402
 from shapemorph.correspond.turn_detail import alignment_costs as _alignment_costs, elastic_distance as _elastic_distance  # noqa: E402
 from shapemorph.correspond.prior import turn_evidence  # noqa: E402
 from shapemorph.errors import InvalidShapeError  # noqa: E402
@@ -97,7 +97,7 @@ def test_turned_copies_are_read_turned_under_auto_and_free():
             assert cyclic_distance(g.target_param(0.37), 0.0) < 0.02
             assert not g.upright
         g = global_alignment(normalise_invariant(P), normalise_invariant(Q))
-        assert g.turn_evidence > 10.0  # far from the threshold (1)
+        assert g.turn_evidence > 10.0 * EVIDENCE_MIN  # far from the threshold
 
 
 def test_different_upright_outlines_are_read_upright_under_auto_and_none():
@@ -112,7 +112,8 @@ def test_different_upright_outlines_are_read_upright_under_auto_and_none():
         # agree in detail: both feet at the bottom, the L's corner at the top left.
         assert g.residual > free.residual
         assert cyclic_distance(g.offset, free.offset) > 0.2
-    assert global_alignment(P, Q).turn_evidence < 0.1
+    assert turn_evidence(P, Q) < 0.1  # far below the threshold
+    assert global_alignment(P, Q).turn_evidence <= EVIDENCE_MIN  # where bounds settle it, a bound
 
 
 def test_the_matcher_follows_the_rotation_setting():
@@ -214,15 +215,73 @@ def test_elastic_distance_lies_between_its_bounds():
 
 
 @pytest.mark.parametrize("seed", range(8))
-def test_bounded_decision_equals_the_exact_one(seed):
+def test_the_reported_evidence_decides_the_reading(seed):
     rng = np.random.default_rng(seed)
     names = shapemorph.examples.EXAMPLES
     P = normalise_invariant(shapemorph.example_shape(names[seed % len(names)]))
     Q = warp(shapemorph.example_shape(names[(seed // 2) % len(names)]), seed, 0.08)
     Q = normalise_invariant(resample_uniform(Q, True, 200, offset=rng.random()) @ rot(rng.uniform(-150, 150)).T)
     g, exact = global_alignment(P, Q), turn_evidence(P, Q)
-    assert (g.turn_evidence > 1.0) == (exact > 1.0) or (np.isnan(g.turn_evidence) and np.isnan(exact))
-    assert np.isnan(exact) == (abs(np.rad2deg(global_alignment(P, Q, rotation="free").rotation_rad)) <= UPRIGHT_CONE_DEG)
+    # The bounds settle it as the full evidence does.
+    assert (g.turn_evidence > EVIDENCE_MIN) == (exact > EVIDENCE_MIN) or (np.isnan(g.turn_evidence) and np.isnan(exact))
+    free = global_alignment(P, Q, rotation="free")
+    assert np.isnan(exact) == (abs(np.rad2deg(free.rotation_rad)) <= UPRIGHT_CONE_DEG)
+    if np.isfinite(exact):
+        assert g.upright == (exact <= EVIDENCE_MIN)
+
+
+def _evidence_parts(P, Q):
+    """``(rho, D_f, D_u)`` of a pair, recomputed from the readings and the elastic distance."""
+    from shapemorph.correspond import prior, turn_detail
+
+    free, held = global_alignment(P, Q, rotation="free"), global_alignment(P, Q, rotation="none")
+    (zs, ws), _, _, _ = prior._sampled(P, Q, 512)
+    tp, tq = turn_detail._turning(zs), turn_detail._turning(ws)
+    m = tp.shape[1]
+
+    def detail(k, turn):
+        shift = np.array([int(round(k * m / 512)) % m])
+        return float(_elastic_distance(_alignment_costs(tp, tq, shift, np.array([turn])))[0])
+
+    k_f, k_u = int(round(free.offset * 512)) % 512, int(round(held.offset * 512)) % 512
+    cone = np.deg2rad(UPRIGHT_CONE_DEG)
+    d_f = detail(k_f, float(free.rotations_rad[k_f]))
+    d_u = detail(k_u, float(np.clip(free.rotations_rad[k_u], -cone, cone)))
+    return held.residual / free.residuals[k_f], d_f, d_u
+
+
+def test_the_evidence_weighs_the_detail_at_both_readings():
+    """``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` recomputed from its parts."""
+    from shapemorph.correspond.turn_detail import DETAIL_SCALE
+
+    P = normalise_invariant(resample_uniform(GLYPH_L, True, 300))
+    Q = normalise_invariant(resample_uniform(GLYPH_ONE, True, 260, offset=0.3))
+    rho, d_f, d_u = _evidence_parts(P, Q)
+    assert turn_evidence(P, Q) == pytest.approx(rho * (DETAIL_SCALE / d_f) ** 2 * (d_u / d_f) ** 2, rel=1e-6)
+
+
+def test_two_upright_outlines_that_also_agree_upright_are_not_turned():
+    """Colorado onto Utah fits better a quarter turn round, and agrees in detail there, but about
+    as well upright: a posed copy agrees far better turned than upright (``D_u``)."""
+    from pathlib import Path
+
+    real = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real"
+
+    def outer(folder, side):
+        import json
+        return np.asarray(json.loads((real / folder / f"{side}.json").read_text())["contours"][0], float)
+
+    P = normalise_invariant(outer("state_california__state_colorado", "target"))
+    Q = normalise_invariant(outer("state_utah__state_west_virginia", "source"))
+    free = global_alignment(P, Q, rotation="free")
+    assert abs(np.rad2deg(free.rotation_rad)) > 60  # the tempting reading
+    g = global_alignment(P, Q)
+    assert g.upright and g.turn_evidence < EVIDENCE_MIN
+    # Weighed by the detail at the turned reading alone (rho (DETAIL_SCALE / D_f)^2 > 1) it turned.
+    from shapemorph.correspond.turn_detail import DETAIL_SCALE
+
+    rho, d_f, d_u = _evidence_parts(P, Q)
+    assert rho * (DETAIL_SCALE / d_f) ** 2 > 1.0 and d_u < 2.0 * d_f
 
 
 def test_a_reading_held_in_the_cone_is_upright_however_it_rounds():

@@ -13,12 +13,13 @@ Which reading is taken follows ``rotation``:
   projected onto the cone's nearer edge, with relative residual
   ``1 - (1 - r) cos^2(|theta| - cone)``.
 - ``"auto"`` (default): that upright reading, unless the free one turns
-  beyond the cone and is credible, ``rho * (DETAIL_SCALE / D)**2 > 1``:
-  ``rho`` is the upright reading's residual over the free one's, ``D`` the
-  elastic distance between the two outlines' turning functions at the free
-  reading (mean ``1 - cos`` of the tangent angle difference along the best
-  monotone alignment).  Readings less than 2% of the perimeter apart are
-  one, and keep the free fit.
+  beyond the cone and is credible,
+  ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2 > EVIDENCE_MIN``: ``rho`` is
+  the upright reading's residual over the free one's, ``D_f`` and ``D_u``
+  the elastic distances between the two outlines' turning functions at the
+  free and at the upright reading (mean ``1 - cos`` of the tangent angle
+  difference along the best monotone alignment).  Readings less than 2% of
+  the perimeter apart are one, and keep the free fit.
 
 Why the detail: the whole-outline residual is dominated by proportions, so
 two different outlines drawn upright often fit better turned (a tall state
@@ -26,6 +27,8 @@ onto a wide one, by 10x), by factors that posed copies of a roundish outline
 also show (2x): a ratio of residuals alone cannot tell them apart.  A posed
 copy also agrees in detail once turned; its warp slides points along the
 outline, which the elastic distance forgives, but keeps corners and bends.
+Two drawings of one roundish thing (two shields) can agree in detail turned
+too, but they agree as well upright, hence ``D_u``.
 ``benchmarks/ROTATION.md`` has the measurements.
 """
 
@@ -36,11 +39,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from shapemorph.errors import InvalidShapeError
-from shapemorph.correspond.turn_detail import DETAIL_SCALE, detail_evidence
+from shapemorph.correspond.turn_detail import DETAIL_SCALE, EVIDENCE_MIN, detail_evidence
 from shapemorph.geometry.arclength import resample_uniform
 
 __all__ = [
     "DETAIL_SCALE",
+    "EVIDENCE_MIN",
     "ROTATION_MODES",
     "UPRIGHT_CONE_DEG",
     "GlobalAlignment",
@@ -94,10 +98,10 @@ class GlobalAlignment:
         reading; with ``rotation="none"`` always).
     turn_evidence : float
         Under ``rotation="auto"``, when the best free fit turns beyond the
-        cone: ``rho * (DETAIL_SCALE / D)**2``, and the turned reading was
-        kept if this exceeds 1 (inf if it and the upright one are one; a
-        bound where one settles it: :func:`turn_evidence` computes it in
-        full).  nan otherwise.
+        cone: ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2``, and the turned
+        reading was kept if this exceeds ``EVIDENCE_MIN`` (inf if it and the
+        upright one are one; a bound where one settles it:
+        :func:`turn_evidence` computes it in full).  nan otherwise.
     """
 
     offset: float
@@ -183,8 +187,8 @@ def choose_offsets(
         Their squared norms.
     rotation : {"auto", "none", "free"}
     exact : bool, optional
-        Compute the evidence in full also where a bound settles the
-        decision (for measurements; the readings are the same).
+        Compute the evidence in full also where bounds settle the decision
+        (for measurements; the readings are the same).
 
     Returns
     -------
@@ -198,9 +202,10 @@ def choose_offsets(
         The relative residual of the chosen fit.
     evidence : (m,) ndarray
         Under ``"auto"``, for the pairs whose free reading turns beyond the
-        cone: ``rho * (DETAIL_SCALE / D)**2``, the turned reading is kept
-        if it exceeds 1 (inf if it and the held one are one reading; a bound
-        where one settles it, unless ``exact``); nan for the others.
+        cone: ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2``, the turned reading
+        is kept if it exceeds ``EVIDENCE_MIN`` (inf if it and the held one
+        are one reading; a bound where one settles it, unless ``exact``);
+        nan for the others.
     """
     # c[k] = sum_j conj(z_j) w_{j+k}: the target sample j + k pairs with source sample j.
     c = np.fft.ifft(np.conj(z_spectra) * w_spectra, axis=1)
@@ -234,11 +239,13 @@ def choose_offsets(
     upright_res[wider] = _upright_residuals(res_t[wider], rot_t[wider])
     k_up = _tie_break(upright_res, rot_t)
     if rotation == "auto":
+        at = np.arange(turned.size)
+        held_turn = np.clip(rot_t[at, k_up], -_CONE_RAD, _CONE_RAD)
         evidence[turned] = detail_evidence(
-            z_spectra[turned], w_spectra[turned], res_t, upright_res, rot_t, k[turned], k_up, exact
+            z_spectra[turned], w_spectra[turned], res_t, upright_res, rot_t, held_turn, k[turned], k_up, exact
         )
-        keep = ~(evidence[turned] > 1.0)
-        turned, k_up, upright_res = turned[keep], k_up[keep], upright_res[keep]
+        credible = evidence[turned] > EVIDENCE_MIN
+        turned, k_up, upright_res = turned[~credible], k_up[~credible], upright_res[~credible]
     held[turned] = True
     k[turned] = k_up
     residual = residuals[rows, k]
@@ -370,12 +377,12 @@ def _sampled(
 
 
 def turn_evidence(source: np.ndarray, target: np.ndarray, *, n_samples: int = 512) -> float:
-    """The evidence ``rho * (DETAIL_SCALE / D)**2`` that ``rotation="auto"`` weighs for a pair, in full.
+    """The evidence ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` that ``rotation="auto"`` weighs for a pair.
 
     nan if the best free fit turns within the cone (nothing to weigh), inf
-    if its reading and the upright one are one; otherwise computed even
-    where :func:`global_alignment` settles the decision by a bound.  For
-    measuring the rule's margin.
+    if its reading and the upright one are one; otherwise computed in full
+    even where :func:`global_alignment` settles the decision by bounds.  For
+    measuring the rule's margin (the threshold is ``EVIDENCE_MIN``).
     """
     spectra, s_zz, s_ww, _ = _sampled(source, target, int(n_samples))
     return float(choose_offsets(*spectra, np.array([s_zz]), np.array([s_ww]), "auto", exact=True)[4][0])

@@ -2,22 +2,27 @@
 
 The whole-outline residual is dominated by proportions, so two different
 outlines drawn upright often fit better turned; a posed copy also agrees in
-detail once turned.  The detail is the elastic distance ``D`` between the two
-outlines' turning functions at the turned reading (mean ``1 - cos`` of the
-tangent angle difference along the best monotone alignment), and the
-evidence ``rho * (DETAIL_SCALE / D)**2`` weighs it against the residual ratio
-``rho`` (:mod:`shapemorph.correspond.prior`; measured in ``benchmarks/ROTATION.md``).
+detail once turned, and far worse upright.  The detail is the elastic
+distance ``D`` between the two outlines' turning functions at a reading (mean
+``1 - cos`` of the tangent angle difference along the best monotone
+alignment), at the turned reading (``D_f``) and at the upright one (``D_u``);
+the evidence ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` weighs them with the
+residual ratio ``rho`` (:mod:`shapemorph.correspond.prior`; measured in
+``benchmarks/ROTATION.md``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["DETAIL_SCALE", "alignment_costs", "detail_evidence", "elastic_distance"]
+__all__ = ["DETAIL_SCALE", "EVIDENCE_MIN", "alignment_costs", "detail_evidence", "elastic_distance"]
 
-# Elastic turning distance at which a turned reading is credible if it fits as well as
-# the upright one; each doubling of the distance asks for a 4x better fit.
+# Elastic turning distance that sets the evidence's unit: each doubling of D_f asks for
+# a 4x better fit, or a 2x worse agreement upright.
 DETAIL_SCALE = 0.019
+# Evidence above which a turned reading is kept (between the upright and the posed
+# families of benchmarks/rotation_margin.py).
+EVIDENCE_MIN = 8.0
 
 _DETAIL_SAMPLES = 256  # samples of the turning functions
 _DETAIL_SMOOTH_REL = 0.005  # Gaussian smoothing of the outlines, fraction of the perimeter
@@ -68,27 +73,54 @@ def elastic_distance(cost: np.ndarray) -> np.ndarray:
     """
     rows, m, width = cost.shape
     band = width // 2
-    inf = np.full((rows, 1), np.inf)
-    acc = np.full((rows, width), np.inf)
+    padded = np.full((rows, width + 2), np.inf)  # inf on both sides: no step leaves the band
+    acc = padded[:, 1:-1]
     acc[:, band] = cost[:, 0, band]
+    best = np.empty((rows, width))
     for i in range(1, m):
         # From source sample i - 1 the target stays (its band index was one higher),
         # advances by 1 or by 2.
-        stay = np.concatenate([acc[:, 1:], inf], axis=1)
-        two = np.concatenate([inf, acc[:, :-1]], axis=1)
-        acc = cost[:, i] + np.minimum(np.minimum(stay, acc), two)
+        np.minimum(padded[:, :-2], padded[:, 2:], out=best)
+        np.minimum(best, acc, out=best)
+        np.add(cost[:, i], best, out=acc)
     return acc[:, band] / m
 
 
-def detail_evidence(z_spectra, w_spectra, residuals, upright_res, rotations, k_f, k_u, exact) -> np.ndarray:
-    """``rho * (DETAIL_SCALE / D)**2`` of free readings ``k_f`` against held ones ``k_u``, per pair (row).
+def _detail_bounds(tp, tq, shift, turn) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the elastic distance, per row: the mean of each source sample's
+    least cost, and the mean cost of the straight (unwarped) alignment."""
+    m = tp.shape[1]
+    straight = np.take_along_axis(tq, (shift[:, None] + np.arange(m)) % m, axis=1) - turn[:, None]
+    upper = np.mean(1.0 - np.cos(straight - tp), axis=1)
+    lower = np.empty(shift.size)
+    for s in range(0, shift.size, _DETAIL_CHUNK):
+        r = slice(s, min(s + _DETAIL_CHUNK, shift.size))
+        lower[r] = alignment_costs(tp[r], tq[r], shift[r], turn[r]).min(axis=2).mean(axis=1)
+    return lower, upper
 
-    inf where the readings are closer than ``_SAME_READING_REL`` of the
+
+def _exact_detail(tp, tq, shift, turn) -> np.ndarray:
+    out = np.empty(shift.size)
+    for s in range(0, shift.size, _DETAIL_CHUNK):
+        r = slice(s, min(s + _DETAIL_CHUNK, shift.size))
+        out[r] = elastic_distance(alignment_costs(tp[r], tq[r], shift[r], turn[r]))
+    return out
+
+
+def detail_evidence(
+    z_spectra, w_spectra, residuals, upright_res, rotations, held_rotations, k_f, k_u, exact=False
+) -> np.ndarray:
+    """``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` of free readings ``k_f`` against held ones ``k_u``, per pair (row).
+
+    ``D_f`` is the elastic distance at the free reading (turned by its
+    rotation), ``D_u`` at the held one (turned by ``held_rotations``, the
+    cone's edge): a posed copy agrees in detail far better turned than
+    upright, two different outlines about equally poorly at both.  inf
+    where the readings are closer than ``_SAME_READING_REL`` of the
     perimeter: they are one (holding the rotation would only shift the
-    offset of a slightly turned copy).  Unless ``exact``, ``D`` is not
-    computed where a bound on it settles the decision, and the bound's
-    evidence is returned: the straight path's mean cost is at least ``D``,
-    the mean of each source sample's least cost at most.
+    offset of a slightly turned copy).  Unless ``exact``, the distances are
+    not computed where their bounds settle the decision against
+    ``EVIDENCE_MIN``, and the evidence at those bounds is returned.
     """
     rows = np.arange(k_f.size)
     n = residuals.shape[1]
@@ -97,29 +129,34 @@ def detail_evidence(z_spectra, w_spectra, residuals, upright_res, rotations, k_f
     apart = np.abs(k_u - k_f)
     out = np.full(rows.size, np.inf)
     todo = np.flatnonzero(np.minimum(apart, n - apart) >= _SAME_READING_REL * n)
+    if todo.size == 0:
+        return out
     m = _DETAIL_SAMPLES
-    shift = np.round(k_f * (m / n)).astype(np.intp) % m
     tp, tq = _turning(z_spectra[todo]), _turning(w_spectra[todo])
-    turn = rotations[todo, k_f[todo]]
-    detail = np.full(todo.size, np.nan)
-    if not exact:
-        straight = np.take_along_axis(tq, (shift[todo, None] + np.arange(m)) % m, axis=1) - turn[:, None]
-        upper = np.mean(1.0 - np.cos(straight - tp), axis=1)
-        with np.errstate(invalid="ignore"):
-            detail[scaled[todo] > upper**2] = upper[scaled[todo] > upper**2]
-    for s in range(0, todo.size, _DETAIL_CHUNK):
-        r = np.arange(s, min(s + _DETAIL_CHUNK, todo.size))
-        r = r[np.isnan(detail[r])]
-        if r.size == 0:
-            continue
-        cost = alignment_costs(tp[r], tq[r], shift[todo[r]], turn[r])
-        if not exact:
-            lower = cost.min(axis=2).mean(axis=1)
-            settled = ~(scaled[todo[r]] > lower**2)
-            detail[r[settled]] = lower[settled]
-            r, cost = r[~settled], cost[~settled]
-        if r.size:
-            detail[r] = elastic_distance(cost)
+    args = {"free": (np.round(k_f[todo] * (m / n)).astype(np.intp) % m, rotations[todo, k_f[todo]]),
+            "held": (np.round(k_u[todo] * (m / n)).astype(np.intp) % m, held_rotations[todo])}
+    sc = scaled[todo]
     with np.errstate(divide="ignore", invalid="ignore"):
-        out[todo] = scaled[todo] / detail**2
+        if exact:
+            d_f, d_u = (_exact_detail(tp, tq, *args[k]) for k in ("free", "held"))
+            out[todo] = sc * d_u**2 / d_f**4
+            return out
+        # Bounds first, then the distance at the free reading (it weighs to the fourth power),
+        # then the one at the held reading, each only where the decision is still open.
+        (lo_f, up_f), (lo_u, up_u) = (_detail_bounds(tp, tq, *args[k]) for k in ("free", "held"))
+        ev = np.empty(todo.size)
+        for step in ("bounds", "free", "held"):
+            most, least = sc * up_u**2 / lo_f**4, sc * lo_u**2 / up_f**4
+            settled = (most <= EVIDENCE_MIN) | (least > EVIDENCE_MIN)
+            ev = np.where(most <= EVIDENCE_MIN, most, least)
+            open_ = np.flatnonzero(~settled)
+            if open_.size == 0 or step == "held":
+                break
+            name = "held" if step == "free" else "free"
+            d = _exact_detail(tp[open_], tq[open_], *(a[open_] for a in args[name]))
+            if name == "free":
+                lo_f[open_], up_f[open_] = d, d
+            else:
+                lo_u[open_], up_u[open_] = d, d
+    out[todo] = ev
     return out

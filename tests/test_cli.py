@@ -80,6 +80,10 @@ def test_match_takes_contour_pairs_as_morph_does_and_its_json_shows_them(tmp_pat
     code = main(["match", str(src), str(dst), "--contour-pairs", "0:-1"])
     (line,) = capsys.readouterr().err.splitlines()
     assert code == 1 and line.startswith("shapemorph: error: ") and "a.json" in line and "--contour-pairs" in line
+    for command in ("match", "morph"):  # a pairing the library refuses is named by the option given
+        code = main([command, str(src), str(dst), "-o", str(tmp_path / "x.json"), "--contour-pairs", "5:0"])
+        (line,) = capsys.readouterr().err.splitlines()
+        assert code == 1 and line.startswith("shapemorph: error: --contour-pairs: (5, 0) is out of range"), line
     assert main(["match", example_path("star"), example_path("heart"), "--contour-pairs", "0:0"]) == 0
     out, err = capsys.readouterr()
     assert err == "shapemorph: warning: --contour-pairs ignored: it needs inputs of several contours\n"

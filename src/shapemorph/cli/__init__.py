@@ -135,6 +135,17 @@ def main(argv: list[str] | None = None) -> int:
         forget_caught_interrupt()  # an interrupt caught here must not end python -m with SIGINT
 
 
+def _as_option(message: str, parser: argparse.ArgumentParser | None) -> str:
+    """A library message that starts with a parameter's name (``contour_pairs: ...``) named as the
+    command's option (``--contour-pairs: ...``), where the command has one of that name."""
+    name, sep, rest = message.partition(":")
+    if not sep or not name.isidentifier() or parser is None:
+        return message
+    option = "--" + name.replace("_", "-")
+    known = {o for action in parser._actions for o in action.option_strings}
+    return f"{option}:{rest}" if option in known else message
+
+
 def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
@@ -173,7 +184,8 @@ def _main(argv: list[str] | None) -> int:
         print("shapemorph: interrupted", file=sys.stderr)
         return 130
     except (ValueError, MemoryError, RecursionError) as exc:
-        print(f"shapemorph: error: {one_line(exc) or type(exc).__name__}", file=sys.stderr)
+        message = _as_option(one_line(exc), _SUBPARSERS.get(args.command))
+        print(f"shapemorph: error: {message or type(exc).__name__}", file=sys.stderr)
         return EXIT_FAILURE
     except Exception as exc:  # last resort: never a traceback from the CLI
         stopped = interruption_in_c_call(exc)

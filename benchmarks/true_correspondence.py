@@ -63,7 +63,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, help="write the per-pair errors here")
     ap.add_argument("--quick", action="store_true", help="the first three pairs only, for a smoke run")
     args = ap.parse_args(argv)
-    folders = pair_dirs(args.artic)[: 3 if args.quick else None]
+    folders = [p for p in pair_dirs(args.artic) if (p / "truth.json").exists()][: 3 if args.quick else None]
     per = {p.name: pair_errors(p) for p in folders}
     if not per:
         print(f"true_correspondence: no articulated pairs in {args.artic}", file=sys.stderr)

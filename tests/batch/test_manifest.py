@@ -128,11 +128,14 @@ def test_a_file_beside_the_manifest_named_like_a_bundled_shape_is_read_with_a_wa
     (tmp_path / "heart").write_text("0,0\n2,0\n2,2\n0,2\n")  # a square, not the bundled heart
     (tmp_path / "sq.csv").write_text("0,0\n2,0\n2,2\n0,2\n")
     path = tmp_path / "m.csv"
-    path.write_text("source,target,output,from\nheart,sq.csv,a.json,csv\n./heart,sq.csv,b.json,csv\n", encoding="utf-8")
-    first, explicit = read_manifest(path)
+    path.write_text("source,target,output,from\nheart,sq.csv,a.json,csv\n./heart,sq.csv,b.json,csv\n"
+                    "heart,sq.csv,c.json,\n", encoding="utf-8")
+    first, explicit, _ = read_manifest(path)
     assert first.notes and "heart" in first.notes[0] and "./heart" in first.notes[0]
     assert explicit.notes == ()  # ./heart names the file: nothing to warn of
     results = {r.output: r for r in iter_run(path, tmp_path / "out", workers=0)}
     assert results["a.json"].status == "done" and results["b.json"].status == "done"
     assert any("not the bundled shape" in w for w in results["a.json"].warnings)
     assert not any("bundled" in w for w in results["b.json"].warnings)
+    # Read without a format, the file fails: the note says which file was read, and why not the bundled heart.
+    assert results["c.json"].status == "failed" and any("not the bundled shape" in w for w in results["c.json"].warnings)

@@ -270,7 +270,7 @@ def _run(jobs, outdir, workers, client, force, progress, total, report_path: str
                              warnings=(*task.notes, *value["warnings"]), attempts=attempts)
         if kind == "value":
             return JobResult(task.line, task.output, "failed", value["seconds"], error=value["error"],
-                             attempts=attempts)
+                             warnings=task.notes, attempts=attempts)
         if kind == "died":
             sweep(task)
         return JobResult(task.line, task.output, "failed", error=value, attempts=attempts)

@@ -87,11 +87,11 @@ def run(args: argparse.Namespace, reporter: Reporter) -> int:
                                 report=args.report, progress=screen.show):
             counts[r.status] += 1
             where = f"{args.manifest} line {r.line}" + (f" ({r.output})" if r.output else "")
-            if r.status == "failed":
-                screen.say(f"shapemorph: error: {where}: {r.error}")
-            elif not reporter.quiet:
+            if not reporter.quiet:
                 for message in r.warnings:
                     screen.say(f"shapemorph: warning: {where}: {message}")
+            if r.status == "failed":
+                screen.say(f"shapemorph: error: {where}: {r.error}")
     except KeyboardInterrupt:
         screen.end()
         print(f"shapemorph batch: interrupted after {counts['done']} done, {counts['failed']} failed; "

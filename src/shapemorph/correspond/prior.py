@@ -100,8 +100,9 @@ class GlobalAlignment:
         Under ``rotation="auto"``, when the best free fit turns beyond the
         cone: ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2``, and the turned
         reading was kept if this exceeds ``EVIDENCE_MIN`` (inf if it and the
-        upright one are one; a bound where one settles it:
-        :func:`turn_evidence` computes it in full).  nan otherwise.
+        upright one are one, or it is an exact copy turned; a bound where
+        one settles it: :func:`turn_evidence` computes it in full).  nan
+        otherwise.
     """
 
     offset: float
@@ -204,8 +205,8 @@ def choose_offsets(
         Under ``"auto"``, for the pairs whose free reading turns beyond the
         cone: ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2``, the turned reading
         is kept if it exceeds ``EVIDENCE_MIN`` (inf if it and the held one
-        are one reading; a bound where one settles it, unless ``exact``);
-        nan for the others.
+        are one reading, or it is an exact copy turned; a bound where one
+        settles it, unless ``exact``); nan for the others.
     """
     # c[k] = sum_j conj(z_j) w_{j+k}: the target sample j + k pairs with source sample j.
     c = np.fft.ifft(np.conj(z_spectra) * w_spectra, axis=1)
@@ -380,7 +381,8 @@ def turn_evidence(source: np.ndarray, target: np.ndarray, *, n_samples: int = 51
     """The evidence ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2`` that ``rotation="auto"`` weighs for a pair.
 
     nan if the best free fit turns within the cone (nothing to weigh), inf
-    if its reading and the upright one are one; otherwise computed in full
+    if its reading and the upright one are one or it is an exact copy
+    turned; otherwise computed in full
     even where :func:`global_alignment` settles the decision by bounds.  For
     measuring the rule's margin (the threshold is ``EVIDENCE_MIN``).
     """

@@ -114,11 +114,12 @@ def detail_evidence(
 
     ``D_f`` is the elastic distance at the free reading (turned by its
     rotation), ``D_u`` at the held one (turned by ``held_rotations``, the
-    cone's edge): a posed copy agrees in detail far better turned than
-    upright, two different outlines about equally poorly at both.  inf
-    where the readings are closer than ``_SAME_READING_REL`` of the
-    perimeter: they are one (holding the rotation would only shift the
-    offset of a slightly turned copy).  Unless ``exact``, the distances are
+    held fit's rotation clipped to the cone): a posed copy agrees in detail
+    far better turned than upright, two different outlines about equally
+    poorly at both.  inf where the readings are closer than
+    ``_SAME_READING_REL`` of the perimeter (they are one: holding the
+    rotation would only shift the offset of a slightly turned copy), and
+    where ``D_f`` is 0 (an exact copy once turned).  Unless ``exact``, the distances are
     not computed where their bounds settle the decision against
     ``EVIDENCE_MIN``, and the evidence at those bounds is returned.
     """

@@ -197,3 +197,21 @@ def test_a_cut_that_would_make_a_long_crossing_is_not_made():
     C = cut_curls(P)
     after = find_crossings(P if C is None else C)
     assert set(zip(after.first.tolist(), after.second.tolist())) <= set(zip(before.first.tolist(), before.second.tolist()))
+
+
+@pytest.mark.parametrize("pair", ["state_idaho__state_kentucky", "state_california__state_colorado"])
+def test_a_coast_with_many_overlapping_curls_is_cut_without_blending(pair):
+    """Two shipped state pairs whose coasts curl in loops that overlap one another: the cut takes
+    them in turn (more rounds than four), so the straight paths need no blend towards the frames."""
+    import json
+    from pathlib import Path
+
+    from shapemorph.measures import crossing_frames
+
+    folder = Path(__file__).resolve().parents[2] / "benchmarks" / "data" / "real" / pair
+    S, T = (np.asarray(json.loads((folder / f"{side}.json").read_text())["contours"][0], float)
+            for side in ("source", "target"))
+    m = shapemorph.morph(S, T)
+    assert m.untangle_weight == 0.0
+    frames = m.frames(np.linspace(0.0, 1.0, 41))
+    assert not np.asarray(crossing_frames(list(frames))).any()

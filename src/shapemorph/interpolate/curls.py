@@ -23,7 +23,7 @@ __all__ = ["CURL_SHARE", "cut_curls", "cut_frame_curls"]
 
 CURL_SHARE = 0.01  # longest loop, as a share of the outline's length, that is cut whole
 _FADE = 2.0  # loops up to this many times as long are cut less the longer they are
-_ROUNDS = 4  # cuts can uncover a loop that an outer one hid; a few rounds reach every nested one
+_ROUNDS = 16  # cuts can uncover a loop that an outer one hid, and overlapping loops wait their turn
 
 
 def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE) -> np.ndarray | None:
@@ -43,7 +43,7 @@ def cut_curls(points: np.ndarray, closed: bool = True, share: float = CURL_SHARE
     the loop's width).  A cut that would make a moved edge cross the outline
     in a longer loop is not made.  Loops longer than ``share`` move less the longer they are,
     and not at all from twice ``share``, so a loop that grows past the
-    limit is not dropped back in whole.  Best effort: a few rounds, each
+    limit is not dropped back in whole.  Best effort: up to 16 rounds, each
     judged on the two crossing edges; a crossing that remains is left.
     Every vertex is kept, so vertex k still matches vertex k of every frame.
 

@@ -212,7 +212,9 @@ def test_player_in_headless_chromium(tmp_path):
     assert_path_matches(result["last"], frames[-1], view, tol)  # slider at max: the target
     samples = result["samples"]
     assert result["playing"] and result["paused"]
-    assert len(set(samples)) >= 4 and result["first"] not in samples[1:]  # play moves the shape
+    # Play moves the shape (a looping player may pass the first frame again on a slow machine).
+    moved = [d for d in samples if d != result["first"]]
+    assert len(set(samples)) >= 4 and len(moved) >= 3, (result.get("elapsed_ms"), len(moved))
     for d in samples:
         assert len(subpaths(d)) == 2
     assert result["resources"] == [] and result["violations"] == []  # no request made or attempted

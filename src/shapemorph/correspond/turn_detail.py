@@ -86,25 +86,28 @@ def elastic_distance(cost: np.ndarray) -> np.ndarray:
     return acc[:, band] / m
 
 
-def _detail_bounds(tp, tq, shift, turn) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper bounds of the elastic distance, per row: the mean of each source sample's
-    least cost, and the mean cost of the straight (unwarped) alignment."""
-    m = tp.shape[1]
-    straight = np.take_along_axis(tq, (shift[:, None] + np.arange(m)) % m, axis=1) - turn[:, None]
-    upper = np.mean(1.0 - np.cos(straight - tp), axis=1)
-    lower = np.empty(shift.size)
-    for s in range(0, shift.size, _DETAIL_CHUNK):
-        r = slice(s, min(s + _DETAIL_CHUNK, shift.size))
-        lower[r] = alignment_costs(tp[r], tq[r], shift[r], turn[r]).min(axis=2).mean(axis=1)
-    return lower, upper
+def _evidence_chunk(tp, tq, args, sc, exact) -> np.ndarray:
+    """The evidence of one chunk of rows; each reading's costs are built once.
 
-
-def _exact_detail(tp, tq, shift, turn) -> np.ndarray:
-    out = np.empty(shift.size)
-    for s in range(0, shift.size, _DETAIL_CHUNK):
-        r = slice(s, min(s + _DETAIL_CHUNK, shift.size))
-        out[r] = elastic_distance(alignment_costs(tp[r], tq[r], shift[r], turn[r]))
-    return out
+    Unless ``exact``, the elastic distances are bounded first (below by the
+    mean of each source sample's least cost, above by the unwarped
+    alignment, the band's middle column) and computed, the free one first
+    (it weighs to the fourth power), only where the decision is still open.
+    """
+    costs = {k: alignment_costs(tp, tq, *args[k]) for k in ("free", "held")}
+    band = costs["free"].shape[2] // 2
+    if exact:
+        d_f, d_u = (elastic_distance(costs[k]) for k in ("free", "held"))
+        return sc * d_u**2 / d_f**4
+    (lo_f, up_f), (lo_u, up_u) = ((c.min(axis=2).mean(axis=1), c[:, :, band].mean(axis=1)) for c in costs.values())
+    for name in ("free", "held", None):
+        most, least = sc * up_u**2 / lo_f**4, sc * lo_u**2 / up_f**4
+        open_ = np.flatnonzero(~((most <= EVIDENCE_MIN) | (least > EVIDENCE_MIN)))
+        if name is None or open_.size == 0:
+            return np.where(most <= EVIDENCE_MIN, most, least)
+        d = elastic_distance(costs[name][open_])
+        lo, up = (lo_f, up_f) if name == "free" else (lo_u, up_u)
+        lo[open_], up[open_] = d, d
 
 
 def detail_evidence(
@@ -138,26 +141,7 @@ def detail_evidence(
             "held": (np.round(k_u[todo] * (m / n)).astype(np.intp) % m, held_rotations[todo])}
     sc = scaled[todo]
     with np.errstate(divide="ignore", invalid="ignore"):
-        if exact:
-            d_f, d_u = (_exact_detail(tp, tq, *args[k]) for k in ("free", "held"))
-            out[todo] = sc * d_u**2 / d_f**4
-            return out
-        # Bounds first, then the distance at the free reading (it weighs to the fourth power),
-        # then the one at the held reading, each only where the decision is still open.
-        (lo_f, up_f), (lo_u, up_u) = (_detail_bounds(tp, tq, *args[k]) for k in ("free", "held"))
-        ev = np.empty(todo.size)
-        for step in ("bounds", "free", "held"):
-            most, least = sc * up_u**2 / lo_f**4, sc * lo_u**2 / up_f**4
-            settled = (most <= EVIDENCE_MIN) | (least > EVIDENCE_MIN)
-            ev = np.where(most <= EVIDENCE_MIN, most, least)
-            open_ = np.flatnonzero(~settled)
-            if open_.size == 0 or step == "held":
-                break
-            name = "held" if step == "free" else "free"
-            d = _exact_detail(tp[open_], tq[open_], *(a[open_] for a in args[name]))
-            if name == "free":
-                lo_f[open_], up_f[open_] = d, d
-            else:
-                lo_u[open_], up_u[open_] = d, d
-    out[todo] = ev
+        for c in range(0, todo.size, _DETAIL_CHUNK):
+            r = slice(c, min(c + _DETAIL_CHUNK, todo.size))
+            out[todo[r]] = _evidence_chunk(tp[r], tq[r], {k: (a[0][r], a[1][r]) for k, a in args.items()}, sc[r], exact)
     return out

@@ -118,6 +118,15 @@ class MatchParams:
         that a symmetric shape does not lean to one side on its way (see
         :mod:`shapemorph.correspond.mirror`).  Not with pins, which say
         themselves which point goes where.  Default True.
+    tangent_warp : bool
+        Default matcher, closed contours, upright readings: predict each
+        source point's partner along the monotone alignment of the two
+        outlines' tangents instead of at the same share of the perimeter
+        (:mod:`shapemorph.correspond.tangent_warp`), so that parts sitting at
+        different places along two drawings (an arm low on one cactus and
+        high on the other) are paired.  Off by default: it does not yet keep
+        symmetric pairs symmetric, nor the correspondence independent of
+        where the source outline starts (``benchmarks/MATCHING.md``).
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
@@ -130,6 +139,7 @@ class MatchParams:
     persistence_scale: float | None = None
     rotation: str = "auto"
     mirror: bool = True
+    tangent_warp: bool = False
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)
@@ -142,8 +152,9 @@ class MatchParams:
             if not getattr(self, name) > 0.0:
                 raise InvalidShapeError(f"{name} must be positive, got {getattr(self, name)}")
         check_rotation(self.rotation)
-        if not isinstance(self.mirror, bool):
-            raise InvalidShapeError(f"mirror must be True or False, got {self.mirror!r}")
+        for name in ("mirror", "tangent_warp"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidShapeError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if not self.misfit_sigma >= 0.0:
             raise InvalidShapeError(f"misfit_sigma must be >= 0, got {self.misfit_sigma}")
         if not self.prior_weight >= 0.0:

@@ -52,7 +52,7 @@ Measured with ``benchmarks/match_quality.py`` and ``benchmarks/synthetic_pairs.p
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -67,6 +67,7 @@ from shapemorph.correspond.pins import place_pins
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment, held_rotation, open_alignment
 from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
 from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
+from shapemorph.correspond.tangent_warp import tangent_warp
 from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
@@ -275,6 +276,21 @@ def prior_width(params: MatchParams, prior: GlobalAlignment) -> float:
     return max(float(params.prior_sigma), widened)
 
 
+def warped_prior(P: np.ndarray, Q: np.ndarray, prior: GlobalAlignment, params: MatchParams, closed: bool) -> GlobalAlignment:
+    """The reading, predicting along the tangent warp (``tangent_warp=True``) where it is upright.
+
+    Two drawings of one thing drawn upright place their parts at different
+    shares of the perimeter; the partner of a source point is then predicted
+    by the tangent warp (:func:`~shapemorph.correspond.tangent_warp.tangent_warp`).
+    A turned reading, kept only for a credible turned copy, keeps the
+    uniform prediction: a copy shares its arc length.  Not under
+    ``rotation="none"``, where the warp could turn a turned copy after all.
+    """
+    if not params.tangent_warp or not closed or not prior.upright or params.rotation == "none":
+        return prior
+    return replace(prior, warp=tangent_warp(P, Q, prior.offset, prior.rotation_rad))
+
+
 def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.ndarray:
     d = u_tgt[None, :] - u_pred[:, None]
     return (d + 0.5) % 1.0 - 0.5 if closed else d
@@ -310,6 +326,7 @@ def _match_default(src, tgt, P, idx1, Q, idx2, params: MatchParams):
     idx1 = _persistent(src, idx1, params)
     idx2 = _persistent(tgt, idx2, params)
     prior = global_alignment(P, Q, rotation=params.rotation) if closed else open_alignment(P, Q, rotation=params.rotation)
+    prior = warped_prior(P, Q, prior, params, closed)
     if idx1.size == 0 or idx2.size == 0:
         return np.zeros((0, 2), np.int64), prior, idx1, idx2
     u1 = vertex_params(P, closed)[idx1]

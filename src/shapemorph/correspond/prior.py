@@ -96,6 +96,10 @@ class GlobalAlignment:
     upright : bool
         Whether the rotation lies within ``UPRIGHT_CONE_DEG`` (an upright
         reading; with ``rotation="none"`` always).
+    warp : tuple of two (n + 1,) ndarray, optional
+        Knots of a monotone map of source onto target parameters that
+        replaces the uniform ``u + offset`` in :meth:`target_param`
+        (:func:`~shapemorph.correspond.tangent_warp.tangent_warp`), or None.
     turn_evidence : float
         Under ``rotation="auto"``, when the best free fit turns beyond the
         cone: ``rho (DETAIL_SCALE / D_f)^2 (D_u / D_f)^2``, and the turned
@@ -113,10 +117,14 @@ class GlobalAlignment:
     rotations_rad: np.ndarray
     upright: bool = False
     turn_evidence: float = float("nan")
+    warp: tuple[np.ndarray, np.ndarray] | None = None
 
     def target_param(self, u: np.ndarray) -> np.ndarray:
-        """Predicted target parameter of source parameters ``u``."""
-        return np.mod(np.asarray(u, dtype=np.float64) + self.offset, 1.0)
+        """Predicted target parameter of source parameters ``u``: ``u + offset``, or by the warp."""
+        u = np.asarray(u, dtype=np.float64)
+        if self.warp is None:
+            return np.mod(u + self.offset, 1.0)
+        return np.mod(np.interp(np.mod(u, 1.0), *self.warp), 1.0)
 
     def reading_near(self, offset: float, within: float = 0.05) -> float | None:
         """The reading (a local minimum of the free fit, or the chosen one) nearest to ``offset``, cyclically.

@@ -1,0 +1,81 @@
+import numpy as np
+import pytest
+
+from shapemorph.correspond.match import match_features
+from shapemorph.correspond.prior import global_alignment
+from shapemorph.correspond.tangent_warp import WARP_SAMPLES, tangent_warp
+from shapemorph.geometry import resample_uniform, vertex_params
+
+
+def rot(deg):
+    a = np.deg2rad(deg)
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def tabbed(tab_x, tab_w=1.0, tab_h=2.0, n=400):
+    """A 10 x 4 box with a tab on its top edge at x = tab_x .. tab_x + tab_w, counter-clockwise, from (0, 0)."""
+    x0, x1 = tab_x, tab_x + tab_w
+    corners = np.array([[0, 0], [10, 0], [10, 4], [x1, 4], [x1, 4 + tab_h], [x0, 4 + tab_h], [x0, 4], [0, 4]], float)
+    return resample_uniform(corners, True, n)
+
+
+def blob():
+    t = np.linspace(0, 2 * np.pi, 300, endpoint=False)
+    r = 1 + 0.3 * np.cos(3 * t) + 0.2 * np.sin(2 * t)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def param_of(P, point):
+    return float(vertex_params(P, True)[np.argmin(np.linalg.norm(P - point, axis=1))])
+
+
+def cyclic_gap(a, b):
+    return np.abs(np.mod(np.asarray(a) - b + 0.5, 1.0) - 0.5)
+
+
+@pytest.mark.parametrize("deg", [0, 40])
+def test_a_turned_scaled_copy_warps_uniformly(deg):
+    P = blob()
+    Q = resample_uniform(P, True, 257, offset=0.3) @ rot(deg).T * 2.0 + [5, 1]
+    g = global_alignment(P, Q, rotation="free")
+    su, tu = tangent_warp(P, Q, g.offset, g.rotation_rad)
+    assert np.all(np.diff(tu) >= 0) and tu[-1] - tu[0] == pytest.approx(1.0)
+    assert np.max(cyclic_gap(tu, su + g.offset)) <= 2.0 / WARP_SAMPLES
+
+
+def test_a_tab_moved_along_the_outline_is_followed():
+    P, Q = tabbed(1.0), tabbed(8.0)
+    g = global_alignment(P, Q)
+    su, tu = tangent_warp(P, Q, g.offset, g.rotation_rad)
+    u_src = param_of(P, [1.5, 6.0])  # the middle of each tab's top
+    u_tgt = param_of(Q, [8.5, 6.0])
+    predicted = np.mod(np.interp(u_src, su, tu), 1.0)
+    assert cyclic_gap(predicted, u_tgt) < 0.02
+    assert cyclic_gap(np.mod(u_src + g.offset, 1.0), u_tgt) > 0.1  # where the uniform prior looks
+
+
+def test_matching_pairs_the_tab_with_the_moved_tab():
+    P, Q = tabbed(1.0), tabbed(8.0)
+    c = match_features(P, Q, tangent_warp=True)
+    assert c.prior.warp is not None
+    assert match_features(P, Q).prior.warp is None  # off by default
+    src, tgt = c.source.points[c.pairs[:, 0]], c.target.points[c.pairs[:, 1]]
+    on_tab = (src[:, 1] > 4.5) | ((np.abs(src[:, 1] - 4) < 0.05) & (np.abs(src[:, 0] - 1.5) < 0.6))
+    assert on_tab.sum() >= 2
+    np.testing.assert_array_less(np.abs(tgt[on_tab, 0] - 8.5), 0.6)  # onto the moved tab, not the box's top
+
+
+def test_the_uniform_prior_stays_where_rotation_is_held_or_a_copy_is_turned():
+    P, Q = tabbed(1.0), tabbed(8.0)
+    assert match_features(P, Q, rotation="none", tangent_warp=True).prior.warp is None
+    turned = resample_uniform(P, True, 300, offset=0.2) @ rot(70).T
+    c = match_features(P, turned, tangent_warp=True)
+    assert not c.prior.upright and c.prior.warp is None
+
+
+def test_the_option_reaches_the_matcher_through_morph():
+    import shapemorph
+
+    P, Q = tabbed(1.0), tabbed(8.0)
+    assert shapemorph.morph(P, Q, tangent_warp=True).correspondences[0].prior.warp is not None
+    assert shapemorph.morph(P, Q).correspondences[0].prior.warp is None

@@ -101,7 +101,7 @@ def test_match_and_morph_take_contour_pairs_by_the_same_option():
 
 
 def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(tmp_path):
-    src, dst = example_path("heart"), example_path("person_arms_up")
+    src, dst = example_path("star"), example_path("heart")
     docs = {}
     for name, extra in (("mirror", []), ("no-mirror", ["--no-mirror"])):
         out = tmp_path / f"{name}.json"
@@ -112,11 +112,11 @@ def test_match_pairs_are_vertex_pairs_not_only_feature_pairs_as_the_readme_says(
     assert all(i in plain["source_features"] and j in plain["target_features"] for i, j in plain["pairs"])
     # ... and the mirror step puts some target ends between feature points (the README's example).
     doc = docs["mirror"]
-    assert [21, 79] in doc["pairs"] and [21, 88] in plain["pairs"]
-    assert {70, 88} <= set(doc["target_features"]) and 79 not in doc["target_features"]
+    assert [24, 97] in doc["pairs"] and 24 not in {i for i, _ in plain["pairs"]}
+    assert {122, 80} <= set(doc["target_features"]) and 97 not in doc["target_features"]
     readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
-    assert ("(`heart` into `person_arms_up` pairs the heart's vertex 21 with the figure's vertex 79, "
-            "between its features 70 and 88)") in readme
+    assert ("(`star` into `heart` pairs the star's vertex 24 with the heart's vertex 97, "
+            "between its features 122 and 80)") in readme
     flat = " ".join(run("match", "--help")[1].split())
     assert ('matched pairs, labelled p0, p1, ... in colour (their order in "pairs"), and the feature points no '
             'pair sits on, labelled f0, f1, ... in grey') in flat
@@ -341,12 +341,15 @@ def test_method_frame_and_rotation_options_reach_the_morph(tmp_path):
         (["--method", "hierarchical"], dict(method="hierarchical")),
         (["--rotation", "free"], dict(rotation="free")),
         (["--no-mirror"], dict(mirror=False)),
+        (["--no-tangent-warp"], dict(tangent_warp=False)),
     ]
     for flags, kw in cases:
         out = tmp_path / "m.json"
         assert main(["morph", src, dst, "-o", str(out), "--frames", "5", "-q", *flags]) == 0
         got = np.array([f["contours"][0] for f in json.loads(out.read_text())["frames"]])
         np.testing.assert_allclose(got, shapemorph.morph(S, T, **kw).frames(ts), atol=1e-9)
+    # The heart reads the figure by its tangents: --no-tangent-warp makes a difference.
+    assert not np.array_equal(shapemorph.morph(S, T).pairs, shapemorph.morph(S, T, tangent_warp=False).pairs)
     # The heart and the figure are both symmetric: --no-mirror makes a difference.
     assert not np.array_equal(shapemorph.morph(S, T).pairs, shapemorph.morph(S, T, mirror=False).pairs)
     assert run("morph", src, dst, "-o", tmp_path / "x.json", "--rotation", "sideways")[0] == 2
@@ -365,9 +368,9 @@ def test_report_prints_the_in_between_measures(tmp_path):
     # Its own sampling, said as such, whatever --frames writes.
     assert REPORT_FRAMES == 41
     assert head == ("the morph measured on 41 evenly spaced frames of its own, not the frames written; "
-                    "1 contour, 214 vertices")
+                    "1 contour, 212 vertices")
     m = shapemorph.morph(example_shape("star"), example_shape("heart"))
-    assert m.n_vertices == 214
+    assert m.n_vertices == 212
     table = dict((name, (value, detail)) for name, value, detail in
                  (re.split(r"\s{2,}", r.strip(), maxsplit=2) for r in rows))
     assert list(table) == ["spin", "turning overshoot", "crossing frames", "jerk ratio", "folded triangles"]
@@ -375,7 +378,7 @@ def test_report_prints_the_in_between_measures(tmp_path):
     assert "e-" not in err and "-0.0" not in err
     assert table["spin"] == ("0 deg", "rotation 0 .. 0 deg, allowed 0 .. 0")
     assert table["crossing frames"] == ("0 of 39", "none in between")
-    assert table["folded triangles"] == ("0 of 12", "none in any frame")
+    assert table["folded triangles"] == ("0 of 14", "none in any frame")
     flat = " ".join(run("morph", "--help")[1].split())
     assert (f"to standard error, measured on {REPORT_FRAMES} evenly spaced frames of the morph's own, whatever "
             "--frames, --duration or --easing write") in flat

@@ -819,7 +819,7 @@ def morph(
     tgt = as_shape(target, closed=closed, name="target")
     params = match_params(params, **match_options)
 
-    def build(params: MatchParams) -> Morph:
+    def build(params: MatchParams, method: str = method) -> Morph:
         return Morph(
             src, tgt, method=method, closing=closing, params=params,
             contour_pairs=contour_pairs, contour_params=contour_params, max_feature_rel=max_feature_rel,
@@ -827,7 +827,52 @@ def morph(
             frame=frame,
         )
 
-    return _parts_kept_apart(build(params), params, build)
+    return _parts_kept_apart(_poses_kept(build(params), params, build), params, build)
+
+
+def _warped(m: Morph) -> bool:
+    return any(c is not None and c.prior is not None and c.prior.warp is not None for c in m.correspondences)
+
+
+# A figure in two poses keeps its outline's length and its area (up to scale), so the two ends' length^2
+# over area agree; on the articulated bench pairs within 11%, between two different drawings mostly not.
+_POSE_SHAPE_FACTOR = 1.25
+
+
+def _length_over_area(points: np.ndarray) -> float:
+    edges = np.roll(points, -1, axis=0) - points
+    x, y = points[:, 0], points[:, 1]
+    area = 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+    return float(np.linalg.norm(edges, axis=1).sum()) ** 2 / area if area > 0.0 else np.inf
+
+
+def _may_be_poses(m: Morph) -> bool:
+    """Whether some warped contour pair could be one outline in two poses (length^2 / area alike)."""
+    for c in m.correspondences:
+        if c is None or c.prior is None or c.prior.warp is None:
+            continue
+        a, b = _length_over_area(c.source.points), _length_over_area(c.target.points)
+        if np.isfinite(a) and np.isfinite(b) and max(a, b) <= _POSE_SHAPE_FACTOR * min(a, b):
+            return True
+    return False
+
+
+def _poses_kept(m: Morph, params: MatchParams, build) -> Morph:
+    """``m``, or the morph matched without the tangent warp if that one reads as one figure in two poses.
+
+    A figure in two poses shares its arc length, which the uniform
+    prediction follows, while a limb it swings turns its tangents, which the
+    warp would then pair with another part (raised arms with the torso).
+    The pose test is the interpolation's own (:meth:`Morph._is_pose`), made
+    only where the warped outlines' length^2 / area agree, as two poses' do.
+    """
+    if not _may_be_poses(m):
+        return m
+    plain = replace(params, tangent_warp=False)
+    uniform = build(plain)
+    # The test needs the frame mesh, which only these methods build.
+    judged = uniform if uniform.method in ("straight", "hierarchical") else build(plain, "straight")
+    return uniform if judged._is_pose() else m
 
 
 # In-between times at which a morph whose prior was widened is checked for parts that meet.
@@ -842,15 +887,15 @@ def _parts_meeting(m: Morph, ts: np.ndarray) -> int:
 
 
 def _parts_kept_apart(m: Morph, params: MatchParams, build) -> Morph:
-    """``m``, or the morph matched with the prior at ``prior_sigma`` if that keeps its parts apart where ``m``'s meet.
+    """``m``, or the morph matched with the prior at ``prior_sigma``, uniform, if that keeps its parts apart where ``m``'s meet.
 
-    The prior widened for outlines its reading fits poorly (``misfit_sigma``)
-    pairs more of what two different outlines share, but on a shape of
+    The prior widened for outlines its reading fits poorly (``misfit_sigma``),
+    and the tangent warp, pair more of what two different outlines share, but on a shape of
     several contours the new pairs can carry a hole out of its parent on
     the way (a butterfly's wing spot crossing its outline); then the
     tighter matching is taken if fewer of its frames (of 21) let parts meet.
     """
-    widened = any(
+    widened = _warped(m) or any(
         c is not None and c.prior is not None and prior_width(params, c.prior) > params.prior_sigma
         for c in m.correspondences
     )
@@ -860,5 +905,5 @@ def _parts_kept_apart(m: Morph, params: MatchParams, build) -> Morph:
     meeting = _parts_meeting(m, probe)
     if meeting == 0:
         return m
-    tight = build(replace(params, misfit_sigma=0.0))
+    tight = build(replace(params, misfit_sigma=0.0, tangent_warp=False))
     return tight if _parts_meeting(tight, probe) < meeting else m

@@ -124,9 +124,10 @@ class MatchParams:
         outlines' tangents instead of at the same share of the perimeter
         (:mod:`shapemorph.correspond.tangent_warp`), so that parts sitting at
         different places along two drawings (an arm low on one cactus and
-        high on the other) are paired.  Off by default: it does not yet keep
-        symmetric pairs symmetric, nor the correspondence independent of
-        where the source outline starts (``benchmarks/MATCHING.md``).
+        high on the other) are paired; averaged with its mirror image where
+        both outlines are symmetric (``mirror``).  :func:`shapemorph.morph`
+        keeps the uniform prediction for a figure in two poses, whose arc
+        length is shared.  Default True (``benchmarks/MATCHING.md``).
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
@@ -139,7 +140,7 @@ class MatchParams:
     persistence_scale: float | None = None
     rotation: str = "auto"
     mirror: bool = True
-    tangent_warp: bool = False
+    tangent_warp: bool = True
 
     def __post_init__(self) -> None:
         w = tuple(float(x) for x in self.weights)

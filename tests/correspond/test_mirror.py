@@ -100,7 +100,7 @@ def test_the_mirror_test_does_not_depend_on_size_or_place(scale):
 def test_mirrored_pairs_pair_mirror_images():
     P, Q = symmetric(ghost(3), 4, 10, 0.13), symmetric(crown(), 10, 4, 0.61)
     u_p, u_q = vertex_params(P, True), vertex_params(Q, True)
-    pairs = shapemorph.match_features(P, Q, mirror=False).pairs  # matched one half more than the other
+    pairs = shapemorph.match_features(P, Q, mirror=False, tangent_warp=False).pairs  # one half matched more than the other
     out = mirrored_pairs(pairs, P, Q)
     assert out.shape[0] > pairs.shape[0]
     c_p, c_q = mirror_param(P), mirror_param(Q)
@@ -126,7 +126,7 @@ def test_pairs_of_outlines_that_are_not_symmetric_are_kept():
 @pytest.mark.parametrize("density", [(4, 10), (10, 4), (6, 6)])
 def test_a_morph_of_symmetric_outlines_keeps_the_correspondence_symmetric(density):
     P, Q = symmetric(ghost(3), *density, 0.13), symmetric(crown(), *density[::-1], 0.61)
-    m, m_free = shapemorph.morph(P, Q), shapemorph.morph(P, Q, mirror=False)
+    m, m_free = shapemorph.morph(P, Q), shapemorph.morph(P, Q, mirror=False, tangent_warp=False)
     # The pairs snap to vertices, so symmetric to a fraction of the sparser half's vertex spacing.
     spacing = np.linalg.norm(np.diff(Q, axis=0), axis=1).max() / np.linalg.norm(Q.max(0) - Q.min(0))
     got = correspondence_asymmetry(m.source, m.target)

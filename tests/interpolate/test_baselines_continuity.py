@@ -27,7 +27,9 @@ def max_step(m, n):
 
 @pytest.mark.parametrize("name", PAIRS)
 def test_intrinsic_baseline_has_no_jump_where_the_tweak_fails(name):
-    m = shapemorph.morph(outer(BENCH / name / "source.json"), outer(BENCH / name / "target.json"), method="intrinsic")
+    # With the uniform prediction's pairs, where the tweak fails part of the time.
+    m = shapemorph.morph(outer(BENCH / name / "source.json"), outer(BENCH / name / "target.json"), method="intrinsic",
+                         tangent_warp=False)
     it = m._baseline[0]
     ts = np.linspace(0, 1, 201)
     unit = _unit_complex(it._beta1 + ts[:, None] * it._dbeta)

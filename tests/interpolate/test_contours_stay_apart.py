@@ -143,20 +143,40 @@ def _pairs(m):
 
 
 def test_a_widened_prior_that_lets_parts_meet_gives_way_to_the_tight_one():
-    # The butterfly's outlines fit poorly, so the prior widens (misfit_sigma); the pairs it adds
-    # carry a wing spot out of the outline on the way, and the tight matching is taken instead.
+    # The butterfly's outlines fit poorly, so the prior widens (misfit_sigma); with the uniform
+    # prediction, the pairs it adds carry a wing spot out of the outline on the way, and the tight
+    # matching is taken instead.
     from shapemorph.morph import Morph
 
+    uniform = dict(tangent_warp=False)
     name = "icon_butterfly_mdi__icon_butterfly_ph"
     S, T = (as_shape(_contours(DATA / name / f"{end}.json")) for end in ("source", "target"))
-    widened = Morph(S, T, params=shapemorph.MatchParams())
+    widened = Morph(S, T, params=shapemorph.MatchParams(**uniform))
     ts = np.linspace(0.0, 1.0, 41)
     assert _bad_frames(widened, ts) != []
-    m, tight = shapemorph.morph(S, T), shapemorph.morph(S, T, misfit_sigma=0.0)
+    m, tight = shapemorph.morph(S, T, **uniform), shapemorph.morph(S, T, misfit_sigma=0.0, **uniform)
     assert _pairs(m) == _pairs(tight) != _pairs(widened)
     assert _bad_frames(m, ts) == []
+    assert _bad_frames(shapemorph.morph(S, T), ts) == []  # the default (tangent warp) too
     # Where the widened pairs keep the parts apart (the cat's face), they are kept.
     name = "icon_cat_face_mdi__icon_cat_face_ph"
     S, T = (as_shape(_contours(DATA / name / f"{end}.json")) for end in ("source", "target"))
+    m = shapemorph.morph(S, T, **uniform)
+    assert _pairs(m) == _pairs(Morph(S, T, params=shapemorph.MatchParams(**uniform))) != _pairs(
+        shapemorph.morph(S, T, misfit_sigma=0.0, **uniform))
+
+
+def test_a_tangent_warp_that_lets_parts_meet_gives_way_to_the_tight_uniform_one():
+    # The leaf's vein is a hole: the warped pairs carry it out of the blade on the way, and the
+    # matching at prior_sigma with the uniform prediction is taken instead.
+    from shapemorph.morph import Morph
+
+    name = "icon_leaf_mdi__icon_leaf_tabler"
+    S, T = (as_shape(_contours(DATA / name / f"{end}.json")) for end in ("source", "target"))
+    warped = Morph(S, T, params=shapemorph.MatchParams())
+    assert any(c is not None and c.prior.warp is not None for c in warped.correspondences)
+    ts = np.linspace(0.0, 1.0, 41)
+    assert _bad_frames(warped, ts) != []
     m = shapemorph.morph(S, T)
-    assert _pairs(m) == _pairs(Morph(S, T, params=shapemorph.MatchParams())) != _pairs(shapemorph.morph(S, T, misfit_sigma=0.0))
+    assert _pairs(m) == _pairs(shapemorph.morph(S, T, misfit_sigma=0.0, tangent_warp=False)) != _pairs(warped)
+    assert _bad_frames(m, ts) == []

@@ -123,7 +123,7 @@ def test_the_default_morph_cuts_small_curls_instead_of_blending_towards_the_fram
     """A bay pinching shut curls the straight paths; the default keeps them, with the curls cut."""
     S, T = SQUARE, _keyhole(tilt=tilt, radius=radius)
     ts = np.linspace(0.0, 1.0, 41)
-    m = shapemorph.morph(S, T)
+    m = shapemorph.morph(S, T, tangent_warp=False)  # the tangent warp pairs the bay so that it does not curl
     straight = m._straight(ts)
     assert sum(crosses_itself(f) for f in straight[1:-1]) >= 5  # they curl ...
     assert m.untangle_weight == 0.0  # ... and stay straight paths ...

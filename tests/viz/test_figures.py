@@ -179,15 +179,15 @@ def test_features_labels_outside_the_shape(tmp_path):
 
 
 def test_match_labels_tell_pair_numbers_from_feature_numbers(tmp_path):
-    # The heart into the figure: pair 2 sits on source feature 2 and target feature 0, and the
+    # The star into the heart: pair 2 sits on source feature 2 and target feature 1, and the
     # mirror step puts target ends of pairs on vertices that are no detected feature.
     import shapemorph
 
-    a, b = shapemorph.example_shape("heart"), shapemorph.example_shape("person_arms_up")
+    a, b = shapemorph.example_shape("star"), shapemorph.example_shape("heart")
     corr = shapemorph.match_features(a, b)
     P, Q = corr.source.points, corr.target.points
     s_idx, t_idx, pairs = corr.source_features, corr.target_features, corr.pairs
-    assert pairs[2, 0] == s_idx[2] and pairs[2, 1] == t_idx[0] and not np.isin(pairs[:, 1], t_idx).all()
+    assert pairs[2, 0] == s_idx[2] and pairs[2, 1] == t_idx[1] and not np.isin(pairs[:, 1], t_idx).all()
     fig = match_figure(tmp_path / "m.png", P, Q, s_idx, t_idx, pairs)
     src_xy, tgt_xy = D.side_by_side(P, Q)
     texts = fig.axes[0].texts

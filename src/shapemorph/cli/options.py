@@ -113,6 +113,11 @@ def matching_options(p: argparse.ArgumentParser) -> None:
                    help="do not make the correspondence of two mirror-symmetric outlines mirror-symmetric too "
                         "(by default a shape symmetric about its vertical axis morphing into another such shape "
                         "stays symmetric on the way instead of leaning; --matcher paper never does)")
+    g.add_argument("--no-tangent-warp", dest="tangent_warp", action="store_false",
+                   help="predict where each point's partner lies at the same share of the perimeter, not by "
+                        "aligning the outlines' tangents (by default, of two drawings read upright, an arm low on "
+                        "one and high on the other are paired; a figure in two poses is read by arc length "
+                        "anyway); --matcher paper has no prediction and ignores it")
 
 
 def picture_options(g) -> None:  # noqa: ANN001 - an argument group

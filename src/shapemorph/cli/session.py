@@ -127,7 +127,7 @@ def match_options(args) -> dict:  # noqa: ANN001 - the parsed arguments
     """The matching keywords of :func:`shapemorph.morph` the options give."""
     return {"weights": args.weights, "matcher": args.matcher, "alpha_max_deg": args.alpha_max,
             "d_min_rel": args.dmin, "d_max_ratio": args.dmax_ratio, "smooth": args.smooth,
-            "rotation": args.rotation, "mirror": args.mirror}
+            "rotation": args.rotation, "mirror": args.mirror, "tangent_warp": args.tangent_warp}
 
 
 def _read_pins_file(path: str) -> list[tuple[int, object]]:

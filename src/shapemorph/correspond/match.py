@@ -62,12 +62,12 @@ from shapemorph.correspond.align import Alignment, align_vertices
 from shapemorph.correspond.completion import complete_pairs, cyclic_sorted, ensure_points
 from shapemorph.correspond.cost import correspondence_cost
 from shapemorph.correspond.dp import cyclic_dp, open_dp, prune_one_to_one
-from shapemorph.correspond.mirror import mirrored_pairs
+from shapemorph.correspond.mirror import mirror_axes, mirrored_pairs
 from shapemorph.correspond.pins import place_pins
 from shapemorph.correspond.prior import GlobalAlignment, global_alignment, held_rotation, open_alignment
 from shapemorph.correspond.segments import pin_prediction, segment_of, segment_pairs
 from shapemorph.correspond.skip_dp import cyclic_skip_dp, open_skip_dp
-from shapemorph.correspond.tangent_warp import tangent_warp
+from shapemorph.correspond.tangent_warp import mirrored_warp, tangent_warp
 from shapemorph.features.detect import detect_features, feature_sharpness
 from shapemorph.geometry.arclength import vertex_params
 from shapemorph.geometry.contour import Contour, as_contour
@@ -277,7 +277,7 @@ def prior_width(params: MatchParams, prior: GlobalAlignment) -> float:
 
 
 def warped_prior(P: np.ndarray, Q: np.ndarray, prior: GlobalAlignment, params: MatchParams, closed: bool) -> GlobalAlignment:
-    """The reading, predicting along the tangent warp (``tangent_warp=True``) where it is upright.
+    """The reading, predicting along the tangent warp (``tangent_warp``, default) where it is upright.
 
     Two drawings of one thing drawn upright place their parts at different
     shares of the perimeter; the partner of a source point is then predicted
@@ -285,10 +285,17 @@ def warped_prior(P: np.ndarray, Q: np.ndarray, prior: GlobalAlignment, params: M
     A turned reading, kept only for a credible turned copy, keeps the
     uniform prediction: a copy shares its arc length.  Not under
     ``rotation="none"``, where the warp could turn a turned copy after all.
+    Where both outlines are their own mirror image (and ``mirror``), the
+    warp is averaged with its mirror image.
     """
     if not params.tangent_warp or not closed or not prior.upright or params.rotation == "none":
         return prior
-    return replace(prior, warp=tangent_warp(P, Q, prior.offset, prior.rotation_rad))
+    warp = tangent_warp(P, Q, prior.offset, prior.rotation_rad)
+    if params.mirror:
+        axes = mirror_axes(P, Q, prior.rotation_rad, prior.upright)
+        if axes is not None:
+            warp = mirrored_warp(warp, *axes)
+    return replace(prior, warp=warp)
 
 
 def _param_deviation(u_tgt: np.ndarray, u_pred: np.ndarray, closed: bool) -> np.ndarray:

@@ -20,7 +20,7 @@ import numpy as np
 
 from shapemorph.geometry.arclength import points_at_params, vertex_params
 
-__all__ = ["MIRROR_TOL", "mirror_param", "mirrored_pairs"]
+__all__ = ["MIRROR_TOL", "mirror_axes", "mirror_param", "mirrored_pairs"]
 
 #: Root mean square distance between the reflected outline and the outline traced backwards from
 #: ``c``, as a fraction of the diagonal, below which an outline is its own mirror image.
@@ -81,6 +81,23 @@ def mirror_param(points: np.ndarray, axis_rad: float = np.pi / 2) -> float | Non
     return float(c % 1.0)
 
 
+def mirror_axes(P: np.ndarray, Q: np.ndarray, rotation_rad: float = 0.0, upright: bool = False) -> tuple[float, float] | None:
+    """The mirror constants ``(c_P, c_Q)`` of two closed outlines that are both their own mirror image, else None.
+
+    The source's axis is vertical, the target's turned by ``rotation_rad``
+    (the global prior's rotation), or vertical too where the reading is
+    ``upright`` (turned by a few degrees at most, which the axis of a target
+    drawn upright does not share).
+    """
+    c_p = mirror_param(P)
+    if c_p is None:
+        return None
+    c_q = mirror_param(Q, np.pi / 2 + rotation_rad)
+    if c_q is None and upright:
+        c_q = mirror_param(Q)
+    return None if c_q is None else (c_p, c_q)
+
+
 def _nearest_vertex(params: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Index of the vertex whose parameter is nearest ``x`` around the loop (``params`` increasing in [0, 1))."""
     n = params.size
@@ -126,14 +143,10 @@ def mirrored_pairs(
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     if pairs.shape[0] < 2:
         return pairs
-    c_p = mirror_param(P)
-    if c_p is None:
+    axes = mirror_axes(P, Q, rotation_rad, upright)
+    if axes is None:
         return pairs
-    c_q = mirror_param(Q, np.pi / 2 + rotation_rad)
-    if c_q is None and upright:
-        c_q = mirror_param(Q)
-    if c_q is None:
-        return pairs
+    c_p, c_q = axes
     u_p, u_q = vertex_params(P, True), vertex_params(Q, True)
     order = np.argsort(u_p[pairs[:, 0]], kind="stable")
     u, v = u_p[pairs[order, 0]], u_q[pairs[order, 1]]

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shapemorph.errors import InvalidShapeError
+from shapemorph.correspond.tangent_warp import warp_at
 from shapemorph.correspond.turn_detail import DETAIL_SCALE, EVIDENCE_MIN, detail_evidence
 from shapemorph.geometry.arclength import resample_uniform
 
@@ -124,7 +125,7 @@ class GlobalAlignment:
         u = np.asarray(u, dtype=np.float64)
         if self.warp is None:
             return np.mod(u + self.offset, 1.0)
-        return np.mod(np.interp(np.mod(u, 1.0), *self.warp), 1.0)
+        return np.mod(warp_at(self.warp, u), 1.0)
 
     def reading_near(self, offset: float, within: float = 0.05) -> float | None:
         """The reading (a local minimum of the free fit, or the chosen one) nearest to ``offset``, cyclically.

@@ -19,7 +19,7 @@ import numpy as np
 
 from shapemorph.geometry.arclength import points_at_params, resample_uniform
 
-__all__ = ["WARP_BAND", "WARP_SAMPLES", "tangent_warp"]
+__all__ = ["WARP_BAND", "WARP_SAMPLES", "mirrored_warp", "tangent_warp", "warp_at"]
 
 WARP_SAMPLES = 256  # samples per outline
 WARP_BAND = 0.25  # how far the warp may stray from the uniform prediction, fraction of the perimeter
@@ -35,6 +35,30 @@ def _tangent_angles(z: np.ndarray) -> np.ndarray:
     return np.angle(np.roll(smooth, -1) - np.roll(smooth, 1))
 
 
+def _canonical_start(points: np.ndarray) -> float:
+    """The arc-length parameter of the outline's point farthest from its centroid, to a fraction of a sample.
+
+    Where the warp is pinned, so that it does not depend on which vertex
+    the outline happens to start at.
+    """
+    n = 4 * WARP_SAMPLES
+    z = resample_uniform(points, True, n)
+    r = np.sum((z - z.mean(axis=0)) ** 2, axis=1)
+    k = int(np.argmax(r))
+    lo, mid, hi = r[(k - 1) % n], r[k], r[(k + 1) % n]
+    curve = lo - 2.0 * mid + hi
+    shift = 0.5 * (lo - hi) / curve if curve < 0.0 else 0.0
+    return float(np.mod((k + np.clip(shift, -0.5, 0.5)) / n, 1.0))
+
+
+def warp_at(warp: tuple[np.ndarray, np.ndarray], u: np.ndarray) -> np.ndarray:
+    """The warp's target parameter of source parameters ``u``, as an increasing lift (not wrapped)."""
+    su, tu = warp
+    x = np.asarray(u, dtype=np.float64) - su[0]
+    k = np.floor(x)
+    return np.interp(x - k + su[0], su, tu) + k
+
+
 def tangent_warp(
     source: np.ndarray,
     target: np.ndarray,
@@ -46,8 +70,9 @@ def tangent_warp(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The monotone map of source arc-length parameters onto the target's that best aligns their tangents.
 
-    Source sample ``i`` (at parameter ``i / n``) starts and ends paired with
-    the target at ``offset`` (the reading), and each step advances the
+    The source is sampled from its point farthest from its centroid, at
+    ``u_0 + i / n``, and sample 0 starts and ends paired with the target at
+    ``u_0 + offset`` (the reading); each step advances the
     target by 0 to 3 samples, at most ``band`` of the perimeter from the
     uniform prediction ``u + offset``; the path minimises the summed
     ``1 - cos`` of the difference between the source's tangent, turned by
@@ -67,14 +92,19 @@ def tangent_warp(
     Returns
     -------
     source_params, target_params : (n + 1,) ndarray
-        Knots of the map, increasing (not strictly for the target); the
-        last pair closes the outline: ``target_params[-1] = target_params[0] + 1``.
+        Knots of the map, increasing (not strictly for the target), from
+        ``u_0``; the last pair closes the outline, one turn on:
+        ``target_params[-1] = target_params[0] + 1`` (:func:`warp_at`
+        evaluates it).
     """
     m = int(n_samples)
     b = max(1, int(round(band * m)))
     width = 2 * b + 1
-    tz = _tangent_angles(resample_uniform(source, True, m) @ np.array([1.0, 1.0j])) + rotation_rad
-    w = points_at_params(target, True, np.mod(offset + np.arange(m) / m, 1.0))
+    u0 = _canonical_start(source)
+    steps = np.arange(m) / m
+    z = points_at_params(source, True, np.mod(u0 + steps, 1.0))
+    tz = _tangent_angles(z @ np.array([1.0, 1.0j])) + rotation_rad
+    w = points_at_params(target, True, np.mod(u0 + offset + steps, 1.0))
     tw = _tangent_angles(w @ np.array([1.0, 1.0j]))
     d = np.arange(-b, b + 1)
     cost = 1.0 - np.cos(tw[(np.arange(m)[:, None] + d[None, :]) % m] - tz[:, None])
@@ -97,6 +127,26 @@ def tangent_warp(
     e[-1] = b  # back to the reading's offset at the end
     for i in range(m - 1, 0, -1):
         e[i - 1] = e[i] - (int(came[i, e[i]]) - 1)
-    source_params = np.arange(m + 1) / m
-    target_params = offset + (np.arange(m) + e - b) / m
+    source_params = u0 + np.arange(m + 1) / m
+    target_params = u0 + offset + (np.arange(m) + e - b) / m
     return source_params, np.append(target_params, target_params[0] + 1.0)
+
+
+def mirrored_warp(warp: tuple[np.ndarray, np.ndarray], c_p: float, c_q: float) -> tuple[np.ndarray, np.ndarray]:
+    """A warp averaged with its mirror image ``u -> c_q - f(c_p - u)``, for two outlines that are their own mirror image.
+
+    ``c_p`` and ``c_q`` are the outlines' mirror constants
+    (:func:`~shapemorph.correspond.mirror.mirror_param`): the reflection of
+    the point at ``u`` is the point at ``c - u``.  The tangent warp of two
+    symmetric shapes can slide one side and not the other (a cat's whiskers
+    round into its chin on one side only); the average maps mirrored source
+    points to mirrored target points.  Both terms increase with ``u``, so the
+    average does too.
+    """
+    su, _ = warp
+    x = su[:-1]
+    a = warp_at(warp, x)
+    b = c_q - warp_at(warp, c_p - x)
+    b = b + np.rint(a - b)
+    mid = np.maximum.accumulate(0.5 * (a + b))
+    return su, np.append(mid, mid[0] + 1.0)

@@ -127,7 +127,8 @@ class MatchParams:
         high on the other) are paired; averaged with its mirror image where
         both outlines are symmetric (``mirror``).  :func:`shapemorph.morph`
         keeps the uniform prediction for a figure in two poses, whose arc
-        length is shared.  Default True (``benchmarks/MATCHING.md``).
+        length is shared.  Not with pins, which predict along themselves.
+        Default True (``benchmarks/MATCHING.md``).
     """
 
     weights: tuple[float, float, float] = (1.0, 0.0, 0.0)

@@ -40,6 +40,8 @@ def test_the_mirror_switch_reads_like_the_command_lines_either_way():
     assert settings([("no-mirror", "no")]).morph == {"mirror": True}
     assert settings([("mirror", "off")]).morph == {"mirror": False}
     assert settings([("no-mirror", True)]).morph == {"mirror": False}
+    assert settings([("no-tangent-warp", "yes")]).morph == {"tangent_warp": False}
+    assert settings([("tangent-warp", "off")]).morph == {"tangent_warp": False}
 
 
 @pytest.mark.parametrize("column, value, words", [

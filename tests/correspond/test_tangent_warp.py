@@ -108,3 +108,21 @@ def test_the_warp_does_not_depend_on_where_the_source_starts():
         other = tangent_warp(moved, Q, h.offset, h.rotation_rad)
         np.testing.assert_allclose(cyclic_gap(warp_at(other, np.mod(u - shift, 1.0)), np.mod(warp_at(warp, u), 1.0)),
                                    0.0, atol=1.5 / WARP_SAMPLES)
+
+
+def test_the_mirrored_warp_keeps_its_order_where_the_axes_sit_half_a_turn_apart():
+    # A U onto an inverted T, both symmetric, read at the edge of the upright cone: the mirror
+    # image of the warp lies about half a turn from it, where a shift rounded point by point
+    # broke the lift and the average ran backwards.
+    from shapemorph.correspond.mirror import mirror_axes
+
+    u_shape = np.array([[0, 0], [2.1, 0], [2.1, 3.1], [1.7, 3.1], [1.7, 0.7], [0.4, 0.7], [0.4, 3.1], [0, 3.1]], float)
+    t_shape = np.array([[-1.7, 0], [1.7, 0], [1.7, 0.8], [0.6, 0.8], [0.6, 4.5], [-0.6, 4.5], [-0.6, 0.8], [-1.7, 0.8]], float)
+    P, Q = resample_uniform(u_shape, True, 300), resample_uniform(t_shape, True, 300)
+    c = match_features(P, Q)
+    su, tu = c.prior.warp
+    assert np.all(np.diff(tu) >= -1e-12) and tu[-1] - tu[0] == pytest.approx(1.0)
+    c_p, c_q = mirror_axes(P, Q, c.prior.rotation_rad, c.prior.upright)
+    u = np.linspace(0.0, 1.0, 400, endpoint=False)
+    np.testing.assert_allclose(cyclic_gap(np.mod(warp_at(c.prior.warp, c_p - u), 1.0),
+                                          np.mod(c_q - warp_at(c.prior.warp, u), 1.0)), 0.0, atol=1.5 / WARP_SAMPLES)

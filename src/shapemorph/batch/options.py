@@ -41,6 +41,7 @@ _NAMED = {
     "dmin": ("morph", "d_min_rel", "number"), "dmax-ratio": ("morph", "d_max_ratio", "number"),
     "smooth": ("morph", "smooth", "smooth"), "matcher": ("morph", "matcher", "text"),
     "mirror": ("morph", "mirror", "switch"), "no-mirror": ("morph", "mirror", "unswitch"),
+    "tangent-warp": ("morph", "tangent_warp", "switch"), "no-tangent-warp": ("morph", "tangent_warp", "unswitch"),
     "weights": ("morph", "weights", "numbers"), "pin": ("morph", "pins", "pins"),
     "key-times": ("morph", "key_times", "numbers"), "timing": ("morph", "timing", "text"),
     "frames": ("save", "frames", "whole"), "duration": ("save", "duration", "number"),

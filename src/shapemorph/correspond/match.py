@@ -211,7 +211,8 @@ def match_features(
     else:
         pairs, prior, idx1, idx2 = _match_default(src, tgt, P, idx1, Q, idx2, params)
         predict = prior.target_param if src.closed else None
-    pairs = complete_pairs(pairs, P, Q, src.closed, prior.offset if prior is not None else 0.0, predict)
+    start = 0.0 if prior is None else float(prior.target_param(np.zeros(1))[0]) if src.closed else prior.offset
+    pairs = complete_pairs(pairs, P, Q, src.closed, start, predict)
     alignment = align_vertices(src.points, tgt.points, pairs, closed=src.closed)
     for a in (idx1, idx2, pairs, pinned):
         a.setflags(write=False)
@@ -365,7 +366,10 @@ def _match_pinned(src, tgt, P, idx1, Q, idx2, params: MatchParams, pinned: np.nd
     from it, predicts by the global fit's reading within 5% of the perimeter
     of its offset, if there is one (so that a pin where the matcher was
     already right leaves the rest alone); the orientation term is measured
-    from the global fit's rotation at the pins' mean offset.
+    from the global fit's rotation at the pins' mean offset.  The prediction
+    is the pins' and the reading's, never the tangent warp: pins say
+    themselves which point goes where (a pin added where the warped matching
+    was right can move pairs the warp had placed).
     """
     closed = src.closed
     if not closed:  # the ends of open curves are pins too

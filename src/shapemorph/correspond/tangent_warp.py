@@ -140,13 +140,16 @@ def mirrored_warp(warp: tuple[np.ndarray, np.ndarray], c_p: float, c_q: float) -
     the point at ``u`` is the point at ``c - u``.  The tangent warp of two
     symmetric shapes can slide one side and not the other (a cat's whiskers
     round into its chin on one side only); the average maps mirrored source
-    points to mirrored target points.  Both terms increase with ``u``, so the
-    average does too.
+    points to mirrored target points.  Both terms increase with ``u`` and gain
+    1 a turn; the mirror term is brought near the warp by one whole shift for
+    the whole outline, so the average does both too.
     """
     su, _ = warp
     x = su[:-1]
     a = warp_at(warp, x)
     b = c_q - warp_at(warp, c_p - x)
-    b = b + np.rint(a - b)
-    mid = np.maximum.accumulate(0.5 * (a + b))
+    # One whole shift for the whole turn (a shift per point would break the lift where a - b
+    # crosses a half-integer, and the average would run backwards there).
+    b = b + np.rint(np.median(a - b))
+    mid = 0.5 * (a + b)
     return su, np.append(mid, mid[0] + 1.0)

@@ -22,7 +22,11 @@ fails on real shapes (ALGORITHM §1 and §3, "Measured weakness"):
    being ``prior_sigma`` or, for two outlines the reading fits poorly,
    up to ``MAX_MISFIT_SIGMA`` wider with the misfit (``misfit_sigma``): the prediction is
    only as good as the fit, and a tight prior would skip the corners and
-   fingers two different outlines share (:func:`prior_width`).
+   fingers two different outlines share (:func:`prior_width`).  On an
+   upright reading the prediction follows the tangent warp
+   (:mod:`~shapemorph.correspond.tangent_warp`, ``tangent_warp``) rather
+   than the same share of the perimeter, so that parts sitting at different
+   places along two drawings are paired (:func:`warped_prior`).
    This resolves symmetric shapes to the least-motion reading, and
    featureless shapes (circles, ovals) are anchored on the prior instead of
    on arbitrary vertices.

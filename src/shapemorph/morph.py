@@ -42,7 +42,7 @@ from shapemorph.correspond.match import Correspondence, match_features, prior_wi
 from shapemorph.correspond.pairs import aligned_parts, aligned_similarity, match_pairs, nesting
 from shapemorph.correspond.pins import Pin, merge_contour_pairs, place_pins
 from shapemorph.errors import MatchingError
-from shapemorph.geometry.contour import Contour, area_centroid, shape_centroid
+from shapemorph.geometry.contour import Contour, area_centroid, shape_centroid, signed_area
 from shapemorph.geometry.intersect import self_crossing
 from shapemorph.geometry.unit_frame import UnitFrame
 from shapemorph.interpolate.apart import frame_tangles, members_meet
@@ -839,11 +839,11 @@ def _warped(m: Morph) -> bool:
 _POSE_SHAPE_FACTOR = 1.25
 
 
-def _length_over_area(points: np.ndarray) -> float:
-    edges = np.roll(points, -1, axis=0) - points
-    x, y = points[:, 0], points[:, 1]
-    area = 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
-    return float(np.linalg.norm(edges, axis=1).sum()) ** 2 / area if area > 0.0 else np.inf
+def _length_over_area(contour: Contour) -> float:
+    """Perimeter squared over enclosed area (at unit diagonal, so at any scale); inf where flat."""
+    size = contour.diagonal
+    area = abs(signed_area(contour.points / size)) if size > 0.0 else 0.0
+    return (contour.perimeter / size) ** 2 / area if area > 0.0 else np.inf
 
 
 def _may_be_poses(m: Morph) -> bool:
@@ -851,7 +851,7 @@ def _may_be_poses(m: Morph) -> bool:
     for c in m.correspondences:
         if c is None or c.prior is None or c.prior.warp is None:
             continue
-        a, b = _length_over_area(c.source.points), _length_over_area(c.target.points)
+        a, b = _length_over_area(c.source), _length_over_area(c.target)
         if np.isfinite(a) and np.isfinite(b) and max(a, b) <= _POSE_SHAPE_FACTOR * min(a, b):
             return True
     return False
